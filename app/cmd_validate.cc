@@ -1,0 +1,6 @@
+// Placeholder until the capability lands: registers no subcommand (so nothing claims to work).
+#include "app/commands.h"
+
+namespace skytrack::app {
+void AddValidateCommand(CLI::App&) {}
+}  // namespace skytrack::app

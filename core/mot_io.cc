@@ -1,0 +1,359 @@
+#include "core/mot_io.h"
+
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace skytrack {
+namespace {
+
+std::ifstream OpenIn(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open file for reading");
+  return in;
+}
+
+std::ofstream OpenOut(const std::string& path) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path, "cannot open file for writing");
+  return out;
+}
+
+std::string Trim(const std::string& s) {
+  size_t b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  size_t e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> SplitFields(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == sep) {
+      out.push_back(Trim(cur));
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(Trim(cur));
+  return out;
+}
+
+
+struct LineContext {
+  const std::string& file;
+  int line;
+};
+
+double ParseDouble(const LineContext& ctx, const std::string& field, const std::string& text) {
+  if (text.empty()) throw InputError({ctx.file, ctx.line, 0}, field, "\"\"", "must be a number");
+  char* end = nullptr;
+  errno = 0;
+  double v = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size() || errno == ERANGE)
+    throw InputError({ctx.file, ctx.line, 0}, field, text, "must be a number");
+  if (!std::isfinite(v)) throw InputError({ctx.file, ctx.line, 0}, field, text, "must be finite");
+  return v;
+}
+
+int ParseInt(const LineContext& ctx, const std::string& field, const std::string& text) {
+  double v = ParseDouble(ctx, field, text);
+  if (v != std::floor(v) || std::fabs(v) > 2e9)
+    throw InputError({ctx.file, ctx.line, 0}, field, text, "must be an integer");
+  return static_cast<int>(v);
+}
+
+// Common part of every MOT row: frame, id, box. Validates column count and value ranges.
+template <typename Fn>
+void ForEachRow(std::istream& in, const std::string& name, size_t min_cols, size_t max_cols, Fn fn) {
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (Trim(line).empty()) continue;
+    auto f = SplitFields(line, ',');
+    LineContext ctx{name, line_no};
+    if (f.size() < min_cols || f.size() > max_cols) {
+      std::ostringstream rule;
+      rule << "expected " << min_cols;
+      if (max_cols != min_cols) rule << " to " << max_cols;
+      rule << " comma-separated columns";
+      throw InputError({name, line_no, 0}, "columns", std::to_string(f.size()), rule.str());
+    }
+    int frame = ParseInt(ctx, "frame", f[0]);
+    if (frame < 1) throw InputError({name, line_no, 0}, "frame", f[0], "must be >= 1");
+    int id = ParseInt(ctx, "id", f[1]);
+    BoundingBox b;
+    b.x_px = ParseDouble(ctx, "x", f[2]);
+    b.y_px = ParseDouble(ctx, "y", f[3]);
+    b.w_px = ParseDouble(ctx, "w", f[4]);
+    b.h_px = ParseDouble(ctx, "h", f[5]);
+    if (b.w_px < 0) throw InputError({name, line_no, 0}, "w", f[4], "width must be >= 0");
+    if (b.h_px < 0) throw InputError({name, line_no, 0}, "h", f[5], "height must be >= 0");
+    fn(ctx, f, frame, id, b);
+  }
+}
+
+}  // namespace
+
+std::string FormatNumber(double v) {
+  if (v == std::floor(v) && std::fabs(v) < 1e15) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
+  char buf[64];
+  for (int prec = 6; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::vector<GroundTruthBox> ParseGroundTruth(std::istream& in, const std::string& name) {
+  std::vector<GroundTruthBox> rows;
+  ForEachRow(in, name, 9, 10, [&](const LineContext& ctx, const std::vector<std::string>& f, int frame,
+                                  int id, const BoundingBox& b) {
+    GroundTruthBox g;
+    g.frame = frame;
+    g.id = id;
+    g.box = b;
+    g.consider = ParseDouble(ctx, "consider", f[6]) != 0;
+    g.class_id = ParseInt(ctx, "class", f[7]);
+    g.visibility = ParseDouble(ctx, "visibility", f[8]);
+    rows.push_back(g);
+  });
+  return rows;
+}
+
+std::vector<Detection> ParseDetections(std::istream& in, const std::string& name) {
+  std::vector<Detection> rows;
+  ForEachRow(in, name, 7, 10, [&](const LineContext& ctx, const std::vector<std::string>& f, int frame,
+                                  int, const BoundingBox& b) {
+    Detection d;
+    d.frame = frame;
+    d.box = b;
+    d.score = ParseDouble(ctx, "score", f[6]);
+    d.class_id = f.size() >= 8 ? ParseInt(ctx, "class", f[7]) : 1;
+    if (d.class_id < 1) d.class_id = 1;  // MOT15 det files put -1 here
+    rows.push_back(d);
+  });
+  return rows;
+}
+
+std::vector<TrackBox> ParseTracks(std::istream& in, const std::string& name) {
+  std::vector<TrackBox> rows;
+  ForEachRow(in, name, 6, 10, [&](const LineContext& ctx, const std::vector<std::string>& f, int frame,
+                                  int id, const BoundingBox& b) {
+    TrackBox t;
+    t.frame = frame;
+    t.id = id;
+    t.box = b;
+    t.confidence = f.size() >= 7 ? ParseDouble(ctx, "conf", f[6]) : 1.0;
+    rows.push_back(t);
+  });
+  return rows;
+}
+
+std::vector<GroundTruthBox> ReadGroundTruth(const std::string& path) {
+  auto in = OpenIn(path);
+  return ParseGroundTruth(in, path);
+}
+std::vector<Detection> ReadDetections(const std::string& path) {
+  auto in = OpenIn(path);
+  return ParseDetections(in, path);
+}
+std::vector<TrackBox> ReadTracks(const std::string& path) {
+  auto in = OpenIn(path);
+  return ParseTracks(in, path);
+}
+
+namespace {
+void WriteBox(std::ostream& out, const BoundingBox& b) {
+  out << FormatNumber(b.x_px) << ',' << FormatNumber(b.y_px) << ',' << FormatNumber(b.w_px) << ','
+      << FormatNumber(b.h_px);
+}
+}  // namespace
+
+void WriteGroundTruth(std::ostream& out, const std::vector<GroundTruthBox>& rows) {
+  for (const auto& g : rows) {
+    out << g.frame << ',' << g.id << ',';
+    WriteBox(out, g.box);
+    out << ',' << (g.consider ? 1 : 0) << ',' << g.class_id << ',' << FormatNumber(g.visibility) << '\n';
+  }
+}
+void WriteDetections(std::ostream& out, const std::vector<Detection>& rows) {
+  for (const auto& d : rows) {
+    out << d.frame << ",-1,";
+    WriteBox(out, d.box);
+    out << ',' << FormatNumber(d.score) << ',' << d.class_id << ",-1,-1\n";
+  }
+}
+void WriteTracks(std::ostream& out, const std::vector<TrackBox>& rows) {
+  for (const auto& t : rows) {
+    out << t.frame << ',' << t.id << ',';
+    WriteBox(out, t.box);
+    out << ',' << FormatNumber(t.confidence) << ",-1,-1,-1\n";
+  }
+}
+void WriteGroundTruth(const std::string& path, const std::vector<GroundTruthBox>& rows) {
+  auto out = OpenOut(path);
+  WriteGroundTruth(out, rows);
+}
+void WriteDetections(const std::string& path, const std::vector<Detection>& rows) {
+  auto out = OpenOut(path);
+  WriteDetections(out, rows);
+}
+void WriteTracks(const std::string& path, const std::vector<TrackBox>& rows) {
+  auto out = OpenOut(path);
+  WriteTracks(out, rows);
+}
+
+SequenceInfo ReadSequenceInfo(const std::string& path) {
+  auto in = OpenIn(path);
+  std::map<std::string, std::pair<std::string, int>> kv;
+  std::string line;
+  int line_no = 0;
+  bool in_section = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::string t = Trim(line);
+    if (t.empty() || t[0] == ';' || t[0] == '#') continue;
+    if (t.front() == '[') {
+      in_section = (t == "[Sequence]");
+      continue;
+    }
+    if (!in_section) continue;
+    size_t eq = t.find('=');
+    if (eq == std::string::npos)
+      throw InputError({path, line_no, 0}, "line", t, "expected key=value");
+    kv[Trim(t.substr(0, eq))] = {Trim(t.substr(eq + 1)), line_no};
+  }
+  SequenceInfo info;
+  auto get = [&](const char* key, bool required) -> const std::pair<std::string, int>* {
+    auto it = kv.find(key);
+    if (it == kv.end()) {
+      if (required) throw InputError({path, 0, 0}, key, "", "required key missing from [Sequence]");
+      return nullptr;
+    }
+    return &it->second;
+  };
+  auto num = [&](const char* key, bool required, double fallback) {
+    auto* v = get(key, required);
+    if (!v) return fallback;
+    LineContext ctx{path, v->second};
+    return ParseDouble(ctx, key, v->first);
+  };
+  if (auto* v = get("name", false)) info.name = v->first;
+  info.frame_rate_hz = num("frameRate", true, 0);
+  info.length_frames = static_cast<int>(num("seqLength", true, 0));
+  info.image_width_px = static_cast<int>(num("imWidth", false, 0));
+  info.image_height_px = static_cast<int>(num("imHeight", false, 0));
+  if (auto* v = get("imDir", false)) info.image_dir = v->first;
+  if (auto* v = get("imExt", false)) info.image_ext = v->first;
+  if (info.frame_rate_hz <= 0)
+    throw InputError({path, kv["frameRate"].second, 0}, "frameRate", kv["frameRate"].first, "must be > 0");
+  if (info.length_frames < 0)
+    throw InputError({path, kv["seqLength"].second, 0}, "seqLength", kv["seqLength"].first, "must be >= 0");
+  return info;
+}
+
+void WriteSequenceInfo(const std::string& path, const SequenceInfo& info) {
+  auto out = OpenOut(path);
+  out << "[Sequence]\n"
+      << "name=" << info.name << '\n'
+      << "imDir=" << info.image_dir << '\n'
+      << "frameRate=" << FormatNumber(info.frame_rate_hz) << '\n'
+      << "seqLength=" << info.length_frames << '\n'
+      << "imWidth=" << info.image_width_px << '\n'
+      << "imHeight=" << info.image_height_px << '\n'
+      << "imExt=" << info.image_ext << '\n';
+}
+
+namespace {
+// Field table for metadata.csv, in column order.
+struct MetaField {
+  const char* name;
+  double FrameMetadata::*member;
+};
+const MetaField kMetaFields[] = {
+    {"platform_heading_deg", &FrameMetadata::platform_heading_deg},
+    {"platform_pitch_deg", &FrameMetadata::platform_pitch_deg},
+    {"platform_roll_deg", &FrameMetadata::platform_roll_deg},
+    {"sensor_latitude_deg", &FrameMetadata::sensor_latitude_deg},
+    {"sensor_longitude_deg", &FrameMetadata::sensor_longitude_deg},
+    {"sensor_true_altitude_m", &FrameMetadata::sensor_true_altitude_m},
+    {"sensor_hfov_deg", &FrameMetadata::sensor_hfov_deg},
+    {"sensor_vfov_deg", &FrameMetadata::sensor_vfov_deg},
+    {"sensor_relative_azimuth_deg", &FrameMetadata::sensor_relative_azimuth_deg},
+    {"sensor_relative_elevation_deg", &FrameMetadata::sensor_relative_elevation_deg},
+    {"sensor_relative_roll_deg", &FrameMetadata::sensor_relative_roll_deg},
+    {"slant_range_m", &FrameMetadata::slant_range_m},
+    {"frame_center_latitude_deg", &FrameMetadata::frame_center_latitude_deg},
+    {"frame_center_longitude_deg", &FrameMetadata::frame_center_longitude_deg},
+    {"frame_center_elevation_m", &FrameMetadata::frame_center_elevation_m},
+};
+}  // namespace
+
+std::string MetadataHeader() {
+  std::string h = "frame,precision_time_stamp_us";
+  for (const auto& f : kMetaFields) {
+    h += ',';
+    h += f.name;
+  }
+  return h;
+}
+
+void WriteMetadata(const std::string& path, const std::vector<FrameMetadata>& rows) {
+  auto out = OpenOut(path);
+  out << MetadataHeader() << '\n';
+  for (const auto& m : rows) {
+    out << m.frame << ',' << m.precision_time_stamp_us;
+    for (const auto& f : kMetaFields) out << ',' << FormatNumber(m.*(f.member));
+    out << '\n';
+  }
+}
+
+std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
+  auto in = OpenIn(path);
+  std::string line;
+  if (!std::getline(in, line)) throw InputError({path, 1, 0}, "header", "", "file is empty; expected a header row");
+  auto header = SplitFields(line, ',');
+  std::string expected = MetadataHeader();
+  if (Trim(line) != expected)
+    throw InputError({path, 1, 0}, "header", Trim(line), "expected columns " + expected);
+  std::vector<FrameMetadata> rows;
+  int line_no = 1;
+  const size_t ncols = header.size();
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (Trim(line).empty()) continue;
+    auto f = SplitFields(line, ',');
+    LineContext ctx{path, line_no};
+    if (f.size() != ncols)
+      throw InputError({path, line_no, 0}, "columns", std::to_string(f.size()),
+                       "expected " + std::to_string(ncols) + " comma-separated columns");
+    FrameMetadata m;
+    m.frame = ParseInt(ctx, "frame", f[0]);
+    if (m.frame < 1) throw InputError({path, line_no, 0}, "frame", f[0], "must be >= 1");
+    double ts = ParseDouble(ctx, "precision_time_stamp_us", f[1]);
+    m.precision_time_stamp_us = static_cast<int64_t>(ts);
+    for (size_t i = 0; i < std::size(kMetaFields); ++i)
+      m.*(kMetaFields[i].member) = ParseDouble(ctx, kMetaFields[i].name, f[i + 2]);
+    rows.push_back(m);
+  }
+  return rows;
+}
+
+}  // namespace skytrack

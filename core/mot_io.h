@@ -1,0 +1,50 @@
+#pragma once
+// MOTChallenge text formats: gt/gt.txt, det/det.txt, tracker output, seqinfo.ini, metadata.csv.
+// Readers are strict: a malformed line throws InputError naming the file and the line.
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace skytrack {
+
+// Column counts accepted (MOT15 files carry 10 columns, MOT16/17 gt carries 9):
+//   gt:     9 or 10   frame,id,x,y,w,h,consider,class,visibility[,unused]
+//   det:    7 to 10   frame,-1,x,y,w,h,score[,class[,-1,-1]]   (class defaults to 1)
+//   tracks: 6 to 10   frame,id,x,y,w,h[,conf,...]              (conf defaults to 1)
+// Every line: frame >= 1 integer, id integer, x,y,w,h finite numbers with w,h >= 0.
+// Blank lines are skipped. Rows are returned in file order.
+std::vector<GroundTruthBox> ReadGroundTruth(const std::string& path);
+std::vector<Detection> ReadDetections(const std::string& path);
+std::vector<TrackBox> ReadTracks(const std::string& path);
+
+// Same, from a stream; `name` is used in error messages.
+std::vector<GroundTruthBox> ParseGroundTruth(std::istream& in, const std::string& name);
+std::vector<Detection> ParseDetections(std::istream& in, const std::string& name);
+std::vector<TrackBox> ParseTracks(std::istream& in, const std::string& name);
+
+// Writers emit the canonical column layouts of DESIGN.md with enough digits to round-trip.
+void WriteGroundTruth(const std::string& path, const std::vector<GroundTruthBox>& rows);
+void WriteDetections(const std::string& path, const std::vector<Detection>& rows);
+void WriteTracks(const std::string& path, const std::vector<TrackBox>& rows);
+void WriteGroundTruth(std::ostream& out, const std::vector<GroundTruthBox>& rows);
+void WriteDetections(std::ostream& out, const std::vector<Detection>& rows);
+void WriteTracks(std::ostream& out, const std::vector<TrackBox>& rows);
+
+// seqinfo.ini ([Sequence] section; keys name, frameRate, seqLength, imWidth, imHeight, imDir,
+// imExt). Missing required keys or non-numeric values are errors naming file and line.
+SequenceInfo ReadSequenceInfo(const std::string& path);
+void WriteSequenceInfo(const std::string& path, const SequenceInfo& info);
+
+// metadata.csv: header row of column names (frame first, then the FrameMetadata fields in
+// declaration order), one row per frame.
+std::vector<FrameMetadata> ReadMetadata(const std::string& path);
+void WriteMetadata(const std::string& path, const std::vector<FrameMetadata>& rows);
+// The header line of metadata.csv, without newline.
+std::string MetadataHeader();
+
+// Formats a double with the shortest representation that parses back to the same value.
+std::string FormatNumber(double v);
+
+}  // namespace skytrack

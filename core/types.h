@@ -1,0 +1,82 @@
+#pragma once
+// Plain value types shared by the simulator, the tracker and the evaluation.
+// Boxes are in pixels, top-left corner x,y plus width and height (MOTChallenge convention).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace skytrack {
+
+struct BoundingBox {
+  double x_px = 0, y_px = 0, w_px = 0, h_px = 0;
+
+  double cx_px() const { return x_px + 0.5 * w_px; }
+  double cy_px() const { return y_px + 0.5 * h_px; }
+  double area_px2() const { return w_px * h_px; }
+};
+
+// Intersection over union of two boxes; 0 when either is empty.
+double IoU(const BoundingBox& a, const BoundingBox& b);
+
+// MOT17 class numbering used in gt/det files.
+enum class ObjectClass : int { kPedestrian = 1, kPersonOnVehicle = 2, kCar = 3 };
+
+// One detector output in one frame (det/det.txt row).
+struct Detection {
+  int frame = 0;          // 1-based
+  BoundingBox box;
+  double score = 1.0;     // detector confidence
+  int class_id = 1;       // MOT17 numbering
+};
+
+// One ground-truth row (gt/gt.txt): frame,id,x,y,w,h,consider,class,visibility.
+struct GroundTruthBox {
+  int frame = 0;
+  int id = 0;
+  BoundingBox box;
+  bool consider = true;   // false: ignore region / not a target of interest
+  int class_id = 1;
+  double visibility = 1.0;
+};
+
+// One tracker output row: frame,id,x,y,w,h,conf,-1,-1,-1.
+struct TrackBox {
+  int frame = 0;
+  int id = 0;
+  BoundingBox box;
+  double confidence = 1.0;
+};
+
+// Per-frame platform and sensor metadata, named after MISB ST 0601 (tag numbers in DESIGN.md).
+// Angles in degrees, MISB conventions:
+//   platform_heading_deg: true-north referenced, clockwise, [0,360)
+//   platform_pitch_deg:   nose up positive;  platform_roll_deg: right wing down positive
+//   sensor_relative_azimuth_deg: clockwise from the platform's nose, [0,360)
+//   sensor_relative_elevation_deg: up positive (a camera looking down is negative)
+//   sensor_relative_roll_deg: clockwise about the line of sight, seen from behind the camera
+// Altitudes are metres above the WGS-84 ellipsoid in this project (the scenario origin's altitude
+// defines the local ENU frame's zero).
+struct FrameMetadata {
+  int frame = 0;
+  int64_t precision_time_stamp_us = 0;
+  double platform_heading_deg = 0, platform_pitch_deg = 0, platform_roll_deg = 0;
+  double sensor_latitude_deg = 0, sensor_longitude_deg = 0, sensor_true_altitude_m = 0;
+  double sensor_hfov_deg = 0, sensor_vfov_deg = 0;
+  double sensor_relative_azimuth_deg = 0, sensor_relative_elevation_deg = 0,
+         sensor_relative_roll_deg = 0;
+  double slant_range_m = 0;
+  double frame_center_latitude_deg = 0, frame_center_longitude_deg = 0,
+         frame_center_elevation_m = 0;
+};
+
+// seqinfo.ini of a sequence directory.
+struct SequenceInfo {
+  std::string name;
+  double frame_rate_hz = 30;
+  int length_frames = 0;
+  int image_width_px = 0, image_height_px = 0;
+  std::string image_dir = "img1";
+  std::string image_ext = ".jpg";
+};
+
+}  // namespace skytrack

@@ -1,0 +1,2 @@
+add_library(skytrack_eval INTERFACE)
+target_link_libraries(skytrack_eval INTERFACE skytrack_core)

@@ -1,0 +1,2 @@
+add_library(skytrack_scenario INTERFACE)
+target_link_libraries(skytrack_scenario INTERFACE skytrack_core)

@@ -1,0 +1,2 @@
+add_library(skytrack_sim INTERFACE)
+target_link_libraries(skytrack_sim INTERFACE skytrack_core)

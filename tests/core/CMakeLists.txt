@@ -1,0 +1,1 @@
+skytrack_add_test(test_core SOURCES mot_io_test.cc LIBS skytrack_core)

@@ -1,0 +1,2 @@
+add_library(skytrack_tracker INTERFACE)
+target_link_libraries(skytrack_tracker INTERFACE skytrack_core)

@@ -1,0 +1,73 @@
+#pragma once
+// Signature comparators (paper section 1, "Signature Comparators"; Figure 1).
+//
+// A comparator is a stateless model. The per-hypothesis memory it needs (a filter state, a chip
+// gallery, an embedding history) lives in a SignatureState that the associator stores in each
+// track-tree node, so branching a hypothesis is copying (cloning) a state. The MHT loop is:
+//   Predict(state, frame)            once per leaf per frame
+//   Compare(state, obs, frame)       per gated (leaf, detection) pair -> Score
+//   Update(state, obs, frame)        per branch that takes the detection -> child state
+//   Miss(state, frame)               per missed-detection branch
+// The similarity fuser (fuser.h) is itself a comparator owning weighted children.
+#include <memory>
+#include <string>
+
+#include "tracker/observation.h"
+
+namespace skytrack::tracker {
+
+// Result of comparing a track hypothesis with a detection.
+struct Score {
+  // Log-likelihood of the detection under the hypothesis (e.g. log N(innovation; 0, S)).
+  double log_likelihood = 0;
+  // Log-likelihood of the detection under the "not this target" alternative (clutter / new
+  // target), so that log_likelihood - log_likelihood_null is the comparator's log-likelihood
+  // ratio. Comparators that are naturally normalised (densities) put the clutter density here.
+  double log_likelihood_null = 0;
+  // False when the detection is outside the comparator's gate (e.g. Mahalanobis distance).
+  bool in_gate = true;
+
+  double llr() const { return log_likelihood - log_likelihood_null; }
+};
+
+// Per-hypothesis memory of one comparator. Cloned when a track tree branches.
+class SignatureState {
+ public:
+  virtual ~SignatureState() = default;
+  virtual std::unique_ptr<SignatureState> Clone() const = 0;
+};
+
+// Counters of numerical trouble (counted and reported, never fatal).
+struct NumericalHealth {
+  long non_positive_definite = 0;  // innovation covariance not PD (repaired)
+  long non_finite = 0;             // NaN/inf produced and reset
+};
+
+class SignatureComparator {
+ public:
+  virtual ~SignatureComparator() = default;
+
+  virtual std::string name() const = 0;
+  // State of a new track started from this observation.
+  virtual std::unique_ptr<SignatureState> Initiate(const Observation& obs,
+                                                   const FrameContext& frame) const = 0;
+  // Advance the state to `frame` (time update). Called once per leaf per frame.
+  virtual void Predict(SignatureState& state, const FrameContext& frame) const = 0;
+  // Score `obs` against a predicted state. Must not modify the state.
+  virtual Score Compare(const SignatureState& state, const Observation& obs,
+                        const FrameContext& frame) const = 0;
+  // Measurement update: the state of the child hypothesis that takes `obs`.
+  virtual std::unique_ptr<SignatureState> Update(const SignatureState& predicted,
+                                                 const Observation& obs,
+                                                 const FrameContext& frame) const = 0;
+  // Missed detection on `frame` (state already predicted). Default: nothing changes.
+  virtual void Miss(SignatureState& /*state*/, const FrameContext& /*frame*/) const {}
+  // The box the hypothesis reports for output when it has no detection on this frame.
+  // Default: none (the associator then reports the last detection's box or nothing).
+  virtual bool PredictedBox(const SignatureState& /*state*/, BoundingBox* /*box*/) const {
+    return false;
+  }
+  virtual NumericalHealth health() const { return {}; }
+};
+
+}  // namespace skytrack::tracker

@@ -1,0 +1,39 @@
+#pragma once
+// What the tracker sees in one frame: detections, their image chips, the frame's metadata.
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/types.h"
+
+namespace skytrack::tracker {
+
+// Side length of the square chip cut around each detection (the paper resizes to 100x100).
+inline constexpr int kChipSizePx = 100;
+
+// One detection as the comparators see it.
+struct Observation {
+  Detection detection;
+  // kChipSizePx x kChipSizePx, CV_32FC3, each channel normalised to zero mean and unit variance
+  // over the chip. Empty when the sequence has no images.
+  cv::Mat chip;
+};
+
+// Everything known about the current frame.
+struct FrameContext {
+  int frame = 0;          // 1-based
+  double t_s = 0;         // (frame - 1) / frame rate
+  double dt_s = 0;        // time since the previous frame processed
+  int image_width_px = 0, image_height_px = 0;
+  const FrameMetadata* metadata = nullptr;  // null when the sequence has no metadata.csv
+};
+
+// A frame ready for the associator.
+struct FrameInput {
+  FrameContext context;
+  std::vector<Observation> observations;
+};
+
+}  // namespace skytrack::tracker
