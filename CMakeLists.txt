@@ -58,6 +58,7 @@ add_library(skytrack_opencv INTERFACE)
 target_link_libraries(skytrack_opencv INTERFACE opencv_core_imported opencv_imgproc_imported opencv_imgcodecs_imported)
 
 add_subdirectory(core)
+add_subdirectory(geometry)
 add_subdirectory(scenario)
 add_subdirectory(sim)
 add_subdirectory(tracker)

@@ -1,0 +1,2 @@
+add_library(skytrack_geometry INTERFACE)
+target_link_libraries(skytrack_geometry INTERFACE skytrack_core)

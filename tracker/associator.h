@@ -1,0 +1,26 @@
+#pragma once
+// The Associator (paper Figure 1): links detections across frames into tracks.
+// Implementations: greedy (tracker/greedy) and track-oriented MHT (tracker/mht).
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+#include "tracker/observation.h"
+
+namespace skytrack::tracker {
+
+class Associator {
+ public:
+  virtual ~Associator() = default;
+  virtual std::string name() const = 0;
+  // Consume one frame (frames arrive in increasing order; frames without detections too).
+  virtual void ProcessFrame(const FrameInput& frame) = 0;
+  // End of sequence: every output row (MOTChallenge tracker rows), sorted by frame then id.
+  // Delayed decisions (N-scan) are resolved here.
+  virtual std::vector<TrackBox> Finish() = 0;
+  // Counters to report (e.g. "hypotheses", "mwis_fallbacks", "ekf_non_pd"), stable names.
+  virtual std::map<std::string, double> Stats() const = 0;
+};
+
+}  // namespace skytrack::tracker
