@@ -11,7 +11,6 @@ void AddSimulateCommand(CLI::App& app);   // cmd_simulate.cc (sim)
 void AddTrackCommand(CLI::App& app);      // cmd_track.cc    (tracker)
 void AddEvalCommand(CLI::App& app);       // cmd_eval.cc     (eval)
 void AddRunCommand(CLI::App& app);        // cmd_run.cc      (end to end)
-void AddBenchCommand(CLI::App& app);      // cmd_bench.cc    (whole-program timings)
 
 // True when standard error is a terminal: long work shows progress only then.
 bool ProgressWanted();

@@ -25,7 +25,6 @@ int main(int argc, char** argv) {
   app::AddTrackCommand(app);
   app::AddEvalCommand(app);
   app::AddRunCommand(app);
-  app::AddBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

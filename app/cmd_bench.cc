@@ -1,6 +1,0 @@
-// Placeholder until the capability lands: registers no subcommand (so nothing claims to work).
-#include "app/commands.h"
-
-namespace skytrack::app {
-void AddBenchCommand(CLI::App&) {}
-}  // namespace skytrack::app
