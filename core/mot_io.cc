@@ -130,8 +130,14 @@ std::vector<GroundTruthBox> ParseGroundTruth(std::istream& in, const std::string
     g.id = id;
     g.box = b;
     g.consider = ParseDouble(ctx, "consider", f[6]) != 0;
-    g.class_id = ParseInt(ctx, "class", f[7]);
-    g.visibility = ParseDouble(ctx, "visibility", f[8]);
+    if (f.size() == 10) {
+      // MOT15 layout: columns 8-10 are world coordinates (or -1), not class and visibility.
+      g.class_id = 1;
+      g.visibility = 1.0;
+    } else {
+      g.class_id = ParseInt(ctx, "class", f[7]);
+      g.visibility = ParseDouble(ctx, "visibility", f[8]);
+    }
     rows.push_back(g);
   });
   return rows;

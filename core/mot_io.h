@@ -10,7 +10,8 @@
 namespace skytrack {
 
 // Column counts accepted (MOT15 files carry 10 columns, MOT16/17 gt carries 9):
-//   gt:     9 or 10   frame,id,x,y,w,h,consider,class,visibility[,unused]
+//   gt:     9 or 10   frame,id,x,y,w,h,consider,class,visibility   (MOT16/17)
+//                     frame,id,x,y,w,h,consider,wx,wy,wz           (MOT15: class 1, visibility 1)
 //   det:    7 to 10   frame,-1,x,y,w,h,score[,class[,-1,-1]]   (class defaults to 1)
 //   tracks: 6 to 10   frame,id,x,y,w,h[,conf,...]              (conf defaults to 1)
 // Every line: frame >= 1 integer, id integer, x,y,w,h finite numbers with w,h >= 0.
