@@ -1,0 +1,78 @@
+#pragma once
+// Track-oriented multiple hypothesis tracking (MHT), after Kim, Li, Ciptadi and Rehg, "Multiple
+// Hypothesis Tracking Revisited", ICCV 2015 (MHT-DAM) and Blackman, "Multiple hypothesis tracking
+// for multiple target tracking", IEEE AES Magazine 19(1), 2004.
+//
+// One track tree per potential target, rooted at a detection. Every frame each leaf (a track
+// hypothesis) is predicted once and branches to every detection inside its gate and to a
+// missed-detection branch. A leaf's score is its cumulative log-likelihood ratio (target vs
+// clutter, Blackman 2004 eqs. 5-9; Kim and Rehg 2015 eq. 2):
+//   L(root)        = log_new_target_vs_clutter                        (log beta_NT / beta_FT)
+//   L(k) = L(k-1) + log P_D + llr_k     when the leaf takes a detection, llr_k = Score::llr() of
+//                                        the injected (fused kinematic + visual) comparator, whose
+//                                        log_likelihood_null carries the clutter density;
+//   L(k) = L(k-1) + log(1 - P_D)        when the leaf misses.
+// The best global hypothesis is the maximum weighted independent set (MWIS) of the conflict graph
+// whose nodes are the leaves with a positive score (a leaf with L <= 0 can never raise the weight
+// of an independent set, so it is left out: dropping it from any optimal set keeps it optimal),
+// whose edges join leaves of the same tree and leaves that share a detection in any frame. It is
+// solved exactly per connected component (cluster) by branch and bound (mwis.h), within a
+// per-frame time budget; past the budget a cluster takes the greedy + 1-swap solution (counted).
+// N-scan pruning then fixes every decision older than N frames (see MhtOptions::n_scan).
+#include <memory>
+#include <string>
+
+#include "tracker/associator.h"
+#include "tracker/comparator.h"
+
+namespace skytrack::tracker {
+
+struct MhtOptions {
+  // N-scan pruning depth in frames (Kim and Rehg 2015 section 2.4). After the global hypothesis of
+  // frame k, each tree in it keeps only the leaves that share the selected leaf's ancestor at
+  // frame k - N; a tree not in it keeps the leaves that share its best leaf's ancestor (MHT-DAM),
+  // where "best" skips leaves whose frame k - N detection was already fixed by another tree (such
+  // a tree is deleted when no leaf is left). 0 decides every frame at once. Range [0, 15].
+  int n_scan = 3;
+  // At most this many leaves per tree; the lowest-scoring are dropped after branching. >= 1.
+  int max_leaves_per_tree = 16;
+  // Probability that a target is detected in a frame, P_D, in (0, 1).
+  double detection_probability = 0.9;
+  // log(beta_NT / beta_FT): new-target density over clutter density; the score of a new tree.
+  // 0 means a single detection is as likely a new target as clutter.
+  double log_new_target_vs_clutter = 0.0;
+  // A tree is confirmed once a leaf has score >= confirm_score and >= confirm_hits detections
+  // (the root counts). Only trees that were ever confirmed appear in the output.
+  double confirm_score = 5.0;
+  int confirm_hits = 3;
+  // A leaf with more than this many consecutive misses is dropped; a tree without leaves is
+  // deleted. Must be >= 10 for a target that is unseen for 10 frames to keep its id.
+  int max_consecutive_misses = 15;
+  // A tree that was never confirmed is deleted once its best leaf score is below this.
+  double tentative_delete_score = -4.0;
+  // Wall-clock budget per frame for the exact global-hypothesis solver, milliseconds (> 0).
+  // Clusters are solved smallest first; once the budget is spent, the current and the remaining
+  // clusters keep their greedy-by-weight + 1-swap local-search solution; each such cluster counts
+  // one in Stats()["mwis_fallbacks"]. Note: timing makes fallbacks (and then outputs) depend on
+  // machine speed; set a large budget for bit-reproducible runs.
+  double solver_budget_ms = 20.0;
+  // Whether Finish() also outputs frames on which a track's best path missed (using the
+  // comparator's PredictedBox). Default false: only frames with a detection are output.
+  bool output_missed_frames = false;
+
+  // Empty when valid; otherwise "field: value: rule" of the first bad field.
+  std::string Validate() const;
+};
+
+// The MHT associator. `scorer` is the (usually fused) signature comparator; throws
+// std::invalid_argument when the options are invalid or scorer is null. Output ids are tree ids
+// (1-based, in order of creation, stable across frames). Finish() returns, for every tree that
+// was ever confirmed, the boxes of its final best path (the detections it took; see
+// output_missed_frames). Stats(): "frames", "trees" (alive now), "trees_created",
+// "trees_confirmed", "hypotheses_mean" / "hypotheses_max" (leaves per frame), "clusters_mean",
+// "clusters_max", "cluster_leaves_max", "mwis_exact", "mwis_fallbacks", "solver_ms_total",
+// "solver_ms_max", "compare_calls", plus the comparator's numerical health counters.
+std::unique_ptr<Associator> MakeMhtAssociator(const MhtOptions& options,
+                                              std::unique_ptr<SignatureComparator> scorer);
+
+}  // namespace skytrack::tracker
