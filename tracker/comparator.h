@@ -9,6 +9,7 @@
 //   Update(state, obs, frame)        per branch that takes the detection -> child state
 //   Miss(state, frame)               per missed-detection branch
 // The similarity fuser (fuser.h) is itself a comparator owning weighted children.
+#include <map>
 #include <memory>
 #include <string>
 
@@ -68,6 +69,9 @@ class SignatureComparator {
     return false;
   }
   virtual NumericalHealth health() const { return {}; }
+  // Further named counters worth reporting (e.g. "ssd_no_chip", "geoekf_no_metadata"), stable
+  // names, summed over the comparator's lifetime. Default: none.
+  virtual std::map<std::string, double> Counters() const { return {}; }
 };
 
 }  // namespace skytrack::tracker

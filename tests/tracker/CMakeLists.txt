@@ -1,3 +1,7 @@
+skytrack_add_test(test_tracker
+  SOURCES pixel_ekf_test.cc
+  LIBS skytrack_tracker)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mht/CMakeLists.txt)
   add_subdirectory(mht)
 endif()

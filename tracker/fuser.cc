@@ -1,0 +1,116 @@
+#include "tracker/fuser.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace skytrack::tracker {
+
+std::unique_ptr<SignatureState> FusedState::Clone() const {
+  auto c = std::make_unique<FusedState>();
+  c->children.reserve(children.size());
+  for (const auto& s : children) c->children.push_back(s->Clone());
+  return c;
+}
+
+SimilarityFuser::SimilarityFuser(std::vector<Child> children) : children_(std::move(children)) {
+  if (children_.empty()) throw std::invalid_argument("SimilarityFuser: needs at least one child");
+  for (size_t i = 0; i < children_.size(); ++i) {
+    if (!children_[i].comparator)
+      throw std::invalid_argument("SimilarityFuser: child " + std::to_string(i) + " is null");
+    if (!std::isfinite(children_[i].weight) || children_[i].weight < 0)
+      throw std::invalid_argument("SimilarityFuser: weight of child " + std::to_string(i) +
+                                  " must be finite and >= 0");
+  }
+}
+
+std::string SimilarityFuser::name() const {
+  std::string n;
+  for (const auto& c : children_) n += (n.empty() ? "" : "+") + c.comparator->name();
+  return n;
+}
+
+std::unique_ptr<SignatureState> SimilarityFuser::Initiate(const Observation& obs,
+                                                          const FrameContext& frame) const {
+  auto s = std::make_unique<FusedState>();
+  for (const auto& c : children_) s->children.push_back(c.comparator->Initiate(obs, frame));
+  return s;
+}
+
+void SimilarityFuser::Predict(SignatureState& state, const FrameContext& frame) const {
+  auto& s = static_cast<FusedState&>(state);
+  for (size_t i = 0; i < children_.size(); ++i)
+    children_[i].comparator->Predict(*s.children[i], frame);
+}
+
+Score SimilarityFuser::Compare(const SignatureState& state, const Observation& obs,
+                               const FrameContext& frame) const {
+  const auto& s = static_cast<const FusedState&>(state);
+  Score fused;
+  fused.log_likelihood = 0;
+  fused.log_likelihood_null = 0;
+  fused.in_gate = true;
+  // Gating children first: a pair outside the gate is not scored by the others.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t i = 0; i < children_.size(); ++i) {
+      const Child& c = children_[i];
+      if (c.gates != (pass == 0)) continue;
+      const Score sc = c.comparator->Compare(*s.children[i], obs, frame);
+      fused.log_likelihood += c.weight * sc.log_likelihood;
+      fused.log_likelihood_null += c.weight * sc.log_likelihood_null;
+      if (c.gates && !sc.in_gate) fused.in_gate = false;
+    }
+    if (!fused.in_gate) break;
+  }
+  return fused;
+}
+
+std::unique_ptr<SignatureState> SimilarityFuser::Update(const SignatureState& predicted,
+                                                        const Observation& obs,
+                                                        const FrameContext& frame) const {
+  const auto& p = static_cast<const FusedState&>(predicted);
+  auto s = std::make_unique<FusedState>();
+  for (size_t i = 0; i < children_.size(); ++i)
+    s->children.push_back(children_[i].comparator->Update(*p.children[i], obs, frame));
+  return s;
+}
+
+void SimilarityFuser::Miss(SignatureState& state, const FrameContext& frame) const {
+  auto& s = static_cast<FusedState&>(state);
+  for (size_t i = 0; i < children_.size(); ++i)
+    children_[i].comparator->Miss(*s.children[i], frame);
+}
+
+bool SimilarityFuser::PredictedBox(const SignatureState& state, BoundingBox* box) const {
+  const auto& s = static_cast<const FusedState&>(state);
+  for (size_t i = 0; i < children_.size(); ++i)
+    if (children_[i].comparator->PredictedBox(*s.children[i], box)) return true;
+  return false;
+}
+
+NumericalHealth SimilarityFuser::health() const {
+  NumericalHealth h;
+  for (const auto& c : children_) {
+    const NumericalHealth ch = c.comparator->health();
+    h.non_positive_definite += ch.non_positive_definite;
+    h.non_finite += ch.non_finite;
+  }
+  return h;
+}
+
+std::map<std::string, double> SimilarityFuser::Counters() const {
+  std::map<std::string, double> out;
+  for (const auto& c : children_)
+    for (const auto& [k, v] : c.comparator->Counters()) out[k] += v;
+  return out;
+}
+
+std::unique_ptr<SimilarityFuser> MakeKinematicVisualFuser(
+    std::unique_ptr<SignatureComparator> kinematic, std::unique_ptr<SignatureComparator> visual,
+    double kinematic_weight, double visual_weight) {
+  std::vector<SimilarityFuser::Child> children;
+  children.push_back({std::move(kinematic), kinematic_weight, true});
+  children.push_back({std::move(visual), visual_weight, false});
+  return std::make_unique<SimilarityFuser>(std::move(children));
+}
+
+}  // namespace skytrack::tracker

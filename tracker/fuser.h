@@ -1,0 +1,66 @@
+#pragma once
+// Similarity fuser (paper section 1 and Figure 1): itself a SignatureComparator that owns weighted
+// child comparators and combines their scores into one.
+//
+//   log_likelihood      = sum_i w_i log_likelihood_i
+//   log_likelihood_null = sum_i w_i log_likelihood_null_i     (so llr = sum_i w_i llr_i)
+//   in_gate             = AND over the children marked `gates` (the kinematic ones); children
+//                         that do not gate (visual) are not evaluated for pairs outside the gate.
+// With no gating child every pair is in the gate. The state is the list of the children's states.
+// The paper's configurations weigh kinematic and visual 50/50 (DESIGN.md).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tracker/comparator.h"
+
+namespace skytrack::tracker {
+
+class FusedState final : public SignatureState {
+ public:
+  std::unique_ptr<SignatureState> Clone() const override;
+  std::vector<std::unique_ptr<SignatureState>> children;
+};
+
+class SimilarityFuser final : public SignatureComparator {
+ public:
+  struct Child {
+    std::unique_ptr<SignatureComparator> comparator;
+    double weight = 0.5;  // finite, >= 0
+    bool gates = false;   // true for kinematic comparators
+  };
+
+  // Throws std::invalid_argument when there are no children, a child is null or a weight is
+  // negative or not finite.
+  explicit SimilarityFuser(std::vector<Child> children);
+
+  // name: children's names joined by '+', e.g. "ekf+ssd".
+  std::string name() const override;
+  std::unique_ptr<SignatureState> Initiate(const Observation& obs,
+                                           const FrameContext& frame) const override;
+  void Predict(SignatureState& state, const FrameContext& frame) const override;
+  Score Compare(const SignatureState& state, const Observation& obs,
+                const FrameContext& frame) const override;
+  std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
+                                         const FrameContext& frame) const override;
+  void Miss(SignatureState& state, const FrameContext& frame) const override;
+  // The first child (in order) that has a predicted box.
+  bool PredictedBox(const SignatureState& state, BoundingBox* box) const override;
+  // Sums of the children's counters.
+  NumericalHealth health() const override;
+  std::map<std::string, double> Counters() const override;
+
+  int num_children() const { return static_cast<int>(children_.size()); }
+  const SignatureComparator& child(int i) const { return *children_.at(i).comparator; }
+  double weight(int i) const { return children_.at(i).weight; }
+
+ private:
+  std::vector<Child> children_;
+};
+
+// The paper's kinematic + visual fusion: `kinematic` gates, both weighted (default 0.5 / 0.5).
+std::unique_ptr<SimilarityFuser> MakeKinematicVisualFuser(
+    std::unique_ptr<SignatureComparator> kinematic, std::unique_ptr<SignatureComparator> visual,
+    double kinematic_weight = 0.5, double visual_weight = 0.5);
+
+}  // namespace skytrack::tracker

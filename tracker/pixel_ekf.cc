@@ -1,0 +1,211 @@
+#include "tracker/pixel_ekf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace skytrack::tracker {
+namespace {
+
+// Smallest eigenvalue a repaired covariance keeps (px^2).
+constexpr double kMinEigPx2 = 1e-6;
+
+const PixelEkfState& AsPixel(const SignatureState& s) {
+  return static_cast<const PixelEkfState&>(s);
+}
+
+double HRef(double h_px) { return std::max(h_px, 1.0); }
+
+double ImageArea(const FrameContext& frame) {
+  double a = static_cast<double>(frame.image_width_px) * frame.image_height_px;
+  return a > 0 ? a : 1.0;
+}
+
+}  // namespace
+
+bool PixelEkfOptions::IsValid(std::string* error) const {
+  const struct {
+    const char* name;
+    double v;
+  } fields[] = {{"meas_pos_std_px", meas_pos_std_px},
+                {"meas_pos_std_frac", meas_pos_std_frac},
+                {"meas_size_std_px", meas_size_std_px},
+                {"meas_size_std_frac", meas_size_std_frac},
+                {"accel_pos_std_px_s2", accel_pos_std_px_s2},
+                {"accel_pos_std_frac_s2", accel_pos_std_frac_s2},
+                {"accel_size_std_px_s2", accel_size_std_px_s2},
+                {"accel_size_std_frac_s2", accel_size_std_frac_s2},
+                {"init_vel_std_px_s", init_vel_std_px_s},
+                {"init_vel_std_frac_s", init_vel_std_frac_s},
+                {"init_size_rate_std_px_s", init_size_rate_std_px_s},
+                {"init_size_rate_std_frac_s", init_size_rate_std_frac_s}};
+  for (const auto& f : fields) {
+    if (!std::isfinite(f.v) || f.v < 0) {
+      if (error) *error = std::string(f.name) + ": must be finite and >= 0";
+      return false;
+    }
+  }
+  if (meas_pos_std_px <= 0 || meas_size_std_px <= 0) {
+    if (error) *error = "meas_pos_std_px, meas_size_std_px: must be > 0";
+    return false;
+  }
+  if (!std::isfinite(gate_chi2) || gate_chi2 <= 0) {
+    if (error) *error = "gate_chi2: must be finite and > 0";
+    return false;
+  }
+  return true;
+}
+
+Vector4d BoxToMeasurement(const BoundingBox& box) {
+  return Vector4d(box.cx_px(), box.cy_px(), box.w_px, box.h_px);
+}
+
+BoundingBox MeasurementToBox(const Vector4d& z) {
+  BoundingBox b;
+  b.w_px = std::max(z(2), 0.0);
+  b.h_px = std::max(z(3), 0.0);
+  b.x_px = z(0) - 0.5 * b.w_px;
+  b.y_px = z(1) - 0.5 * b.h_px;
+  return b;
+}
+
+PixelEkfComparator::PixelEkfComparator(PixelEkfOptions options) : options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("PixelEkfOptions: " + error);
+}
+
+Matrix8d PixelEkfComparator::Transition(double dt_s) {
+  Matrix8d F = Matrix8d::Identity();
+  F.block<4, 4>(0, 4) = dt_s * Matrix4d::Identity();
+  return F;
+}
+
+Matrix8d PixelEkfComparator::ProcessNoise(double dt_s, double h_ref_px) const {
+  const double h = HRef(h_ref_px);
+  const double a_pos = options_.accel_pos_std_px_s2 + options_.accel_pos_std_frac_s2 * h;
+  const double a_size = options_.accel_size_std_px_s2 + options_.accel_size_std_frac_s2 * h;
+  const double dt2 = dt_s * dt_s, dt3 = dt2 * dt_s, dt4 = dt3 * dt_s;
+  Matrix8d Q = Matrix8d::Zero();
+  // Discrete white-noise acceleration per axis: Gamma = [dt^2/2, dt], Q = Gamma Gamma' a^2.
+  for (int i = 0; i < 4; ++i) {
+    const double a2 = (i < 2 ? a_pos : a_size) * (i < 2 ? a_pos : a_size);
+    Q(i, i) = 0.25 * dt4 * a2;
+    Q(i, i + 4) = Q(i + 4, i) = 0.5 * dt3 * a2;
+    Q(i + 4, i + 4) = dt2 * a2;
+  }
+  return Q;
+}
+
+Matrix4d PixelEkfComparator::MeasurementNoise(double h_ref_px) const {
+  const double h = HRef(h_ref_px);
+  const double sp = options_.meas_pos_std_px + options_.meas_pos_std_frac * h;
+  const double ss = options_.meas_size_std_px + options_.meas_size_std_frac * h;
+  return Vector4d(sp * sp, sp * sp, ss * ss, ss * ss).asDiagonal();
+}
+
+std::unique_ptr<SignatureState> PixelEkfComparator::Initiate(const Observation& obs,
+                                                             const FrameContext& frame) const {
+  auto s = std::make_unique<PixelEkfState>();
+  const Vector4d z = BoxToMeasurement(obs.detection.box);
+  s->x.head<4>() = z;
+  s->x.tail<4>().setZero();
+  const double h = HRef(z(3));
+  const double sv = options_.init_vel_std_px_s + options_.init_vel_std_frac_s * h;
+  const double sr = options_.init_size_rate_std_px_s + options_.init_size_rate_std_frac_s * h;
+  s->P.setZero();
+  s->P.block<4, 4>(0, 0) = MeasurementNoise(h);
+  s->P.block<4, 4>(4, 4) = Vector4d(sv * sv, sv * sv, sr * sr, sr * sr).asDiagonal();
+  s->frame = frame.frame;
+  s->t_s = frame.t_s;
+  s->has_prediction = false;
+  return s;
+}
+
+void PixelEkfComparator::CachePrediction(PixelEkfState& s) const {
+  s.z_pred = s.x.head<4>();
+  s.S = s.P.block<4, 4>(0, 0) + MeasurementNoise(s.x(3));
+  if (!Factor<4>(s.S, kMinEigPx2, &health_, &s.S_factor)) {
+    // Non-finite: reset the state's uncertainty around the last finite box (counted above).
+    Vector8d x = s.x.allFinite() ? s.x : Vector8d::Zero();
+    s.x = x;
+    s.x.tail<4>().setZero();
+    s.P = Matrix8d::Identity() * 1e4;
+    s.z_pred = s.x.head<4>();
+    s.S = s.P.block<4, 4>(0, 0) + MeasurementNoise(s.x(3));
+    Factor<4>(s.S, kMinEigPx2, &health_, &s.S_factor);
+  }
+  s.has_prediction = true;
+}
+
+// Time update (Bar-Shalom et al. 2001, eq. 5.2.3-5/7): x = F x, P = F P F' + Q.
+void PixelEkfComparator::Predict(SignatureState& state, const FrameContext& frame) const {
+  auto& s = static_cast<PixelEkfState&>(state);
+  const double dt = frame.t_s - s.t_s;
+  if (dt != 0) {
+    const Matrix8d F = Transition(dt);
+    const Matrix8d Q = ProcessNoise(std::fabs(dt), s.x(3));
+    s.x = F * s.x;
+    s.P = F * s.P * F.transpose() + Q;
+    if (!RepairCovariance<8>(&s.P, kMinEigPx2, &health_)) s.P = Matrix8d::Identity() * 1e4;
+  }
+  s.frame = frame.frame;
+  s.t_s = frame.t_s;
+  CachePrediction(s);
+}
+
+Score PixelEkfComparator::Compare(const SignatureState& state, const Observation& obs,
+                                  const FrameContext& frame) const {
+  const PixelEkfState* s = &AsPixel(state);
+  PixelEkfState local;
+  if (!s->has_prediction || s->frame != frame.frame) {
+    local = *s;
+    Predict(local, frame);
+    s = &local;
+  }
+  const Vector4d nu = BoxToMeasurement(obs.detection.box) - s->z_pred;
+  Score score;
+  const double d2 = s->S_factor.Mahalanobis2(nu);
+  score.log_likelihood = s->S_factor.LogDensity(nu);
+  score.log_likelihood_null = -2.0 * std::log(ImageArea(frame));
+  score.in_gate = std::isfinite(d2) && d2 <= options_.gate_chi2;
+  return score;
+}
+
+// Measurement update, Joseph form (Bar-Shalom et al. 2001, eq. 5.2.3-18):
+//   K = P H' S^-1, x = x + K nu, P = (I - K H) P (I - K H)' + K R K'.
+std::unique_ptr<SignatureState> PixelEkfComparator::Update(const SignatureState& predicted,
+                                                           const Observation& obs,
+                                                           const FrameContext& frame) const {
+  auto s = std::make_unique<PixelEkfState>(AsPixel(predicted));
+  if (!s->has_prediction || s->frame != frame.frame) Predict(*s, frame);
+  const Vector4d nu = BoxToMeasurement(obs.detection.box) - s->z_pred;
+  const Matrix4d R = MeasurementNoise(s->x(3));
+  // K = P H' S^-1 via the Cholesky factor: solve S K' = H P.
+  const Eigen::Matrix<double, 4, 8> HP = s->P.block<4, 8>(0, 0);
+  Eigen::Matrix<double, 4, 8> Kt =
+      s->S_factor.L.triangularView<Eigen::Lower>().solve(HP);
+  Kt = s->S_factor.L.transpose().triangularView<Eigen::Upper>().solve(Kt);
+  const Eigen::Matrix<double, 8, 4> K = Kt.transpose();
+  s->x += K * nu;
+  Matrix8d IKH = Matrix8d::Identity();
+  IKH.block<8, 4>(0, 0) -= K;
+  s->P = IKH * s->P * IKH.transpose() + K * R * K.transpose();
+  if (!s->x.allFinite()) {
+    ++health_.non_finite;
+    s->x.head<4>() = BoxToMeasurement(obs.detection.box);
+    s->x.tail<4>().setZero();
+    s->P = Matrix8d::Identity() * 1e4;
+  }
+  if (!RepairCovariance<8>(&s->P, kMinEigPx2, &health_)) s->P = Matrix8d::Identity() * 1e4;
+  s->has_prediction = false;
+  return s;
+}
+
+bool PixelEkfComparator::PredictedBox(const SignatureState& state, BoundingBox* box) const {
+  const auto& s = AsPixel(state);
+  if (!s.x.allFinite()) return false;
+  *box = MeasurementToBox(s.x.head<4>());
+  return true;
+}
+
+}  // namespace skytrack::tracker

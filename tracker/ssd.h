@@ -1,0 +1,72 @@
+#pragma once
+// SSD signature comparator: appearance by the sum of squared differences of normalised image chips
+// (the paper's visual baseline, section 5, after Kim and Rehg 2015).
+//
+// Chips are kChipSizePx x kChipSizePx x 3, CV_32F, each channel normalised to zero mean and unit
+// variance (observation.h), so with N = 100*100*3 values
+//   SSD / N = 2 (1 - rho)    (rho: the chips' mean per-channel correlation; 0 identical .. ~2
+//                             unrelated .. 4 inverted).
+// The track keeps a gallery of its most recent chips (default 5); a detection is compared with
+// every gallery chip and the smallest SSD counts. Score (a Gaussian-like likelihood):
+//   log_likelihood      = -(SSD_min / N) / sigma2           (exp(-SSD/(N sigma2)), unnormalised)
+//   log_likelihood_null = -null_ssd_per_value / sigma2      (the level where "same target" and
+//                                                            "other" are equally likely)
+//   llr = (null_ssd_per_value - SSD_min/N) / sigma2
+// Defaults sigma2 = 0.1, null_ssd_per_value = 1.0 (rho = 0.5): llr +10 for identical chips,
+// 0 at rho = 0.5, -10 for unrelated ones.
+// The SSD comparator never gates (in_gate is always true); the kinematic comparator gates.
+// No chip (no images, a detection outside the image, or an empty gallery): a neutral score
+// (log_likelihood = log_likelihood_null, llr 0), counted in Counters()["ssd_no_chip"].
+#include <deque>
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "tracker/comparator.h"
+
+namespace skytrack::tracker {
+
+struct SsdOptions {
+  int gallery_size = 5;             // most recent chips kept per track, >= 1
+  double sigma2 = 0.1;              // scale of SSD/N in the likelihood, > 0
+  double null_ssd_per_value = 1.0;  // SSD/N at which llr = 0, >= 0
+
+  bool IsValid(std::string* error) const;
+};
+
+class SsdState final : public SignatureState {
+ public:
+  std::unique_ptr<SignatureState> Clone() const override {
+    return std::make_unique<SsdState>(*this);
+  }
+  // Most recent last. cv::Mat copies share pixels; chips are never written after creation.
+  std::deque<cv::Mat> gallery;
+};
+
+// Sum of squared differences of two chips of equal size and type.
+double ChipSsd(const cv::Mat& a, const cv::Mat& b);
+
+class SsdComparator final : public SignatureComparator {
+ public:
+  explicit SsdComparator(SsdOptions options = {});
+
+  std::string name() const override { return "ssd"; }
+  std::unique_ptr<SignatureState> Initiate(const Observation& obs,
+                                           const FrameContext& frame) const override;
+  void Predict(SignatureState& state, const FrameContext& frame) const override;
+  Score Compare(const SignatureState& state, const Observation& obs,
+                const FrameContext& frame) const override;
+  std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
+                                         const FrameContext& frame) const override;
+  std::map<std::string, double> Counters() const override;
+
+  const SsdOptions& options() const { return options_; }
+
+ private:
+  SsdOptions options_;
+  mutable long no_chip_ = 0;
+  mutable long size_mismatch_ = 0;
+};
+
+}  // namespace skytrack::tracker
