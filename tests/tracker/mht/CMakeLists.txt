@@ -1,0 +1,1 @@
+skytrack_add_test(test_tracker_mwis SOURCES mwis_test.cc LIBS skytrack_tracker_mht)

@@ -1,0 +1,623 @@
+#include "tracker/mht/mht.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "tracker/mht/mwis.h"
+
+namespace skytrack::tracker {
+
+namespace {
+
+// Longest decision window: n_scan + 1 frames.
+constexpr int kMaxWindow = 16;
+constexpr int32_t kMiss = -1;    // the leaf missed on that frame
+constexpr int32_t kAbsent = -2;  // the tree did not exist yet on that frame
+
+template <typename T>
+std::string Bad(const char* field, T value, const char* rule) {
+  std::ostringstream s;
+  s << field << ": " << value << ": " << rule;
+  return s.str();
+}
+
+}  // namespace
+
+std::string MhtOptions::Validate() const {
+  if (n_scan < 0 || n_scan > kMaxWindow - 1) return Bad("n_scan", n_scan, "must be in [0, 15]");
+  if (max_leaves_per_tree < 1) return Bad("max_leaves_per_tree", max_leaves_per_tree, "must be >= 1");
+  if (!(detection_probability > 0 && detection_probability < 1)) {
+    return Bad("detection_probability", detection_probability, "must be in (0, 1)");
+  }
+  if (!std::isfinite(log_new_target_vs_clutter)) {
+    return Bad("log_new_target_vs_clutter", log_new_target_vs_clutter, "must be finite");
+  }
+  if (!std::isfinite(confirm_score)) return Bad("confirm_score", confirm_score, "must be finite");
+  if (confirm_hits < 1) return Bad("confirm_hits", confirm_hits, "must be >= 1");
+  if (max_consecutive_misses < 0) {
+    return Bad("max_consecutive_misses", max_consecutive_misses, "must be >= 0");
+  }
+  if (!std::isfinite(tentative_delete_score)) {
+    return Bad("tentative_delete_score", tentative_delete_score, "must be finite");
+  }
+  if (!(solver_budget_ms > 0) || !std::isfinite(solver_budget_ms)) {
+    return Bad("solver_budget_ms", solver_budget_ms, "must be finite and > 0");
+  }
+  return {};
+}
+
+namespace {
+
+// A track hypothesis: the leaf of a track tree. Its path inside the decision window is det[]
+// (indexed by ring slot = step % window); older frames are fixed in the tree's committed path.
+struct Leaf {
+  std::unique_ptr<SignatureState> state;
+  double score = 0;
+  int tree = 0;             // index into trees_
+  int hits = 0;             // detections on the whole path (root included)
+  int misses_run = 0;       // consecutive misses at the end of the path
+  bool selected = false;    // in the current best global hypothesis
+  std::array<int32_t, kMaxWindow> det;
+  // Predicted box of missed frames (only filled when output_missed_frames).
+  std::array<std::array<float, 4>, kMaxWindow> miss_box{};
+};
+
+struct Tree {
+  int id = 0;
+  bool ever_confirmed = false;
+  bool alive = true;
+  double best_score = 0;
+  int leaf_begin = 0, leaf_end = 0;  // its leaves in leaves_
+  // Frames already decided (older than the window). is_miss rows are kept only when
+  // output_missed_frames; trailing misses are dropped at output.
+  std::vector<TrackBox> committed;
+  std::vector<char> committed_miss;
+};
+
+// A branch before it becomes a leaf: parent leaf, detection (or kMiss), score.
+struct Candidate {
+  int parent;
+  int32_t det;
+  double score;
+};
+
+class MhtAssociator final : public Associator {
+ public:
+  MhtAssociator(const MhtOptions& options, std::unique_ptr<SignatureComparator> scorer)
+      : opt_(options), scorer_(std::move(scorer)) {
+    const std::string error = opt_.Validate();
+    if (!error.empty()) throw std::invalid_argument("MhtOptions: " + error);
+    if (!scorer_) throw std::invalid_argument("MakeMhtAssociator: the comparator is null");
+    window_ = opt_.n_scan + 1;
+    log_pd_ = std::log(opt_.detection_probability);
+    log_miss_ = std::log1p(-opt_.detection_probability);
+    ring_.resize(window_);
+  }
+
+  std::string name() const override { return "mht-" + scorer_->name(); }
+  void ProcessFrame(const FrameInput& frame) override;
+  std::vector<TrackBox> Finish() override;
+  std::map<std::string, double> Stats() const override;
+
+ private:
+  struct FrameRecord {
+    int step = -1;
+    int frame = 0;
+    std::vector<Detection> dets;
+    int key_offset = 0;  // first key id of this frame's detections in the current window
+  };
+
+  void Branch(const FrameInput& frame, int slot);
+  void StartTrees(const FrameInput& frame, int slot);
+  void UpdateTreeStatus();
+  void Compact();
+  void SolveGlobalHypothesis();
+  void Commit(int step);
+  void RetireTree(Tree& tree);
+  int KeyOf(int slot, int32_t det) const { return ring_[slot].key_offset + det; }
+
+  MhtOptions opt_;
+  std::unique_ptr<SignatureComparator> scorer_;
+  int window_ = 1;
+  double log_pd_ = 0, log_miss_ = 0;
+  int step_ = -1;           // index of the last processed frame (0-based)
+  int next_tree_id_ = 1;
+  std::vector<FrameRecord> ring_;
+  std::vector<Tree> trees_;
+  std::vector<Leaf> leaves_, next_leaves_;
+  std::vector<TrackBox> finished_;  // output rows of trees retired so far
+  bool finished_called_ = false;
+
+  // Scratch (kept between frames to avoid reallocation).
+  std::vector<Candidate> candidates_;
+  std::vector<int> order_;
+  std::vector<int> uf_parent_, key_first_tree_, cluster_of_tree_, cluster_ids_;
+  std::vector<int> tree_order_;
+  std::vector<char> claimed_;
+  mht::MwisProblem problem_;
+  mht::MwisSolver solver_;
+  mht::MwisResult result_;
+  std::vector<int> item_leaf_, item_keys_;
+
+  // Statistics.
+  long frames_ = 0, trees_created_ = 0, trees_confirmed_ = 0;
+  double leaves_sum_ = 0, leaves_max_ = 0, clusters_sum_ = 0, clusters_max_ = 0;
+  double cluster_leaves_max_ = 0;
+  long mwis_exact_ = 0, mwis_fallbacks_ = 0, compare_calls_ = 0, non_finite_scores_ = 0;
+  double solver_ms_total_ = 0, solver_ms_max_ = 0;
+};
+
+// Union-find with path halving over tree indices.
+int Find(std::vector<int>& parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+void MhtAssociator::ProcessFrame(const FrameInput& frame) {
+  if (finished_called_) throw std::logic_error("MhtAssociator: ProcessFrame after Finish");
+  ++step_;
+  ++frames_;
+  const int slot = step_ % window_;
+  // The slot's previous frame (step_ - window_) was committed on the previous step.
+  FrameRecord& rec = ring_[slot];
+  rec.step = step_;
+  rec.frame = frame.context.frame;
+  rec.dets.clear();
+  for (const Observation& o : frame.observations) rec.dets.push_back(o.detection);
+
+  Branch(frame, slot);
+  StartTrees(frame, slot);
+  UpdateTreeStatus();
+  Compact();
+  SolveGlobalHypothesis();
+  if (step_ - opt_.n_scan >= 0) Commit(step_ - opt_.n_scan);
+  Compact();
+
+  const double n_leaves = static_cast<double>(leaves_.size());
+  leaves_sum_ += n_leaves;
+  leaves_max_ = std::max(leaves_max_, n_leaves);
+}
+
+// Predict every leaf once, score it against every detection, keep the best children per tree.
+// Child score (Blackman 2004 eq. 9; Kim and Rehg 2015 eq. 2): parent + log P_D + llr for a
+// detection in the gate, parent + log(1 - P_D) for the missed-detection branch.
+void MhtAssociator::Branch(const FrameInput& frame, int slot) {
+  const FrameContext& ctx = frame.context;
+  const auto& obs = frame.observations;
+  const int n_obs = static_cast<int>(obs.size());
+  next_leaves_.clear();
+  for (Tree& tree : trees_) {
+    candidates_.clear();
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+      Leaf& leaf = leaves_[l];
+      scorer_->Predict(*leaf.state, ctx);
+      for (int j = 0; j < n_obs; ++j) {
+        const Score s = scorer_->Compare(*leaf.state, obs[j], ctx);
+        ++compare_calls_;
+        if (!s.in_gate) continue;
+        const double llr = s.llr();
+        if (!std::isfinite(llr)) {
+          ++non_finite_scores_;
+          continue;
+        }
+        candidates_.push_back({l, j, leaf.score + log_pd_ + llr});
+      }
+      if (leaf.misses_run + 1 <= opt_.max_consecutive_misses) {
+        candidates_.push_back({l, kMiss, leaf.score + log_miss_});
+      }
+    }
+    const int first = static_cast<int>(next_leaves_.size());
+    tree.leaf_begin = tree.leaf_end = first;
+    if (candidates_.empty()) {
+      // Every leaf ran past max_consecutive_misses: the tree ends. Its best leaf's detections
+      // still in the window (only when max_consecutive_misses < n_scan) are kept for output.
+      int best = tree.leaf_begin;
+      for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+        if (leaves_[l].score > leaves_[best].score) best = l;
+      }
+      for (int s = std::max(0, step_ - opt_.n_scan); s < step_; ++s) {
+        const int32_t d = leaves_[best].det[s % window_];
+        const FrameRecord& r = ring_[s % window_];
+        if (d >= 0) {
+          tree.committed.push_back({r.frame, tree.id, r.dets[d].box, r.dets[d].score});
+          tree.committed_miss.push_back(0);
+        }
+      }
+      tree.alive = false;
+      continue;
+    }
+    // Keep the max_leaves_per_tree best (ties: parent, then detection, for determinism).
+    const auto better = [](const Candidate& a, const Candidate& b) {
+      if (a.score != b.score) return a.score > b.score;
+      if (a.parent != b.parent) return a.parent < b.parent;
+      return a.det < b.det;
+    };
+    const size_t keep = std::min<size_t>(candidates_.size(), opt_.max_leaves_per_tree);
+    if (keep < candidates_.size()) {
+      std::nth_element(candidates_.begin(), candidates_.begin() + keep, candidates_.end(), better);
+      candidates_.resize(keep);
+    }
+    std::sort(candidates_.begin(), candidates_.end(), better);
+    // Detection children first (they read the parent state), then misses (they take it over).
+    for (const Candidate& c : candidates_) {
+      if (c.det == kMiss) continue;
+      const Leaf& parent = leaves_[c.parent];
+      Leaf child;
+      child.state = scorer_->Update(*parent.state, obs[c.det], ctx);
+      child.score = c.score;
+      child.tree = parent.tree;
+      child.hits = parent.hits + 1;
+      child.misses_run = 0;
+      child.det = parent.det;
+      child.miss_box = parent.miss_box;
+      child.det[slot] = c.det;
+      next_leaves_.push_back(std::move(child));
+    }
+    for (const Candidate& c : candidates_) {
+      if (c.det != kMiss) continue;
+      Leaf& parent = leaves_[c.parent];
+      Leaf child;
+      scorer_->Miss(*parent.state, ctx);
+      if (opt_.output_missed_frames) {
+        BoundingBox b;
+        if (scorer_->PredictedBox(*parent.state, &b)) {
+          child.miss_box[slot] = {static_cast<float>(b.x_px), static_cast<float>(b.y_px),
+                                  static_cast<float>(b.w_px), static_cast<float>(b.h_px)};
+        } else {
+          child.miss_box[slot] = {0, 0, -1, -1};
+        }
+      }
+      child.state = std::move(parent.state);
+      child.score = c.score;
+      child.tree = parent.tree;
+      child.hits = parent.hits;
+      child.misses_run = parent.misses_run + 1;
+      child.det = parent.det;
+      const auto mb = child.miss_box[slot];
+      child.miss_box = parent.miss_box;
+      child.miss_box[slot] = mb;
+      child.det[slot] = kMiss;
+      next_leaves_.push_back(std::move(child));
+    }
+    tree.leaf_end = static_cast<int>(next_leaves_.size());
+  }
+  std::swap(leaves_, next_leaves_);
+  next_leaves_.clear();
+}
+
+// One new tree per detection (Kim and Rehg 2015 sec. 2.1), scored log(beta_NT / beta_FT).
+void MhtAssociator::StartTrees(const FrameInput& frame, int slot) {
+  for (size_t j = 0; j < frame.observations.size(); ++j) {
+    Tree tree;
+    tree.id = next_tree_id_++;
+    tree.leaf_begin = static_cast<int>(leaves_.size());
+    Leaf leaf;
+    leaf.state = scorer_->Initiate(frame.observations[j], frame.context);
+    leaf.score = opt_.log_new_target_vs_clutter;
+    leaf.tree = static_cast<int>(trees_.size());
+    leaf.hits = 1;
+    leaf.det.fill(kAbsent);
+    leaf.det[slot] = static_cast<int32_t>(j);
+    leaves_.push_back(std::move(leaf));
+    tree.leaf_end = static_cast<int>(leaves_.size());
+    trees_.push_back(std::move(tree));
+    ++trees_created_;
+  }
+}
+
+// Confirmation (score and hits) and deletion of tentative trees that fell below the threshold.
+void MhtAssociator::UpdateTreeStatus() {
+  for (Tree& tree : trees_) {
+    if (!tree.alive) continue;
+    double best = -std::numeric_limits<double>::infinity();
+    bool confirm = false;
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+      const Leaf& leaf = leaves_[l];
+      best = std::max(best, leaf.score);
+      if (leaf.score >= opt_.confirm_score && leaf.hits >= opt_.confirm_hits) confirm = true;
+    }
+    tree.best_score = best;
+    if (confirm && !tree.ever_confirmed) {
+      tree.ever_confirmed = true;
+      ++trees_confirmed_;
+    }
+    if (!tree.ever_confirmed && best < opt_.tentative_delete_score) tree.alive = false;
+  }
+}
+
+// Output rows of a tree that leaves the forest (only trees that were ever confirmed): its
+// committed path without trailing misses.
+void MhtAssociator::RetireTree(Tree& tree) {
+  if (!tree.ever_confirmed) return;
+  size_t end = tree.committed.size();
+  while (end > 0 && tree.committed_miss[end - 1]) --end;
+  for (size_t i = 0; i < end; ++i) finished_.push_back(tree.committed[i]);
+}
+
+// Removes dead trees and the leaves of dead trees or leaves marked by score = NaN, keeping
+// the grouping of leaves by tree.
+void MhtAssociator::Compact() {
+  size_t t_out = 0;
+  size_t l_out = 0;
+  for (size_t t = 0; t < trees_.size(); ++t) {
+    Tree& tree = trees_[t];
+    int begin = static_cast<int>(l_out);
+    if (tree.alive) {
+      for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+        if (std::isnan(leaves_[l].score)) continue;
+        leaves_[l].tree = static_cast<int>(t_out);
+        if (static_cast<size_t>(l) != l_out) leaves_[l_out] = std::move(leaves_[l]);
+        ++l_out;
+      }
+      if (static_cast<int>(l_out) == begin) tree.alive = false;
+    }
+    if (!tree.alive) {
+      RetireTree(tree);
+      l_out = begin;
+      continue;
+    }
+    tree.leaf_begin = begin;
+    tree.leaf_end = static_cast<int>(l_out);
+    if (t != t_out) trees_[t_out] = std::move(tree);
+    ++t_out;
+  }
+  trees_.resize(t_out);
+  // Leaves past l_out hold moved-from or dead states; release them.
+  while (leaves_.size() > l_out) leaves_.pop_back();
+}
+
+// Best global hypothesis: MWIS of the positive-score leaves (see mht.h), per cluster.
+void MhtAssociator::SolveGlobalHypothesis() {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const auto deadline =
+      start + std::chrono::duration_cast<Clock::duration>(
+                  std::chrono::duration<double, std::milli>(opt_.solver_budget_ms));
+  // Key ids for every detection of the window.
+  int num_keys = 0;
+  for (int s = 0; s < window_; ++s) {
+    ring_[s].key_offset = num_keys;
+    if (ring_[s].step >= 0 && ring_[s].step > step_ - window_) {
+      num_keys += static_cast<int>(ring_[s].dets.size());
+    }
+  }
+  const int n_trees = static_cast<int>(trees_.size());
+  for (Leaf& leaf : leaves_) leaf.selected = false;
+  // Clusters: union the trees whose positive leaves share a detection.
+  uf_parent_.resize(n_trees);
+  std::iota(uf_parent_.begin(), uf_parent_.end(), 0);
+  key_first_tree_.assign(num_keys, -1);
+  for (const Leaf& leaf : leaves_) {
+    if (!(leaf.score > 0)) continue;
+    for (int s = 0; s < window_; ++s) {
+      if (leaf.det[s] < 0) continue;
+      int& first = key_first_tree_[KeyOf(s, leaf.det[s])];
+      if (first < 0) {
+        first = leaf.tree;
+      } else {
+        const int a = Find(uf_parent_, first), b = Find(uf_parent_, leaf.tree);
+        if (a != b) uf_parent_[std::max(a, b)] = std::min(a, b);
+      }
+    }
+  }
+  // Number the clusters that have a positive leaf; count their leaves.
+  cluster_of_tree_.assign(n_trees, -1);
+  std::vector<int>& cluster_size = cluster_ids_;
+  cluster_size.clear();
+  std::vector<int> root_cluster(n_trees, -1);
+  for (const Leaf& leaf : leaves_) {
+    if (!(leaf.score > 0)) continue;
+    const int r = Find(uf_parent_, leaf.tree);
+    if (root_cluster[r] < 0) {
+      root_cluster[r] = static_cast<int>(cluster_size.size());
+      cluster_size.push_back(0);
+    }
+    cluster_of_tree_[leaf.tree] = root_cluster[r];
+    ++cluster_size[root_cluster[r]];
+  }
+  const int n_clusters = static_cast<int>(cluster_size.size());
+  // Trees of each cluster, contiguous (counting sort by cluster id keeps tree order).
+  std::vector<int> cluster_begin(n_clusters + 1, 0);
+  for (int t = 0; t < n_trees; ++t) {
+    if (cluster_of_tree_[t] >= 0) ++cluster_begin[cluster_of_tree_[t] + 1];
+  }
+  for (int c = 0; c < n_clusters; ++c) cluster_begin[c + 1] += cluster_begin[c];
+  tree_order_.resize(cluster_begin[n_clusters]);
+  {
+    std::vector<int> cursor(cluster_begin.begin(), cluster_begin.end() - 1);
+    for (int t = 0; t < n_trees; ++t) {
+      if (cluster_of_tree_[t] >= 0) tree_order_[cursor[cluster_of_tree_[t]]++] = t;
+    }
+  }
+  // Smallest clusters first, so a tripped budget hits as few as possible.
+  order_.resize(n_clusters);
+  std::iota(order_.begin(), order_.end(), 0);
+  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+    return cluster_size[a] < cluster_size[b] || (cluster_size[a] == cluster_size[b] && a < b);
+  });
+  std::vector<int> local_key(num_keys, -1);
+  std::vector<int> touched_keys;
+  bool budget_spent = false;
+  for (int c : order_) {
+    cluster_leaves_max_ = std::max(cluster_leaves_max_, static_cast<double>(cluster_size[c]));
+    const int tb = cluster_begin[c], te = cluster_begin[c + 1];
+    if (te - tb == 1) {
+      // One tree: its best positive leaf (leaves of one tree all conflict).
+      const Tree& tree = trees_[tree_order_[tb]];
+      int best = -1;
+      for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+        if (leaves_[l].score > 0 && (best < 0 || leaves_[l].score > leaves_[best].score)) best = l;
+      }
+      leaves_[best].selected = true;
+      ++mwis_exact_;
+      continue;
+    }
+    // Build the cluster's problem with local group and key ids.
+    problem_.Clear();
+    item_leaf_.clear();
+    touched_keys.clear();
+    for (int q = tb; q < te; ++q) {
+      const Tree& tree = trees_[tree_order_[q]];
+      for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+        const Leaf& leaf = leaves_[l];
+        if (!(leaf.score > 0)) continue;
+        item_keys_.clear();
+        for (int s = 0; s < window_; ++s) {
+          if (leaf.det[s] < 0) continue;
+          int& lk = local_key[KeyOf(s, leaf.det[s])];
+          if (lk < 0) {
+            lk = static_cast<int>(touched_keys.size());
+            touched_keys.push_back(KeyOf(s, leaf.det[s]));
+          }
+          item_keys_.push_back(lk);
+        }
+        problem_.AddItem(leaf.score, q - tb, item_keys_.data(), static_cast<int>(item_keys_.size()));
+        item_leaf_.push_back(l);
+      }
+    }
+    for (int k : touched_keys) local_key[k] = -1;
+    if (!budget_spent && Clock::now() < deadline) {
+      solver_.Solve(problem_, deadline, &result_);
+    } else {
+      solver_.SolveGreedy(problem_, &result_);
+    }
+    if (result_.exact) {
+      ++mwis_exact_;
+    } else {
+      ++mwis_fallbacks_;
+      budget_spent = true;
+    }
+    for (int i : result_.chosen) leaves_[item_leaf_[i]].selected = true;
+  }
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  solver_ms_total_ += ms;
+  solver_ms_max_ = std::max(solver_ms_max_, ms);
+  clusters_sum_ += n_clusters;
+  clusters_max_ = std::max(clusters_max_, static_cast<double>(n_clusters));
+}
+
+// N-scan pruning at `step` (Kim and Rehg 2015 sec. 2.4): fix each tree's decision on that frame.
+// Trees of the global hypothesis keep the branches through their selected leaf's node; the
+// other trees, best first, keep those through their best leaf whose detection on that frame is
+// not already taken; a tree with no such leaf is deleted. Leaves to drop get score = NaN.
+void MhtAssociator::Commit(int step) {
+  const int slot = step % window_;
+  FrameRecord& rec = ring_[slot];
+  claimed_.assign(rec.dets.size(), 0);
+  const auto keep_through = [&](Tree& tree, int32_t det) {
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+      if (leaves_[l].det[slot] != det) leaves_[l].score = std::numeric_limits<double>::quiet_NaN();
+    }
+    if (det >= 0) {
+      claimed_[det] = 1;
+      tree.committed.push_back({rec.frame, tree.id, rec.dets[det].box, rec.dets[det].score});
+      tree.committed_miss.push_back(0);
+    } else if (det == kMiss && opt_.output_missed_frames) {
+      // The miss box is the same in every kept leaf (same node); take the first.
+      const auto& mb = leaves_[tree.leaf_begin].miss_box[slot];
+      if (mb[2] >= 0) {
+        tree.committed.push_back({rec.frame, tree.id, {mb[0], mb[1], mb[2], mb[3]}, 0.0});
+        tree.committed_miss.push_back(1);
+      }
+    }
+  };
+  // Trees of the global hypothesis first.
+  tree_order_.clear();
+  for (size_t t = 0; t < trees_.size(); ++t) {
+    Tree& tree = trees_[t];
+    int sel = -1;
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+      if (leaves_[l].selected) sel = l;
+    }
+    if (sel >= 0) {
+      if (leaves_[sel].det[slot] != kAbsent) keep_through(tree, leaves_[sel].det[slot]);
+    } else {
+      tree_order_.push_back(static_cast<int>(t));
+    }
+  }
+  // Then the others, by decreasing best score (ties: older tree first).
+  std::sort(tree_order_.begin(), tree_order_.end(), [&](int a, int b) {
+    if (trees_[a].best_score != trees_[b].best_score) return trees_[a].best_score > trees_[b].best_score;
+    return a < b;
+  });
+  for (int t : tree_order_) {
+    Tree& tree = trees_[t];
+    int best = -1;
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+      const int32_t d = leaves_[l].det[slot];
+      if (d >= 0 && claimed_[d]) continue;
+      if (best < 0 || leaves_[l].score > leaves_[best].score) best = l;
+    }
+    if (best < 0) {
+      tree.alive = false;
+      continue;
+    }
+    if (leaves_[best].det[slot] != kAbsent) keep_through(tree, leaves_[best].det[slot]);
+  }
+}
+
+std::vector<TrackBox> MhtAssociator::Finish() {
+  if (!finished_called_) {
+    finished_called_ = true;
+    // Resolve the delayed decisions: commit every frame still in the window, oldest first.
+    for (int s = std::max(0, step_ - opt_.n_scan + 1); s <= step_; ++s) {
+      Commit(s);
+      Compact();
+    }
+    for (Tree& tree : trees_) {
+      tree.alive = false;
+      RetireTree(tree);
+    }
+    trees_.clear();
+    leaves_.clear();
+    std::sort(finished_.begin(), finished_.end(), [](const TrackBox& a, const TrackBox& b) {
+      return a.frame != b.frame ? a.frame < b.frame : a.id < b.id;
+    });
+  }
+  return finished_;
+}
+
+std::map<std::string, double> MhtAssociator::Stats() const {
+  std::map<std::string, double> s;
+  const double f = frames_ > 0 ? static_cast<double>(frames_) : 1.0;
+  s["frames"] = static_cast<double>(frames_);
+  s["trees"] = static_cast<double>(trees_.size());
+  s["trees_created"] = static_cast<double>(trees_created_);
+  s["trees_confirmed"] = static_cast<double>(trees_confirmed_);
+  s["hypotheses_mean"] = leaves_sum_ / f;
+  s["hypotheses_max"] = leaves_max_;
+  s["clusters_mean"] = clusters_sum_ / f;
+  s["clusters_max"] = clusters_max_;
+  s["cluster_leaves_max"] = cluster_leaves_max_;
+  s["mwis_exact"] = static_cast<double>(mwis_exact_);
+  s["mwis_fallbacks"] = static_cast<double>(mwis_fallbacks_);
+  s["solver_ms_total"] = solver_ms_total_;
+  s["solver_ms_max"] = solver_ms_max_;
+  s["compare_calls"] = static_cast<double>(compare_calls_);
+  s["non_finite_scores"] = static_cast<double>(non_finite_scores_);
+  const NumericalHealth h = scorer_->health();
+  s["non_positive_definite"] = static_cast<double>(h.non_positive_definite);
+  s["non_finite"] = static_cast<double>(h.non_finite);
+  return s;
+}
+
+}  // namespace
+
+std::unique_ptr<Associator> MakeMhtAssociator(const MhtOptions& options,
+                                              std::unique_ptr<SignatureComparator> scorer) {
+  return std::make_unique<MhtAssociator>(options, std::move(scorer));
+}
+
+}  // namespace skytrack::tracker

@@ -1,0 +1,81 @@
+#pragma once
+// Maximum weighted independent set (MWIS) for one cluster of MHT track trees.
+//
+// Items are track hypotheses (leaves) with positive weights, grouped by tree: at most one item per
+// group may be chosen (leaves of one tree are alternatives). Two items also conflict when they
+// share a key (a detection of some frame). The solver exploits the group structure: a depth-first
+// branch and bound that branches per group over "one of its items, in decreasing weight" and
+// "none", with the upper bound
+//   current weight + sum over undecided groups of the heaviest item compatible with the choices,
+// which is admissible (each undecided group adds at most one item, and an item incompatible now
+// stays incompatible deeper in the search). Groups are ordered by decreasing heaviest item, the
+// incumbent starts from the greedy + 1-swap solution. Exact unless the deadline stops it.
+// Reference: Papageorgiou and Salpukas, "The maximum weight independent set problem for data
+// association in multiple hypothesis tracking", 2009 (MWIS formulation of the global hypothesis).
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+namespace skytrack::tracker::mht {
+
+// One cluster's problem in compact form (indices are local to the cluster).
+struct MwisProblem {
+  std::vector<double> weight;     // per item, > 0
+  std::vector<int> group;         // per item, in [0, num_groups)
+  std::vector<int> key_begin;     // per item i, its keys are keys[key_begin[i] .. key_begin[i+1])
+  std::vector<int> keys;          // key ids in [0, num_keys)
+  int num_groups = 0;
+  int num_keys = 0;
+
+  int num_items() const { return static_cast<int>(weight.size()); }
+  void Clear();
+  // Appends an item; keys must be distinct within an item.
+  void AddItem(double w, int group_id, const int* item_keys, int num_item_keys);
+};
+
+struct MwisResult {
+  std::vector<int> chosen;  // item indices, increasing
+  double weight = 0;
+  bool exact = false;       // true when the branch and bound finished (proved optimal)
+  int64_t nodes = 0;        // branch-and-bound nodes visited
+};
+
+// Reusable solver (keeps its buffers between calls: no allocation in steady state).
+class MwisSolver final {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  // Exact branch and bound; stops at `deadline` and returns the best set found (exact = false).
+  void Solve(const MwisProblem& problem, Clock::time_point deadline, MwisResult* result);
+  // Greedy by decreasing weight, then 1-swap local search (insert one item, remove the chosen
+  // items it conflicts with, when that gains weight) until no move improves. Never exact.
+  void SolveGreedy(const MwisProblem& problem, MwisResult* result);
+
+ private:
+  void Prepare(const MwisProblem& problem);
+  void Greedy(const MwisProblem& problem);
+  void Search(int depth, double current);
+  bool Compatible(int item) const;
+  void Choose(int item, int delta);
+
+  const MwisProblem* p_ = nullptr;
+  // Groups ordered for branching; items of each group sorted by decreasing weight.
+  std::vector<int> group_order_, group_items_begin_, group_items_;
+  std::vector<double> suffix_max_;   // sum of heaviest items of groups order[d..]
+  std::vector<int> key_use_;         // number of chosen items holding each key
+  std::vector<int> stack_, best_;
+  std::vector<int> key_owner_, group_owner_;  // greedy / local search
+  std::vector<int> by_weight_, conflicts_;
+  double best_weight_ = 0;
+  int64_t nodes_ = 0;
+  bool timed_out_ = false;
+  Clock::time_point deadline_;
+};
+
+// Exhaustive search over all subsets, for tests (num_items <= 24).
+MwisResult SolveMwisBruteForce(const MwisProblem& problem);
+
+// True when `chosen` picks at most one item per group and no two chosen items share a key.
+bool IsIndependent(const MwisProblem& problem, const std::vector<int>& chosen);
+
+}  // namespace skytrack::tracker::mht
