@@ -1,6 +1,5 @@
 #include "geometry/attitude.h"
 
-#include <algorithm>
 #include <cmath>
 
 namespace skytrack::geometry {
@@ -38,9 +37,7 @@ Eigen::Matrix3d RotationFromEulerZYX(const EulerZYX& e) {
 
 EulerZYX EulerZYXFromRotation(const Eigen::Matrix3d& R) {
   EulerZYX e;
-  const double sb = std::clamp(-R(2, 0), -1.0, 1.0);
-  e.pitch_rad = std::asin(sb);
-  // cos(pitch) from the other two entries of the first column/last row is better conditioned.
+  // cos(pitch) from the first column; atan2 keeps pitch accurate near +-90 deg (asin does not).
   const double cb = std::hypot(R(0, 0), R(1, 0));
   if (cb > 1e-12) {
     e.yaw_rad = std::atan2(R(1, 0), R(0, 0));
@@ -48,6 +45,7 @@ EulerZYX EulerZYXFromRotation(const Eigen::Matrix3d& R) {
     e.pitch_rad = std::atan2(-R(2, 0), cb);
   } else {
     // Gimbal lock: only yaw +/- roll is defined; put it all in yaw (R01 = -sin(yaw), R11 = cos).
+    e.pitch_rad = std::copysign(0.5 * kPi, -R(2, 0));
     e.roll_rad = 0;
     e.yaw_rad = std::atan2(-R(0, 1), R(1, 1));
   }
