@@ -1,2 +1,12 @@
-add_library(skytrack_eval INTERFACE)
-target_link_libraries(skytrack_eval INTERFACE skytrack_core)
+# eval: linear assignment, HOTA, CLEAR MOT, identity metrics, EAO (oUID, aUID). Depends on core.
+add_library(skytrack_eval
+  assignment.cc
+  sequence.cc
+  hota.cc
+  clear.cc
+  identity.cc
+  eao.cc
+  evaluate.cc
+)
+target_link_libraries(skytrack_eval PUBLIC skytrack_core nlohmann_json::nlohmann_json
+  PRIVATE skytrack_warnings)
