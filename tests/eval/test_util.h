@@ -1,0 +1,28 @@
+#pragma once
+// Small inline fixtures for the metric tests: 10 x 10 gt boxes and tracker boxes with chosen IoU.
+#include <vector>
+
+#include "core/types.h"
+
+namespace skytrack::eval::testing {
+
+// A 10 x 10 ground-truth box at x = x0_px.
+inline GroundTruthBox Gt(int frame, int id, double x0_px, bool consider = true) {
+  GroundTruthBox g;
+  g.frame = frame;
+  g.id = id;
+  g.box = {x0_px, 0, 10, 10};
+  g.consider = consider;
+  return g;
+}
+
+// A tracker box inside the gt box at x0_px with IoU = iou (height 10 * iou, same top-left).
+inline TrackBox Tr(int frame, int id, double x0_px, double iou) {
+  TrackBox t;
+  t.frame = frame;
+  t.id = id;
+  t.box = {x0_px, 0, 10, 10 * iou};
+  return t;
+}
+
+}  // namespace skytrack::eval::testing
