@@ -229,7 +229,51 @@ struct Scenario {
 
 // Default mesh file for an entity kind (relative to assets_dir).
 std::string DefaultMesh(EntityKind kind);
+// Default mesh file for an occluder kind: building.gltf, tree.gltf, wall.gltf.
+std::string DefaultMesh(OccluderKind kind);
 // Default speed for an entity kind, m/s.
 double DefaultSpeed(EntityKind kind);
+
+// Enum <-> YAML name (lowercase snake_case, e.g. "height_field", "counter_clockwise").
+// FromString returns false (and leaves *out alone) for an unknown name.
+const char* ToString(TerrainKind v);
+const char* ToString(OccluderKind v);
+const char* ToString(EntityKind v);
+const char* ToString(FlightPattern v);
+const char* ToString(TurnDirection v);
+const char* ToString(GimbalMode v);
+const char* ToString(ZoomInterpolation v);
+const char* ToString(EventKind v);
+bool FromString(const std::string& name, TerrainKind* out);
+bool FromString(const std::string& name, OccluderKind* out);
+bool FromString(const std::string& name, EntityKind* out);
+bool FromString(const std::string& name, FlightPattern* out);
+bool FromString(const std::string& name, TurnDirection* out);
+bool FromString(const std::string& name, GimbalMode* out);
+bool FromString(const std::string& name, ZoomInterpolation* out);
+bool FromString(const std::string& name, EventKind* out);
+
+// Exact, field-by-field equality of everything a YAML file can say. Scenario::source_file (where
+// it was read from) is not part of the comparison.
+bool operator==(const Origin& a, const Origin& b);
+bool operator==(const ImageSize& a, const ImageSize& b);
+bool operator==(const TerrainSpec& a, const TerrainSpec& b);
+bool operator==(const RoadSpec& a, const RoadSpec& b);
+bool operator==(const OccluderSpec& a, const OccluderSpec& b);
+bool operator==(const Appearance& a, const Appearance& b);
+bool operator==(const Waypoint& a, const Waypoint& b);
+bool operator==(const FollowSpec& a, const FollowSpec& b);
+bool operator==(const EntitySpec& a, const EntitySpec& b);
+bool operator==(const WindSpec& a, const WindSpec& b);
+bool operator==(const PlatformSpec& a, const PlatformSpec& b);
+bool operator==(const GimbalKeyframe& a, const GimbalKeyframe& b);
+bool operator==(const GimbalSpec& a, const GimbalSpec& b);
+bool operator==(const ZoomKeyframe& a, const ZoomKeyframe& b);
+bool operator==(const CameraSpec& a, const CameraSpec& b);
+bool operator==(const DetectorSpec& a, const DetectorSpec& b);
+bool operator==(const EventSpec& a, const EventSpec& b);
+bool operator==(const LightingSpec& a, const LightingSpec& b);
+bool operator==(const Scenario& a, const Scenario& b);
+inline bool operator!=(const Scenario& a, const Scenario& b) { return !(a == b); }
 
 }  // namespace skytrack::scenario
