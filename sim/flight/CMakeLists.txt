@@ -1,0 +1,13 @@
+# sim/flight: fixed-wing platform, gimbal, zoom schedule, camera assembly, MISB metadata rows.
+# Depends on geometry and the scenario types (scenario/scenario.h, structs only: no link).
+add_library(skytrack_flight
+  flight.cc
+  gimbal.cc
+  platform.cc
+  sensor.cc
+  zoom.cc
+)
+target_include_directories(skytrack_flight PUBLIC ${SKYTRACK_ROOT})
+target_link_libraries(skytrack_flight
+  PUBLIC skytrack_geometry
+  PRIVATE skytrack_warnings)

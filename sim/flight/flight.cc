@@ -1,0 +1,64 @@
+#include "sim/flight/flight.h"
+
+#include <stdexcept>
+
+namespace skytrack::flight {
+namespace {
+
+int FollowIndex(const scenario::Scenario& s) {
+  if (s.gimbal.mode != scenario::GimbalMode::kFollow) return -1;
+  for (size_t i = 0; i < s.entities.size(); ++i)
+    if (s.entities[i].id == s.gimbal.follow_entity) return static_cast<int>(i);
+  throw std::invalid_argument("gimbal: follow_entity '" + s.gimbal.follow_entity +
+                              "' is not an entity of the scenario");
+}
+
+}  // namespace
+
+FlightModel::FlightModel(const scenario::Scenario& s)
+    : platform(PlatformModel::FromSpec(s.platform)),
+      gimbal(GimbalModel::FromSpec(s.gimbal)),
+      zoom(s.camera),
+      local_frame(s.origin.latitude_deg, s.origin.longitude_deg, s.origin.altitude_m),
+      width_px(s.image.width_px),
+      height_px(s.image.height_px),
+      follow_entity_index(FollowIndex(s)) {}
+
+GimbalInputs MakeGimbalInputs(const FlightModel& model, const PlatformState& platform,
+                              const std::optional<Eigen::Vector3d>& follow_target_W) {
+  GimbalInputs in;
+  in.t_s = platform.t_s;
+  in.R_WB = geometry::BodyRotation_WB(AttitudeOf(platform));
+  in.p_WC = platform.p_W + in.R_WB * model.lever_arm_B;
+  in.follow_target_W = follow_target_W;
+  return in;
+}
+
+FlightState InitialFlightState(const FlightModel& model,
+                               const std::optional<Eigen::Vector3d>& follow_target_W) {
+  FlightState s;
+  s.platform = InitialPlatformState(model.platform);
+  s.gimbal = InitialGimbalState(model.gimbal,
+                                MakeGimbalInputs(model, s.platform, follow_target_W));
+  return s;
+}
+
+void Step(const FlightModel& model, const std::optional<Eigen::Vector3d>& follow_target_W,
+          FlightState* state, double dt_s) {
+  Step(model.platform, &state->platform, dt_s);
+  Step(model.gimbal, MakeGimbalInputs(model, state->platform, follow_target_W), &state->gimbal,
+       dt_s);
+}
+
+FrameView View(const FlightModel& model, const FlightState& state, int frame,
+               std::mt19937_64* rng, const GroundRayCaster& ground) {
+  const geometry::GimbalAngles pointing = PointingWithJitter(model.gimbal, state.gimbal, rng);
+  geometry::PinholeCamera camera =
+      AssembleCamera(state.platform, pointing, model.zoom.HfovDeg(state.platform.t_s),
+                     model.width_px, model.height_px, model.lever_arm_B);
+  FrameMetadata md = MakeFrameMetadata(frame, state.platform.t_s, state.platform, pointing,
+                                       camera, model.local_frame, ground);
+  return FrameView{std::move(camera), pointing, md};
+}
+
+}  // namespace skytrack::flight
