@@ -23,7 +23,7 @@
 namespace skytrack::flight {
 
 struct FlightModel {
-  FlightModel(const scenario::Scenario& scenario);  // throws std::invalid_argument
+  explicit FlightModel(const scenario::Scenario& scenario);  // throws std::invalid_argument
 
   PlatformModel platform;
   GimbalModel gimbal;
