@@ -1,0 +1,185 @@
+// `skytrack eval` end to end: the binary's table, JSON, directory mode, and its bad-input errors.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void WriteFile(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+class EvalCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("skytrack_eval_cmd_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  RunResult Run(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string("'") + SKYTRACK_BINARY + "' eval " + args + " >'" + out.string() +
+                            "' 2>'" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Slurp(out);
+    r.err = Slurp(err);
+    return r;
+  }
+
+  fs::path dir_;
+};
+
+const char* kGt =
+    "1,1,0,0,10,10,1,1,1\n"
+    "2,1,0,0,10,10,1,1,1\n"
+    "2,2,100,0,10,10,1,1,1\n";
+
+TEST_F(EvalCommand, ScoresOneSequenceAndWritesJson) {
+  WriteFile(dir_ / "seqA" / "gt" / "gt.txt", kGt);
+  WriteFile(dir_ / "t.txt", "1,5,0,0,10,10,1,-1,-1,-1\n2,5,0,0,10,10,1,-1,-1,-1\n");
+  const auto r = Run("--gt " + (dir_ / "seqA/gt/gt.txt").string() + " --tracks " +
+                     (dir_ / "t.txt").string() + " --json " + (dir_ / "m.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("seqA"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("HOTA"), std::string::npos);
+  const auto j = nlohmann::json::parse(Slurp(dir_ / "m.json"));
+  EXPECT_EQ(j["sequence"], "seqA");
+  EXPECT_EQ(j["TP"], 2);
+  EXPECT_EQ(j["FN"], 1);
+  EXPECT_EQ(j["IDTP"], 2);
+  EXPECT_NEAR(j["MOTA"].get<double>(), 2.0 / 3.0, 1e-15);
+  EXPECT_EQ(j["EAO_curve_oUID"].size(), 2u);
+}
+
+TEST_F(EvalCommand, EmptyTrackerFileIsAllMisses) {
+  WriteFile(dir_ / "gt.txt", kGt);
+  WriteFile(dir_ / "empty.txt", "");
+  const auto r = Run("--gt " + (dir_ / "gt.txt").string() + " --tracks " + (dir_ / "empty.txt").string() +
+                     " --json " + (dir_ / "m.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(dir_ / "m.json"));
+  EXPECT_EQ(j["FN"], 3);
+  EXPECT_EQ(j["TP"], 0);
+  EXPECT_EQ(j["ML"], 2);
+  EXPECT_EQ(j["HOTA"].get<double>(), 0.0);
+}
+
+TEST_F(EvalCommand, DirectoriesGiveARowPerSequenceAndOverall) {
+  WriteFile(dir_ / "gt" / "s1" / "gt" / "gt.txt", kGt);
+  WriteFile(dir_ / "gt" / "s2" / "gt" / "gt.txt", "1,1,0,0,10,10,1,1,1\n");
+  WriteFile(dir_ / "tr" / "s1.txt", "1,5,0,0,10,10\n2,5,0,0,10,10\n2,6,100,0,10,10\n");
+  WriteFile(dir_ / "tr" / "s2.txt", "1,5,50,0,10,10\n");
+  const auto r = Run("--gt-dir " + (dir_ / "gt").string() + " --tracks-dir " + (dir_ / "tr").string() +
+                     " --json " + (dir_ / "all.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("s1"), std::string::npos);
+  EXPECT_NE(r.out.find("s2"), std::string::npos);
+  EXPECT_NE(r.out.find("OVERALL"), std::string::npos);
+  const auto j = nlohmann::json::parse(Slurp(dir_ / "all.json"));
+  EXPECT_EQ(j["sequences"]["s1"]["TP"], 3);
+  EXPECT_EQ(j["sequences"]["s2"]["FP"], 1);
+  EXPECT_EQ(j["OVERALL"]["TP"], 3);
+  EXPECT_EQ(j["OVERALL"]["FN"], 1);
+  EXPECT_EQ(j["OVERALL"]["FP"], 1);
+}
+
+TEST_F(EvalCommand, MissingTrackerFileInDirectoryModeIsBadInput) {
+  WriteFile(dir_ / "gt" / "s1" / "gt" / "gt.txt", kGt);
+  fs::create_directories(dir_ / "tr");
+  const auto r = Run("--gt-dir " + (dir_ / "gt").string() + " --tracks-dir " + (dir_ / "tr").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("s1.txt: error: no tracker file for sequence s1"), std::string::npos) << r.err;
+}
+
+struct BadTracks {
+  const char* text;
+  const char* message;  // expected on stderr after "<file>:"
+};
+
+TEST_F(EvalCommand, MalformedTrackerFilesAreErrorsNamingFileAndLine) {
+  WriteFile(dir_ / "gt.txt", kGt);
+  const BadTracks cases[] = {
+      {"1,5,0,0,10,10\n2,5,0,0,nan,10\n", ":2: error: w: nan: must be finite"},
+      {"1,5,0,0,-3,10\n", ":1: error: w: -3: width must be >= 0"},
+      {"1,5,0,0,10,10\n\n3,5,0,zero,10,10\n", ":3: error: y: zero: must be a number"},
+      {"1,5,0,0\n", ":1: error: columns: 4: expected 6 to 10 comma-separated columns"},
+  };
+  for (const auto& c : cases) {
+    WriteFile(dir_ / "bad.txt", c.text);
+    const auto r = Run("--gt " + (dir_ / "gt.txt").string() + " --tracks " + (dir_ / "bad.txt").string());
+    EXPECT_EQ(r.exit_code, 2) << c.text;
+    EXPECT_NE(r.err.find((dir_ / "bad.txt").string() + c.message), std::string::npos)
+        << "stderr: " << r.err << " expected: " << c.message;
+    EXPECT_TRUE(r.out.empty()) << "no partial table on bad input";
+  }
+}
+
+TEST_F(EvalCommand, MalformedGroundTruthIsAnErrorNamingFileAndLine) {
+  WriteFile(dir_ / "gt.txt", "1,1,0,0,10,10,1,1,1\n1,2,0,0,10,-1,1,1,1\n");
+  WriteFile(dir_ / "t.txt", "");
+  const auto r = Run("--gt " + (dir_ / "gt.txt").string() + " --tracks " + (dir_ / "t.txt").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find((dir_ / "gt.txt").string() + ":2: error: h: -1: height must be >= 0"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST_F(EvalCommand, NeedsOneCompleteInputMode) {
+  EXPECT_EQ(Run("--gt x.txt").exit_code, 2);
+  EXPECT_EQ(Run("--gt x.txt --tracks y.txt --gt-dir d").exit_code, 2);
+  const auto r = Run("--gt " + (dir_ / "absent.txt").string() + " --tracks " + (dir_ / "absent2.txt").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("absent.txt: error: cannot open file for reading"), std::string::npos) << r.err;
+}
+
+TEST_F(EvalCommand, ReferenceSequencesThroughTheCommand) {
+  const fs::path ref = fs::path(SKYTRACK_REFERENCE_DIR) / "mot-metrics";
+  if (!fs::is_directory(ref)) GTEST_SKIP() << "reference data not found at " << ref << "; skipping";
+  for (const char* s : {"TUD-Campus", "TUD-Stadtmitte"}) {
+    fs::create_directories(dir_ / "gt" / s / "gt");
+    fs::copy_file(ref / s / "gt.txt", dir_ / "gt" / s / "gt" / "gt.txt");
+    fs::create_directories(dir_ / "tr");
+    fs::copy_file(ref / s / "test.txt", dir_ / "tr" / (std::string(s) + ".txt"));
+  }
+  const auto r = Run("--gt-dir " + (dir_ / "gt").string() + " --tracks-dir " + (dir_ / "tr").string() +
+                     " --json " + (dir_ / "all.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(dir_ / "all.json"));
+  // EXPECTED.md, OVERALL column; JSON carries full double precision.
+  EXPECT_NEAR(j["OVERALL"]["HOTA"].get<double>(), 0.3999570912884786, 1e-9 * 0.4);
+  EXPECT_NEAR(j["OVERALL"]["IDF1"].get<double>(), 0.6242960579243765, 1e-9 * 0.62);
+  EXPECT_EQ(j["OVERALL"]["IDSW"], 14);
+  EXPECT_NEAR(j["sequences"]["TUD-Campus"]["MOTA"].get<double>(), 0.5264623955431755, 1e-9 * 0.53);
+}
+
+}  // namespace
