@@ -171,6 +171,11 @@ PlatformModel PlatformModel::FromSpec(const scenario::PlatformSpec& spec) {
     fail("racetrack_length_m must be > 0");
   if (spec.pattern == scenario::FlightPattern::kWaypoints && spec.waypoints_m.size() < 2)
     fail("the waypoints pattern needs at least 2 waypoints_m");
+  if (spec.pattern == scenario::FlightPattern::kWaypoints)
+    for (size_t k = 0; k < spec.waypoints_m.size(); ++k)
+      if (!(spec.waypoints_m[k][2] > 10 && spec.waypoints_m[k][2] <= 10000))
+        fail("waypoints_m[" + std::to_string(k) + "] up " + std::to_string(spec.waypoints_m[k][2]) +
+             " must be in (10, 10000] (it is the altitude flown towards that waypoint)");
   PlatformModel m;
   m.spec = spec;
   return m;

@@ -243,6 +243,8 @@ TEST(PlatformTest, FromSpecRejectsImpossibleValues) {
   bad.pattern = scenario::FlightPattern::kWaypoints;
   bad.waypoints_m = {{0, 0, 100}};
   EXPECT_THROW(PlatformModel::FromSpec(bad), std::invalid_argument);
+  bad.waypoints_m = {{0, 0, 100}, {500, 0, 0}};  // up is the altitude: 0 would fly into the ground
+  EXPECT_THROW(PlatformModel::FromSpec(bad), std::invalid_argument);
 }
 
 }  // namespace
