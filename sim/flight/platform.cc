@@ -49,10 +49,16 @@ Guidance OrbitField(const PlatformModel& m, const Eigen::Vector2d& p, const Eige
   const double phi = std::atan(m.orbit_gain * (rho - r) / r);
   Guidance g;
   g.course_dir = std::cos(phi) * e_t - std::sin(phi) * e_r;
+  // On the circle the course turns at V_g / r; in wind the heading turns at
+  // psi_dot = V_g chi_dot / (V_a cos(chi - psi)) (Beard & McLain eq. 9.16 with psi_dot =
+  // g tan(phi) / V_a). Counter-clockwise circling turns the heading (clockwise angle) negative.
   double ground_speed = 0;
-  CrabHeadingDeg(e_t, m.spec.airspeed_mps, m.Wind_EN(), &ground_speed);
-  // Counter-clockwise circling turns the heading (clockwise angle) negative.
-  g.turn_rate_ff_rps = -sense * std::max(ground_speed, 0.0) / r * std::cos(phi);
+  const double psi_deg = CrabHeadingDeg(e_t, m.spec.airspeed_mps, m.Wind_EN(), &ground_speed);
+  ground_speed = std::max(ground_speed, 0.0);
+  const double cos_crab = std::max(
+      std::cos(Deg2Rad(psi_deg) - std::atan2(e_t.x(), e_t.y())), 0.1);
+  g.turn_rate_ff_rps =
+      -sense * ground_speed * ground_speed / (r * m.spec.airspeed_mps * cos_crab) * std::cos(phi);
   g.altitude_m = m.spec.altitude_m;
   return g;
 }

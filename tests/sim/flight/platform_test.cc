@@ -138,7 +138,7 @@ TEST(PlatformTest, OrbitInWindKeepsACircularGroundTrack) {
       max_bank = std::max(max_bank, s.bank_deg);
     }
   }
-  EXPECT_LT(max_err, 5.0);
+  EXPECT_LT(max_err, 1.0);
   // Bank varies with the ground speed round the circle (steeper downwind).
   EXPECT_GT(max_bank - min_bank, 2.0);
 }
