@@ -270,11 +270,11 @@ double WorldModel::TerrainHeight_m(double east_m, double north_m) const {
 }
 
 bool WorldModel::RayCast(const Eigen::Vector3d& from_W, const Eigen::Vector3d& dir_W, double max_m,
-                         Eigen::Vector3d* hit_W) const {
+                         Eigen::Vector3d* hit_W, bool with_occluders) const {
   const btVector3 from = Bt(from_W), to = Bt(from_W + max_m * dir_W);
   btCollisionWorld::ClosestRayResultCallback cb(from, to);
   cb.m_collisionFilterGroup = kAllGroups;
-  cb.m_collisionFilterMask = kTerrainGroup | kOccluderGroup;
+  cb.m_collisionFilterMask = with_occluders ? (kTerrainGroup | kOccluderGroup) : kTerrainGroup;
   bullet_->world.rayTest(from, to, cb);
   if (!cb.hasHit()) return false;
   if (hit_W) *hit_W = {cb.m_hitPointWorld.x(), cb.m_hitPointWorld.y(), cb.m_hitPointWorld.z()};

@@ -133,10 +133,11 @@ class WorldModel final {
   // Ground height at (east, north) by a vertical ray test against the terrain collision shape
   // (outside the terrain: the grid's edge height).
   double TerrainHeight_m(double east_m, double north_m) const;
-  // First hit of a ray from `from_W` along unit `dir_W` within max_m against terrain and
-  // occluders; false when nothing is hit.
+  // First hit of a ray from `from_W` along unit `dir_W` within max_m against the terrain and
+  // (when with_occluders) the occluders; false when nothing is hit. The metadata's frame centre
+  // uses the terrain alone (a DEM intersection, as an aircraft would compute it).
   bool RayCast(const Eigen::Vector3d& from_W, const Eigen::Vector3d& dir_W, double max_m,
-               Eigen::Vector3d* hit_W) const;
+               Eigen::Vector3d* hit_W, bool with_occluders = true) const;
   // Deepest penetration (m, >= 0) of entity `index` at its state pose into occluders and the
   // other active entities of `state` (used by Step and by tests).
   double Penetration_m(const WorldState& state, int index) const;

@@ -1,0 +1,287 @@
+#include "sim/pipeline/simulator.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/mot_io.h"
+#include "geometry/attitude.h"
+#include "geometry/geodesy.h"
+#include "scenario/load.h"
+#include "sim/assets/model.h"
+#include "sim/assets/pose.h"
+#include "sim/flight/gimbal.h"
+#include "sim/flight/platform.h"
+#include "sim/flight/sensor.h"
+#include "sim/flight/zoom.h"
+#include "sim/pipeline/detector.h"
+#include "sim/pipeline/effects.h"
+#include "sim/pipeline/random.h"
+#include "sim/pipeline/scene.h"
+
+namespace skytrack::sim {
+namespace fs = std::filesystem;
+
+namespace {
+
+Rng StreamRng(uint64_t seed, uint32_t stream) {
+  std::seed_seq seq{uint32_t(seed & 0xffffffffu), uint32_t(seed >> 32), stream};
+  return Rng(seq);
+}
+
+// {length, width, height} of a model standing at the origin (bounds of every posed mesh).
+Eigen::Vector3d ModelSize_m(const assets::Model& model) {
+  const auto X_WN = assets::PoseNodes(model, Eigen::Matrix4d::Identity());
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (size_t n = 0; n < model.nodes.size(); ++n)
+    for (int mi : model.nodes[n].meshes) {
+      const auto& m = model.meshes[size_t(mi)];
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector4d p((c & 1) ? m.bounds_max_N_m[0] : m.bounds_min_N_m[0],
+                                (c & 2) ? m.bounds_max_N_m[1] : m.bounds_min_N_m[1],
+                                (c & 4) ? m.bounds_max_N_m[2] : m.bounds_min_N_m[2], 1.0);
+        const Eigen::Vector3d q = (X_WN[n] * p).head<3>();
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+    }
+  if (!(hi.x() > lo.x())) return Eigen::Vector3d(4.5, 1.8, 1.5);
+  return hi - lo;
+}
+
+int ClassOf(scenario::EntityKind k) { return k == scenario::EntityKind::kVehicle ? 3 : 1; }
+
+}  // namespace
+
+scenario::Scenario ApplyOverrides(const scenario::Scenario& in, const SimulateOptions& o) {
+  scenario::Scenario s = in;
+  if (o.seed) s.seed = *o.seed;
+  if (o.frames) {
+    if (*o.frames < 1)
+      throw InputError({"--frames", 0, 0}, "--frames", std::to_string(*o.frames), "must be at least 1");
+    s.frame_count = *o.frames;
+  }
+  if (o.width_px) s.image.width_px = *o.width_px;
+  if (o.height_px) s.image.height_px = *o.height_px;
+  scenario::ValidateScenario(s);
+  return s;
+}
+
+struct Simulator::Impl {
+  scenario::Scenario sc;
+  bool colour = true;
+  std::unique_ptr<world::WorldModel> world;
+  world::WorldState ws;
+  assets::MeshLibrary library;
+  SceneContent content;
+  flight::PlatformModel platform;
+  flight::PlatformState ps;
+  flight::GimbalModel gimbal;
+  flight::GimbalState gs;
+  std::unique_ptr<flight::ZoomSchedule> zoom;
+  geometry::LocalFrame local_frame;
+  flight::GroundRayCaster ground;
+  std::unique_ptr<render::Renderer> renderer;
+  std::unique_ptr<DetectorModel> detector;
+  std::vector<TruthEntityInfo> truth_info;
+  std::vector<double> centre_height_m;  // gimbal follow: aim at the body's middle
+  int follow_index = -1;
+  Rng det_rng, jitter_rng, noise_rng;
+  int done = 0;
+
+  Impl(const scenario::Scenario& s, bool render_colour, render::RenderBackend backend)
+      : sc(s),
+        colour(render_colour),
+        library(""),
+        local_frame(s.origin.latitude_deg, s.origin.longitude_deg, s.origin.altitude_m),
+        det_rng(StreamRng(s.seed, 1)),
+        jitter_rng(StreamRng(s.seed, 2)),
+        noise_rng(StreamRng(s.seed, 3)) {
+    // Vehicle collision boxes from their meshes (loading also checks the files exist).
+    world::WorldOptions wopt;
+    for (const auto& e : sc.entities) {
+      if (e.kind != scenario::EntityKind::kVehicle) continue;
+      const std::string mesh = e.mesh.empty() ? scenario::DefaultMesh(e.kind) : e.mesh;
+      const std::string path = scenario::ResolveAssetPath(sc, mesh);
+      try {
+        wopt.vehicle_size_m[mesh] = ModelSize_m(*library.Get(path));
+      } catch (const InputError& err) {
+        throw InputError(sc.source_file.empty() ? path : sc.source_file,
+                         "entity '" + e.id + "': mesh '" + mesh + "': cannot load " + path + " (" +
+                             err.what() + ")");
+      }
+    }
+    world = std::make_unique<world::WorldModel>(sc, wopt);
+    ws = world::InitialState(*world);
+    content = MakeSceneContent(sc, *world, &library);
+
+    for (size_t i = 0; i < sc.entities.size(); ++i) {
+      const auto& e = sc.entities[i];
+      truth_info.push_back({e.target, ClassOf(e.kind)});
+      centre_height_m.push_back(0.5 * world->entities()[i].body.height_m);
+      if (sc.gimbal.mode == scenario::GimbalMode::kFollow && e.id == sc.gimbal.follow_entity)
+        follow_index = int(i);
+    }
+    platform = flight::PlatformModel::FromSpec(sc.platform);
+    ps = flight::InitialPlatformState(platform);
+    gimbal = flight::GimbalModel::FromSpec(sc.gimbal);
+    gs = flight::InitialGimbalState(gimbal, GimbalIn(0.0));
+    zoom = std::make_unique<flight::ZoomSchedule>(sc.camera);
+    // Frame centre: the optical axis against the terrain (not the occluders), by Bullet ray test.
+    const world::WorldModel* w = world.get();
+    ground = [w](const Eigen::Vector3d& o, const Eigen::Vector3d& d) -> std::optional<Eigen::Vector3d> {
+      Eigen::Vector3d hit;
+      if (!w->RayCast(o, d, 50000.0, &hit, false)) return std::nullopt;
+      return hit;
+    };
+    renderer = render::MakeRenderer(backend, sc.image.width_px, sc.image.height_px);
+    detector = std::make_unique<DetectorModel>(sc);
+  }
+
+  flight::GimbalInputs GimbalIn(double t_s) const {
+    flight::GimbalInputs in;
+    in.t_s = t_s;
+    in.R_WB = geometry::BodyRotation_WB(flight::AttitudeOf(ps));
+    in.p_WC = ps.p_W;
+    if (follow_index >= 0 && ws.entities[size_t(follow_index)].active)
+      in.follow_target_W = ws.entities[size_t(follow_index)].p_W +
+                           Eigen::Vector3d(0, 0, centre_height_m[size_t(follow_index)]);
+    return in;
+  }
+
+  SimFrame Next() {
+    if (done >= sc.frame_count) throw std::logic_error("Simulator::Next: past the last frame");
+    const int k = done + 1;
+    const double dt = 1.0 / sc.frame_rate_hz;
+    const double t = (k - 1) * dt;
+    // Advance world, aircraft and gimbal to this frame's time.
+    if (k > 1) {
+      world::Step(*world, &ws, dt);
+      flight::Step(platform, &ps, dt);
+      flight::Step(gimbal, GimbalIn(t), &gs, dt);
+    }
+    const geometry::GimbalAngles pointing = flight::PointingWithJitter(gimbal, gs, &jitter_rng);
+    const geometry::PinholeCamera camera = flight::AssembleCamera(
+        ps, pointing, zoom->HfovDeg(t), sc.image.width_px, sc.image.height_px);
+
+    // Render colour (optional) and ids; silhouettes of the entities that show.
+    const render::RenderScene scene = BuildRenderScene(content, *world, ws, camera);
+    render::FrameBuffers fb = renderer->Render(
+        scene, colour ? render::Passes::kColourAndIds : render::Passes::kIdsOnly);
+    const auto visible_px = render::CountIdPixels(fb.ids, fb.width_px, fb.height_px);
+    std::map<uint32_t, PixelRegion> visible, silhouettes;
+    std::vector<uint32_t> shown;
+    for (const auto& [id, px] : visible_px) {
+      if (id == 0 || px.pixel_count <= 0) continue;
+      visible[id] = {px.pixel_count, px.box};
+      shown.push_back(id);
+    }
+    if (!shown.empty())
+      for (const auto& px : renderer->RenderSilhouettes(scene, shown))
+        silhouettes[px.entity_id] = {px.pixel_count, px.box};
+
+    SimFrame f;
+    f.frame = k;
+    f.t_s = t;
+    f.truth = CombineTruth(visible, silhouettes, truth_info);
+    f.gt = GroundTruthRows(k, f.truth);
+    f.detections = detector->Detect(k, f.truth, sc.image.width_px, sc.image.height_px, det_rng);
+    f.metadata = flight::MakeFrameMetadata(k, t, ps, pointing, camera, local_frame, ground);
+    if (colour) {
+      f.rgb = cv::Mat(fb.height_px, fb.width_px, CV_8UC3, fb.rgb.data()).clone();
+      ApplyImageEffects(sc.events, k, &f.rgb, noise_rng);
+    }
+    f.ids = std::move(fb.ids);
+    ++done;
+    return f;
+  }
+};
+
+Simulator::Simulator(const scenario::Scenario& scenario, bool render_colour,
+                     render::RenderBackend backend)
+    : impl_(std::make_unique<Impl>(scenario, render_colour, backend)) {}
+Simulator::~Simulator() = default;
+int Simulator::frame_count() const { return impl_->sc.frame_count; }
+int Simulator::frames_done() const { return impl_->done; }
+SimFrame Simulator::Next() { return impl_->Next(); }
+const scenario::Scenario& Simulator::scenario() const { return impl_->sc; }
+const world::WorldModel& Simulator::world() const { return *impl_->world; }
+const world::WorldState& Simulator::world_state() const { return impl_->ws; }
+const render::Renderer& Simulator::renderer() const { return *impl_->renderer; }
+
+SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
+                                    const SimulateOptions& options, const std::string& out_dir) {
+  const scenario::Scenario sc = ApplyOverrides(scenario_in, options);
+  Simulator sim(sc, options.write_images, options.backend);
+
+  // Output folders; frame images of an earlier run are removed so img1/ matches this run.
+  const fs::path out(out_dir);
+  std::error_code ec;
+  fs::create_directories(out / "gt", ec);
+  fs::create_directories(out / "det", ec);
+  if (!fs::is_directory(out / "gt") || !fs::is_directory(out / "det"))
+    throw InputError(out_dir, "cannot create the sequence directory");
+  const fs::path img = out / "img1";
+  if (fs::is_directory(img))
+    for (const auto& entry : fs::directory_iterator(img)) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() == 10 && name.substr(6) == ".jpg") fs::remove(entry.path(), ec);
+    }
+  if (options.write_images) fs::create_directories(img, ec);
+
+  std::vector<GroundTruthBox> gt;
+  std::vector<Detection> det;
+  std::vector<FrameMetadata> md;
+  const std::vector<int> jpeg_params = {cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality,
+                                        cv::IMWRITE_JPEG_OPTIMIZE, 0};
+  cv::Mat bgr;
+  for (int k = 1; k <= sc.frame_count; ++k) {
+    SimFrame f = sim.Next();
+    gt.insert(gt.end(), f.gt.begin(), f.gt.end());
+    det.insert(det.end(), f.detections.begin(), f.detections.end());
+    md.push_back(f.metadata);
+    if (options.write_images) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.jpg", k);
+      cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
+      if (!cv::imwrite((img / name).string(), bgr, jpeg_params))
+        throw std::runtime_error("cannot write " + (img / name).string());
+    }
+    if (options.progress) options.progress(k, sc.frame_count);
+  }
+
+  SequenceInfo info;
+  info.name = sc.name;
+  info.frame_rate_hz = sc.frame_rate_hz;
+  info.length_frames = sc.frame_count;
+  info.image_width_px = sc.image.width_px;
+  info.image_height_px = sc.image.height_px;
+  info.image_dir = "img1";
+  info.image_ext = ".jpg";
+  WriteSequenceInfo((out / "seqinfo.ini").string(), info);
+  WriteGroundTruth((out / "gt" / "gt.txt").string(), gt);
+  WriteDetections((out / "det" / "det.txt").string(), det);
+  WriteMetadata((out / "metadata.csv").string(), md);
+  {
+    std::ofstream y(out / "scenario.resolved.yaml", std::ios::binary);
+    y << scenario::EmitScenario(sc);
+    if (!y) throw std::runtime_error("cannot write " + (out / "scenario.resolved.yaml").string());
+  }
+
+  SimulateSummary s;
+  s.frames = sc.frame_count;
+  s.gt_rows = gt.size();
+  s.det_rows = det.size();
+  s.renderer = sim.renderer().description();
+  return s;
+}
+
+}  // namespace skytrack::sim

@@ -1,0 +1,99 @@
+#pragma once
+// The assembled simulator: scenario -> world (Bullet) + flight (platform, gimbal, zoom) ->
+// camera -> render scene -> colour and id images -> truth -> detector -> metadata, frame by
+// frame; and the writer of a MOTChallenge sequence directory (DESIGN.md).
+//
+// Time: frame k (1-based) is at t = (k - 1) / frame_rate_hz; the world, aircraft and gimbal are
+// stepped by one frame period between frames (each with its own fixed internal step).
+// Randomness: three generators owned by the run, each std::mt19937_64 seeded from
+// std::seed_seq{seed, stream}: the detector (stream 1), the gimbal jitter (2) and the image
+// noise (3). Separate streams keep det.txt the same with and without --no-images.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/types.h"
+#include "geometry/camera.h"
+#include "scenario/scenario.h"
+#include "sim/pipeline/truth.h"
+#include "sim/render/renderer.h"
+#include "sim/world/world.h"
+
+namespace skytrack::sim {
+
+struct SimulateOptions {
+  std::optional<uint64_t> seed;          // replaces the scenario's seed
+  std::optional<int> frames;             // replaces frame_count, >= 1
+  std::optional<int> width_px;           // replace the image size (low-resolution tests)
+  std::optional<int> height_px;
+  bool write_images = true;              // false: no colour pass, no JPEGs (truth still computed)
+  render::RenderBackend backend = render::RenderBackend::kOsMesa;
+  int jpeg_quality = 90;                 // fixed, so files repeat byte for byte
+  // Called after each frame with (frame, frame_count); e.g. a terminal progress line.
+  std::function<void(int, int)> progress;
+};
+
+// The scenario with the options' overrides applied and checked (scenario::ValidateScenario);
+// this is what a run simulates and what scenario.resolved.yaml records. Throws InputError for a
+// bad override (e.g. --frames 0).
+scenario::Scenario ApplyOverrides(const scenario::Scenario& scenario, const SimulateOptions& options);
+
+// One simulated frame.
+struct SimFrame {
+  int frame = 0;                         // 1-based
+  double t_s = 0;
+  std::vector<EntityTruth> truth;        // entities with visible pixels, id order
+  std::vector<GroundTruthBox> gt;
+  std::vector<Detection> detections;
+  FrameMetadata metadata;
+  cv::Mat rgb;                           // CV_8UC3 RGB after image effects; empty without images
+  std::vector<uint32_t> ids;             // id buffer, top row first
+};
+
+class Simulator final {
+ public:
+  // Builds everything from an already resolved scenario (see ApplyOverrides). Throws InputError
+  // for a missing or unreadable mesh (naming the file) and std::runtime_error when the renderer
+  // backend cannot start.
+  Simulator(const scenario::Scenario& scenario, bool render_colour,
+            render::RenderBackend backend = render::RenderBackend::kOsMesa);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  int frame_count() const;
+  // Frames already produced (the next one is next_frame_index() + 1).
+  int frames_done() const;
+  // Simulates the next frame. Throws std::logic_error after the last.
+  SimFrame Next();
+
+  const scenario::Scenario& scenario() const;
+  const world::WorldModel& world() const;
+  const world::WorldState& world_state() const;
+  const render::Renderer& renderer() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct SimulateSummary {
+  int frames = 0;
+  size_t gt_rows = 0;
+  size_t det_rows = 0;
+  std::string renderer;                  // the renderer's description (GL_RENDERER | version)
+};
+
+// Simulates the scenario (with overrides) into `out_dir` (created if needed):
+//   seqinfo.ini, img1/000001.jpg... (unless !write_images), gt/gt.txt, det/det.txt,
+//   metadata.csv, scenario.resolved.yaml.
+// Stale frame images of an earlier run in img1/ are removed first. Same scenario and seed give
+// byte-identical files.
+SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario,
+                                    const SimulateOptions& options, const std::string& out_dir);
+
+}  // namespace skytrack::sim

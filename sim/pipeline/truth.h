@@ -1,0 +1,52 @@
+#pragma once
+// Ground truth of one frame from the renderer's id buffer and the entities' unoccluded
+// silhouettes (issue 3 point 6; rule in sim/README.md):
+//  - visible box: tight around the entity's pixels in the id buffer;
+//  - full box: tight around its silhouette drawn alone (unoccluded), in the image;
+//  - visibility = visible pixels / silhouette pixels (in [0, 1]);
+//  - an entity with no visible pixel (out of frame or fully hidden) is not in gt;
+//  - the gt box is the full box (MOTChallenge: the whole object, with a visibility column); it
+//    is clipped to the image because it is measured in the image.
+#include <cstdint>
+#include <map>
+#include <vector>
+
+#include "core/types.h"
+
+namespace skytrack::sim {
+
+// Pixels of one entity in one image (id buffer or silhouette).
+struct PixelRegion {
+  int64_t pixel_count = 0;
+  BoundingBox box;  // tight, integral; zero when pixel_count == 0
+};
+
+// Truth for one entity in one frame.
+struct EntityTruth {
+  int id = 0;                 // 1-based entity index (gt id)
+  bool target = true;
+  int class_id = 1;           // MOT17: 1 pedestrian, 3 car
+  int64_t visible_px = 0;
+  int64_t silhouette_px = 0;
+  BoundingBox visible_box;
+  BoundingBox full_box;
+  double visibility = 0;
+};
+
+// What truth needs to know about each entity (index = id - 1).
+struct TruthEntityInfo {
+  bool target = true;
+  int class_id = 1;
+};
+
+// Combines visible regions (by id) and silhouettes (by id) into truth rows, in id order, for
+// every entity with at least one visible pixel. A silhouette smaller than the visible region
+// (cannot happen with one projection, but guards rounding) counts as the visible region.
+std::vector<EntityTruth> CombineTruth(const std::map<uint32_t, PixelRegion>& visible,
+                                      const std::map<uint32_t, PixelRegion>& silhouettes,
+                                      const std::vector<TruthEntityInfo>& entities);
+
+// gt.txt rows of one frame: full box, consider = target, class, visibility.
+std::vector<GroundTruthBox> GroundTruthRows(int frame, const std::vector<EntityTruth>& truth);
+
+}  // namespace skytrack::sim

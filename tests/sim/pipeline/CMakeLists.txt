@@ -1,0 +1,1 @@
+skytrack_add_test(test_sim_pipeline_units SOURCES detector_test.cc LIBS skytrack_sim)
