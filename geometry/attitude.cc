@@ -15,7 +15,7 @@ double Wrap360(double deg) {
   double w = std::fmod(deg, 360.0);
   if (w < 0) w += 360.0;
   if (w >= 360.0) w -= 360.0;  // fmod of a tiny negative number
-  return w;
+  return w + 0.0;              // -0 -> +0 (written to CSV files)
 }
 
 double Wrap180(double deg) {

@@ -91,6 +91,8 @@ TEST(AttitudeTest, WrapAngles) {
   EXPECT_DOUBLE_EQ(Wrap180(-180), 180);
   EXPECT_GE(Wrap360(-1e-18), 0.0);
   EXPECT_LT(Wrap360(-1e-18), 360.0);
+  EXPECT_FALSE(std::signbit(Wrap360(-0.0)));
+  EXPECT_FALSE(std::signbit(Wrap180(-0.0)));
 }
 
 }  // namespace
