@@ -218,13 +218,14 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
         candidates_.push_back({l, kMiss, leaf.score + log_miss_});
       }
     }
+    const int old_begin = tree.leaf_begin, old_end = tree.leaf_end;
     const int first = static_cast<int>(next_leaves_.size());
     tree.leaf_begin = tree.leaf_end = first;
     if (candidates_.empty()) {
       // Every leaf ran past max_consecutive_misses: the tree ends. Its best leaf's detections
       // still in the window (only when max_consecutive_misses < n_scan) are kept for output.
-      int best = tree.leaf_begin;
-      for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+      int best = old_begin;
+      for (int l = old_begin; l < old_end; ++l) {
         if (leaves_[l].score > leaves_[best].score) best = l;
       }
       for (int s = std::max(0, step_ - opt_.n_scan); s < step_; ++s) {
@@ -317,22 +318,13 @@ void MhtAssociator::StartTrees(const FrameInput& frame, int slot) {
   }
 }
 
-// Confirmation (score and hits) and deletion of tentative trees that fell below the threshold.
+// Best score per tree; deletion of tentative trees that fell below the threshold.
 void MhtAssociator::UpdateTreeStatus() {
   for (Tree& tree : trees_) {
     if (!tree.alive) continue;
     double best = -std::numeric_limits<double>::infinity();
-    bool confirm = false;
-    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
-      const Leaf& leaf = leaves_[l];
-      best = std::max(best, leaf.score);
-      if (leaf.score >= opt_.confirm_score && leaf.hits >= opt_.confirm_hits) confirm = true;
-    }
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) best = std::max(best, leaves_[l].score);
     tree.best_score = best;
-    if (confirm && !tree.ever_confirmed) {
-      tree.ever_confirmed = true;
-      ++trees_confirmed_;
-    }
     if (!tree.ever_confirmed && best < opt_.tentative_delete_score) tree.alive = false;
   }
 }
@@ -500,6 +492,16 @@ void MhtAssociator::SolveGlobalHypothesis() {
       budget_spent = true;
     }
     for (int i : result_.chosen) leaves_[item_leaf_[i]].selected = true;
+  }
+  // Confirmation: a tree whose leaf in the global hypothesis has enough score and detections
+  // (trees outside it, e.g. duplicates started from an explained detection, stay tentative).
+  for (const Leaf& leaf : leaves_) {
+    if (!leaf.selected) continue;
+    Tree& tree = trees_[leaf.tree];
+    if (!tree.ever_confirmed && leaf.score >= opt_.confirm_score && leaf.hits >= opt_.confirm_hits) {
+      tree.ever_confirmed = true;
+      ++trees_confirmed_;
+    }
   }
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   solver_ms_total_ += ms;

@@ -41,10 +41,13 @@ struct MhtOptions {
   // log(beta_NT / beta_FT): new-target density over clutter density; the score of a new tree.
   // 0 means a single detection is as likely a new target as clutter.
   double log_new_target_vs_clutter = 0.0;
-  // A tree is confirmed once a leaf has score >= confirm_score and >= confirm_hits detections
-  // (the root counts). Only trees that were ever confirmed appear in the output.
-  double confirm_score = 5.0;
-  int confirm_hits = 3;
+  // A tree is confirmed once its leaf in the best global hypothesis has score >= confirm_score
+  // and >= confirm_hits detections (the root counts). Only trees that were ever confirmed appear
+  // in the output.
+  // Defaults for the pixel EKF (llr about +15 per well-predicted detection, a few for clutter
+  // that happens to fall in a young track's wide gate) and its 50/50 fusion with SSD.
+  double confirm_score = 25.0;
+  int confirm_hits = 4;
   // A leaf with more than this many consecutive misses is dropped; a tree without leaves is
   // deleted. Must be >= 10 for a target that is unseen for 10 frames to keep its id.
   int max_consecutive_misses = 15;

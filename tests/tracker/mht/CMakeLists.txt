@@ -1,1 +1,2 @@
 skytrack_add_test(test_tracker_mwis SOURCES mwis_test.cc LIBS skytrack_tracker_mht)
+skytrack_add_test(test_tracker_mht SOURCES mht_test.cc LIBS skytrack_tracker)

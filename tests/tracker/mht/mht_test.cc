@@ -1,0 +1,252 @@
+// Track-oriented MHT on hand-made detections, with the real pixel EKF comparator.
+#include "tracker/mht/mht.h"
+
+#include <map>
+#include <random>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tracker/pixel_ekf.h"
+
+namespace skytrack::tracker {
+namespace {
+
+constexpr double kFps = 30.0;
+constexpr int kWidth = 640, kHeight = 480;
+
+// One hand-made detection with the ground-truth target it came from (0 = clutter).
+struct Det {
+  BoundingBox box;
+  int truth = 0;
+};
+using Scene = std::vector<std::vector<Det>>;  // per frame (index 0 = frame 1)
+
+FrameInput MakeFrame(int frame, const std::vector<Det>& dets) {
+  FrameInput in;
+  in.context.frame = frame;
+  in.context.t_s = (frame - 1) / kFps;
+  in.context.dt_s = 1 / kFps;
+  in.context.image_width_px = kWidth;
+  in.context.image_height_px = kHeight;
+  for (const Det& d : dets) {
+    Observation o;
+    o.detection.frame = frame;
+    o.detection.box = d.box;
+    in.observations.push_back(o);
+  }
+  return in;
+}
+
+std::vector<TrackBox> RunScene(Associator& a, const Scene& scene) {
+  for (size_t f = 0; f < scene.size(); ++f) a.ProcessFrame(MakeFrame(static_cast<int>(f) + 1, scene[f]));
+  return a.Finish();
+}
+
+std::unique_ptr<Associator> MakeMht(MhtOptions options = {}) {
+  return MakeMhtAssociator(options, std::make_unique<PixelEkfComparator>());
+}
+
+BoundingBox Box(double cx, double cy, double w = 20, double h = 40) {
+  return {cx - w / 2, cy - h / 2, w, h};
+}
+
+// Which truth each output row is (outputs are detection boxes, matched exactly).
+int TruthOf(const Scene& scene, const TrackBox& row) {
+  for (const Det& d : scene[row.frame - 1]) {
+    if (d.box.x_px == row.box.x_px && d.box.y_px == row.box.y_px && d.box.w_px == row.box.w_px &&
+        d.box.h_px == row.box.h_px) {
+      return d.truth;
+    }
+  }
+  return -1;
+}
+
+// truth -> set of output ids covering it, and id -> set of truths it covers.
+struct IdMap {
+  std::map<int, std::set<int>> ids_of_truth, truths_of_id;
+  std::map<int, int> rows_of_truth;
+};
+IdMap MapIds(const Scene& scene, const std::vector<TrackBox>& rows) {
+  IdMap m;
+  for (const TrackBox& r : rows) {
+    const int t = TruthOf(scene, r);
+    m.ids_of_truth[t].insert(r.id);
+    m.truths_of_id[r.id].insert(t);
+    ++m.rows_of_truth[t];
+  }
+  return m;
+}
+
+// Two targets on straight lines whose boxes overlap most around frame 31 (centres 16 px apart
+// vertically, boxes 40 px tall); small deterministic noise.
+Scene CrossingScene(int frames = 60) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.7);
+  Scene scene(frames);
+  for (int f = 1; f <= frames; ++f) {
+    const double s = f - 31;
+    scene[f - 1].push_back({Box(320 + 6 * s + noise(rng), 240 + 2 * s + noise(rng)), 1});
+    scene[f - 1].push_back({Box(320 - 6 * s + noise(rng), 256 + 2.5 * s + noise(rng)), 2});
+  }
+  return scene;
+}
+
+TEST(Mht, OptionsAreValidatedWithFieldValueAndRule) {
+  MhtOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  o.n_scan = -1;
+  EXPECT_EQ(o.Validate(), "n_scan: -1: must be in [0, 15]");
+  o = {};
+  o.detection_probability = 1.0;
+  EXPECT_EQ(o.Validate(), "detection_probability: 1: must be in (0, 1)");
+  o = {};
+  o.solver_budget_ms = 0;
+  EXPECT_THROW(MakeMhtAssociator(o, std::make_unique<PixelEkfComparator>()), std::invalid_argument);
+  EXPECT_THROW(MakeMhtAssociator(MhtOptions{}, nullptr), std::invalid_argument);
+}
+
+TEST(Mht, SingleTargetIsOneTrackWithEveryDetectionInFrameOrder) {
+  Scene scene(30);
+  for (int f = 1; f <= 30; ++f) scene[f - 1].push_back({Box(100 + 3 * f, 200 + f), 1});
+  auto mht = MakeMht();
+  const auto rows = RunScene(*mht, scene);
+  ASSERT_EQ(rows.size(), 30u);
+  for (int f = 1; f <= 30; ++f) {
+    EXPECT_EQ(rows[f - 1].frame, f);
+    EXPECT_EQ(rows[f - 1].id, rows[0].id);
+    EXPECT_EQ(TruthOf(scene, rows[f - 1]), 1);
+  }
+  const auto stats = mht->Stats();
+  EXPECT_EQ(stats.at("trees_confirmed"), 1);
+  EXPECT_EQ(stats.at("mwis_fallbacks"), 0);
+  EXPECT_GT(stats.at("hypotheses_max"), 1);
+}
+
+TEST(Mht, TwoCrossingTargetsKeepTheirIds) {
+  const Scene scene = CrossingScene();
+  auto mht = MakeMht();
+  const IdMap m = MapIds(scene, RunScene(*mht, scene));
+  ASSERT_EQ(m.ids_of_truth.count(-1), 0u);
+  ASSERT_EQ(m.ids_of_truth.at(1).size(), 1u);
+  ASSERT_EQ(m.ids_of_truth.at(2).size(), 1u);
+  EXPECT_NE(*m.ids_of_truth.at(1).begin(), *m.ids_of_truth.at(2).begin());
+  EXPECT_EQ(m.rows_of_truth.at(1), 60);
+  EXPECT_EQ(m.rows_of_truth.at(2), 60);
+  EXPECT_GT(mht->Stats().at("mwis_exact"), 0);
+}
+
+TEST(Mht, TenFrameGapIsBridgedWithTheSameId) {
+  // Target 1 is unseen on frames 21..30 and returns on its constant-velocity path; target 2
+  // (elsewhere) is seen throughout.
+  Scene scene(50);
+  for (int f = 1; f <= 50; ++f) {
+    if (f <= 20 || f > 30) scene[f - 1].push_back({Box(100 + 4 * f, 150 + 1.5 * f), 1});
+    scene[f - 1].push_back({Box(500 - 2 * f, 400), 2});
+  }
+  auto mht = MakeMht();
+  const IdMap m = MapIds(scene, RunScene(*mht, scene));
+  ASSERT_EQ(m.ids_of_truth.at(1).size(), 1u);
+  EXPECT_EQ(m.rows_of_truth.at(1), 40);
+  EXPECT_EQ(m.ids_of_truth.at(2).size(), 1u);
+  EXPECT_EQ(m.truths_of_id.size(), 2u);
+}
+
+TEST(Mht, GapLongerThanTheMissLimitStartsANewId) {
+  // The same scene with max_consecutive_misses 5 < 10: the returning target gets a new id.
+  Scene scene(50);
+  for (int f = 1; f <= 50; ++f) {
+    if (f <= 20 || f > 30) scene[f - 1].push_back({Box(100 + 4 * f, 150 + 1.5 * f), 1});
+  }
+  MhtOptions o;
+  o.max_consecutive_misses = 5;
+  auto mht = MakeMht(o);
+  const IdMap m = MapIds(scene, RunScene(*mht, scene));
+  EXPECT_EQ(m.ids_of_truth.at(1).size(), 2u);
+}
+
+TEST(Mht, PureClutterMakesNoConfirmedTracks) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> x(0, kWidth), y(0, kHeight), size(10, 60);
+  Scene scene(100);
+  for (auto& frame : scene) {
+    for (int k = 0; k < 10; ++k) frame.push_back({Box(x(rng), y(rng), size(rng), size(rng)), 0});
+  }
+  auto mht = MakeMht();
+  const auto rows = RunScene(*mht, scene);
+  EXPECT_TRUE(rows.empty()) << rows.size() << " rows";
+  EXPECT_EQ(mht->Stats().at("trees_confirmed"), 0);
+  // Tentative clutter trees are deleted, not accumulated.
+  EXPECT_LT(mht->Stats().at("hypotheses_max"), 200);
+}
+
+TEST(Mht, TargetInClutterIsOneTrackAndClutterIsNotOutput) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> x(0, kWidth), y(0, kHeight), size(10, 60);
+  Scene scene(60);
+  for (int f = 1; f <= 60; ++f) {
+    scene[f - 1].push_back({Box(80 + 7 * f, 100 + 4 * f), 1});
+    for (int k = 0; k < 8; ++k) scene[f - 1].push_back({Box(x(rng), y(rng), size(rng), size(rng)), 0});
+  }
+  auto mht = MakeMht();
+  const IdMap m = MapIds(scene, RunScene(*mht, scene));
+  ASSERT_EQ(m.ids_of_truth.at(1).size(), 1u);
+  EXPECT_GE(m.rows_of_truth.at(1), 58);
+  EXPECT_EQ(m.rows_of_truth.count(0) ? m.rows_of_truth.at(0) : 0, 0);
+}
+
+TEST(Mht, SameInputGivesIdenticalOutput) {
+  const Scene scene = CrossingScene();
+  auto a = MakeMht(), b = MakeMht();
+  const auto ra = RunScene(*a, scene), rb = RunScene(*b, scene);
+  ASSERT_EQ(ra.size(), rb.size());
+  for (size_t i = 0; i < ra.size(); ++i) {
+    EXPECT_EQ(ra[i].frame, rb[i].frame);
+    EXPECT_EQ(ra[i].id, rb[i].id);
+    EXPECT_EQ(ra[i].box.x_px, rb[i].box.x_px);
+  }
+}
+
+TEST(Mht, SpentSolverBudgetFallsBackCountsAndStillOutputsConsistentTracks) {
+  const Scene scene = CrossingScene();
+  MhtOptions o;
+  o.solver_budget_ms = 1e-9;
+  auto mht = MakeMht(o);
+  const auto rows = RunScene(*mht, scene);
+  EXPECT_GT(mht->Stats().at("mwis_fallbacks"), 0);
+  // No detection is output twice on a frame.
+  std::set<std::pair<int, double>> seen;
+  for (const TrackBox& r : rows) EXPECT_TRUE(seen.insert({r.frame, r.box.x_px}).second);
+}
+
+TEST(Mht, MissedFramesAreOutputOnlyWhenAsked) {
+  Scene scene(40);
+  for (int f = 1; f <= 40; ++f) {
+    if (f < 15 || f > 18) scene[f - 1].push_back({Box(100 + 4 * f, 150), 1});
+  }
+  auto plain = MakeMht();
+  EXPECT_EQ(RunScene(*plain, scene).size(), 36u);
+  MhtOptions o;
+  o.output_missed_frames = true;
+  auto with_missed = MakeMht(o);
+  const auto rows = RunScene(*with_missed, scene);
+  ASSERT_EQ(rows.size(), 40u);
+  // The predicted box on a missed frame follows the constant-velocity path.
+  EXPECT_NEAR(rows[16].box.cx_px(), 100 + 4 * 17, 3.0);
+}
+
+TEST(Mht, NScanDepthZeroAndFiveBothTrackTheCrossing) {
+  for (int n : {0, 1, 5}) {
+    MhtOptions o;
+    o.n_scan = n;
+    const Scene scene = CrossingScene();
+    auto mht = MakeMht(o);
+    const IdMap m = MapIds(scene, RunScene(*mht, scene));
+    EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u) << "n_scan " << n;
+    EXPECT_EQ(m.ids_of_truth.at(2).size(), 1u) << "n_scan " << n;
+  }
+}
+
+}  // namespace
+}  // namespace skytrack::tracker
