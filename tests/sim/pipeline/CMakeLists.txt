@@ -1,1 +1,3 @@
 skytrack_add_test(test_sim_pipeline_units SOURCES detector_test.cc LIBS skytrack_sim)
+skytrack_add_test(test_sim_pipeline SOURCES simulator_test.cc LIBS skytrack_sim)
+add_dependencies(test_sim_pipeline skytrack)

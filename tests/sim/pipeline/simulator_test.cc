@@ -1,0 +1,256 @@
+// The whole simulator: truth known answer (half behind a wall), determinism, missing meshes,
+// --no-images, and an end-to-end `skytrack simulate` run at low resolution.
+#include "sim/pipeline/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/mot_io.h"
+#include "scenario/load.h"
+
+namespace skytrack::sim {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("skytrack_sim_test_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+std::string ReadFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+scenario::Scenario Small() {
+  scenario::Scenario s;
+  s.name = "small";
+  s.assets_dir = SKYTRACK_SCENES_DIR;
+  s.origin = {47.0, 8.0, 400};
+  s.frame_count = 6;
+  s.image = {320, 180};
+  s.terrain.size_m = {300, 300};
+  scenario::EntitySpec a;
+  a.id = "a";
+  a.appearance.shirt = {0.05, 0.05, 0.05};
+  a.waypoints = {{{-8, 0}, {}, {}, 0}, {{8, 0}, {}, {}, 0}};
+  scenario::EntitySpec b = a;
+  b.id = "b";
+  b.appearance.shirt = {0.9, 0.9, 0.9};
+  b.waypoints = {{{0, -6}, {}, {}, 0}, {{0, 8}, {}, {}, 0}};
+  scenario::EntitySpec car;
+  car.id = "car";
+  car.kind = scenario::EntityKind::kVehicle;
+  car.target = false;
+  car.waypoints = {{{-20, -10}, {}, {}, 0}, {{40, -10}, {}, {}, 0}};
+  s.entities = {a, b, car};
+  for (auto& e : s.entities) {
+    e.mesh = scenario::DefaultMesh(e.kind);
+    e.speed_mps = scenario::DefaultSpeed(e.kind);
+  }
+  s.platform.radius_m = 250;
+  s.platform.altitude_m = 200;
+  s.gimbal.stare_point_m = {0, 0, 0};
+  s.camera.hfov_deg = 10;
+  s.detector.clutter_per_frame = 1.0;
+  return s;
+}
+
+// A person seen from the east with a wall whose edge lies on the sight line through the
+// person's vertical centre line: the wall hides one side of a left-right symmetric figure.
+TEST(SimulatorTest, EntityHalfBehindWallHasVisibilityOneHalf) {
+  scenario::Scenario s = Small();
+  s.frame_count = 1;
+  s.entities.resize(1);
+  s.entities[0].waypoints = {{{0, 0}, {}, {}, 0}};  // stands still, facing east (the camera)
+  s.platform.initial_phase_deg = 0;                   // aircraft due east of the centre
+  s.platform.radius_m = 300;
+  s.platform.altitude_m = 100;
+  s.gimbal.stare_point_m = {0, 0, 0.9};
+  s.camera.hfov_deg = 2;
+  scenario::OccluderSpec wall;
+  wall.id = "wall";
+  wall.kind = scenario::OccluderKind::kWall;
+  wall.mesh = scenario::DefaultMesh(wall.kind);
+  wall.position_m = {2, -3};  // spans north -6 .. 0: its end is on the plane north = 0
+  wall.size_m = {0.2, 6, 4};
+  s.occluders.push_back(wall);
+  Simulator sim(ApplyOverrides(s, {}), false);
+  const SimFrame f = sim.Next();
+  ASSERT_EQ(f.truth.size(), 1u);
+  const EntityTruth& t = f.truth[0];
+  EXPECT_GT(t.silhouette_px, 300) << "the person is large in the image";
+  EXPECT_NEAR(t.visibility, 0.5, 0.06) << t.visible_px << " of " << t.silhouette_px;
+  RecordProperty("visibility", std::to_string(t.visibility));
+  EXPECT_NEAR(t.visible_box.w_px / t.full_box.w_px, 0.5, 0.15);
+  EXPECT_NEAR(t.visible_box.h_px, t.full_box.h_px, 1.0);
+  ASSERT_EQ(f.gt.size(), 1u);
+  EXPECT_DOUBLE_EQ(f.gt[0].box.w_px, t.full_box.w_px) << "gt carries the full box";
+  EXPECT_DOUBLE_EQ(f.gt[0].visibility, t.visibility);
+
+  // Without the wall the same person is fully visible.
+  s.occluders.clear();
+  Simulator open(ApplyOverrides(s, {}), false);
+  const SimFrame g = open.Next();
+  ASSERT_EQ(g.truth.size(), 1u);
+  EXPECT_DOUBLE_EQ(g.truth[0].visibility, 1.0);
+  EXPECT_NEAR(double(g.truth[0].silhouette_px), double(t.silhouette_px), 0.02 * t.silhouette_px);
+}
+
+TEST(SimulatorTest, HiddenAndOutOfViewEntitiesAreNotInGroundTruth) {
+  scenario::Scenario s = Small();
+  s.frame_count = 1;
+  // b far outside the view; a inside a building.
+  s.entities[1].waypoints = {{{120, 120}, {}, {}, 0}};
+  s.entities.resize(2);
+  s.entities[0].waypoints = {{{0, 0}, {}, {}, 0}};
+  scenario::OccluderSpec house;
+  house.id = "house";
+  house.mesh = scenario::DefaultMesh(house.kind);
+  house.position_m = {0, 0};
+  house.size_m = {8, 8, 6};
+  s.occluders.push_back(house);
+  Simulator sim(ApplyOverrides(s, {}), false);
+  const SimFrame f = sim.Next();
+  EXPECT_TRUE(f.gt.empty());
+  EXPECT_TRUE(f.detections.size() <= 3u) << "only clutter";
+}
+
+TEST(SimulatorTest, SameSeedGivesByteIdenticalFilesOtherSeedOtherDetections) {
+  const scenario::Scenario s = Small();
+  scenario::EventSpec noise;
+  noise.kind = scenario::EventKind::kSensorNoise;
+  noise.first_frame = 2;
+  noise.last_frame = 3;
+  noise.noise_sigma = 5;
+  scenario::Scenario sn = s;
+  sn.events.push_back(noise);
+  const fs::path a = TempDir("det_a"), b = TempDir("det_b"), c = TempDir("det_c");
+  SimulateToDirectory(sn, {}, a.string());
+  SimulateToDirectory(sn, {}, b.string());
+  SimulateOptions other;
+  other.seed = 77;
+  SimulateToDirectory(sn, other, c.string());
+  std::vector<std::string> files = {"seqinfo.ini", "gt/gt.txt", "det/det.txt", "metadata.csv",
+                                    "scenario.resolved.yaml"};
+  for (int k = 1; k <= 6; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "img1/%06d.jpg", k);
+    files.push_back(name);
+  }
+  for (const auto& f : files) {
+    ASSERT_TRUE(fs::exists(a / f)) << f;
+    EXPECT_EQ(ReadFile(a / f), ReadFile(b / f)) << f << " differs between identical runs";
+  }
+  EXPECT_NE(ReadFile(a / "det/det.txt"), ReadFile(c / "det/det.txt"));
+  EXPECT_EQ(ReadFile(a / "gt/gt.txt"), ReadFile(c / "gt/gt.txt")) << "truth does not depend on the seed";
+  EXPECT_NE(ReadFile(a / "img1/000002.jpg"), ReadFile(c / "img1/000002.jpg")) << "noise is seeded";
+  EXPECT_EQ(ReadFile(a / "img1/000001.jpg"), ReadFile(c / "img1/000001.jpg"));
+  // The written files parse and agree with each other.
+  const SequenceInfo info = ReadSequenceInfo((a / "seqinfo.ini").string());
+  EXPECT_EQ(info.length_frames, 6);
+  EXPECT_EQ(info.image_width_px, 320);
+  EXPECT_EQ(ReadMetadata((a / "metadata.csv").string()).size(), 6u);
+  const auto gt = ReadGroundTruth((a / "gt/gt.txt").string());
+  EXPECT_GE(gt.size(), 12u) << "both walkers in view in every frame";
+  for (const auto& g : gt) {
+    EXPECT_GT(g.visibility, 0.0);
+    EXPECT_LE(g.visibility, 1.0);
+    EXPECT_EQ(g.consider, g.id != 3);
+  }
+}
+
+TEST(SimulatorTest, NoImagesKeepsTruthAndDetections) {
+  const scenario::Scenario s = Small();
+  const fs::path a = TempDir("img_on"), b = TempDir("img_off");
+  SimulateToDirectory(s, {}, a.string());
+  fs::create_directories(b / "img1");
+  std::ofstream(b / "img1" / "000009.jpg") << "stale";
+  SimulateOptions o;
+  o.write_images = false;
+  SimulateToDirectory(s, o, b.string());
+  EXPECT_EQ(ReadFile(a / "gt/gt.txt"), ReadFile(b / "gt/gt.txt"));
+  EXPECT_EQ(ReadFile(a / "det/det.txt"), ReadFile(b / "det/det.txt"));
+  EXPECT_EQ(ReadFile(a / "metadata.csv"), ReadFile(b / "metadata.csv"));
+  EXPECT_FALSE(fs::exists(b / "img1" / "000009.jpg")) << "stale frames removed";
+  EXPECT_FALSE(fs::exists(b / "img1" / "000001.jpg"));
+}
+
+TEST(SimulatorTest, MissingMeshIsAnErrorNamingTheFile) {
+  scenario::Scenario s = Small();
+  s.entities[0].mesh = "no_such_walker.gltf";
+  try {
+    Simulator sim(s, false);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_walker.gltf"), std::string::npos) << e.what();
+  }
+}
+
+// Runs the skytrack binary; returns its exit code and captures stdout+stderr.
+int RunSkytrack(const std::string& args, std::string* output) {
+  const fs::path log = fs::temp_directory_path() / "skytrack_sim_test_cli.log";
+  const std::string cmd = std::string(SKYTRACK_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  *output = ReadFile(log);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(SimulateCommandTest, EndToEndLowResolution) {
+  const fs::path dir = TempDir("cli");
+  const fs::path yaml = dir / "walkers.yaml";
+  std::ofstream(yaml) << "origin: {latitude_deg: 47.0, longitude_deg: 8.0, altitude_m: 400}\n"
+                         "assets_dir: " SKYTRACK_SCENES_DIR "\n"
+                         "frame_count: 50\n"
+                         "entities:\n"
+                         "  - id: a\n"
+                         "    waypoints: [{position_m: [-5, 0]}, {position_m: [5, 0]}]\n"
+                         "  - id: b\n"
+                         "    kind: runner\n"
+                         "    waypoints: [{position_m: [0, -5]}, {position_m: [0, 5]}]\n"
+                         "camera: {hfov_deg: 8}\n";
+  std::string out;
+  const fs::path seq = dir / "seq";
+  ASSERT_EQ(RunSkytrack("simulate " + yaml.string() + " --out " + seq.string() +
+                            " --frames 4 --width 160 --height 96 --seed 5", &out), 0) << out;
+  const SequenceInfo info = ReadSequenceInfo((seq / "seqinfo.ini").string());
+  EXPECT_EQ(info.length_frames, 4);
+  EXPECT_EQ(info.image_width_px, 160);
+  EXPECT_EQ(info.image_height_px, 96);
+  EXPECT_TRUE(fs::exists(seq / "img1" / "000004.jpg"));
+  EXPECT_FALSE(fs::exists(seq / "img1" / "000005.jpg"));
+  EXPECT_EQ(ReadMetadata((seq / "metadata.csv").string()).size(), 4u);
+  EXPECT_FALSE(ReadGroundTruth((seq / "gt/gt.txt").string()).empty());
+  // The resolved scenario records the overrides and loads again.
+  const scenario::Scenario resolved = scenario::LoadScenario((seq / "scenario.resolved.yaml").string());
+  EXPECT_EQ(resolved.frame_count, 4);
+  EXPECT_EQ(resolved.seed, 5u);
+  EXPECT_EQ(resolved.image.width_px, 160);
+  EXPECT_EQ(out.find("\r"), std::string::npos) << "no progress line when not a terminal";
+
+  // Bad input: exit 2 with a message naming the problem.
+  const fs::path bad = dir / "bad.yaml";
+  std::ofstream(bad) << "origin: {latitude_deg: 47.0, longitude_deg: 8.0}\n"
+                        "assets_dir: " SKYTRACK_SCENES_DIR "\n"
+                        "entities:\n"
+                        "  - id: a\n"
+                        "    mesh: missing_person.gltf\n"
+                        "    waypoints: [{position_m: [0, 0]}]\n";
+  EXPECT_EQ(RunSkytrack("simulate " + bad.string() + " --out " + (dir / "bad").string(), &out), 2);
+  EXPECT_NE(out.find("missing_person.gltf"), std::string::npos) << out;
+  EXPECT_EQ(RunSkytrack("simulate " + yaml.string() + " --out " + (dir / "x").string() +
+                            " --renderer vulkan", &out), 2);
+}
+
+}  // namespace
+}  // namespace skytrack::sim
