@@ -1,11 +1,17 @@
 # tracker: sequence input, signature comparators, similarity fuser, associators, configurations.
 # Never links sim/: it runs on any MOTChallenge-format sequence, simulated or real.
-# tracker/mht/ is its own library (skytrack_tracker_mht), linked into skytrack_tracker.
+#   skytrack_tracker_base  comparators (pixel EKF, geo EKF, SSD), fuser, greedy, sequence input
+#   skytrack_tracker_mht   tracker/mht/: the MHT associator (its own library)
+#   skytrack_tracker       configurations and RunTracker (links both; what app/ links)
 add_library(skytrack_tracker_base
   pixel_ekf.cc
+  geo_ekf.cc
   ssd.cc
   fuser.cc
+  greedy.cc
+  sequence.cc
 )
+target_include_directories(skytrack_tracker_base PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_base
   PUBLIC skytrack_core skytrack_geometry skytrack_opencv Eigen3::Eigen
   PRIVATE skytrack_warnings)
@@ -14,8 +20,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mht/CMakeLists.txt)
   add_subdirectory(mht)
 endif()
 
-add_library(skytrack_tracker INTERFACE)
-target_link_libraries(skytrack_tracker INTERFACE skytrack_tracker_base)
-if(TARGET skytrack_tracker_mht)
-  target_link_libraries(skytrack_tracker INTERFACE skytrack_tracker_mht)
-endif()
+add_library(skytrack_tracker configurations.cc)
+target_link_libraries(skytrack_tracker
+  PUBLIC skytrack_tracker_base
+  PRIVATE skytrack_warnings)
+target_link_libraries(skytrack_tracker PUBLIC skytrack_tracker_mht)

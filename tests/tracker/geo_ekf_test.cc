@@ -1,0 +1,186 @@
+// Geo EKF: analytic Jacobian of the whole measurement function against central differences, and
+// the behaviour it exists for: platform motion, gimbal slew and zoom are explained by the camera,
+// not mistaken for target motion.
+#include "tracker/geo_ekf.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "geometry/geodesy.h"
+#include "geometry/metadata.h"
+#include "tracker/pixel_ekf.h"
+
+namespace skytrack::tracker {
+namespace {
+
+constexpr int kW = 1280, kH = 720;
+const geometry::LocalFrame kOrigin(47.0, 8.0, 400.0);
+
+// A metadata row: the aircraft at ENU p_W, heading, gimbal angles, hfov. Frame centre = origin.
+FrameMetadata Row(int frame, const Eigen::Vector3d& p_W, double heading_deg, double az_deg,
+                  double el_deg, double hfov_deg) {
+  FrameMetadata m;
+  m.frame = frame;
+  const geometry::Geodetic g = kOrigin.ToGeodetic(p_W);
+  m.sensor_latitude_deg = g.latitude_deg;
+  m.sensor_longitude_deg = g.longitude_deg;
+  m.sensor_true_altitude_m = g.altitude_m;
+  m.platform_heading_deg = heading_deg;
+  m.sensor_relative_azimuth_deg = az_deg;
+  m.sensor_relative_elevation_deg = el_deg;
+  m.sensor_hfov_deg = hfov_deg;
+  m.sensor_vfov_deg = hfov_deg * kH / kW;
+  m.frame_center_latitude_deg = 47.0;
+  m.frame_center_longitude_deg = 8.0;
+  m.frame_center_elevation_m = 400.0;
+  return m;
+}
+
+FrameContext Ctx(int frame, const FrameMetadata* md, double fps = 30) {
+  FrameContext c;
+  c.frame = frame;
+  c.t_s = (frame - 1) / fps;
+  c.dt_s = 1 / fps;
+  c.image_width_px = kW;
+  c.image_height_px = kH;
+  c.metadata = md;
+  return c;
+}
+
+// The detection a target of size w_m x h_m standing at ground point p_W makes.
+Observation Detect(const geometry::PinholeCamera& cam, const Eigen::Vector3d& p_W, double w_m,
+                   double h_m) {
+  Vector6d x;
+  x << p_W.x(), p_W.y(), 0, 0, w_m, h_m;
+  Vector4d z;
+  EXPECT_TRUE(GeoEkfComparator::Measure(x, p_W.z(), cam, &z, nullptr));
+  Observation o;
+  o.detection.box = FootMeasurementToBox(z);
+  return o;
+}
+
+TEST(GeoEkf, AnalyticJacobianMatchesNumericalDerivativeOfTheMeasurementFunction) {
+  const FrameMetadata md = Row(1, {-150, -200, 300}, 35, 10, -40, 12);
+  const geometry::PinholeCamera cam = geometry::CameraFromMetadata(md, kOrigin, kW, kH);
+  // A ground point near the image centre.
+  const Eigen::Vector3d c = cam.pose().p_WC, dir = cam.OpticalAxis_W();
+  const Eigen::Vector3d p = c + dir * (-c.z() / dir.z());
+  for (const Eigen::Vector2d& offset : {Eigen::Vector2d(0, 0), Eigen::Vector2d(12, -7),
+                                       Eigen::Vector2d(-30, 25)}) {
+    Vector6d x;
+    x << p.x() + offset.x(), p.y() + offset.y(), 1.2, -0.4, 0.6, 1.8;
+    Vector4d z;
+    Matrix46d H;
+    ASSERT_TRUE(GeoEkfComparator::Measure(x, 0.0, cam, &z, &H));
+    Matrix46d Hn;
+    for (int j = 0; j < 6; ++j) {
+      const double step = j < 4 ? 1e-3 : 1e-5;
+      Vector6d xp = x, xm = x;
+      xp(j) += step;
+      xm(j) -= step;
+      Vector4d zp, zm;
+      ASSERT_TRUE(GeoEkfComparator::Measure(xp, 0.0, cam, &zp, nullptr));
+      ASSERT_TRUE(GeoEkfComparator::Measure(xm, 0.0, cam, &zm, nullptr));
+      Hn.col(j) = (zp - zm) / (2 * step);
+    }
+    EXPECT_LT((H - Hn).cwiseAbs().maxCoeff(), 1e-6 * (1 + H.cwiseAbs().maxCoeff()))
+        << "analytic\n" << H << "\nnumerical\n" << Hn;
+    // Velocities do not enter the measurement.
+    EXPECT_EQ(H.col(2).norm(), 0.0);
+    EXPECT_EQ(H.col(3).norm(), 0.0);
+  }
+}
+
+TEST(GeoEkf, InitiationPlacesTheTargetWhereTheFootRayMeetsTheGround) {
+  const FrameMetadata md = Row(1, {0, -400, 300}, 0, 0, -35, 15);
+  const FrameContext ctx = Ctx(1, &md);
+  GeoEkfComparator geo({}, geometry::Geodetic{47.0, 8.0, 400.0});
+  const geometry::PinholeCamera& cam = *geo.CameraFor(ctx);
+  const Eigen::Vector3d target(5, -10, 0);
+  auto st = geo.Initiate(Detect(cam, target, 0.5, 1.75), ctx);
+  const auto& s = static_cast<const GeoEkfState&>(*st);
+  EXPECT_NEAR(s.x(0), 5, 1e-6);
+  EXPECT_NEAR(s.x(1), -10, 1e-6);
+  EXPECT_NEAR(s.x(4), 0.5, 1e-6);
+  EXPECT_NEAR(s.x(5), 1.75, 1e-6);
+  EXPECT_NEAR(s.ground_z_m, 0, 1e-6);
+}
+
+// A stationary target filmed while the aircraft flies, the gimbal slews and the zoom steps 2x:
+// the geo EKF keeps the detection deep inside its gate; the pixel EKF, which sees the image
+// motion as target motion, loses it at the zoom step.
+TEST(GeoEkf, PlatformMotionGimbalSlewAndZoomAreExplainedNotMistakenForTargetMotion) {
+  const Eigen::Vector3d target(0, 0, 0);
+  std::vector<FrameMetadata> rows;
+  for (int f = 1; f <= 40; ++f) {
+    const double t = (f - 1) / 30.0;
+    const Eigen::Vector3d p(25 * t, -400 + 0 * t, 300);  // 25 m/s east
+    // Point at the target, with a slew of 0.5 deg/frame added after frame 10.
+    const Eigen::Vector3d los = target - p;
+    const double az = std::atan2(los.x(), los.y()) * 180 / M_PI + (f > 10 ? 0.5 * (f - 10) : 0);
+    const double el = std::atan2(los.z(), std::hypot(los.x(), los.y())) * 180 / M_PI;
+    const double hfov = f >= 25 ? 6 : 12;  // zoom step at frame 25
+    rows.push_back(Row(f, p, 0, az, el, hfov));
+  }
+  GeoEkfComparator geo({}, geometry::Geodetic{47.0, 8.0, 400.0});
+  PixelEkfComparator pix;
+  std::unique_ptr<SignatureState> gs, ps;
+  int pixel_out_of_gate = 0;
+  for (int f = 1; f <= 40; ++f) {
+    const FrameContext ctx = Ctx(f, &rows[f - 1]);
+    const Observation o = Detect(*geo.CameraFor(ctx), target, 0.5, 1.75);
+    if (f == 1) {
+      gs = geo.Initiate(o, ctx);
+      ps = pix.Initiate(o, ctx);
+      continue;
+    }
+    geo.Predict(*gs, ctx);
+    pix.Predict(*ps, ctx);
+    const auto& g = static_cast<const GeoEkfState&>(*gs);
+    const Vector4d nu = BoxToFootMeasurement(o.detection.box) - g.z_pred;
+    const double d2 = g.S_factor.Mahalanobis2(nu);
+    EXPECT_LT(d2, 1.0) << "frame " << f;
+    EXPECT_TRUE(geo.Compare(*gs, o, ctx).in_gate) << "frame " << f;
+    if (!pix.Compare(*ps, o, ctx).in_gate) ++pixel_out_of_gate;
+    gs = geo.Update(*gs, o, ctx);
+    ps = pix.Update(*ps, o, ctx);
+  }
+  EXPECT_GT(pixel_out_of_gate, 0);
+  const auto& g = static_cast<const GeoEkfState&>(*gs);
+  EXPECT_NEAR(g.x(0), 0, 0.05);
+  EXPECT_NEAR(g.x(1), 0, 0.05);
+  EXPECT_NEAR(g.x(2), 0, 0.2);
+  EXPECT_NEAR(g.x(3), 0, 0.2);
+  EXPECT_EQ(geo.health().non_positive_definite, 0);
+  // The predicted box on the last frame is the target's box there.
+  const FrameContext last = Ctx(40, &rows[39]);
+  const Observation o40 = Detect(*geo.CameraFor(last), target, 0.5, 1.75);
+  geo.Predict(*gs, last);
+  BoundingBox b;
+  ASSERT_TRUE(geo.PredictedBox(*gs, &b));
+  EXPECT_GT(IoU(b, o40.detection.box), 0.95);
+}
+
+TEST(GeoEkf, AFrameWithoutMetadataIsCountedAndGatesNothing) {
+  GeoEkfComparator geo({}, geometry::Geodetic{47.0, 8.0, 400.0});
+  Observation o;
+  o.detection.box = {600, 300, 10, 30};
+  auto st = geo.Initiate(o, Ctx(1, nullptr));
+  geo.Predict(*st, Ctx(2, nullptr));
+  EXPECT_FALSE(geo.Compare(*st, o, Ctx(2, nullptr)).in_gate);
+  EXPECT_GE(geo.Counters().at("geoekf_no_metadata_frames"), 1);
+}
+
+TEST(GeoEkf, LocalFrameIsAnchoredAtTheFirstMetadataRowsFrameCentreWhenNotGiven) {
+  const FrameMetadata md = Row(1, {0, -400, 300}, 0, 0, -35, 15);
+  GeoEkfComparator geo;
+  ASSERT_NE(geo.CameraFor(Ctx(1, &md)), nullptr);
+  ASSERT_TRUE(geo.local_frame().has_value());
+  EXPECT_DOUBLE_EQ(geo.local_frame()->origin().latitude_deg, 47.0);
+  EXPECT_DOUBLE_EQ(geo.local_frame()->origin().altitude_m, 400.0);
+}
+
+}  // namespace
+}  // namespace skytrack::tracker

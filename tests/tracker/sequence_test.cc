@@ -1,0 +1,152 @@
+// Reading sequence directories: frames, chips, metadata, and every error a user can make.
+#include "tracker/sequence.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "test_sequence_util.h"
+
+namespace skytrack::tracker {
+namespace {
+
+using testing::Det;
+using testing::FreshDir;
+using testing::WriteSequence;
+using testing::WriteText;
+namespace fs = std::filesystem;
+
+// The InputError message of `fn`, or "" when it does not throw.
+template <typename Fn>
+std::string ErrorOf(Fn fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Sequence, EveryFrameGivesAnInputEvenWithoutDetections) {
+  const fs::path dir = WriteSequence(FreshDir(), 5, {Det(1, 10, 10), Det(1, 50, 60), Det(4, 5, 5)});
+  const SequenceReader r(dir.string());
+  EXPECT_EQ(r.num_frames(), 5);
+  EXPECT_FALSE(r.has_images());
+  EXPECT_FALSE(r.has_metadata());
+  const FrameInput f1 = r.ReadFrame(1);
+  ASSERT_EQ(f1.observations.size(), 2u);
+  EXPECT_TRUE(f1.observations[0].chip.empty());
+  EXPECT_EQ(f1.context.frame, 1);
+  EXPECT_EQ(f1.context.t_s, 0);
+  EXPECT_EQ(f1.context.image_width_px, 640);
+  EXPECT_EQ(f1.context.metadata, nullptr);
+  const FrameInput f2 = r.ReadFrame(2);
+  EXPECT_TRUE(f2.observations.empty());
+  EXPECT_NEAR(f2.context.t_s, 1.0 / 30, 1e-12);
+  EXPECT_EQ(r.ReadFrame(4).observations.size(), 1u);
+}
+
+TEST(Sequence, ChipsAreCutResizedAndNormalisedPerChannel) {
+  const fs::path dir = WriteSequence(FreshDir(), 2, {Det(1, 100, 50, 30, 60), Det(1, 620, 460, 40, 40)});
+  // A gradient image with a distinct colour per channel.
+  cv::Mat img(480, 640, CV_8UC3);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(x % 256, y % 256, (x + y) % 256);
+  fs::create_directories(dir / "img1");
+  ASSERT_TRUE(cv::imwrite((dir / "img1" / "000001.png").string(), img));
+  ASSERT_TRUE(cv::imwrite((dir / "img1" / "000002.png").string(), img));
+  const SequenceReader r(dir.string());
+  ASSERT_TRUE(r.has_images());
+  const FrameInput f = r.ReadFrame(1);
+  ASSERT_EQ(f.observations.size(), 2u);
+  for (const Observation& o : f.observations) {
+    const cv::Mat& c = o.chip;
+    ASSERT_FALSE(c.empty());
+    EXPECT_EQ(c.rows, kChipSizePx);
+    EXPECT_EQ(c.cols, kChipSizePx);
+    EXPECT_EQ(c.type(), CV_32FC3);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(c, mean, sd);
+    for (int ch = 0; ch < 3; ++ch) {
+      EXPECT_NEAR(mean[ch], 0, 1e-4);
+      EXPECT_NEAR(sd[ch], 1, 1e-3);
+    }
+  }
+  // The chip of a box partly outside the image is cut from the clamped box.
+  const cv::Mat clamped = CutChip(img, {620, 460, 40, 40});
+  const cv::Mat inside = CutChip(img, {620, 460, 20, 20});
+  EXPECT_LT(cv::norm(clamped, inside, cv::NORM_L2SQR), 1e-6);
+  EXPECT_TRUE(CutChip(img, {700, 10, 20, 20}).empty());
+}
+
+TEST(Sequence, MetadataRowsAttachToTheirFrames) {
+  const fs::path dir = WriteSequence(FreshDir(), 3, {Det(2, 10, 10)});
+  std::vector<FrameMetadata> rows(3);
+  for (int i = 0; i < 3; ++i) {
+    rows[i].frame = i + 1;
+    rows[i].sensor_hfov_deg = 10 + i;
+  }
+  WriteMetadata((dir / "metadata.csv").string(), rows);
+  const SequenceReader r(dir.string());
+  ASSERT_TRUE(r.has_metadata());
+  const FrameInput f = r.ReadFrame(2);
+  ASSERT_NE(f.context.metadata, nullptr);
+  EXPECT_EQ(f.context.metadata->frame, 2);
+  EXPECT_EQ(f.context.metadata->sensor_hfov_deg, 11);
+}
+
+TEST(Sequence, MissingAndMalformedFilesAreErrorsNamingTheFile) {
+  const fs::path root = FreshDir();
+  EXPECT_NE(ErrorOf([&] { SequenceReader((root / "nope").string()); }).find("nope"),
+            std::string::npos);
+  // No seqinfo.ini.
+  EXPECT_NE(ErrorOf([&] { SequenceReader r(root.string()); }).find("seqinfo.ini"),
+            std::string::npos);
+  // No det.txt.
+  const fs::path a = FreshDir("_a");
+  WriteSequence(a, 3, {});
+  fs::remove(a / "det" / "det.txt");
+  EXPECT_NE(ErrorOf([&] { SequenceReader r(a.string()); }).find("det.txt"), std::string::npos);
+  // Malformed det line: file and line.
+  const fs::path b = FreshDir("_b");
+  WriteSequence(b, 3, {});
+  WriteText(b / "det" / "det.txt", "1,-1,10,10,20,40,0.9,1,-1,-1\n2,-1,ten,10,20,40,0.9,1,-1,-1\n");
+  const std::string eb = ErrorOf([&] { SequenceReader r(b.string()); });
+  EXPECT_NE(eb.find("det.txt:2"), std::string::npos) << eb;
+  EXPECT_NE(eb.find("ten"), std::string::npos) << eb;
+  // Detection beyond seqLength.
+  const fs::path c = FreshDir("_c");
+  WriteSequence(c, 3, {Det(4, 1, 1)});
+  const std::string ec = ErrorOf([&] { SequenceReader r(c.string()); });
+  EXPECT_NE(ec.find("seqLength"), std::string::npos) << ec;
+  // No image size.
+  const fs::path d = FreshDir("_d");
+  WriteSequence(d, 3, {}, 0, 480);
+  EXPECT_NE(ErrorOf([&] { SequenceReader r(d.string()); }).find("imWidth"), std::string::npos);
+  // Metadata without a row for every frame.
+  const fs::path e = FreshDir("_e");
+  WriteSequence(e, 3, {});
+  std::vector<FrameMetadata> rows(2);
+  rows[0].frame = 1;
+  rows[1].frame = 3;
+  WriteMetadata((e / "metadata.csv").string(), rows);
+  const std::string ee = ErrorOf([&] { SequenceReader r(e.string()); });
+  EXPECT_NE(ee.find("metadata.csv"), std::string::npos) << ee;
+  EXPECT_NE(ee.find("frame: 2"), std::string::npos) << ee;
+  // Image folder present but a frame's image missing (only read when the frame has detections).
+  const fs::path g = FreshDir("_g");
+  WriteSequence(g, 3, {Det(2, 1, 1)});
+  fs::create_directories(g / "img1");
+  const SequenceReader rg(g.string());
+  EXPECT_NO_THROW(rg.ReadFrame(1));
+  EXPECT_NE(ErrorOf([&] { rg.ReadFrame(2); }).find("000002.png"), std::string::npos);
+  // An image of the wrong size.
+  cv::Mat small(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
+  ASSERT_TRUE(cv::imwrite((g / "img1" / "000002.png").string(), small));
+  EXPECT_NE(ErrorOf([&] { rg.ReadFrame(2); }).find("10x10"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace skytrack::tracker

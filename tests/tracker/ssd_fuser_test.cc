@@ -1,0 +1,165 @@
+// SSD comparator and similarity fuser.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "tracker/fuser.h"
+#include "tracker/ssd.h"
+
+namespace skytrack::tracker {
+namespace {
+
+cv::Mat RandomChip(uint64_t seed) {
+  cv::Mat m(kChipSizePx, kChipSizePx, CV_32FC3);
+  cv::RNG rng(seed);
+  rng.fill(m, cv::RNG::NORMAL, 0.0, 1.0);
+  return m;
+}
+
+Observation WithChip(const cv::Mat& chip) {
+  Observation o;
+  o.detection.box = {10, 10, 20, 40};
+  o.chip = chip;
+  return o;
+}
+
+TEST(Ssd, IdenticalChipsScoreHigherThanDifferentOnes) {
+  SsdComparator ssd;
+  const FrameContext ctx;
+  const cv::Mat a = RandomChip(1), b = RandomChip(2);
+  auto st = ssd.Initiate(WithChip(a), ctx);
+  const Score same = ssd.Compare(*st, WithChip(a.clone()), ctx);
+  const Score other = ssd.Compare(*st, WithChip(b), ctx);
+  EXPECT_GT(same.llr(), other.llr());
+  EXPECT_TRUE(same.in_gate && other.in_gate);
+  // Documented mapping: llr = (null - SSD/N) / sigma2.
+  EXPECT_NEAR(same.llr(), 1.0 / 0.1, 1e-9);
+  const double n = kChipSizePx * kChipSizePx * 3.0;
+  EXPECT_NEAR(other.llr(), (1.0 - ChipSsd(a, b) / n) / 0.1, 1e-9);
+  EXPECT_LT(other.llr(), -5);  // unrelated chips: SSD/N ~ 2
+}
+
+TEST(Ssd, GalleryKeepsTheMostRecentChipsAndTheBestMatchCounts) {
+  SsdOptions opt;
+  opt.gallery_size = 2;
+  SsdComparator ssd(opt);
+  const FrameContext ctx;
+  const cv::Mat a = RandomChip(1), b = RandomChip(2), c = RandomChip(3);
+  auto st = ssd.Initiate(WithChip(a), ctx);
+  st = ssd.Update(*st, WithChip(b), ctx);
+  EXPECT_NEAR(ssd.Compare(*st, WithChip(a), ctx).llr(), 10, 1e-9);  // a still in the gallery
+  st = ssd.Update(*st, WithChip(c), ctx);
+  EXPECT_EQ(static_cast<const SsdState&>(*st).gallery.size(), 2u);
+  EXPECT_LT(ssd.Compare(*st, WithChip(a), ctx).llr(), 0);  // a dropped
+  EXPECT_NEAR(ssd.Compare(*st, WithChip(b), ctx).llr(), 10, 1e-9);
+}
+
+TEST(Ssd, NoChipGivesANeutralScoreAndIsCounted) {
+  SsdComparator ssd;
+  const FrameContext ctx;
+  auto st = ssd.Initiate(WithChip(RandomChip(1)), ctx);
+  const Score s = ssd.Compare(*st, WithChip(cv::Mat()), ctx);
+  EXPECT_EQ(s.llr(), 0);
+  EXPECT_TRUE(s.in_gate);
+  auto empty = ssd.Initiate(WithChip(cv::Mat()), ctx);
+  EXPECT_EQ(ssd.Compare(*empty, WithChip(RandomChip(1)), ctx).llr(), 0);
+  EXPECT_EQ(ssd.Counters().at("ssd_no_chip"), 2);
+}
+
+// A comparator with a fixed score, counting its calls.
+class FixedComparator final : public SignatureComparator {
+ public:
+  FixedComparator(std::string name, Score score, int* calls)
+      : name_(std::move(name)), score_(score), calls_(calls) {}
+  std::string name() const override { return name_; }
+  std::unique_ptr<SignatureState> Initiate(const Observation&, const FrameContext&) const override {
+    return std::make_unique<Empty>();
+  }
+  void Predict(SignatureState&, const FrameContext&) const override {}
+  Score Compare(const SignatureState&, const Observation&, const FrameContext&) const override {
+    ++*calls_;
+    return score_;
+  }
+  std::unique_ptr<SignatureState> Update(const SignatureState&, const Observation&,
+                                         const FrameContext&) const override {
+    return std::make_unique<Empty>();
+  }
+  std::map<std::string, double> Counters() const override { return {{"fixed_calls", *calls_}}; }
+
+ private:
+  struct Empty final : SignatureState {
+    std::unique_ptr<SignatureState> Clone() const override { return std::make_unique<Empty>(); }
+  };
+  std::string name_;
+  Score score_;
+  int* calls_;
+};
+
+TEST(Fuser, FusedScoreIsTheWeightedSumOfTheChildren) {
+  int kc = 0, vc = 0;
+  auto fuser = MakeKinematicVisualFuser(
+      std::make_unique<FixedComparator>("kin", Score{-10, -30, true}, &kc),
+      std::make_unique<FixedComparator>("vis", Score{-2, -6, true}, &vc), 0.7, 0.3);
+  const FrameContext ctx;
+  auto st = fuser->Initiate(Observation{}, ctx);
+  const Score s = fuser->Compare(*st, Observation{}, ctx);
+  EXPECT_DOUBLE_EQ(s.log_likelihood, 0.7 * -10 + 0.3 * -2);
+  EXPECT_DOUBLE_EQ(s.log_likelihood_null, 0.7 * -30 + 0.3 * -6);
+  EXPECT_DOUBLE_EQ(s.llr(), 0.7 * 20 + 0.3 * 4);
+  EXPECT_TRUE(s.in_gate);
+  EXPECT_EQ(fuser->name(), "kin+vis");
+  EXPECT_EQ(fuser->Counters().at("fixed_calls"), 2);
+  // Default weights are 50/50.
+  auto half = MakeKinematicVisualFuser(
+      std::make_unique<FixedComparator>("kin", Score{-10, -30, true}, &kc),
+      std::make_unique<FixedComparator>("vis", Score{-2, -6, true}, &vc));
+  EXPECT_DOUBLE_EQ(half->weight(0), 0.5);
+  EXPECT_DOUBLE_EQ(half->weight(1), 0.5);
+  EXPECT_DOUBLE_EQ(half->Compare(*half->Initiate(Observation{}, ctx), Observation{}, ctx).llr(),
+                   0.5 * 20 + 0.5 * 4);
+}
+
+TEST(Fuser, GateIsTheKinematicChildsAndVisualIsSkippedOutsideIt) {
+  int kc = 0, vc = 0;
+  auto fuser = MakeKinematicVisualFuser(
+      std::make_unique<FixedComparator>("kin", Score{-10, -30, false}, &kc),
+      std::make_unique<FixedComparator>("vis", Score{-2, -6, false}, &vc));
+  const FrameContext ctx;
+  auto st = fuser->Initiate(Observation{}, ctx);
+  EXPECT_FALSE(fuser->Compare(*st, Observation{}, ctx).in_gate);
+  EXPECT_EQ(kc, 1);
+  EXPECT_EQ(vc, 0);
+  // A visual child's own gate does not count.
+  int kc2 = 0, vc2 = 0;
+  auto f2 = MakeKinematicVisualFuser(
+      std::make_unique<FixedComparator>("kin", Score{-10, -30, true}, &kc2),
+      std::make_unique<FixedComparator>("vis", Score{-2, -6, false}, &vc2));
+  EXPECT_TRUE(f2->Compare(*f2->Initiate(Observation{}, ctx), Observation{}, ctx).in_gate);
+}
+
+TEST(Fuser, StateHoldsOneStatePerChildAndClonesDeeply) {
+  int c = 0;
+  auto fuser = MakeKinematicVisualFuser(
+      std::make_unique<FixedComparator>("kin", Score{}, &c),
+      std::make_unique<SsdComparator>());
+  auto st = fuser->Initiate(WithChip(RandomChip(4)), FrameContext{});
+  const auto& fs = static_cast<const FusedState&>(*st);
+  ASSERT_EQ(fs.children.size(), 2u);
+  auto cl = st->Clone();
+  const auto& fc = static_cast<const FusedState&>(*cl);
+  EXPECT_NE(fc.children[1].get(), fs.children[1].get());
+  EXPECT_EQ(static_cast<const SsdState&>(*fc.children[1]).gallery.size(), 1u);
+}
+
+TEST(Fuser, RejectsBadChildren) {
+  std::vector<SimilarityFuser::Child> none;
+  EXPECT_THROW(SimilarityFuser{std::move(none)}, std::invalid_argument);
+  int c = 0;
+  std::vector<SimilarityFuser::Child> neg;
+  neg.push_back({std::make_unique<FixedComparator>("k", Score{}, &c), -1, true});
+  EXPECT_THROW(SimilarityFuser{std::move(neg)}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace skytrack::tracker

@@ -1,0 +1,39 @@
+#pragma once
+// Greedy associator: the paper's baseline ("Greedy: EKF (non-NN)", section 5).
+// Per frame:
+//   1. predict every live track (comparator Predict);
+//   2. score every (track, detection) pair (comparator Compare) and keep the pairs in the gate;
+//   3. assign pairs greedily by decreasing llr (ties: older track first, then detection order),
+//      each track and each detection at most once;
+//   4. update assigned tracks, mark the others missed (comparator Miss);
+//   5. start a track from every unassigned detection;
+//   6. end a track after `max_misses` + 1 consecutive missed frames (it survives gaps of up to
+//      max_misses frames).
+// Output (Finish): tracks with at least `min_hits` detections, ids 1.. in order of creation,
+// one row per frame the track took a detection (the detection's box and score); with
+// `output_predicted_on_miss` also the comparator's predicted box on missed frames that the track
+// bridged (re-detected afterwards; confidence 0).
+#include <memory>
+#include <string>
+
+#include "tracker/associator.h"
+#include "tracker/comparator.h"
+
+namespace skytrack::tracker {
+
+struct GreedyOptions {
+  int max_misses = 5;                     // >= 0
+  int min_hits = 3;                       // >= 1
+  bool output_predicted_on_miss = false;
+
+  bool IsValid(std::string* error) const;
+};
+
+// Throws std::invalid_argument when the options are invalid or scorer is null.
+// Stats(): "frames", "tracks_started", "tracks_output", "tracks_alive", "detections",
+// "assignments", "gated_pairs", "compare_calls", "ekf_non_pd", "ekf_non_finite" and the
+// comparator's Counters().
+std::unique_ptr<Associator> MakeGreedyAssociator(const GreedyOptions& options,
+                                                 std::unique_ptr<SignatureComparator> scorer);
+
+}  // namespace skytrack::tracker

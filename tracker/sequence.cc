@@ -1,0 +1,153 @@
+#include "tracker/sequence.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/mot_io.h"
+
+namespace skytrack::tracker {
+namespace fs = std::filesystem;
+
+cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box) {
+  if (image.empty() || !std::isfinite(box.x_px) || !std::isfinite(box.y_px) ||
+      !std::isfinite(box.w_px) || !std::isfinite(box.h_px))
+    return {};
+  // Pixel (i, j) covers [i, i+1) x [j, j+1): take every pixel the box overlaps, clamped.
+  const int x0 = std::clamp(static_cast<int>(std::floor(box.x_px)), 0, image.cols);
+  const int y0 = std::clamp(static_cast<int>(std::floor(box.y_px)), 0, image.rows);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(box.x_px + box.w_px)), 0, image.cols);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(box.y_px + box.h_px)), 0, image.rows);
+  if (x1 <= x0 || y1 <= y0) return {};
+  cv::Mat roi = image(cv::Rect(x0, y0, x1 - x0, y1 - y0));
+  cv::Mat colour;
+  if (roi.channels() == 1) {
+    cv::cvtColor(roi, colour, cv::COLOR_GRAY2BGR);
+  } else if (roi.channels() == 4) {
+    cv::cvtColor(roi, colour, cv::COLOR_BGRA2BGR);
+  } else {
+    colour = roi;
+  }
+  cv::Mat resized;
+  cv::resize(colour, resized, cv::Size(kChipSizePx, kChipSizePx), 0, 0, cv::INTER_AREA);
+  cv::Mat chip;
+  resized.convertTo(chip, CV_32FC3);
+  // Per-channel zero mean, unit variance.
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(chip, mean, stddev);
+  std::vector<cv::Mat> ch;
+  cv::split(chip, ch);
+  for (int c = 0; c < 3; ++c) {
+    const double sd = stddev[c];
+    if (sd * sd < 1e-12) {
+      ch[c].setTo(0.0f);
+    } else {
+      ch[c].convertTo(ch[c], CV_32F, 1.0 / sd, -mean[c] / sd);
+    }
+  }
+  cv::merge(ch, chip);
+  return chip;
+}
+
+SequenceReader::SequenceReader(std::string sequence_dir) : dir_(std::move(sequence_dir)) {
+  const fs::path root(dir_);
+  if (!fs::is_directory(root))
+    throw InputError(dir_, "not a directory (expected a MOTChallenge sequence directory)");
+  const std::string ini = (root / "seqinfo.ini").string();
+  if (!fs::exists(ini)) throw InputError(ini, "missing: a sequence directory needs seqinfo.ini");
+  info_ = ReadSequenceInfo(ini);
+  if (info_.image_width_px <= 0)
+    throw InputError({ini, 0, 0}, "imWidth", std::to_string(info_.image_width_px),
+                     "must be > 0 (the tracker needs the image size)");
+  if (info_.image_height_px <= 0)
+    throw InputError({ini, 0, 0}, "imHeight", std::to_string(info_.image_height_px),
+                     "must be > 0 (the tracker needs the image size)");
+
+  const std::string det = (root / "det" / "det.txt").string();
+  if (!fs::exists(det)) throw InputError(det, "missing: a sequence directory needs det/det.txt");
+  detections_ = ReadDetections(det);
+  detections_by_frame_.assign(info_.length_frames, {});
+  for (size_t i = 0; i < detections_.size(); ++i) {
+    const int f = detections_[i].frame;
+    if (f > info_.length_frames)
+      throw InputError({det, 0, 0}, "frame", std::to_string(f),
+                       "beyond seqLength " + std::to_string(info_.length_frames) +
+                           " of seqinfo.ini (detection row " + std::to_string(i + 1) + ")");
+    detections_by_frame_[f - 1].push_back(static_cast<int>(i));
+  }
+
+  const std::string meta = (root / "metadata.csv").string();
+  if (fs::exists(meta)) {
+    std::vector<FrameMetadata> rows = ReadMetadata(meta);
+    metadata_.assign(info_.length_frames, {});
+    std::vector<bool> seen(info_.length_frames, false);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const int f = rows[i].frame;
+      // Row i sits on line i + 2 unless the file has blank lines (then the number is a hint).
+      const SourceLocation where{meta, static_cast<int>(i) + 2, 0};
+      if (f > info_.length_frames)
+        throw InputError(where, "frame", std::to_string(f),
+                         "beyond seqLength " + std::to_string(info_.length_frames));
+      if (seen[f - 1])
+        throw InputError(where, "frame", std::to_string(f), "duplicate metadata row");
+      seen[f - 1] = true;
+      metadata_[f - 1] = rows[i];
+    }
+    for (int f = 1; f <= info_.length_frames; ++f)
+      if (!seen[f - 1])
+        throw InputError({meta, 0, 0}, "frame", std::to_string(f),
+                         "no metadata row (every frame 1..seqLength needs one)");
+  }
+
+  has_images_ = fs::is_directory(root / info_.image_dir);
+}
+
+std::string SequenceReader::ImagePath(int frame) const {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06d", frame);
+  return (fs::path(dir_) / info_.image_dir / (std::string(name) + info_.image_ext)).string();
+}
+
+FrameInput SequenceReader::ReadFrame(int frame) const {
+  if (frame < 1 || frame > info_.length_frames)
+    throw std::out_of_range("SequenceReader::ReadFrame: frame " + std::to_string(frame) +
+                            " outside 1.." + std::to_string(info_.length_frames));
+  FrameInput in;
+  in.context.frame = frame;
+  in.context.t_s = (frame - 1) / info_.frame_rate_hz;
+  in.context.dt_s = frame > 1 ? 1.0 / info_.frame_rate_hz : 0.0;
+  in.context.image_width_px = info_.image_width_px;
+  in.context.image_height_px = info_.image_height_px;
+  in.context.metadata = metadata_.empty() ? nullptr : &metadata_[frame - 1];
+
+  cv::Mat image;
+  const auto& idx = detections_by_frame_[frame - 1];
+  if (has_images_ && !idx.empty()) {
+    const std::string path = ImagePath(frame);
+    if (!fs::exists(path))
+      throw InputError(path, "missing frame image (the image folder exists, so every frame "
+                             "needs its image)");
+    image = cv::imread(path, cv::IMREAD_COLOR);
+    if (image.empty()) throw InputError(path, "cannot decode image");
+    if (image.cols != info_.image_width_px || image.rows != info_.image_height_px)
+      throw InputError(path, "image is " + std::to_string(image.cols) + "x" +
+                                 std::to_string(image.rows) + " but seqinfo.ini says " +
+                                 std::to_string(info_.image_width_px) + "x" +
+                                 std::to_string(info_.image_height_px));
+  }
+  in.observations.reserve(idx.size());
+  for (int i : idx) {
+    Observation o;
+    o.detection = detections_[i];
+    if (!image.empty()) o.chip = CutChip(image, o.detection.box);
+    in.observations.push_back(std::move(o));
+  }
+  return in;
+}
+
+}  // namespace skytrack::tracker

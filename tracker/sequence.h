@@ -1,0 +1,54 @@
+#pragma once
+// Reading a MOTChallenge-layout sequence directory (DESIGN.md) into per-frame tracker input:
+//   SEQ/seqinfo.ini     required: frameRate, seqLength, imWidth > 0, imHeight > 0
+//   SEQ/det/det.txt     required (may be empty): frame,-1,x,y,w,h,score[,class,...]
+//   SEQ/metadata.csv    optional: when present, exactly one row per frame 1..seqLength
+//   SEQ/<imDir>/NNNNNN<imExt>   optional: when the folder exists, every frame's image must too
+// Frames count from 1. Every frame 1..seqLength gives a FrameInput, with or without detections.
+// Missing or malformed files throw InputError naming the file (and line where known).
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/types.h"
+#include "tracker/observation.h"
+
+namespace skytrack::tracker {
+
+// The chip the comparators see: `box` clamped to the image, cut, resized to kChipSizePx square
+// with cv::INTER_AREA, converted to CV_32FC3 and normalised per channel to zero mean and unit
+// variance (a channel with variance < 1e-12 becomes all zeros). Empty when the clamped box has no
+// pixel. `image` is 8-bit, 1 or 3 channels (1 is replicated to 3).
+cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box);
+
+class SequenceReader final {
+ public:
+  // Reads seqinfo.ini, det/det.txt and metadata.csv (images are read frame by frame).
+  explicit SequenceReader(std::string sequence_dir);
+
+  const std::string& dir() const { return dir_; }
+  const SequenceInfo& info() const { return info_; }
+  int num_frames() const { return info_.length_frames; }
+  bool has_metadata() const { return !metadata_.empty(); }
+  bool has_images() const { return has_images_; }
+  // metadata()[f - 1] is frame f's row; empty without metadata.csv.
+  const std::vector<FrameMetadata>& metadata() const { return metadata_; }
+  // All detections, in file order.
+  const std::vector<Detection>& detections() const { return detections_; }
+  std::string ImagePath(int frame) const;
+
+  // The frame's input, frame in [1, num_frames()]. Reads and cuts the frame image when the
+  // sequence has images. FrameContext::metadata points into this reader (valid while it lives).
+  FrameInput ReadFrame(int frame) const;
+
+ private:
+  std::string dir_;
+  SequenceInfo info_;
+  std::vector<Detection> detections_;
+  std::vector<std::vector<int>> detections_by_frame_;  // indices into detections_, per frame - 1
+  std::vector<FrameMetadata> metadata_;
+  bool has_images_ = false;
+};
+
+}  // namespace skytrack::tracker
