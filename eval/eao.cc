@@ -114,15 +114,17 @@ double LengthKernelVariance(const std::vector<int>& lengths) {
   const double g = std::pow(4.0 / (3.0 * n), 2.0 / 5.0);
   const double a = 1.0 / g;
   // Rf2: the plug-in estimate of the integrated squared second derivative (gmm_estimate.m).
+  // The term is symmetric in (i, j), so sum_{i<=j} eta_ij f_ij = sum over ordered pairs; equal
+  // lengths are grouped (multiplicity c) to keep this O(distinct^2).
+  std::map<double, double> z_count;
+  for (double z : mo.z) z_count[z] += 1.0;
+  const double scale = std::pow(2.0 * kPi, -0.5) * std::sqrt(a) * a * a / (n * n);
   double rf2 = 0;
-  const size_t k = mo.z.size();
-  for (size_t i = 0; i < k; ++i)
-    for (size_t j = i; j < k; ++j) {
-      const double eta = i == j ? 1.0 : 2.0;
-      const double d = mo.z[i] - mo.z[j];
+  for (const auto& [zi, ci] : z_count)
+    for (const auto& [zj, cj] : z_count) {
+      const double d = zi - zj;
       const double m = d * d * a;
-      rf2 += eta / (n * n) * std::pow(2.0 * kPi, -0.5) * std::sqrt(a) * std::exp(-m / 2.0) * a * a *
-             (m * m - 6.0 * m + 3.0);
+      rf2 += ci * cj * scale * std::exp(-m / 2.0) * (m * m - 6.0 * m + 3.0);
     }
   const double h = std::pow(1.0 / (n * std::sqrt(4.0 * kPi) * rf2), 1.0 / 5.0);
   return mo.s2 * h * h;

@@ -22,7 +22,7 @@ SequenceMetrics EvaluateSequence(const SequenceInput& input) {
   m.identity = ComputeIdentity(seq);
   m.eao_credits = ComputeEaoCredits(seq);
   m.eao = ComputeEao(m.eao_credits);
-  m.num_frames = static_cast<long>(seq.frames.size());
+  m.num_frames = seq.last_frame;
   m.num_gt_dets = seq.num_gt_dets;
   m.num_tracker_dets = seq.num_tracker_dets;
   m.num_gt_ids = seq.num_gt_ids;

@@ -59,24 +59,32 @@ SequenceData PrepareSequence(const std::string& name, const std::vector<GroundTr
                              const std::string& tracks_source) {
   SequenceData seq;
   seq.name = name;
-  int max_frame = 0;
-  for (const auto& g : gt) max_frame = std::max(max_frame, g.frame);
-  for (const auto& t : tracks) max_frame = std::max(max_frame, t.frame);
-  std::vector<RawFrame> raw(max_frame);
-  for (const auto& g : gt) raw[g.frame - 1].gt.push_back(&g);
-  for (const auto& t : tracks) raw[t.frame - 1].tr.push_back(&t);
+  // Only frames with rows are kept (in frame order): an empty frame changes no metric, and a
+  // sparse file with a huge frame number must not allocate per absent frame.
+  std::map<int, RawFrame> by_frame;
+  for (const auto& g : gt) by_frame[g.frame].gt.push_back(&g);
+  for (const auto& t : tracks) by_frame[t.frame].tr.push_back(&t);
+  seq.last_frame = by_frame.empty() ? 0 : by_frame.rbegin()->first;
+  std::vector<RawFrame> raw;
+  std::vector<int> frame_numbers;
+  raw.reserve(by_frame.size());
+  for (auto& [frame, rows] : by_frame) {
+    frame_numbers.push_back(frame);
+    raw.push_back(std::move(rows));
+  }
+  const int num_frames = static_cast<int>(raw.size());
 
   // Per frame: uniqueness checks, then drop non-targets and the tracker boxes matched to them.
   Matrix sim;
-  for (int f = 0; f < max_frame; ++f) {
+  for (int f = 0; f < num_frames; ++f) {
     RawFrame& fr = raw[f];
     {
       std::vector<int> ids;
       for (auto* g : fr.gt) ids.push_back(g->id);
-      CheckUniqueIds(ids, f + 1, gt_source);
+      CheckUniqueIds(ids, frame_numbers[f], gt_source);
       ids.clear();
       for (auto* t : fr.tr) ids.push_back(t->id);
-      CheckUniqueIds(ids, f + 1, tracks_source);
+      CheckUniqueIds(ids, frame_numbers[f], tracks_source);
     }
     const bool any_non_target =
         std::any_of(fr.gt.begin(), fr.gt.end(), [](const GroundTruthBox* g) { return !g->consider; });
@@ -134,10 +142,11 @@ SequenceData PrepareSequence(const std::string& name, const std::vector<GroundTr
   seq.num_tracker_ids = static_cast<int>(tr_map.size());
 
   // Frame data with the overlaps of every pair.
-  seq.frames.resize(max_frame);
-  for (int f = 0; f < max_frame; ++f) {
+  seq.frames.resize(num_frames);
+  for (int f = 0; f < num_frames; ++f) {
     const RawFrame& fr = raw[f];
     FrameData& out = seq.frames[f];
+    out.frame = frame_numbers[f];
     for (auto* g : fr.gt) out.gt_ids.push_back(gt_map.at(g->id));
     for (auto* t : fr.tr) out.tracker_ids.push_back(tr_map.at(t->id));
     seq.num_gt_dets += static_cast<long>(fr.gt.size());

@@ -22,6 +22,7 @@ struct Overlap {
 
 // The rows of one frame, in file order. gt_ids/tracker_ids hold relabelled ids.
 struct FrameData {
+  int frame = 0;  // frame number in the files (1-based)
   std::vector<int> gt_ids;
   std::vector<int> tracker_ids;
   std::vector<Overlap> overlaps;  // sorted by (g, t); pairs with IoU 0 are left out
@@ -30,10 +31,12 @@ struct FrameData {
   void Similarity(Matrix* out) const;
 };
 
-// A whole sequence. frames[f] is frame f + 1; frames without rows are present and empty.
+// A whole sequence: the frames that have rows (before non-target removal), in frame order.
+// Frames without any row are left out; no metric depends on them (TrackEval skips them too).
 struct SequenceData {
   std::string name;
   std::vector<FrameData> frames;
+  int last_frame = 0;  // largest frame number in either input
   int num_gt_ids = 0, num_tracker_ids = 0;
   long num_gt_dets = 0, num_tracker_dets = 0;
   std::vector<int> gt_original_ids, tracker_original_ids;  // relabelled -> file id
@@ -49,7 +52,7 @@ struct SequenceData {
 //    for its distractor classes; no class filtering.)
 //  - Ids are relabelled to 0..n-1 in increasing order of the file's id, separately for ground
 //    truth and tracker, counting only ids left after the step above.
-//  - The sequence spans frames 1..max frame of either input.
+//  - Frames are those with at least one row in either input, in increasing order.
 // An id that occurs twice in one frame is an InputError naming gt_source / tracks_source.
 SequenceData PrepareSequence(const std::string& name, const std::vector<GroundTruthBox>& gt,
                              const std::vector<TrackBox>& tracks, const std::string& gt_source,

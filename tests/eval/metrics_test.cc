@@ -171,6 +171,16 @@ TEST(NonTargets, RowsAndTheTrackerBoxesOnThemAreDropped) {
   EXPECT_EQ(m.clear.fn, 0);
 }
 
+TEST(InputRules, SparseFrameNumbersCostNothing) {
+  // Two frames far apart: only frames with rows are stored; the match state carries across.
+  const auto m = Evaluate({Gt(1, 1, 0), Gt(2000000000, 1, 0)},
+                          {Tr(1, 4, 0, 1.0), Tr(2000000000, 4, 0, 1.0)});
+  EXPECT_EQ(m.num_frames, 2000000000);
+  EXPECT_EQ(m.clear.tp, 2);
+  EXPECT_EQ(m.clear.frag, 0);
+  EXPECT_DOUBLE_EQ(m.hota.HOTA(), 1.0);
+}
+
 TEST(InputRules, RepeatedIdWithinAFrameIsAnInputError) {
   try {
     Evaluate({Gt(1, 1, 0)}, {Tr(1, 3, 0, 1.0), Tr(1, 3, 50, 1.0)});
