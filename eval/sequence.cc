@@ -1,6 +1,7 @@
 #include "eval/sequence.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <set>
@@ -44,6 +45,15 @@ struct RawFrame {
   std::vector<const TrackBox*> tr;
 };
 
+// Rows built in code (not read by core/mot_io.h) get the same checks as the readers apply.
+void CheckBox(const BoundingBox& b, int frame, int id, const std::string& source) {
+  const auto where = [&] { return "frame " + std::to_string(frame) + ": id " + std::to_string(id) + ": "; };
+  if (!std::isfinite(b.x_px) || !std::isfinite(b.y_px) || !std::isfinite(b.w_px) || !std::isfinite(b.h_px))
+    throw InputError(source, where() + "box coordinates must be finite");
+  if (b.w_px < 0 || b.h_px < 0) throw InputError(source, where() + "width and height must be >= 0");
+  if (frame < 1) throw InputError(source, where() + "frame must be >= 1");
+}
+
 void CheckUniqueIds(const std::vector<int>& ids, int frame, const std::string& source) {
   std::set<int> seen;
   for (int id : ids)
@@ -62,8 +72,14 @@ SequenceData PrepareSequence(const std::string& name, const std::vector<GroundTr
   // Only frames with rows are kept (in frame order): an empty frame changes no metric, and a
   // sparse file with a huge frame number must not allocate per absent frame.
   std::map<int, RawFrame> by_frame;
-  for (const auto& g : gt) by_frame[g.frame].gt.push_back(&g);
-  for (const auto& t : tracks) by_frame[t.frame].tr.push_back(&t);
+  for (const auto& g : gt) {
+    CheckBox(g.box, g.frame, g.id, gt_source);
+    by_frame[g.frame].gt.push_back(&g);
+  }
+  for (const auto& t : tracks) {
+    CheckBox(t.box, t.frame, t.id, tracks_source);
+    by_frame[t.frame].tr.push_back(&t);
+  }
   seq.last_frame = by_frame.empty() ? 0 : by_frame.rbegin()->first;
   std::vector<RawFrame> raw;
   std::vector<int> frame_numbers;

@@ -53,7 +53,8 @@ struct SequenceData {
 //  - Ids are relabelled to 0..n-1 in increasing order of the file's id, separately for ground
 //    truth and tracker, counting only ids left after the step above.
 //  - Frames are those with at least one row in either input, in increasing order.
-// An id that occurs twice in one frame is an InputError naming gt_source / tracks_source.
+// An id that occurs twice in one frame, a non-finite box, a negative width or height or a frame
+// below 1 is an InputError naming gt_source / tracks_source, the frame and the id.
 SequenceData PrepareSequence(const std::string& name, const std::vector<GroundTruthBox>& gt,
                              const std::vector<TrackBox>& tracks, const std::string& gt_source,
                              const std::string& tracks_source);

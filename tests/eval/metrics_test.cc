@@ -191,6 +191,20 @@ TEST(InputRules, RepeatedIdWithinAFrameIsAnInputError) {
   }
 }
 
+TEST(InputRules, RowsBuiltInCodeAreCheckedLikeFileRows) {
+  TrackBox bad = Tr(3, 8, 0, 1.0);
+  bad.box.w_px = std::nan("");
+  try {
+    Evaluate({Gt(1, 1, 0)}, {bad});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "tracks.txt: error: frame 3: id 8: box coordinates must be finite");
+  }
+  GroundTruthBox neg = Gt(2, 5, 0);
+  neg.box.h_px = -1;
+  EXPECT_THROW(Evaluate({neg}, {}), InputError);
+}
+
 TEST(Combine, CountsAreSummedAndEaoPoolsTracks) {
   const auto a = IdSwitchCase();
   const auto b = Evaluate({Gt(1, 1, 0), Gt(2, 1, 0)}, {Tr(1, 1, 0, 1.0), Tr(2, 1, 0, 1.0)});
