@@ -31,12 +31,14 @@ void main() {
 // linear albedo, sRGB-encoded output; the id attachment gets the entity id (0 for ground and
 // occluders). Ground textures are value noise over the world position, with the finest octave
 // faded out where a pixel covers more than its cell (fwidth) to avoid shimmer.
-const char* kShadedFragmentShader = R"(#version 330 core
+// Compiled once per GroundTexture with TEXTURE defined (0 none .. 3 asphalt): llvmpipe runs
+// every branch of a uniform `if` under a lane mask, so a run-time switch would make every
+// pixel pay for every texture.
+const char* kShadedFragmentShader = R"(
 in vec3 v_pos_W;
 in vec3 v_nrm_W;
 uniform vec3 u_rgb;
 uniform uint u_entity;
-uniform int u_texture;
 uniform vec3 u_sun_dir;
 uniform float u_sun;
 uniform float u_ambient;
@@ -62,20 +64,19 @@ float Octave(vec2 xy, float freq) {
 }
 vec3 Albedo() {
   vec2 xy = v_pos_W.xy;
-  if (u_texture == 1) {  // grass: meadow patches, tufts, dry areas
+#if TEXTURE == 1  // grass: meadow patches, tufts, dry areas
     float v = 0.4 * Octave(xy, 0.04) + 0.35 * Octave(xy, 0.3) + 0.25 * Octave(xy, 2.0);
     vec3 dry = u_rgb * vec3(1.4, 1.15, 0.6);
     return mix(u_rgb, dry, smoothstep(0.5, 0.85, Octave(xy + 91.7, 0.015))) * (0.45 + 1.1 * v);
-  }
-  if (u_texture == 2) {  // dirt: clods and stones
+#elif TEXTURE == 2  // dirt: clods and stones
     float v = 0.4 * Octave(xy, 0.08) + 0.35 * Octave(xy, 0.9) + 0.25 * Octave(xy, 4.0);
     return u_rgb * (0.65 + 0.7 * v);
-  }
-  if (u_texture == 3) {  // asphalt: fine grain, faint patching
+#elif TEXTURE == 3  // asphalt: fine grain, faint patching
     float v = 0.5 * Octave(xy, 0.1) + 0.5 * Octave(xy, 3.0);
     return u_rgb * (0.85 + 0.3 * v);
-  }
+#else
   return u_rgb;
+#endif
 }
 void main() {
   vec3 n = normalize(v_nrm_W);
@@ -145,7 +146,9 @@ GlRenderer::GlRenderer(RenderBackend backend, int width_px, int height_px,
   if (status != GL_FRAMEBUFFER_COMPLETE)
     Fail("framebuffer incomplete (status 0x" + std::to_string(status) + ")");
 
-  shaded_ = MakeProgram(kVertexShader, kShadedFragmentShader);
+  for (int t = 0; t < 4; ++t)
+    shaded_[t] = MakeProgram(kVertexShader, "#version 330 core\n#define TEXTURE " + std::to_string(t) +
+                                                "\n" + kShadedFragmentShader);
   ids_only_ = MakeProgram(kVertexShader, kIdFragmentShader);
   gl_.Enable(GL_DEPTH_TEST);
   gl_.DepthFunc(GL_LESS);
@@ -160,7 +163,7 @@ GlRenderer::~GlRenderer() {
     for (GpuMesh& m : gpu.meshes) Free(&m);
   Free(&terrain_mesh_);
   Free(&roads_mesh_);
-  gl_.DeleteProgram(shaded_.id);
+  for (const Program& p : shaded_) gl_.DeleteProgram(p.id);
   gl_.DeleteProgram(ids_only_.id);
   GLuint rbs[] = {colour_rb_, id_rb_, depth_rb_};
   gl_.DeleteRenderbuffers(3, rbs);
@@ -176,7 +179,8 @@ void GlRenderer::CheckGl(const char* where) const {
   if (e != GL_NO_ERROR) Fail(std::string("OpenGL error 0x") + std::to_string(e) + " in " + where);
 }
 
-GlRenderer::Program GlRenderer::MakeProgram(const char* vertex, const char* fragment) {
+GlRenderer::Program GlRenderer::MakeProgram(const char* vertex, const std::string& fragment_source) {
+  const char* fragment = fragment_source.c_str();
   auto compile = [&](GLenum type, const char* source) {
     const GLuint s = gl_.CreateShader(type);
     gl_.ShaderSource(s, 1, &source, nullptr);
@@ -210,7 +214,6 @@ GlRenderer::Program GlRenderer::MakeProgram(const char* vertex, const char* frag
   p.normal = gl_.GetUniformLocation(p.id, "u_normal");
   p.rgb = gl_.GetUniformLocation(p.id, "u_rgb");
   p.entity = gl_.GetUniformLocation(p.id, "u_entity");
-  p.texture = gl_.GetUniformLocation(p.id, "u_texture");
   p.sun_dir = gl_.GetUniformLocation(p.id, "u_sun_dir");
   p.sun = gl_.GetUniformLocation(p.id, "u_sun");
   p.ambient = gl_.GetUniformLocation(p.id, "u_ambient");
@@ -375,39 +378,48 @@ void GlRenderer::DrawOne(const DrawItem& item, const Program& program, const Eig
   }
 }
 
-void GlRenderer::DrawScene(const RenderScene& scene, const Program& program, bool ground,
-                           uint32_t only_entity) {
+void GlRenderer::UseProgram(const Program& program, const RenderScene& scene) {
   gl_.UseProgram(program.id);
-  const Eigen::Matrix4d PV =
-      scene.camera.ProjectionMatrix(scene.near_m, scene.far_m) * scene.camera.ViewMatrix();
   if (program.sun_dir >= 0) {
     const Eigen::Vector3f sun = scene.lighting.sun_dir_W.normalized().cast<float>();
     gl_.Uniform3fv(program.sun_dir, 1, sun.data());
     gl_.Uniform1f(program.sun, static_cast<float>(scene.lighting.sun_intensity));
     gl_.Uniform1f(program.ambient, static_cast<float>(scene.lighting.ambient));
   }
+}
+
+void GlRenderer::DrawScene(const RenderScene& scene, bool colour, bool ground, uint32_t only_entity) {
+  const Eigen::Matrix4d PV =
+      scene.camera.ProjectionMatrix(scene.near_m, scene.far_m) * scene.camera.ViewMatrix();
   if (ground) {
     UpdateGround(scene);
+    const Program& program = colour ? shaded_[static_cast<int>(scene.terrain.texture)] : ids_only_;
+    UseProgram(program, scene);
     const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
-    gl_.UniformMatrix4fv(program.mvp, 1, GL_FALSE, ToGl(PV).data());
-    if (program.model >= 0) gl_.UniformMatrix4fv(program.model, 1, GL_FALSE, ToGl(I).data());
-    if (program.normal >= 0)
-      gl_.UniformMatrix3fv(program.normal, 1, GL_FALSE, ToGl3(Eigen::Matrix3d::Identity()).data());
-    gl_.Uniform1ui(program.entity, 0u);
+    auto ground_uniforms = [&](const Program& p) {
+      gl_.UniformMatrix4fv(p.mvp, 1, GL_FALSE, ToGl(PV).data());
+      if (p.model >= 0) gl_.UniformMatrix4fv(p.model, 1, GL_FALSE, ToGl(I).data());
+      if (p.normal >= 0)
+        gl_.UniformMatrix3fv(p.normal, 1, GL_FALSE, ToGl3(Eigen::Matrix3d::Identity()).data());
+      gl_.Uniform1ui(p.entity, 0u);
+    };
+    ground_uniforms(program);
     if (program.rgb >= 0) gl_.Uniform3fv(program.rgb, 1, scene.terrain.colour.data());
-    if (program.texture >= 0) gl_.Uniform1i(program.texture, static_cast<int>(scene.terrain.texture));
     gl_.BindVertexArray(terrain_mesh_.vao);
     gl_.DrawElements(GL_TRIANGLES, terrain_mesh_.index_count, GL_UNSIGNED_INT, nullptr);
     if (roads_mesh_.vao) {
+      const Program& road_program =
+          colour ? shaded_[static_cast<int>(GroundTexture::kAsphalt)] : ids_only_;
+      UseProgram(road_program, scene);
+      ground_uniforms(road_program);
       // Pulled toward the camera in depth so they never fight with the terrain.
       gl_.Enable(GL_POLYGON_OFFSET_FILL);
       gl_.PolygonOffset(-1.0f, -4.0f);
-      if (program.texture >= 0) gl_.Uniform1i(program.texture, static_cast<int>(GroundTexture::kAsphalt));
       // Each road has its own colour: draw them one index range at a time.
+      gl_.BindVertexArray(roads_mesh_.vao);
       size_t first_quad = 0;
       for (size_t r = 0; r < scene.roads.size(); ++r) {
-        if (program.rgb >= 0) gl_.Uniform3fv(program.rgb, 1, scene.roads[r].colour.data());
-        gl_.BindVertexArray(roads_mesh_.vao);
+        if (road_program.rgb >= 0) gl_.Uniform3fv(road_program.rgb, 1, scene.roads[r].colour.data());
         gl_.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(road_quads_[r] * 6), GL_UNSIGNED_INT,
                          reinterpret_cast<const void*>(first_quad * 6 * sizeof(uint32_t)));
         first_quad += road_quads_[r];
@@ -415,13 +427,14 @@ void GlRenderer::DrawScene(const RenderScene& scene, const Program& program, boo
       gl_.Disable(GL_POLYGON_OFFSET_FILL);
     }
   }
-  if (program.texture >= 0) gl_.Uniform1i(program.texture, 0);
+  const Program& program = colour ? shaded_[static_cast<int>(GroundTexture::kNone)] : ids_only_;
+  UseProgram(program, scene);
   for (const DrawItem& item : scene.items)
     if (only_entity == 0 || item.entity_id == only_entity) DrawOne(item, program, PV);
   gl_.BindVertexArray(0);
 }
 
-FrameBuffers GlRenderer::DoRender(const RenderScene& scene, Passes passes) {
+void GlRenderer::DoRender(const RenderScene& scene, Passes passes, FrameBuffers* out) {
   context_->Activate();
   const int W = width_px(), H = height_px();
   gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
@@ -440,38 +453,42 @@ FrameBuffers GlRenderer::DoRender(const RenderScene& scene, Passes passes) {
   gl_.ClearBufferuiv(GL_COLOR, 1, clear_id);
   gl_.ClearBufferfv(GL_DEPTH, 0, &clear_depth);
 
-  DrawScene(scene, colour ? shaded_ : ids_only_, true, 0);
+  DrawScene(scene, colour, true, 0);
 
-  // Read back, flipping GL's bottom-up rows to top row first.
-  FrameBuffers out;
-  out.width_px = W;
-  out.height_px = H;
+  // Read back into the caller's buffers, flipping GL's bottom-up rows to top row first.
+  out->width_px = W;
+  out->height_px = H;
   gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
   const size_t n = static_cast<size_t>(W) * H;
   if (colour) {
     rgba_scratch_.resize(n * 4);
     gl_.ReadBuffer(GL_COLOR_ATTACHMENT0);
     gl_.ReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, rgba_scratch_.data());
-    out.rgb.resize(n * 3);
+    out->rgb.resize(n * 3);
     for (int y = 0; y < H; ++y) {
       const uint8_t* src = rgba_scratch_.data() + static_cast<size_t>(H - 1 - y) * W * 4;
-      uint8_t* dst = out.rgb.data() + static_cast<size_t>(y) * W * 3;
+      uint8_t* dst = out->rgb.data() + static_cast<size_t>(y) * W * 3;
       for (int x = 0; x < W; ++x) {
         dst[3 * x] = src[4 * x];
         dst[3 * x + 1] = src[4 * x + 1];
         dst[3 * x + 2] = src[4 * x + 2];
       }
     }
+  } else {
+    out->rgb.clear();
   }
-  id_scratch_.resize(n);
+  out->ids.resize(n);
   gl_.ReadBuffer(GL_COLOR_ATTACHMENT1);
-  gl_.ReadPixels(0, 0, W, H, GL_RED_INTEGER, GL_UNSIGNED_INT, id_scratch_.data());
-  out.ids.resize(n);
-  for (int y = 0; y < H; ++y)
-    std::copy_n(id_scratch_.data() + static_cast<size_t>(H - 1 - y) * W, W,
-                out.ids.data() + static_cast<size_t>(y) * W);
+  gl_.ReadPixels(0, 0, W, H, GL_RED_INTEGER, GL_UNSIGNED_INT, out->ids.data());
+  row_scratch_.resize(W);
+  for (int y = 0; y < H / 2; ++y) {
+    uint32_t* top = out->ids.data() + static_cast<size_t>(y) * W;
+    uint32_t* bottom = out->ids.data() + static_cast<size_t>(H - 1 - y) * W;
+    std::copy_n(top, W, row_scratch_.data());
+    std::copy_n(bottom, W, top);
+    std::copy_n(row_scratch_.data(), W, bottom);
+  }
   CheckGl("render");
-  return out;
 }
 
 std::vector<EntityPixels> GlRenderer::DoRenderSilhouettes(const RenderScene& scene,
@@ -543,7 +560,7 @@ std::vector<EntityPixels> GlRenderer::DoRenderSilhouettes(const RenderScene& sce
     const float clear_depth = 1.0f;
     gl_.ClearBufferuiv(GL_COLOR, 1, clear_id);
     gl_.ClearBufferfv(GL_DEPTH, 0, &clear_depth);
-    DrawScene(scene, ids_only_, false, id);
+    DrawScene(scene, false, false, id);
     id_scratch_.resize(static_cast<size_t>(w) * h);
     gl_.ReadPixels(x0, H - y1, w, h, GL_RED_INTEGER, GL_UNSIGNED_INT, id_scratch_.data());
     int bx0 = W, by0 = H, bx1 = -1, by1 = -1;

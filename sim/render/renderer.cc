@@ -66,8 +66,15 @@ void CheckScene(const RenderScene& scene, int width_px, int height_px) {
 }  // namespace
 
 FrameBuffers Renderer::Render(const RenderScene& scene, Passes passes) {
+  FrameBuffers out;
+  Render(scene, passes, &out);
+  return out;
+}
+
+void Renderer::Render(const RenderScene& scene, Passes passes, FrameBuffers* out) {
+  if (out == nullptr) Bad("Render: out is null");
   CheckScene(scene, width_px_, height_px_);
-  return DoRender(scene, passes);
+  DoRender(scene, passes, out);
 }
 
 std::vector<EntityPixels> Renderer::RenderSilhouettes(const RenderScene& scene,

@@ -54,6 +54,9 @@ class Renderer {
   // occluders and terrain write 0 but still occlude). Checks the scene (camera size equals the
   // renderer's, clip planes, every item's model and array sizes; throws std::invalid_argument).
   FrameBuffers Render(const RenderScene& scene, Passes passes = Passes::kColourAndIds);
+  // The same, into `out`, reusing its storage (no per-frame allocation: on this kind of
+  // machine fresh multi-megabyte buffers cost more in page faults than drawing the frame).
+  void Render(const RenderScene& scene, Passes passes, FrameBuffers* out);
 
   // For each id in entity_ids (in that order): the items with that entity_id drawn alone,
   // unoccluded, counted in the image. An id with no items, or out of view, gives pixel_count 0.
@@ -62,7 +65,8 @@ class Renderer {
 
  protected:
   Renderer(RenderBackend backend, int width_px, int height_px);
-  virtual FrameBuffers DoRender(const RenderScene& scene, Passes passes) = 0;
+  // Fills *out (resized to this renderer's size; rgb cleared in kIdsOnly).
+  virtual void DoRender(const RenderScene& scene, Passes passes, FrameBuffers* out) = 0;
   virtual std::vector<EntityPixels> DoRenderSilhouettes(const RenderScene& scene,
                                                         const std::vector<uint32_t>& ids) = 0;
 
