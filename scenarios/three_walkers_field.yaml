@@ -10,9 +10,9 @@
 # - The camera stares at the field centre (0, 0) with a 10 degree HFOV: about 90 m x 100 m of
 #   ground at first, about 50 m x 40 m at the closest point.
 # - black_shirt starts on the left of the image and walks out of its left edge: out of view
-#   about frames 13-20, back from frame 21, then walks towards the centre.
+#   frames 14-20 (simulated gt), back from frame 21, then walks towards the centre.
 # - white_shirt starts on the right, drifts out of view as the footprint shrinks and turns
-#   (about frames 25-63) and is back from frame 64; it then joins hat (1.2 m apart from t = 54 s,
+#   (frames 25-62 in the simulated gt) and is back from frame 63; it then joins hat (1.2 m apart from t = 54 s,
 #   frame 109) and the two walk on as a group.
 # - Events: motion blur at frames 39-41, an illumination and colour change from frame 57.
 name: three_walkers_field
@@ -37,9 +37,9 @@ entities:
       build: 1.05
     waypoints:
       - {position_m: [-8.8, 38.0], t_s: 0}
-      - {position_m: [-11.9, 47.0], t_s: 6.5}
-      - {position_m: [-12.7, 48.4], t_s: 8, pause_s: 1}
-      - {position_m: [-12.0, 45.4], t_s: 11}
+      - {position_m: [-11.9, 47.0], t_s: 6.4}
+      - {position_m: [-12.7, 48.4], t_s: 7.9, pause_s: 2}
+      - {position_m: [-12.0, 45.4], t_s: 11.9}
       - {position_m: [-9.2, 26.6], t_s: 25}
       - {position_m: [-0.3, 10.2], t_s: 40}
       - {position_m: [-7.6, 6.4], t_s: 50}

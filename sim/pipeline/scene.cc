@@ -124,7 +124,8 @@ render::RenderScene BuildRenderScene(const SceneContent& c, const world::WorldMo
     const EntityLook& el = c.entities[k];
     render::DrawItem item;
     item.model = el.model;
-    Eigen::Vector3d p = es.p_W;
+    // 2 cm above the ground: soles coplanar with the ground would z-fight and lose pixels.
+    Eigen::Vector3d p = es.p_W + Eigen::Vector3d(0, 0, 0.02);
     assets::NodeRotations rotations;
     if (el.person) {
       // Standing still, walking or running by the speed of the last step.

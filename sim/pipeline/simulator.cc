@@ -1,6 +1,10 @@
 #include "sim/pipeline/simulator.h"
 
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -58,6 +62,70 @@ Eigen::Vector3d ModelSize_m(const assets::Model& model) {
 }
 
 int ClassOf(scenario::EntityKind k) { return k == scenario::EntityKind::kVehicle ? 3 : 1; }
+
+// Encodes and writes JPEGs on a thread of its own, so encoding one frame overlaps rendering the
+// next. At most `depth` frames wait; Push blocks beyond that. Finish() rethrows a write failure.
+class JpegWriter final {
+ public:
+  JpegWriter(int quality, size_t depth) : quality_(quality), depth_(depth), thread_([this] { Run(); }) {}
+  ~JpegWriter() {
+    try {
+      Finish();
+    } catch (...) {
+    }
+  }
+  void Push(std::string path, cv::Mat bgr) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    space_.wait(lock, [&] { return queue_.size() < depth_ || !error_.empty(); });
+    if (!error_.empty()) throw std::runtime_error(error_);
+    queue_.push_back({std::move(path), std::move(bgr)});
+    ready_.notify_one();
+  }
+  void Finish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+      ready_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+    if (!error_.empty()) throw std::runtime_error(error_);
+  }
+
+ private:
+  void Run() {
+    const std::vector<int> params = {cv::IMWRITE_JPEG_QUALITY, quality_, cv::IMWRITE_JPEG_OPTIMIZE, 0};
+    for (;;) {
+      std::pair<std::string, cv::Mat> job;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [&] { return !queue_.empty() || done_; });
+        if (queue_.empty()) return;
+        job = std::move(queue_.front());
+        queue_.pop_front();
+        space_.notify_one();
+      }
+      bool ok = false;
+      try {
+        ok = cv::imwrite(job.first, job.second, params);
+      } catch (const cv::Exception&) {
+      }
+      if (!ok) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        error_ = "cannot write " + job.first;
+        space_.notify_all();
+        return;
+      }
+    }
+  }
+  int quality_;
+  size_t depth_;
+  std::mutex mutex_;
+  std::condition_variable ready_, space_;
+  std::deque<std::pair<std::string, cv::Mat>> queue_;
+  bool done_ = false;
+  std::string error_;
+  std::thread thread_;
+};
 
 }  // namespace
 
@@ -240,9 +308,8 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
   std::vector<GroundTruthBox> gt;
   std::vector<Detection> det;
   std::vector<FrameMetadata> md;
-  const std::vector<int> jpeg_params = {cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality,
-                                        cv::IMWRITE_JPEG_OPTIMIZE, 0};
-  cv::Mat bgr;
+  std::unique_ptr<JpegWriter> writer;
+  if (options.write_images) writer = std::make_unique<JpegWriter>(options.jpeg_quality, 3);
   for (int k = 1; k <= sc.frame_count; ++k) {
     SimFrame f = sim.Next();
     gt.insert(gt.end(), f.gt.begin(), f.gt.end());
@@ -251,12 +318,13 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
     if (options.write_images) {
       char name[32];
       std::snprintf(name, sizeof name, "%06d.jpg", k);
+      cv::Mat bgr;
       cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
-      if (!cv::imwrite((img / name).string(), bgr, jpeg_params))
-        throw std::runtime_error("cannot write " + (img / name).string());
+      writer->Push((img / name).string(), std::move(bgr));
     }
     if (options.progress) options.progress(k, sc.frame_count);
   }
+  if (writer) writer->Finish();
 
   SequenceInfo info;
   info.name = sc.name;

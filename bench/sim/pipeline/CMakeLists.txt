@@ -1,0 +1,1 @@
+skytrack_add_benchmark(bench_sim_pipeline SOURCES simulate_bench.cc LIBS skytrack_sim)
