@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "scenario/load.h"
@@ -256,11 +257,22 @@ TEST(CommittedScenarios, TwoRunnersRoadLoads) {
   EXPECT_GE(s.camera.zoom.size(), 2u);
   EXPECT_LT(s.camera.zoom.back().hfov_deg, s.camera.zoom.front().hfov_deg);  // a zoom-in
   int runners = 0, non_targets = 0;
+  std::vector<const EntitySpec*> runner_specs;
   for (const EntitySpec& e : s.entities) {
+    if (e.kind == EntityKind::kRunner && e.target) runner_specs.push_back(&e);
     runners += e.kind == EntityKind::kRunner && e.target;
     non_targets += e.kind == EntityKind::kVehicle && !e.target;
   }
   EXPECT_EQ(runners, 2);
+  // Near-identical look: every colour channel within 0.05, heights within 5 cm.
+  ASSERT_EQ(runner_specs.size(), 2u);
+  const Appearance& a = runner_specs[0]->appearance;
+  const Appearance& b = runner_specs[1]->appearance;
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(a.shirt[c], b.shirt[c], 0.05);
+    EXPECT_NEAR(a.trousers[c], b.trousers[c], 0.05);
+  }
+  EXPECT_NEAR(a.height_m, b.height_m, 0.05);
   EXPECT_EQ(non_targets, 1);
   const EventSpec* gap = FindEvent(s, EventKind::kDetectionGap);
   ASSERT_NE(gap, nullptr);
