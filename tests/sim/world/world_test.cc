@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+
+#include "scenario/load.h"
 
 namespace skytrack::sim::world {
 namespace {
@@ -247,6 +250,32 @@ TEST(WorldTest, UnknownLeaderIsRejected) {
   f.follow = scenario::FollowSpec{"nobody", {1, 0}};
   s.entities.push_back(f);
   EXPECT_THROW(WorldModel m(s), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace skytrack::sim::world
+
+namespace skytrack::sim::world {
+namespace {
+
+// Every shipped scenario, stepped frame by frame: nobody ever overlaps anything.
+TEST(WorldScenarioTest, NoOverlapsThroughShippedScenarios) {
+  for (const char* name : {"three_walkers_field.yaml", "two_runners_road.yaml"}) {
+    const std::string path = std::string(SKYTRACK_SCENARIOS_DIR) + "/" + name;
+    if (!std::ifstream(path)) {
+      ADD_FAILURE() << "missing scenario " << path;
+      continue;
+    }
+    const scenario::Scenario s = scenario::LoadScenario(path);
+    const WorldModel m(s);
+    WorldState st = InitialState(m);
+    double worst = 0;
+    for (int k = 2; k <= s.frame_count; ++k) {
+      Step(m, &st, 1.0 / s.frame_rate_hz);
+      for (size_t e = 0; e < st.entities.size(); ++e) worst = std::max(worst, m.Penetration_m(st, int(e)));
+    }
+    EXPECT_LE(worst, m.options().penetration_tolerance_m) << name;
+  }
 }
 
 }  // namespace
