@@ -33,6 +33,7 @@ inline void WriteText(const std::filesystem::path& p, const std::string& text) {
 inline std::filesystem::path WriteSequence(const std::filesystem::path& dir, int length,
                                            const std::vector<Detection>& dets, int w = 640,
                                            int h = 480, double fps = 30) {
+  std::filesystem::create_directories(dir);
   SequenceInfo info;
   info.name = "test";
   info.frame_rate_hz = fps;
