@@ -57,10 +57,14 @@ float Noise(vec2 p) {
   return mix(mix(Hash(i), Hash(i + vec2(1.0, 0.0)), u.x),
              mix(Hash(i + vec2(0.0, 1.0)), Hash(i + vec2(1.0, 1.0)), u.x), u.y);
 }
-// An octave of noise at `freq` cycles per metre, faded out as it falls below a pixel.
+// An octave of noise at `freq` cycles per metre, faded out as it falls below a pixel. Each
+// octave's lattice is rotated by an angle tied to its frequency so the cells of value noise do
+// not line up into a visible grid.
 float Octave(vec2 xy, float freq) {
   float footprint = length(fwidth(xy)) * freq;
-  return mix(Noise(xy * freq), 0.5, clamp(footprint * 1.5 - 0.5, 0.0, 1.0));
+  float a = 1.7 * log2(freq + 1.0) + 0.6;
+  mat2 R = mat2(cos(a), sin(a), -sin(a), cos(a));
+  return mix(Noise(R * xy * freq), 0.5, clamp(footprint * 1.5 - 0.5, 0.0, 1.0));
 }
 vec3 Albedo() {
   vec2 xy = v_pos_W.xy;

@@ -272,6 +272,33 @@ TEST(Renderer, MixedSceneLargerFrame) {
   EXPECT_NE(r->description().find("|"), std::string::npos);
 }
 
+// The default scenario's geometry: 250 m up, ~390 m slant range, 30 deg HFOV at 1280x720.
+// Every walker is drawn with some pixels and its own id.
+TEST(Renderer, AircraftViewShowsSmallWalkers) {
+  const int W = 1280, H = 720;
+  std::unique_ptr<Renderer> r = MakeRenderer(RenderBackend::kOsMesa, W, H);
+  RenderScene scene(LookAt({-300, -40, 250}, {0, 0, 0}, 30, W, H));
+  scene.terrain = Terrain::Flat(2000, 2000, {0.3f, 0.45f, 0.2f}, GroundTexture::kGrass);
+  scene.roads.push_back(Road{{{-200, -10}, {0, -10}, {200, 40}}, 7, {0.25f, 0.25f, 0.27f}});
+  scenario::Appearance a;
+  const scenario::Colour shirts[] = {{0.05, 0.05, 0.05}, {0.9, 0.9, 0.9}, {0.2, 0.3, 0.7}};
+  for (int k = 0; k < 3; ++k) {
+    a.shirt = shirts[k];
+    scene.items.push_back(Builder().Person(k + 1, -6 + 4 * k, 3 * k, 0.5 * k, a, assets::Gait::kWalk, k));
+  }
+  scene.items.push_back(Builder().Place("car.gltf", 4, {10, -10, 0}, 0));
+  scene.items.push_back(Builder().Place("tree.gltf", 0, {-20, 20, 0}, 0, {6, 6, 8}));
+  scene.items.push_back(Builder().Place("building.gltf", 0, {25, 25, 0}, 0.3, {15, 10, 7}));
+  const FrameBuffers f = r->Render(scene);
+  MaybeDump(f, "render_test_aircraft");
+  const auto ids = CountIdPixels(f.ids, W, H);
+  for (uint32_t id = 1; id <= 4; ++id) {
+    ASSERT_EQ(ids.count(id), 1u) << id;
+    EXPECT_GT(ids.at(id).pixel_count, 8) << id;
+  }
+  EXPECT_GT(ids.at(1).box.h_px, 5);  // a 1.75 m walker at ~390 m is several pixels tall
+}
+
 TEST(Renderer, CloseUpShowsLimbsClothesAndTheHatOnlyWhenAsked) {
   const int W = 320, H = 240;
   Renderer& r = Shared(RenderBackend::kOsMesa, W, H);
