@@ -210,7 +210,8 @@ void CheckTerrainAndRoads(const Scenario& s, const Locator& at) {
   }
 }
 
-// Paths: waypoints or follow (not both); timed all-or-none with increasing times; loops.
+// Paths: waypoints or follow (not both); timed all-or-none with increasing times; loops of at
+// least 2 waypoints.
 void CheckEntityPaths(const Scenario& s, const Locator& at) {
   for (size_t i = 0; i < s.entities.size(); ++i) {
     const EntitySpec& e = s.entities[i];
@@ -255,8 +256,6 @@ void CheckEntityPaths(const Scenario& s, const Locator& at) {
                 "implies " + Num(std::round(speed_mps * 10) / 10) +
                     " m/s on the leg from the previous waypoint; at most 60");
     }
-    if (e.loop && timed)
-      at.Fail(base + ".loop", "true", "loop needs an untimed path (speeds), not t_s");
     if (e.loop && e.waypoints.size() < 2)
       at.Fail(base + ".loop", "true", "loop needs at least 2 waypoints");
   }

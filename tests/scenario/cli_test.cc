@@ -101,8 +101,6 @@ TEST_F(ValidateCommand, HelpDescribesTheCommand) {
 }
 
 TEST_F(ValidateCommand, CommittedDefaultScenarioValidates) {
-  if (!fs::exists(fs::path(SKYTRACK_SCENES_DIR) / "person.gltf"))
-    GTEST_SKIP() << "scenes/person.gltf does not exist yet (tools/make-assets)";
   const Result r =
       RunSkytrack(std::string("validate '") + SKYTRACK_SCENARIOS_DIR + "/three_walkers_field.yaml'", dir_);
   EXPECT_EQ(r.exit_code, 0) << r.err;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
+#include <iterator>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -199,12 +201,32 @@ TEST_F(RoundTrip, NumbersAreWrittenInTheShortestExactForm) {
   EXPECT_EQ(ParseScenario(text, "n.yaml", here), s);
 }
 
-// ---- the committed scenarios ----
-
-std::string CommittedAssetsMissing() {
-  const fs::path person = fs::path(SKYTRACK_SCENES_DIR) / "person.gltf";
-  return fs::exists(person) ? "" : "scenes/person.gltf does not exist yet (tools/make-assets)";
+// Every key the format has is documented in docs/scenarios.md (as `key`).
+TEST_F(RoundTrip, EveryKeyIsDocumented) {
+  const std::string here = (root_ / "a" / "scenarios").string();
+  const std::string text = EmitScenario(ParseScenario(kEverything, here + "/e.yaml", here));
+  std::ifstream in(std::string(SKYTRACK_SOURCE_DIR) + "/docs/scenarios.md");
+  ASSERT_TRUE(in) << "docs/scenarios.md is missing";
+  const std::string docs((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::set<std::string> keys;
+  for (size_t i = 0; i < text.size(); ++i) {
+    // A key is a run of [a-z0-9_] directly followed by ':' (values here are never bare words
+    // followed by ':').
+    if (text[i] == '#') i = text.find('\n', i);  // comments are not keys
+    if (i == std::string::npos) break;
+    if (text[i] != ':' || i == 0) continue;
+    size_t j = i;
+    while (j > 0 && (std::islower(static_cast<unsigned char>(text[j - 1])) ||
+                     std::isdigit(static_cast<unsigned char>(text[j - 1])) || text[j - 1] == '_'))
+      --j;
+    if (j < i) keys.insert(text.substr(j, i - j));
+  }
+  EXPECT_GT(keys.size(), 100u);
+  for (const std::string& k : keys)
+    EXPECT_NE(docs.find("`" + k + "`"), std::string::npos) << "undocumented key: " << k;
 }
+
+// ---- the committed scenarios ----
 
 void ExpectLoadsAndRoundTrips(const std::string& file) {
   const Scenario s = LoadScenario(file);
@@ -221,7 +243,6 @@ const EventSpec* FindEvent(const Scenario& s, EventKind kind) {
 }
 
 TEST(CommittedScenarios, ThreeWalkersFieldLoads) {
-  if (const std::string why = CommittedAssetsMissing(); !why.empty()) GTEST_SKIP() << why;
   const std::string file = std::string(SKYTRACK_SCENARIOS_DIR) + "/three_walkers_field.yaml";
   ASSERT_NO_THROW(ExpectLoadsAndRoundTrips(file));
   const Scenario s = LoadScenario(file);
@@ -248,7 +269,6 @@ TEST(CommittedScenarios, ThreeWalkersFieldLoads) {
 }
 
 TEST(CommittedScenarios, TwoRunnersRoadLoads) {
-  if (const std::string why = CommittedAssetsMissing(); !why.empty()) GTEST_SKIP() << why;
   const std::string file = std::string(SKYTRACK_SCENARIOS_DIR) + "/two_runners_road.yaml";
   ASSERT_NO_THROW(ExpectLoadsAndRoundTrips(file));
   const Scenario s = LoadScenario(file);
