@@ -63,6 +63,7 @@ add_subdirectory(scenario)
 add_subdirectory(sim)
 add_subdirectory(tracker)
 add_subdirectory(eval)
+add_subdirectory(experiment)
 add_subdirectory(app)
 add_subdirectory(tools)
 

@@ -27,6 +27,10 @@ int main(int argc, char** argv) {
   app::AddRunCommand(app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    // A command's own failure with a chosen exit code (e.g. a scenario regression).
+    std::cerr << e.what() << '\n';
+    return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
     int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitBadInput;

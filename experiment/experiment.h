@@ -1,0 +1,71 @@
+#pragma once
+// The end-to-end experiment behind `skytrack run` and the scenario regression tests:
+// simulate a scenario once, run each tracker configuration on the sequence, score each one.
+// Paper section 5 (Tables 2 and 3): one row per configuration, EAO oUID and aUID first.
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "eval/results.h"
+#include "scenario/scenario.h"
+
+namespace skytrack::experiment {
+
+struct RunOptions {
+  std::vector<std::string> trackers;   // empty: every registered configuration
+  std::optional<int> width_px, height_px, frames;  // simulation overrides (reduced-size runs)
+  std::optional<uint64_t> seed;
+  bool quiet = false;                  // no progress lines even on a terminal
+};
+
+struct ConfigurationResult {
+  std::string configuration;
+  eval::SequenceMetrics metrics;
+  double tracking_fps = 0;             // associator alone
+  double total_fps = 0;                // including reading detections, images, chips
+  std::string tracks_file;
+};
+
+struct RunReport {
+  std::string scenario_name;
+  std::string sequence_dir;
+  int frames = 0, width_px = 0, height_px = 0;
+  std::vector<ConfigurationResult> results;
+};
+
+// Simulates `scenario` into OUT/sequence, runs every requested configuration into
+// OUT/tracks/NAME.txt, evaluates, writes OUT/scores.json (deterministic: metrics only),
+// OUT/timings.json (frames/s, which vary run to run) and OUT/scenario.resolved.yaml.
+// An unknown tracker name throws InputError listing the valid names before anything runs.
+RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& options,
+                      const std::string& out_dir);
+
+// The table of the paper's Tables 2 and 3, extended: a row per configuration with EAO oUID,
+// EAO aUID, HOTA, IDF1, MOTA, IDSW and tracker frames/s.
+void PrintScoreTable(std::ostream& out, const RunReport& report);
+
+// scores.json: {"scenario": ..., "frames": ..., "configurations": {NAME: {every metric}}}.
+nlohmann::json ScoresToJson(const RunReport& report);
+
+// ---- Scenario regression (tests/scenarios/) ----
+// The scores compared against the baseline: higher is better for each.
+const std::vector<std::string>& RegressionMetrics();
+
+// One regression finding: `metric` of `configuration` on `scenario` fell more than the margin
+// below its baseline (or the baseline has no entry for it).
+struct RegressionFailure {
+  std::string scenario, configuration, metric;
+  double baseline = 0, measured = 0;
+  std::string message;
+};
+
+// Baseline file layout: {"margin": M, "width_px": W, "height_px": H,
+//   "scenarios": {SCENARIO: {CONFIGURATION: {METRIC: value}}}}.
+nlohmann::json BaselineEntry(const RunReport& report);
+std::vector<RegressionFailure> CompareToBaseline(const RunReport& report,
+                                                 const nlohmann::json& baseline);
+
+}  // namespace skytrack::experiment
