@@ -121,6 +121,7 @@ class EglContext final : public GlContext {
     ReleaseDisplay();
   }
 
+ protected:
   void MakeCurrent() override {
     eglBindAPI(EGL_OPENGL_API);
     if (!eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_))
@@ -131,6 +132,7 @@ class EglContext final : public GlContext {
     eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   }
 
+ public:
   void* GetProcAddress(const char* name) override {
     return reinterpret_cast<void*>(eglGetProcAddress(name));
   }

@@ -251,6 +251,12 @@ TEST(Renderer, OsMesaAndEglGiveTheSameIdBuffer) {
   Renderer& osmesa = Shared(RenderBackend::kOsMesa, W, H);
   const RenderScene scene = MixedScene(W, H);
   const FrameBuffers a = osmesa.Render(scene);
+  // The EGL renderer first uploads something else, so its GL object names differ from the
+  // OSMesa renderer's: had both drawn into one context, the outputs below would not match.
+  RenderScene other(LookAt({0, -20, 10}, {0, 0, 0}, 40, W, H));
+  other.items.push_back(Builder().Place("truck.gltf", 1, {0, 0, 0}, 0.5));
+  other.items.push_back(Builder().Place("tree.gltf", 0, {3, 3, 0}, 0, {4, 4, 6}));
+  EXPECT_EQ(CountIdPixels(egl->Render(other).ids, W, H).size(), 1u);
   const FrameBuffers b = egl->Render(scene);
   EXPECT_EQ(CountIdPixels(a.ids, W, H).size(), 6u);
   EXPECT_TRUE(a.ids == b.ids);
@@ -258,7 +264,9 @@ TEST(Renderer, OsMesaAndEglGiveTheSameIdBuffer) {
   EXPECT_EQ(osmesa.RenderSilhouettes(scene, {1, 5}).at(1).pixel_count,
             egl->RenderSilhouettes(scene, {1, 5}).at(1).pixel_count);
   // Switching back and forth keeps each context's own state.
-  EXPECT_TRUE(osmesa.Render(scene).ids == egl->Render(scene).ids);
+  EXPECT_TRUE(osmesa.Render(scene).ids == a.ids);
+  EXPECT_TRUE(egl->Render(scene).ids == a.ids);
+  EXPECT_TRUE(osmesa.Render(other).ids == egl->Render(other).ids);
 }
 
 TEST(Renderer, MixedSceneLargerFrame) {
