@@ -307,6 +307,32 @@ TEST(Renderer, AircraftViewShowsSmallWalkers) {
   EXPECT_GT(ids.at(1).box.h_px, 5);  // a 1.75 m walker at ~390 m is several pixels tall
 }
 
+// Vehicles take their body colour from the appearance; glass and tyres stay dark.
+TEST(Renderer, VehiclesShowBodyColourGlassAndTyres) {
+  const int W = 320, H = 240;
+  Renderer& r = Shared(RenderBackend::kOsMesa, W, H);
+  RenderScene scene(LookAt({-9, -14, 7}, {2, 0, 1}, 50, W, H));
+  scenario::Appearance blue;
+  blue.body = {0.1, 0.2, 0.8};
+  DrawItem car = Builder().Place("car.gltf", 1, {-2, 0, 0}, 0.3);
+  car.material_rgb = assets::VehicleLook(*car.model, blue).material_rgb;
+  scene.items.push_back(car);
+  scene.items.push_back(Builder().Place("truck.gltf", 2, {6, 4, 0}, 0.0));
+  scene.items.push_back(Builder().Place("tree.gltf", 0, {-6, 6, 0}, 0, {4, 4, 6}));
+  const FrameBuffers f = r.Render(scene);
+  MaybeDump(f, "render_test_vehicles");
+  int blue_px = 0, dark_px = 0, white_px = 0;
+  for (int i = 0; i < W * H; ++i) {
+    const uint8_t* c = &f.rgb[3 * i];
+    if (f.ids[i] == 1 && c[2] > c[0] + 60) ++blue_px;
+    if (f.ids[i] == 1 && c[0] < 70 && c[1] < 70 && c[2] < 80) ++dark_px;
+    if (f.ids[i] == 2 && c[0] > 180 && c[1] > 180) ++white_px;
+  }
+  EXPECT_GT(blue_px, 500);
+  EXPECT_GT(dark_px, 50);    // windows and tyres
+  EXPECT_GT(white_px, 500);  // the truck's file colour
+}
+
 TEST(Renderer, CloseUpShowsLimbsClothesAndTheHatOnlyWhenAsked) {
   const int W = 320, H = 240;
   Renderer& r = Shared(RenderBackend::kOsMesa, W, H);
