@@ -284,9 +284,16 @@ void CheckPlatform(const Scenario& s, const Locator& at) {
   if (p.pattern == FlightPattern::kWaypoints && p.waypoints_m.size() < 2)
     at.Fail("platform.waypoints_m", "", "pattern waypoints needs at least 2 points");
   if (p.pattern == FlightPattern::kWaypoints) {
-    for (size_t k = 1; k < p.waypoints_m.size(); ++k)
-      if (p.waypoints_m[k] == p.waypoints_m[k - 1])
-        at.Fail(schema::Index("platform.waypoints_m", k), "", "repeats the previous point");
+    for (size_t k = 0; k < p.waypoints_m.size(); ++k) {
+      const std::string path = schema::Index("platform.waypoints_m", k);
+      const double up_m = p.waypoints_m[k][2];
+      // The up component is the altitude flown towards the waypoint: the altitude_m range.
+      if (!(up_m > 10 && up_m <= 10000))
+        at.Fail(path + "[2]", Num(up_m),
+                "must be in (10.0, 10000.0] (the altitude flown towards this waypoint)");
+      if (k > 0 && p.waypoints_m[k] == p.waypoints_m[k - 1])
+        at.Fail(path, "", "repeats the previous point");
+    }
   }
   // A coordinated turn at bank phi has radius v^2 / (g tan phi); downwind the ground speed is
   // airspeed + wind, so a ground-fixed circle needs at least (v + w)^2 / (g tan phi_max).

@@ -365,6 +365,20 @@ TEST_F(ScenarioFiles, OrbitTighterThanTheAircraftCanTurnIsAnError) {
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "platform: {radius_m: 92}\n"), "");
 }
 
+TEST_F(ScenarioFiles, PlatformWaypointRules) {
+  EXPECT_EQ(ErrorOf(std::string(kMinimal) + "platform: {pattern: waypoints}\n"),
+            "x.yaml:6:11: error: platform.waypoints_m: pattern waypoints needs at least 2 points");
+  EXPECT_EQ(ErrorOf(std::string(kMinimal) +
+                    "platform:\n"
+                    "  pattern: waypoints\n"
+                    "  waypoints_m: [[0, 0, 200], [500, 0, 5]]\n"),
+            "x.yaml:8:39: error: platform.waypoints_m[1][2]: 5: must be in (10.0, 10000.0] (the "
+            "altitude flown towards this waypoint)");
+  EXPECT_EQ(ErrorOf(std::string(kMinimal) +
+                    "platform: {pattern: waypoints, waypoints_m: [[0, 0, 200], [500, 0, 200]]}\n"),
+            "");
+}
+
 TEST_F(ScenarioFiles, RoadsAndTerrainShapes) {
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "roads: [{id: r, points_m: [[0, 0]]}]\n"),
             "x.yaml:6:27: error: roads[0].points_m: a road needs at least 2 points");
