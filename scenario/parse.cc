@@ -148,7 +148,9 @@ class Reader final {
       if (!k.IsScalar()) Fail(k, path, Shown(k), "keys must be plain names");
       for (const auto& e : f.entries)
         if (e.first.Scalar() == k.Scalar())
-          Fail(k, schema::Child(path, k.Scalar().c_str()), "", "duplicate key");
+          Fail(k, schema::Child(path, k.Scalar().c_str()), Shown(it->second),
+               "duplicate key (first given on line " + std::to_string(e.first.Mark().line + 1) +
+                   ")");
       f.entries.emplace_back(k, it->second);
     }
     f.used.assign(f.entries.size(), false);
@@ -161,7 +163,7 @@ class Reader final {
       std::string known;
       for (const auto& k : done.known) known += (known.empty() ? "" : ", ") + k;
       Fail(done.entries[i].first, schema::Child(path, done.entries[i].first.Scalar().c_str()),
-           "", "unknown key (known keys here: " + known + ")");
+           Shown(done.entries[i].second), "unknown key (known keys here: " + known + ")");
     }
   }
 

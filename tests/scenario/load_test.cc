@@ -110,7 +110,7 @@ TEST_F(ScenarioFiles, NameGivenInTheFileWins) {
 
 TEST_F(ScenarioFiles, UnknownTopLevelKeyIsAnError) {
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "frame_rate: 10\n"),
-            "x.yaml:6:1: error: frame_rate: unknown key (known keys here: name, assets_dir, "
+            "x.yaml:6:1: error: frame_rate: 10: unknown key (known keys here: name, assets_dir, "
             "origin, seed, frame_rate_hz, frame_count, image, terrain, roads, occluders, "
             "entities, platform, gimbal, camera, detector, lighting, events)");
 }
@@ -118,16 +118,16 @@ TEST_F(ScenarioFiles, UnknownTopLevelKeyIsAnError) {
 TEST_F(ScenarioFiles, UnknownNestedKeyNamesItsPath) {
   EXPECT_EQ(ErrorOf("origin: {latitude_deg: 1, longitude_deg: 2, elevation_m: 3}\n"
                     "entities: [{id: a, waypoints: [{position_m: [0, 0]}]}]\n"),
-            "x.yaml:1:45: error: origin.elevation_m: unknown key (known keys here: "
+            "x.yaml:1:45: error: origin.elevation_m: 3: unknown key (known keys here: "
             "latitude_deg, longitude_deg, altitude_m)");
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "    appearance: {shirt_colour: [0, 0, 0]}\n"),
-            "x.yaml:6:18: error: entities[0].appearance.shirt_colour: unknown key (known keys "
+            "x.yaml:6:18: error: entities[0].appearance.shirt_colour: [...]: unknown key (known keys "
             "here: shirt, trousers, skin, hat, hat_colour, height_m, build, body)");
 }
 
 TEST_F(ScenarioFiles, DuplicateKeyIsAnError) {
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "seed: 1\nseed: 2\n"),
-            "x.yaml:7:1: error: seed: duplicate key");
+            "x.yaml:7:1: error: seed: 2: duplicate key (first given on line 6)");
 }
 
 // ---- wrong types ----
@@ -165,7 +165,7 @@ TEST_F(ScenarioFiles, OtherWrongTypes) {
             "x.yaml:6:25: error: entities[0].appearance.shirt: [...]: must be a list of 3 "
             "numbers");
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "    id: {name: a}\n"),
-            "x.yaml:6:5: error: entities[0].id: duplicate key");
+            "x.yaml:6:5: error: entities[0].id: {...}: duplicate key (first given on line 3)");
   EXPECT_EQ(ErrorOf("origin: {latitude_deg: 1, longitude_deg: 2}\n"
                     "entities: [{id: [a], waypoints: [{position_m: [0, 0]}]}]\n"),
             "x.yaml:2:17: error: entities[0].id: [...]: must be a string");
