@@ -47,15 +47,15 @@ bool HasExtension(const char* list, const char* name) {
   return false;
 }
 
-// The surfaceless display is one per process; EGL renderers share it and the last one
-// terminates it.
+// The surfaceless display is one per process, initialised on first use and kept for the
+// process's life (eglTerminate would unload Mesa's driver, to be loaded again by the next
+// renderer; the OS reclaims it at exit).
 std::mutex g_display_mutex;
 EGLDisplay g_display = EGL_NO_DISPLAY;
-int g_display_users = 0;
 
 EGLDisplay AcquireDisplay() {
   std::lock_guard<std::mutex> lock(g_display_mutex);
-  if (g_display_users == 0) {
+  if (g_display == EGL_NO_DISPLAY) {
     const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     if (!HasExtension(client, "EGL_EXT_platform_base") ||
         !HasExtension(client, "EGL_MESA_platform_surfaceless"))
@@ -74,16 +74,7 @@ EGLDisplay AcquireDisplay() {
            "software driver; needs libgl1-mesa-dri)");
     g_display = d;
   }
-  ++g_display_users;
   return g_display;
-}
-
-void ReleaseDisplay() {
-  std::lock_guard<std::mutex> lock(g_display_mutex);
-  if (--g_display_users == 0) {
-    eglTerminate(g_display);
-    g_display = EGL_NO_DISPLAY;
-  }
 }
 
 class EglContext final : public GlContext {
@@ -110,7 +101,6 @@ class EglContext final : public GlContext {
       if (context_ == EGL_NO_CONTEXT) Fail("eglCreateContext (OpenGL 3.3 core) failed");
     } catch (...) {
       if (context_ != EGL_NO_CONTEXT) eglDestroyContext(display_, context_);
-      ReleaseDisplay();
       throw;
     }
   }
@@ -118,7 +108,6 @@ class EglContext final : public GlContext {
     if (eglGetCurrentContext() == context_)
       eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(display_, context_);
-    ReleaseDisplay();
   }
 
  protected:

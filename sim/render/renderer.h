@@ -76,9 +76,10 @@ class Renderer {
 };
 
 // A renderer of width_px x height_px (each in [1, 8192]) on the given backend. Throws
-// std::runtime_error saying which backend could not start and why (no OSMesa core-profile
+// std::runtime_error saying which backend could not start and why (no libOSMesa, no OSMesa core-profile
 // context, no EGL display/device, ...). If LP_NUM_THREADS is unset, sets it (for llvmpipe) to
-// the number of hardware threads, at most 8, before the first context is made.
+// the number of hardware threads, at most 8, before the first context is made. Destroy
+// renderers before exit, not from a static's destructor (Mesa's exit handlers run first).
 std::unique_ptr<Renderer> MakeRenderer(RenderBackend backend, int width_px, int height_px);
 
 // Pixel count and tight box of every non-zero id in an id buffer (visible boxes), by id.

@@ -24,8 +24,9 @@ testing::SceneBuilder& Builder() {
 }
 
 Renderer* Shared(RenderBackend backend) {
-  static std::map<RenderBackend, std::unique_ptr<Renderer>> cache;
-  auto& r = cache[backend];
+  // Never destroyed: Mesa's exit handlers would run first (sim/render/README.md).
+  static auto* cache = new std::map<RenderBackend, std::unique_ptr<Renderer>>;
+  auto& r = (*cache)[backend];
   if (!r) {
     try {
       r = MakeRenderer(backend, kW, kH);

@@ -21,10 +21,12 @@ using testing::SceneBuilder;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Renderers are made once per size and backend (context creation is the slow part).
+// Renderers are made once per size and backend (context creation is the slow part). They are
+// never destroyed: Mesa's exit handlers run before the destructors of statics made before Mesa
+// was loaded, and a renderer torn down after them would crash (see sim/render/README.md).
 Renderer& Shared(RenderBackend backend, int w, int h) {
-  static std::map<std::tuple<int, int, int>, std::unique_ptr<Renderer>> cache;
-  auto& r = cache[{static_cast<int>(backend), w, h}];
+  static auto* cache = new std::map<std::tuple<int, int, int>, std::unique_ptr<Renderer>>;
+  auto& r = (*cache)[{static_cast<int>(backend), w, h}];
   if (!r) r = MakeRenderer(backend, w, h);
   return *r;
 }
