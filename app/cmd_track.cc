@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include "app/commands.h"
@@ -45,11 +46,11 @@ void RunTrackCommand(const TrackArgs& args) {
   }
 
   // Counters and timing on stderr (timing never goes into the tracks file).
-  int ids = 0;
-  for (const TrackBox& t : run.tracks) ids = std::max(ids, t.id);
+  std::set<int> ids;
+  for (const TrackBox& t : run.tracks) ids.insert(t.id);
   std::ostringstream msg;
   msg << "track: " << args.tracker << " on " << args.sequence << ": " << run.frames
-      << " frames, " << ids << " tracks, " << run.tracks.size() << " rows -> "
+      << " frames, " << ids.size() << " tracks, " << run.tracks.size() << " rows -> "
       << (out == "-" ? std::string("stdout") : out) << '\n';
   char buf[160];
   std::snprintf(buf, sizeof buf, "track: %.1f frames/s tracking, %.1f frames/s with input\n",

@@ -54,7 +54,7 @@ struct GeoEkfOptions {
   double max_range_m = 5000;              // placement when the foot ray misses the ground
   // Measurement noise and gate, as in the pixel EKF.
   double meas_pos_std_px = 1.0, meas_pos_std_frac = 0.05;
-  double meas_size_std_px = 1.0, meas_size_std_frac = 0.05;
+  double meas_size_std_px = 2.0, meas_size_std_frac = 0.15;
   double gate_chi2 = kChi2Dof4P99;
 
   bool IsValid(std::string* error) const;

@@ -22,7 +22,7 @@
 namespace skytrack::tracker {
 
 struct GreedyOptions {
-  int max_misses = 5;                     // >= 0
+  int max_misses = 10;                    // >= 0
   int min_hits = 3;                       // >= 1
   bool output_predicted_on_miss = false;
 

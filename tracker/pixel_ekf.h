@@ -38,7 +38,7 @@ using Matrix4d = Eigen::Matrix<double, 4, 4>;
 struct PixelEkfOptions {
   // Measurement noise std: base px + frac * box height.
   double meas_pos_std_px = 1.0, meas_pos_std_frac = 0.05;
-  double meas_size_std_px = 1.0, meas_size_std_frac = 0.05;
+  double meas_size_std_px = 2.0, meas_size_std_frac = 0.15;
   // Process noise (white acceleration) std: base px/s^2 + frac * box height per s^2.
   double accel_pos_std_px_s2 = 10.0, accel_pos_std_frac_s2 = 2.0;
   double accel_size_std_px_s2 = 2.0, accel_size_std_frac_s2 = 0.5;

@@ -12,8 +12,10 @@
 //   log_likelihood_null = -null_ssd_per_value / sigma2      (the level where "same target" and
 //                                                            "other" are equally likely)
 //   llr = (null_ssd_per_value - SSD_min/N) / sigma2
-// Defaults sigma2 = 0.1, null_ssd_per_value = 1.0 (rho = 0.5): llr +10 for identical chips,
-// 0 at rho = 0.5, -10 for unrelated ones.
+// Defaults sigma2 = 0.1, null_ssd_per_value = 1.3 (rho = 0.35): llr +13 for identical chips,
+// 0 at SSD/N = 1.3, -7 for unrelated ones (SSD/N = 2). The null level sits between the medians
+// measured on simulated walkers (consecutive detections of the same person: SSD/N 1.13-1.38;
+// different persons: 1.47-1.51; boxes 14-35 px tall, 5% box jitter), where it also scored best.
 // The SSD comparator never gates (in_gate is always true); the kinematic comparator gates.
 // No chip (no images, a detection outside the image, or an empty gallery): a neutral score
 // (log_likelihood = log_likelihood_null, llr 0), counted in Counters()["ssd_no_chip"].
@@ -30,7 +32,7 @@ namespace skytrack::tracker {
 struct SsdOptions {
   int gallery_size = 5;             // most recent chips kept per track, >= 1
   double sigma2 = 0.1;              // scale of SSD/N in the likelihood, > 0
-  double null_ssd_per_value = 1.0;  // SSD/N at which llr = 0, >= 0
+  double null_ssd_per_value = 1.3;  // SSD/N at which llr = 0, >= 0
 
   bool IsValid(std::string* error) const;
 };

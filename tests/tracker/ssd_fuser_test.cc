@@ -34,9 +34,10 @@ TEST(Ssd, IdenticalChipsScoreHigherThanDifferentOnes) {
   EXPECT_GT(same.llr(), other.llr());
   EXPECT_TRUE(same.in_gate && other.in_gate);
   // Documented mapping: llr = (null - SSD/N) / sigma2.
-  EXPECT_NEAR(same.llr(), 1.0 / 0.1, 1e-9);
+  const SsdOptions opt;
+  EXPECT_NEAR(same.llr(), opt.null_ssd_per_value / opt.sigma2, 1e-9);
   const double n = kChipSizePx * kChipSizePx * 3.0;
-  EXPECT_NEAR(other.llr(), (1.0 - ChipSsd(a, b) / n) / 0.1, 1e-9);
+  EXPECT_NEAR(other.llr(), (opt.null_ssd_per_value - ChipSsd(a, b) / n) / opt.sigma2, 1e-9);
   EXPECT_LT(other.llr(), -5);  // unrelated chips: SSD/N ~ 2
 }
 
@@ -48,11 +49,12 @@ TEST(Ssd, GalleryKeepsTheMostRecentChipsAndTheBestMatchCounts) {
   const cv::Mat a = RandomChip(1), b = RandomChip(2), c = RandomChip(3);
   auto st = ssd.Initiate(WithChip(a), ctx);
   st = ssd.Update(*st, WithChip(b), ctx);
-  EXPECT_NEAR(ssd.Compare(*st, WithChip(a), ctx).llr(), 10, 1e-9);  // a still in the gallery
+  const double best = opt.null_ssd_per_value / opt.sigma2;
+  EXPECT_NEAR(ssd.Compare(*st, WithChip(a), ctx).llr(), best, 1e-9);  // a still in the gallery
   st = ssd.Update(*st, WithChip(c), ctx);
   EXPECT_EQ(static_cast<const SsdState&>(*st).gallery.size(), 2u);
   EXPECT_LT(ssd.Compare(*st, WithChip(a), ctx).llr(), 0);  // a dropped
-  EXPECT_NEAR(ssd.Compare(*st, WithChip(b), ctx).llr(), 10, 1e-9);
+  EXPECT_NEAR(ssd.Compare(*st, WithChip(b), ctx).llr(), best, 1e-9);
 }
 
 TEST(Ssd, NoChipGivesANeutralScoreAndIsCounted) {
