@@ -1,0 +1,80 @@
+#include "experiment/experiment.h"
+
+#include <gtest/gtest.h>
+
+#include "eval/evaluate.h"
+
+namespace skytrack::experiment {
+namespace {
+
+// A report with one configuration whose tracker output is the ground truth itself (all scores 1)
+// or nothing at all (all scores 0).
+RunReport MakeReport(bool perfect) {
+  eval::SequenceInput in;
+  in.name = "cfg";
+  for (int f = 1; f <= 20; ++f) {
+    in.gt.push_back({f, 1, {10.0 + f, 20, 30, 60}, true, 1, 1.0});
+    in.gt.push_back({f, 2, {200.0 - f, 40, 30, 60}, true, 1, 1.0});
+    if (perfect) {
+      in.tracks.push_back({f, 7, {10.0 + f, 20, 30, 60}, 1});
+      in.tracks.push_back({f, 8, {200.0 - f, 40, 30, 60}, 1});
+    }
+  }
+  RunReport r;
+  r.scenario_name = "toy";
+  ConfigurationResult c;
+  c.configuration = "greedy-ekf";
+  c.metrics = eval::EvaluateSequence(in);
+  r.results.push_back(c);
+  return r;
+}
+
+nlohmann::json BaselineFrom(const RunReport& r, double margin) {
+  return {{"margin", margin}, {"width_px", 64}, {"height_px", 48},
+          {"scenarios", {{r.scenario_name, BaselineEntry(r)}}}};
+}
+
+TEST(Regression, SameScoresPass) {
+  const RunReport r = MakeReport(true);
+  EXPECT_TRUE(CompareToBaseline(r, BaselineFrom(r, 0.02)).empty());
+}
+
+TEST(Regression, AScoreBelowBaselineByMoreThanTheMarginFails) {
+  const RunReport good = MakeReport(true);
+  const RunReport bad = MakeReport(false);
+  const auto failures = CompareToBaseline(bad, BaselineFrom(good, 0.02));
+  ASSERT_EQ(failures.size(), RegressionMetrics().size());
+  EXPECT_EQ(failures[0].configuration, "greedy-ekf");
+  EXPECT_EQ(failures[0].metric, "EAO_oUID");
+  EXPECT_DOUBLE_EQ(failures[0].baseline, 1.0);
+  EXPECT_DOUBLE_EQ(failures[0].measured, 0.0);
+  EXPECT_NE(failures[0].message.find("below the baseline"), std::string::npos);
+}
+
+TEST(Regression, BetterScoresPassAndMarginIsRespected) {
+  const RunReport good = MakeReport(true);
+  const RunReport bad = MakeReport(false);
+  EXPECT_TRUE(CompareToBaseline(good, BaselineFrom(bad, 0.02)).empty());
+  EXPECT_TRUE(CompareToBaseline(bad, BaselineFrom(good, 1.0)).empty());
+}
+
+TEST(Regression, MissingBaselineEntryIsReported) {
+  const RunReport r = MakeReport(true);
+  nlohmann::json b = {{"margin", 0.02}, {"width_px", 64}, {"height_px", 48},
+                      {"scenarios", nlohmann::json::object()}};
+  const auto failures = CompareToBaseline(r, b);
+  ASSERT_FALSE(failures.empty());
+  EXPECT_NE(failures[0].message.find("no baseline value"), std::string::npos);
+}
+
+TEST(Scores, JsonHoldsEveryConfigurationWithItsMetrics) {
+  const RunReport r = MakeReport(true);
+  const nlohmann::json j = ScoresToJson(r);
+  EXPECT_EQ(j["scenario"], "toy");
+  for (const char* k : {"EAO_oUID", "EAO_aUID", "HOTA", "IDF1", "MOTA", "IDSW"})
+    EXPECT_TRUE(j["configurations"]["greedy-ekf"].contains(k)) << k;
+  EXPECT_DOUBLE_EQ(j["configurations"]["greedy-ekf"]["IDF1"].get<double>(), 1.0);
+}
+
+}  // namespace
+}  // namespace skytrack::experiment
