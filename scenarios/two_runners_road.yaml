@@ -9,11 +9,15 @@
 #   south-south-east at the end, about 270 degrees, most of it after frame 200.
 # - The gimbal follows runner_a. HFOV 20 degrees at first (runners ~11 px tall at ~510 m), a
 #   zoom-in to 12 degrees at t = 12-16 s and to 6 degrees at t = 24-30 s (~42 px tall).
-# - runner_b, 4 m behind at the start, draws level with runner_a at t = 7 s (frame 36), 0.8 m
-#   to its side: the boxes overlap. Afterwards it runs ~2 m ahead.
+# - runner_b, 4 m behind at the start, draws level with runner_a at t = 7 s (frame 36), 1 m
+#   beside it along the line of sight: the boxes overlap (IoU 0.2-0.5, frames 32-39) and b is
+#   partly hidden by a (visibility ~0.7). Afterwards it runs ~2 m ahead.
 # - A car (target: false) drives east in the south lane and passes the runners at frame ~53.
-# - The runners are "out of view" for 10 frames twice: detection gaps over frames 41-50 and
-#   171-180 (truth keeps them; the detector gives nothing).
+# - The runners are out of view twice for about 10 frames, hidden (not in gt): behind the crown
+#   of a big oak south of the road (frames 40-50; seen from the south-west) and behind a tower
+#   block south of the road (frames 163-175; seen from the east-south-east). Simulated gt:
+#   runner_a absent 40-50 and 165-175, runner_b 40-49 and 163-174.
+# - The detector misses runner_b alone at frames 260-264 (a scripted detection gap).
 # - A tree by the road (58, 6.5) can hide runner_a partly around frame 228, where the camera
 #   also shakes (motion blur, frames 226-230).
 name: two_runners_road
@@ -33,6 +37,8 @@ roads:
     width_m: 7
     colour: [0.24, 0.24, 0.26]
 occluders:
+  - {id: oak, kind: tree, position_m: [-77.4, -4.5], size_m: [9, 9, 14]}
+  - {id: tower, kind: building, position_m: [41, -9], size_m: [10, 10, 26]}
   - {id: roadside_tree, kind: tree, position_m: [58, 6.5], size_m: [4, 4, 7],
      colour: [0.20, 0.40, 0.18]}
 entities:
@@ -58,7 +64,7 @@ entities:
       height_m: 1.76
     waypoints:
       - {position_m: [-104, 2.8], t_s: 0}
-      - {position_m: [-76.9, 2.8], t_s: 7}
+      - {position_m: [-76.1, 2.65], t_s: 7}
       - {position_m: [-58.4, 2.6], t_s: 12}
       - {position_m: [1.0, 2.6], t_s: 30}
       - {position_m: [55.0, 2.7], t_s: 45}
@@ -103,7 +109,6 @@ camera:
 detector:
   clutter_per_frame: 0.3
 events:
-  - {kind: detection_gap, first_frame: 41, last_frame: 50}
-  - {kind: detection_gap, first_frame: 171, last_frame: 180}
+  - {kind: detection_gap, first_frame: 260, last_frame: 264, entities: [runner_b]}
   - {kind: motion_blur, first_frame: 226, last_frame: 230, blur_px: 7, blur_angle_deg: 0}
   - {kind: sensor_noise, first_frame: 1, last_frame: 313, noise_sigma: 2}

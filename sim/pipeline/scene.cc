@@ -1,5 +1,6 @@
 #include "sim/pipeline/scene.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -68,7 +69,9 @@ SceneContent MakeSceneContent(const scenario::Scenario& sc, const world::WorldMo
 
   // Occluders: unit meshes scaled to their size, standing where the world placed them.
   const scenario::OccluderSpec default_occluder;
+  c.max_top_z_m = g.max_height_m();
   for (const auto& om : world.occluders()) {
+    c.max_top_z_m = std::max(c.max_top_z_m, om.base_z_m + om.height_m);
     const auto& spec = om.spec;
     const std::string mesh = spec.mesh.empty() ? scenario::DefaultMesh(spec.kind) : spec.mesh;
     auto model = Load(sc, library, mesh, "occluder '" + spec.id + "'");
@@ -114,6 +117,10 @@ render::RenderScene BuildRenderScene(const SceneContent& c, const world::WorldMo
                                      const world::WorldState& state,
                                      const geometry::PinholeCamera& camera) {
   render::RenderScene scene(camera);
+  // Near plane as far out as nothing can come closer (half the camera's height above the
+  // highest point, entities <= 5 m tall): depth precision at 500 m is then millimetres, and
+  // feet on the ground do not z-fight.
+  scene.near_m = std::clamp(0.5 * (camera.pose().p_WC.z() - c.max_top_z_m - 5.0), 1.0, 200.0);
   scene.terrain = c.terrain;
   scene.roads = c.roads;
   scene.lighting = c.lighting;
@@ -124,8 +131,9 @@ render::RenderScene BuildRenderScene(const SceneContent& c, const world::WorldMo
     const EntityLook& el = c.entities[k];
     render::DrawItem item;
     item.model = el.model;
-    // 2 cm above the ground: soles coplanar with the ground would z-fight and lose pixels.
-    Eigen::Vector3d p = es.p_W + Eigen::Vector3d(0, 0, 0.02);
+    // Drawn 7 cm up: roads are drawn 5 cm above the terrain (render/gl_renderer.cc), and soles
+    // coplanar with the ground or a road would lose pixels to it (visibility < 1 in the open).
+    Eigen::Vector3d p = es.p_W + Eigen::Vector3d(0, 0, 0.07);
     assets::NodeRotations rotations;
     if (el.person) {
       // Standing still, walking or running by the speed of the last step.

@@ -26,6 +26,7 @@ struct SceneContent {
   render::Lighting lighting;
   std::vector<render::DrawItem> static_items;  // occluders, posed once
   std::vector<EntityLook> entities;            // by entity index
+  double max_top_z_m = 0;                      // highest terrain or occluder point (near plane)
 };
 
 // Loads every mesh the scenario names (resolved against its assets_dir) through `library` and

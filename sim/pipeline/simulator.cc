@@ -1,5 +1,6 @@
 #include "sim/pipeline/simulator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -136,6 +137,14 @@ scenario::Scenario ApplyOverrides(const scenario::Scenario& in, const SimulateOp
     if (*o.frames < 1)
       throw InputError({"--frames", 0, 0}, "--frames", std::to_string(*o.frames), "must be at least 1");
     s.frame_count = *o.frames;
+    // A shorter run keeps the events that start within it, cut at its end.
+    std::vector<scenario::EventSpec> kept;
+    for (auto ev : s.events)
+      if (ev.first_frame <= s.frame_count) {
+        ev.last_frame = std::min(ev.last_frame, s.frame_count);
+        kept.push_back(ev);
+      }
+    s.events = kept;
   }
   if (o.width_px) s.image.width_px = *o.width_px;
   if (o.height_px) s.image.height_px = *o.height_px;

@@ -27,7 +27,8 @@ namespace skytrack::sim {
 
 struct SimulateOptions {
   std::optional<uint64_t> seed;          // replaces the scenario's seed
-  std::optional<int> frames;             // replaces frame_count, >= 1
+  std::optional<int> frames;             // replaces frame_count, >= 1 (events after it are
+                                         // dropped, events running past it are cut)
   std::optional<int> width_px;           // replace the image size (low-resolution tests)
   std::optional<int> height_px;
   bool write_images = true;              // false: no colour pass, no JPEGs (truth still computed)
