@@ -3,6 +3,7 @@
 // are errors that name the file, line, column and key path.
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cstdlib>
@@ -57,8 +58,13 @@ bool LooksLikeInteger(const std::string& s) {
 // How a node shows in a message: scalars as written (quoted ones in quotes), others by shape.
 std::string Shown(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Scalar:
-      return n.Tag() == "!" ? "\"" + n.Scalar() + "\"" : n.Scalar();
+    case YAML::NodeType::Scalar: {
+      // Long or multi-line text is cut so that the message stays one readable line.
+      std::string text = n.Scalar();
+      const size_t cut = std::min(text.find('\n'), size_t{60});
+      if (cut < text.size()) text = text.substr(0, cut) + "...";
+      return n.Tag() == "!" ? "\"" + text + "\"" : text;
+    }
     case YAML::NodeType::Sequence:
       return "[...]";
     case YAML::NodeType::Map:

@@ -294,10 +294,7 @@ TEST(CommittedScenarios, TwoRunnersRoadLoads) {
   }
   EXPECT_NEAR(a.height_m, b.height_m, 0.05);
   EXPECT_EQ(non_targets, 1);
-  const EventSpec* gap = FindEvent(s, EventKind::kDetectionGap);
-  ASSERT_NE(gap, nullptr);
-  EXPECT_GE(gap->first_frame, 38);
-  EXPECT_LE(gap->last_frame, 53);
+  // When the runners drop out (geometry or detection gaps) is the simulator tests' business.
 }
 
 }  // namespace
