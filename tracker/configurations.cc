@@ -21,27 +21,35 @@ struct Entry {
   TrackerFactory factory;
 };
 
-// Adds fixed counters to another associator's Stats (e.g. a documented fallback).
+// Adds to an associator's Stats the comparator's Counters() (the MHT reports only the numerical
+// health) and fixed entries (e.g. a documented fallback). `scorer` is owned by `inner`.
 class WithExtraStats final : public Associator {
  public:
-  WithExtraStats(std::unique_ptr<Associator> inner, std::map<std::string, double> extra)
-      : inner_(std::move(inner)), extra_(std::move(extra)) {}
+  WithExtraStats(std::unique_ptr<Associator> inner, const SignatureComparator* scorer,
+                 std::map<std::string, double> extra)
+      : inner_(std::move(inner)), scorer_(scorer), extra_(std::move(extra)) {}
   std::string name() const override { return inner_->name(); }
   void ProcessFrame(const FrameInput& frame) override { inner_->ProcessFrame(frame); }
   std::vector<TrackBox> Finish() override { return inner_->Finish(); }
   std::map<std::string, double> Stats() const override {
     auto s = inner_->Stats();
+    if (scorer_)
+      for (const auto& [k, v] : scorer_->Counters()) s.emplace(k, v);
     for (const auto& [k, v] : extra_) s[k] = v;
     return s;
   }
 
  private:
   std::unique_ptr<Associator> inner_;
+  const SignatureComparator* scorer_;
   std::map<std::string, double> extra_;
 };
 
-std::unique_ptr<Associator> MakeMht(std::unique_ptr<SignatureComparator> scorer) {
-  return MakeMhtAssociator(MhtOptions{}, std::move(scorer));
+std::unique_ptr<Associator> MakeMht(std::unique_ptr<SignatureComparator> scorer,
+                                    std::map<std::string, double> extra = {}) {
+  const SignatureComparator* raw = scorer.get();
+  return std::make_unique<WithExtraStats>(MakeMhtAssociator(MhtOptions{}, std::move(scorer)), raw,
+                                          std::move(extra));
 }
 
 std::vector<Entry>& Registry() {
@@ -70,10 +78,9 @@ std::vector<Entry>& Registry() {
              std::cerr << "warning: mht-geoekf-ssd: sequence"
                        << (ctx.info.name.empty() ? "" : " " + ctx.info.name)
                        << " has no metadata.csv; using the pixel EKF instead of the geo EKF\n";
-             return std::make_unique<WithExtraStats>(
-                 MakeMht(MakeKinematicVisualFuser(std::make_unique<PixelEkfComparator>(),
-                                                  std::make_unique<SsdComparator>())),
-                 std::map<std::string, double>{{"geoekf_fallback_pixel", 1}});
+             return MakeMht(MakeKinematicVisualFuser(std::make_unique<PixelEkfComparator>(),
+                                                     std::make_unique<SsdComparator>()),
+                            {{"geoekf_fallback_pixel", 1}});
            }
            std::optional<geometry::Geodetic> anchor;
            if (ctx.first_metadata) {

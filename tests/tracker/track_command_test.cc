@@ -71,10 +71,23 @@ TEST(TrackCommand, OutDashWritesToStdoutAndOutFileIsHonoured) {
   ASSERT_EQ(r.rc, 0) << r.err;
   std::istringstream in(r.out);
   EXPECT_GE(ParseTracks(in, "stdout").size(), 50u);
+  EXPECT_NE(r.err.find("ssd_no_chip"), std::string::npos) << r.err;  // comparator counters
   const fs::path file = root / "sub" / "t.txt";
   const Result r2 = RunSkytrack("track " + seq.string() + " --tracker mht-ekf --out " + file.string(), root);
   ASSERT_EQ(r2.rc, 0) << r2.err;
   EXPECT_GE(ReadTracks(file.string()).size(), 50u);
+}
+
+TEST(TrackCommand, GeoEkfWithoutMetadataWarnsOnceAndFallsBack) {
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  const Result r = RunSkytrack("track " + seq.string() + " --tracker mht-geoekf-ssd --out -", root);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string warning = "warning: mht-geoekf-ssd";
+  const size_t at = r.err.find(warning);
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(warning, at + 1), std::string::npos) << "warned more than once";
+  EXPECT_NE(r.err.find("geoekf_fallback_pixel: 1"), std::string::npos) << r.err;
 }
 
 TEST(TrackCommand, BadInputExitsTwoWithAMessage) {
