@@ -1,9 +1,12 @@
 // EGL surfaceless backend: EGL_PLATFORM_SURFACELESS_MESA display, a config-less OpenGL 3.3
 // core context without any surface; the renderer draws into its own FBO. Mesa picks a GPU
 // render node where one exists and falls back to its software rasteriser (llvmpipe) otherwise.
+// Where the surfaceless platform is missing (NVIDIA's EGL), the device platform
+// (EGL_EXT_platform_device) is tried next.
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <sstream>
@@ -53,25 +56,84 @@ bool HasExtension(const char* list, const char* name) {
 std::mutex g_display_mutex;
 EGLDisplay g_display = EGL_NO_DISPLAY;
 
+// The surfaceless platform (Mesa: a GPU render node, else llvmpipe).
+EGLDisplay SurfacelessDisplay(PFNEGLGETPLATFORMDISPLAYEXTPROC get_platform_display,
+                              const char* client, std::string* why) {
+  if (!HasExtension(client, "EGL_MESA_platform_surfaceless")) {
+    *why = "surfaceless: EGL_MESA_platform_surfaceless not offered";
+    return EGL_NO_DISPLAY;
+  }
+  EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+  EGLint major = 0, minor = 0;
+  if (d == EGL_NO_DISPLAY || !eglInitialize(d, &major, &minor)) {
+    *why = "surfaceless: eglInitialize failed (" + EglErrorName(eglGetError()) +
+           "; no GPU render node and no software driver, needs libgl1-mesa-dri)";
+    return EGL_NO_DISPLAY;
+  }
+  return d;
+}
+
+// The device platform (EGL_EXT_platform_device), the usual headless route on NVIDIA's driver:
+// the first hardware device that initialises, else a software one.
+EGLDisplay DeviceDisplay(PFNEGLGETPLATFORMDISPLAYEXTPROC get_platform_display, const char* client,
+                         std::string* why) {
+  auto query_devices =
+      reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+  auto query_device_string =
+      reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(eglGetProcAddress("eglQueryDeviceStringEXT"));
+  if (!HasExtension(client, "EGL_EXT_platform_device") || query_devices == nullptr ||
+      query_device_string == nullptr) {
+    *why = "device: EGL_EXT_platform_device / eglQueryDevicesEXT not offered";
+    return EGL_NO_DISPLAY;
+  }
+  EGLDeviceEXT devices[16];
+  EGLint n = 0;
+  if (!query_devices(16, devices, &n) || n == 0) {
+    *why = "device: no EGL devices";
+    return EGL_NO_DISPLAY;
+  }
+  for (bool software : {false, true}) {
+    for (EGLint k = 0; k < n; ++k) {
+      const bool is_software = HasExtension(query_device_string(devices[k], EGL_EXTENSIONS),
+                                            "EGL_MESA_device_software");
+      if (is_software != software) continue;
+      EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[k], nullptr);
+      EGLint major = 0, minor = 0;
+      if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor)) return d;
+    }
+  }
+  *why = "device: no device display initialised (" + EglErrorName(eglGetError()) + ")";
+  return EGL_NO_DISPLAY;
+}
+
 EGLDisplay AcquireDisplay() {
   std::lock_guard<std::mutex> lock(g_display_mutex);
   if (g_display == EGL_NO_DISPLAY) {
     const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-    if (!HasExtension(client, "EGL_EXT_platform_base") ||
-        !HasExtension(client, "EGL_MESA_platform_surfaceless"))
-      throw std::runtime_error(
-          "renderer backend egl: the EGL library lacks EGL_EXT_platform_base or "
-          "EGL_MESA_platform_surfaceless (client extensions: " +
-          std::string(client ? client : "none") + "); install Mesa's EGL (libegl-mesa0)");
     auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
         eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    if (get_platform_display == nullptr) Fail("eglGetPlatformDisplayEXT not found");
-    EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-    if (d == EGL_NO_DISPLAY) Fail("no surfaceless display");
-    EGLint major = 0, minor = 0;
-    if (!eglInitialize(d, &major, &minor))
-      Fail("eglInitialize failed on the surfaceless platform (no GPU render node and no "
-           "software driver; needs libgl1-mesa-dri)");
+    if (!HasExtension(client, "EGL_EXT_platform_base") || get_platform_display == nullptr)
+      throw std::runtime_error(
+          "renderer backend egl: the EGL library lacks EGL_EXT_platform_base (client "
+          "extensions: " + std::string(client ? client : "none") +
+          "); install Mesa's EGL (libegl-mesa0)");
+    // SKYTRACK_EGL_PLATFORM=surfaceless|device picks one platform; by default surfaceless is
+    // tried first, then device.
+    const char* env = std::getenv("SKYTRACK_EGL_PLATFORM");
+    const std::string want = env ? env : "";
+    if (!want.empty() && want != "surfaceless" && want != "device")
+      throw std::runtime_error("renderer backend egl: SKYTRACK_EGL_PLATFORM='" + want +
+                               "': must be 'surfaceless' or 'device'");
+    std::string why_surfaceless, why_device;
+    EGLDisplay d = EGL_NO_DISPLAY;
+    if (want != "device") d = SurfacelessDisplay(get_platform_display, client, &why_surfaceless);
+    if (d == EGL_NO_DISPLAY && want != "surfaceless")
+      d = DeviceDisplay(get_platform_display, client, &why_device);
+    if (d == EGL_NO_DISPLAY) {
+      std::string why = why_surfaceless;
+      if (!why_device.empty()) why += (why.empty() ? "" : "; ") + why_device;
+      throw std::runtime_error("renderer backend egl: no headless EGL display: " + why);
+    }
     g_display = d;
   }
   return g_display;

@@ -271,6 +271,28 @@ TEST(Renderer, OsMesaAndEglGiveTheSameIdBuffer) {
   EXPECT_TRUE(osmesa.Render(other).ids == egl->Render(other).ids);
 }
 
+// The EGL device platform (EGL_EXT_platform_device, NVIDIA's usual headless route) draws the
+// same ids as OSMesa too. Forced through SKYTRACK_EGL_PLATFORM in a child process, since the
+// EGL display is chosen once per process.
+TEST(Renderer, EglDevicePlatformGivesTheSameIds) {
+  if (std::getenv("SKYTRACK_EGL_PLATFORM") == nullptr) {
+    const std::string cmd = std::string("SKYTRACK_EGL_PLATFORM=device ") +
+                            ::testing::internal::GetArgvs()[0] +
+                            " --gtest_filter=Renderer.EglDevicePlatformGivesTheSameIds > /dev/null 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return;
+  }
+  const int W = 160, H = 120;
+  std::unique_ptr<Renderer> egl;
+  try {
+    egl = MakeRenderer(RenderBackend::kEgl, W, H);
+  } catch (const std::runtime_error& e) {
+    GTEST_SKIP() << "EGL device platform cannot start here: " << e.what();
+  }
+  const RenderScene scene = MixedScene(W, H);
+  EXPECT_TRUE(Shared(RenderBackend::kOsMesa, W, H).Render(scene).ids == egl->Render(scene).ids);
+}
+
 TEST(Renderer, MixedSceneLargerFrame) {
   const int W = 640, H = 480;
   std::unique_ptr<Renderer> r = MakeRenderer(RenderBackend::kOsMesa, W, H);
