@@ -3,11 +3,16 @@
 #include "tracker/configurations.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/mot_io.h"
+#include "geometry/geodesy.h"
+#include "geometry/metadata.h"
+#include "tracker/geo_ekf.h"
 #include "test_sequence_util.h"
 
 namespace skytrack::tracker {
@@ -76,6 +81,63 @@ TEST(Configurations, RunsAreDeterministic) {
     EXPECT_EQ(a.tracks[i].id, b.tracks[i].id);
     EXPECT_EQ(a.tracks[i].box.x_px, b.tracks[i].box.x_px);
   }
+}
+
+// A sequence with metadata: the aircraft flies east at 25 m/s while the gimbal keeps the origin in
+// view and the zoom steps 2x at frame 31; two people walk on the ground. Detections are the
+// projections of their boxes.
+TEST(Configurations, GeoEkfConfigurationTracksThroughTheMetadataCamera) {
+  const auto dir = FreshDir();
+  const geometry::LocalFrame origin(47.0, 8.0, 400.0);
+  const int kW = 640, kH = 360, kFrames = 60;
+  std::vector<FrameMetadata> rows;
+  std::vector<Detection> dets;
+  for (int f = 1; f <= kFrames; ++f) {
+    const double t = (f - 1) / 10.0;
+    const Eigen::Vector3d p(-60 + 25 * t, -400, 300);
+    FrameMetadata m;
+    m.frame = f;
+    const geometry::Geodetic g = origin.ToGeodetic(p);
+    m.sensor_latitude_deg = g.latitude_deg;
+    m.sensor_longitude_deg = g.longitude_deg;
+    m.sensor_true_altitude_m = g.altitude_m;
+    const Eigen::Vector3d los = -p;
+    m.sensor_relative_azimuth_deg = std::atan2(los.x(), los.y()) * 180 / M_PI;
+    m.sensor_relative_elevation_deg = std::atan2(los.z(), std::hypot(los.x(), los.y())) * 180 / M_PI;
+    m.sensor_hfov_deg = f > 30 ? 4 : 8;  // a zoom step
+    m.sensor_vfov_deg = m.sensor_hfov_deg * kH / kW;
+    m.frame_center_latitude_deg = 47.0;
+    m.frame_center_longitude_deg = 8.0;
+    m.frame_center_elevation_m = 400.0;
+    rows.push_back(m);
+    const geometry::PinholeCamera cam = geometry::CameraFromMetadata(m, origin, kW, kH);
+    for (const Eigen::Vector3d& target : {Eigen::Vector3d(-4 + 1.4 * t, 0, 0),
+                                         Eigen::Vector3d(4, -3 + 1.0 * t, 0)}) {
+      Vector6d x;
+      x << target.x(), target.y(), 0, 0, 0.5, 1.75;
+      Vector4d z;
+      ASSERT_TRUE(GeoEkfComparator::Measure(x, 0, cam, &z, nullptr));
+      Detection d;
+      d.frame = f;
+      d.box = FootMeasurementToBox(z);
+      dets.push_back(d);
+    }
+  }
+  WriteSequence(dir, kFrames, dets, kW, kH, 10);
+  WriteMetadata((dir / "metadata.csv").string(), rows);
+  const TrackerRun run = RunTracker("mht-geoekf-ssd", dir.string());
+  std::set<int> ids;
+  for (const TrackBox& b : run.tracks) ids.insert(b.id);
+  EXPECT_EQ(ids.size(), 2u);
+  EXPECT_GE(run.tracks.size(), 110u);
+  EXPECT_EQ(run.stats.count("geoekf_fallback_pixel"), 0u);
+  EXPECT_EQ(run.stats.at("geoekf_behind_camera"), 0);
+  EXPECT_EQ(run.stats.at("geoekf_no_metadata_frames"), 0);
+  // The same sequence through the pixel EKF: the zoom step looks like a jump and breaks the ids.
+  const TrackerRun pixel = RunTracker("mht-ekf-ssd", dir.string());
+  std::set<int> pixel_ids;
+  for (const TrackBox& b : pixel.tracks) pixel_ids.insert(b.id);
+  EXPECT_GT(pixel_ids.size(), 2u);
 }
 
 }  // namespace
