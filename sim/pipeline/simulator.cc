@@ -168,6 +168,7 @@ struct Simulator::Impl {
   flight::GroundRayCaster ground;
   std::unique_ptr<render::Renderer> renderer;
   std::unique_ptr<DetectorModel> detector;
+  ImageEffects effects;
   std::vector<TruthEntityInfo> truth_info;
   std::vector<double> centre_height_m;  // gimbal follow: aim at the body's middle
   int follow_index = -1;
@@ -179,6 +180,7 @@ struct Simulator::Impl {
         colour(render_colour),
         library(""),
         local_frame(s.origin.latitude_deg, s.origin.longitude_deg, s.origin.altitude_m),
+        effects(s.events),
         det_rng(StreamRng(s.seed, 1)),
         jitter_rng(StreamRng(s.seed, 2)),
         noise_rng(StreamRng(s.seed, 3)) {
@@ -274,7 +276,7 @@ struct Simulator::Impl {
     f.metadata = flight::MakeFrameMetadata(k, t, ps, pointing, camera, local_frame, ground);
     if (colour) {
       f.rgb = cv::Mat(fb.height_px, fb.width_px, CV_8UC3, fb.rgb.data()).clone();
-      ApplyImageEffects(sc.events, k, &f.rgb, noise_rng);
+      effects.Apply(k, &f.rgb, noise_rng);
     }
     f.ids = std::move(fb.ids);
     ++done;

@@ -9,6 +9,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 
 #include "scenario/load.h"
 #include "sim/pipeline/simulator.h"
@@ -34,6 +35,27 @@ void BM_SimulateToDirectory(benchmark::State& state, bool images) {
   std::filesystem::remove_all(out);
 }
 
+// Breakdown: the frame loop alone (Simulator::Next, colour pass and effects included, no JPEG),
+// per frame.
+void BM_FrameLoop(benchmark::State& state, bool colour) {
+  auto sc = DefaultScenario();
+  sc.image = {1280, 720};
+  auto sim = std::make_unique<skytrack::sim::Simulator>(sc, colour);
+  int64_t frames = 0;
+  for (auto _ : state) {
+    if (sim->frames_done() == sim->frame_count()) {
+      state.PauseTiming();
+      sim = std::make_unique<skytrack::sim::Simulator>(sc, colour);
+      state.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(sim->Next().gt.size());
+    ++frames;
+  }
+  state.SetItemsProcessed(frames);
+}
+
+BENCHMARK_CAPTURE(BM_FrameLoop, colour_no_jpeg, true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_FrameLoop, ids_only, false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_SimulateToDirectory, jpeg_images, true)
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 BENCHMARK_CAPTURE(BM_SimulateToDirectory, no_images, false)

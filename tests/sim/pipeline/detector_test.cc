@@ -187,17 +187,20 @@ TEST(EffectsTest, IlluminationBlurAndNoise) {
   ev[2].kind = scenario::EventKind::kSensorNoise;
   ev[2].first_frame = ev[2].last_frame = 5;
   ev[2].noise_sigma = 10;
+  const ImageEffects fx(ev);
+  EXPECT_FALSE(fx.Covers(1));
+  EXPECT_TRUE(fx.Covers(4));
   Rng rng(1);
   cv::Mat img(40, 40, CV_8UC3, cv::Scalar(100, 100, 100));
   cv::Mat a = img.clone();
-  ApplyImageEffects(ev, 1, &a, rng);
+  fx.Apply(1, &a, rng);
   EXPECT_EQ(cv::norm(a, img, cv::NORM_INF), 0.0) << "no event on frame 1";
-  ApplyImageEffects(ev, 2, &a, rng);
+  fx.Apply(2, &a, rng);
   EXPECT_EQ(a.at<cv::Vec3b>(5, 5), cv::Vec3b(50, 50, 100));
   // A vertical white line smears horizontally, not vertically.
   cv::Mat line = cv::Mat::zeros(40, 40, CV_8UC3);
   line.col(20).setTo(cv::Scalar(255, 255, 255));
-  ApplyImageEffects(ev, 4, &line, rng);
+  fx.Apply(4, &line, rng);
   EXPECT_GT(line.at<cv::Vec3b>(10, 23)[0], 10);
   EXPECT_LT(line.at<cv::Vec3b>(10, 20)[0], 60);
   const cv::Mat k = MotionBlurKernel(9, 90);
@@ -206,13 +209,20 @@ TEST(EffectsTest, IlluminationBlurAndNoise) {
   // Noise: seeded, with the requested spread.
   cv::Mat n1 = img.clone(), n2 = img.clone();
   Rng r1(9), r2(9);
-  ApplyImageEffects(ev, 5, &n1, r1);
-  ApplyImageEffects(ev, 5, &n2, r2);
+  fx.Apply(5, &n1, r1);
+  fx.Apply(5, &n2, r2);
   EXPECT_EQ(cv::norm(n1, n2, cv::NORM_INF), 0.0);
   cv::Scalar mean, sd;
   cv::meanStdDev(n1.reshape(1), mean, sd);
   EXPECT_NEAR(sd[0], 10.0, 0.6);
   EXPECT_NEAR(mean[0], 100.0, 0.6);
+}
+
+TEST(EffectsTest, NormalQuantileKnownValues) {
+  EXPECT_NEAR(NormalQuantile(0.5), 0.0, 1e-9);
+  EXPECT_NEAR(NormalQuantile(0.975), 1.959963984540054, 1e-8);
+  EXPECT_NEAR(NormalQuantile(0.01), -2.326347874040841, 1e-8);
+  EXPECT_NEAR(NormalQuantile(1e-5), -4.264890793922825, 1e-7);
 }
 
 TEST(RandomTest, PoissonMeanAndVariance) {
