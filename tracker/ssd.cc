@@ -39,8 +39,29 @@ std::unique_ptr<SignatureState> SsdComparator::Initiate(const Observation& obs,
 
 void SsdComparator::Predict(SignatureState&, const FrameContext&) const {}
 
+double SsdComparator::CachedChipSsd(const cv::Mat& gallery_chip, const cv::Mat& detection_chip,
+                                    int frame) const {
+  if (frame != cache_frame_) {
+    cache_.clear();
+    cache_frame_ = frame;
+  }
+  // Chips are continuous (created by CutChip or clone); a non-continuous view is not cached.
+  if (!gallery_chip.isContinuous() || !detection_chip.isContinuous()) {
+    ++computed_;
+    return ChipSsd(gallery_chip, detection_chip);
+  }
+  const auto key = std::make_pair(gallery_chip.data, detection_chip.data);
+  auto it = cache_.find(key);
+  if (it == cache_.end()) {
+    ++computed_;
+    it = cache_.emplace(key, CachedSsd{gallery_chip, detection_chip,
+                                       ChipSsd(gallery_chip, detection_chip)}).first;
+  }
+  return it->second.ssd;
+}
+
 Score SsdComparator::Compare(const SignatureState& state, const Observation& obs,
-                             const FrameContext&) const {
+                             const FrameContext& frame) const {
   const auto& s = static_cast<const SsdState&>(state);
   Score score;
   score.in_gate = true;
@@ -57,7 +78,7 @@ Score SsdComparator::Compare(const SignatureState& state, const Observation& obs
       ++size_mismatch_;
       continue;
     }
-    best = std::min(best, ChipSsd(g, obs.chip));
+    best = std::min(best, CachedChipSsd(g, obs.chip, frame.frame));
   }
   if (!std::isfinite(best)) {
     ++no_chip_;
@@ -81,6 +102,7 @@ std::unique_ptr<SignatureState> SsdComparator::Update(const SignatureState& pred
 
 std::map<std::string, double> SsdComparator::Counters() const {
   return {{"ssd_no_chip", static_cast<double>(no_chip_)},
+          {"ssd_computed", static_cast<double>(computed_)},
           {"ssd_chip_size_mismatch", static_cast<double>(size_mismatch_)}};
 }
 

@@ -17,9 +17,15 @@
 // measured on simulated walkers (consecutive detections of the same person: SSD/N 1.13-1.38;
 // different persons: 1.47-1.51; boxes 14-35 px tall, 5% box jitter), where it also scored best.
 // The SSD comparator never gates (in_gate is always true); the kinematic comparator gates.
+// Speed: within one frame the SSD of a (gallery chip, detection chip) pair is computed once and
+// cached (MHT leaves of one tree share gallery chips); the cache holds references to both chips,
+// so their pixels cannot be freed and reused while it lives, and it is cleared on a new frame.
+// Counters()["ssd_computed"] counts the SSDs actually computed.
 // No chip (no images, a detection outside the image, or an empty gallery): a neutral score
 // (log_likelihood = log_likelihood_null, llr 0), counted in Counters()["ssd_no_chip"].
 #include <deque>
+#include <map>
+#include <utility>
 #include <memory>
 #include <string>
 
@@ -66,7 +72,18 @@ class SsdComparator final : public SignatureComparator {
   const SsdOptions& options() const { return options_; }
 
  private:
+  // One cached SSD and the chips it belongs to (held so that their pixels stay allocated).
+  struct CachedSsd {
+    cv::Mat gallery_chip, detection_chip;
+    double ssd = 0;
+  };
+  double CachedChipSsd(const cv::Mat& gallery_chip, const cv::Mat& detection_chip,
+                       int frame) const;
+
   SsdOptions options_;
+  mutable int cache_frame_ = -1;
+  mutable std::map<std::pair<const uchar*, const uchar*>, CachedSsd> cache_;
+  mutable long computed_ = 0;
   mutable long no_chip_ = 0;
   mutable long size_mismatch_ = 0;
 };

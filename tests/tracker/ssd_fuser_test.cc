@@ -69,6 +69,22 @@ TEST(Ssd, NoChipGivesANeutralScoreAndIsCounted) {
   EXPECT_EQ(ssd.Counters().at("ssd_no_chip"), 2);
 }
 
+TEST(Ssd, APairIsComputedOncePerFrameAndTheCacheGivesTheSameScore) {
+  SsdComparator ssd;
+  FrameContext f1;
+  f1.frame = 1;
+  FrameContext f2 = f1;
+  f2.frame = 2;
+  const cv::Mat a = RandomChip(1), b = RandomChip(2);
+  auto st = ssd.Initiate(WithChip(a), f1);
+  auto copy = st->Clone();  // shares the gallery chip, as MHT siblings do
+  const double first = ssd.Compare(*st, WithChip(b), f1).llr();
+  EXPECT_EQ(ssd.Compare(*copy, WithChip(b), f1).llr(), first);
+  EXPECT_EQ(ssd.Counters().at("ssd_computed"), 1);
+  EXPECT_EQ(ssd.Compare(*copy, WithChip(b), f2).llr(), first);
+  EXPECT_EQ(ssd.Counters().at("ssd_computed"), 2);
+}
+
 // A comparator with a fixed score, counting its calls.
 class FixedComparator final : public SignatureComparator {
  public:
