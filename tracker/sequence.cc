@@ -19,10 +19,14 @@ cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box) {
       !std::isfinite(box.w_px) || !std::isfinite(box.h_px))
     return {};
   // Pixel (i, j) covers [i, i+1) x [j, j+1): take every pixel the box overlaps, clamped.
-  const int x0 = std::clamp(static_cast<int>(std::floor(box.x_px)), 0, image.cols);
-  const int y0 = std::clamp(static_cast<int>(std::floor(box.y_px)), 0, image.rows);
-  const int x1 = std::clamp(static_cast<int>(std::ceil(box.x_px + box.w_px)), 0, image.cols);
-  const int y1 = std::clamp(static_cast<int>(std::ceil(box.y_px + box.h_px)), 0, image.rows);
+  // (Clamped in double first: a huge coordinate must not overflow the int conversion.)
+  auto clamp_to = [](double v, int hi) {
+    return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi)));
+  };
+  const int x0 = clamp_to(std::floor(box.x_px), image.cols);
+  const int y0 = clamp_to(std::floor(box.y_px), image.rows);
+  const int x1 = clamp_to(std::ceil(box.x_px + box.w_px), image.cols);
+  const int y1 = clamp_to(std::ceil(box.y_px + box.h_px), image.rows);
   if (x1 <= x0 || y1 <= y0) return {};
   cv::Mat roi = image(cv::Rect(x0, y0, x1 - x0, y1 - y0));
   cv::Mat colour;

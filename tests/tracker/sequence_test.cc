@@ -79,6 +79,8 @@ TEST(Sequence, ChipsAreCutResizedAndNormalisedPerChannel) {
   const cv::Mat inside = CutChip(img, {620, 460, 20, 20});
   EXPECT_LT(cv::norm(clamped, inside, cv::NORM_L2SQR), 1e-6);
   EXPECT_TRUE(CutChip(img, {700, 10, 20, 20}).empty());
+  EXPECT_TRUE(CutChip(img, {1e300, 1e300, 1e300, 1e300}).empty());
+  EXPECT_FALSE(CutChip(img, {-1e300, -1e300, 2e300, 2e300}).empty());  // the whole image
 }
 
 TEST(Sequence, MetadataRowsAttachToTheirFrames) {
