@@ -69,9 +69,10 @@ float Octave(vec2 xy, float freq) {
 vec3 Albedo() {
   vec2 xy = v_pos_W.xy;
 #if TEXTURE == 1  // grass: meadow patches, tufts, dry areas
-    float v = 0.4 * Octave(xy, 0.04) + 0.35 * Octave(xy, 0.3) + 0.25 * Octave(xy, 2.0);
+    float big = Octave(xy, 0.03);
+    float v = 0.4 * big + 0.35 * Octave(xy, 0.3) + 0.25 * Octave(xy, 2.0);
     vec3 dry = u_rgb * vec3(1.4, 1.15, 0.6);
-    return mix(u_rgb, dry, smoothstep(0.5, 0.85, Octave(xy + 91.7, 0.015))) * (0.45 + 1.1 * v);
+    return mix(u_rgb, dry, smoothstep(0.45, 0.8, big)) * (0.45 + 1.1 * v);
 #elif TEXTURE == 2  // dirt: clods and stones
     float v = 0.4 * Octave(xy, 0.08) + 0.35 * Octave(xy, 0.9) + 0.25 * Octave(xy, 4.0);
     return u_rgb * (0.65 + 0.7 * v);
