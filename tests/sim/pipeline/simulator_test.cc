@@ -186,6 +186,22 @@ TEST(SimulatorTest, NoImagesKeepsTruthAndDetections) {
   EXPECT_FALSE(fs::exists(b / "img1" / "000001.jpg"));
 }
 
+TEST(SimulatorTest, EglBackendGivesTheSameTruth) {
+  const scenario::Scenario s = Small();
+  const fs::path a = TempDir("osmesa"), b = TempDir("egl");
+  SimulateOptions o;
+  o.write_images = false;
+  SimulateToDirectory(s, o, a.string());
+  o.backend = render::RenderBackend::kEgl;
+  try {
+    SimulateToDirectory(s, o, b.string());
+  } catch (const std::runtime_error& e) {
+    GTEST_SKIP() << "EGL backend unavailable here: " << e.what();
+  }
+  EXPECT_EQ(ReadFile(a / "gt/gt.txt"), ReadFile(b / "gt/gt.txt"));
+  EXPECT_EQ(ReadFile(a / "det/det.txt"), ReadFile(b / "det/det.txt"));
+}
+
 TEST(SimulatorTest, MissingMeshIsAnErrorNamingTheFile) {
   scenario::Scenario s = Small();
   s.entities[0].mesh = "no_such_walker.gltf";
