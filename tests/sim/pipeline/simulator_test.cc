@@ -12,6 +12,8 @@
 
 #include "core/error.h"
 #include "core/mot_io.h"
+#include "geometry/geodesy.h"
+#include "geometry/metadata.h"
 #include "scenario/load.h"
 
 namespace skytrack::sim {
@@ -200,6 +202,34 @@ TEST(SimulatorTest, EglBackendGivesTheSameTruth) {
   }
   EXPECT_EQ(ReadFile(a / "gt/gt.txt"), ReadFile(b / "gt/gt.txt"));
   EXPECT_EQ(ReadFile(a / "det/det.txt"), ReadFile(b / "det/det.txt"));
+}
+
+// Metadata agrees with the rendered view on rolling hills: the frame centre lies on the Bullet
+// terrain, projects to the image centre through the metadata's own camera, and the slant range
+// is the distance to it.
+TEST(SimulatorTest, MetadataFrameCentreIsOnTheTerrainAtTheImageCentre) {
+  scenario::Scenario s = Small();
+  s.terrain.kind = scenario::TerrainKind::kHeightField;
+  s.terrain.hill_amplitude_m = 8;
+  s.terrain.hill_wavelength_m = 80;
+  s.gimbal.stare_point_m = {30, -20, 0};
+  s.frame_count = 5;
+  Simulator sim(ApplyOverrides(s, {}), false);
+  const geometry::LocalFrame frame(s.origin.latitude_deg, s.origin.longitude_deg, s.origin.altitude_m);
+  for (int k = 1; k <= 5; ++k) {
+    const SimFrame f = sim.Next();
+    const FrameMetadata& md = f.metadata;
+    const Eigen::Vector3d c_W = frame.ToEnu(md.frame_center_latitude_deg, md.frame_center_longitude_deg,
+                                            md.frame_center_elevation_m);
+    EXPECT_NEAR(c_W.z(), sim.world().TerrainHeight_m(c_W.x(), c_W.y()), 0.02);
+    EXPECT_GT(std::abs(c_W.z()), 0.1) << "a hill, not the plane z = 0";
+    const geometry::PinholeCamera cam = geometry::CameraFromMetadata(md, frame, 320, 180);
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(cam.Project(c_W, &uv));
+    EXPECT_NEAR(uv.x(), 160.0, 0.05);
+    EXPECT_NEAR(uv.y(), 90.0, 0.05);
+    EXPECT_NEAR((c_W - cam.pose().p_WC).norm(), md.slant_range_m, 0.01);
+  }
 }
 
 TEST(SimulatorTest, MissingMeshIsAnErrorNamingTheFile) {
