@@ -80,15 +80,18 @@ Matrix8d PixelEkfComparator::Transition(double dt_s) {
   return F;
 }
 
-Matrix8d PixelEkfComparator::ProcessNoise(double dt_s, double h_ref_px) const {
+Matrix8d PixelEkfComparator::ProcessNoise(double dt_s, double h_ref_px, double w_ref_px) const {
   const double h = HRef(h_ref_px);
-  const double a_pos = options_.accel_pos_std_px_s2 + options_.accel_pos_std_frac_s2 * h;
-  const double a_size = options_.accel_size_std_px_s2 + options_.accel_size_std_frac_s2 * h;
+  const double w = options_.per_axis_noise && w_ref_px >= 0 ? HRef(w_ref_px) : h;
   const double dt2 = dt_s * dt_s, dt3 = dt2 * dt_s, dt4 = dt3 * dt_s;
   Matrix8d Q = Matrix8d::Zero();
   // Discrete white-noise acceleration per axis: Gamma = [dt^2/2, dt], Q = Gamma Gamma' a^2.
+  // Axes 0 (cx) and 2 (w) are horizontal, 1 (cy) and 3 (h) vertical.
   for (int i = 0; i < 4; ++i) {
-    const double a2 = (i < 2 ? a_pos : a_size) * (i < 2 ? a_pos : a_size);
+    const double ref = (i % 2 == 0) ? w : h;
+    const double a = i < 2 ? options_.accel_pos_std_px_s2 + options_.accel_pos_std_frac_s2 * ref
+                           : options_.accel_size_std_px_s2 + options_.accel_size_std_frac_s2 * ref;
+    const double a2 = a * a;
     Q(i, i) = 0.25 * dt4 * a2;
     Q(i, i + 4) = Q(i + 4, i) = 0.5 * dt3 * a2;
     Q(i + 4, i + 4) = dt2 * a2;
@@ -96,11 +99,14 @@ Matrix8d PixelEkfComparator::ProcessNoise(double dt_s, double h_ref_px) const {
   return Q;
 }
 
-Matrix4d PixelEkfComparator::MeasurementNoise(double h_ref_px) const {
+Matrix4d PixelEkfComparator::MeasurementNoise(double h_ref_px, double w_ref_px) const {
   const double h = HRef(h_ref_px);
-  const double sp = options_.meas_pos_std_px + options_.meas_pos_std_frac * h;
-  const double ss = options_.meas_size_std_px + options_.meas_size_std_frac * h;
-  return Vector4d(sp * sp, sp * sp, ss * ss, ss * ss).asDiagonal();
+  const double w = options_.per_axis_noise && w_ref_px >= 0 ? HRef(w_ref_px) : h;
+  const double sx = options_.meas_pos_std_px + options_.meas_pos_std_frac * w;
+  const double sy = options_.meas_pos_std_px + options_.meas_pos_std_frac * h;
+  const double sw = options_.meas_size_std_px + options_.meas_size_std_frac * w;
+  const double sh = options_.meas_size_std_px + options_.meas_size_std_frac * h;
+  return Vector4d(sx * sx, sy * sy, sw * sw, sh * sh).asDiagonal();
 }
 
 std::unique_ptr<SignatureState> PixelEkfComparator::Initiate(const Observation& obs,
@@ -113,7 +119,7 @@ std::unique_ptr<SignatureState> PixelEkfComparator::Initiate(const Observation& 
   const double sv = options_.init_vel_std_px_s + options_.init_vel_std_frac_s * h;
   const double sr = options_.init_size_rate_std_px_s + options_.init_size_rate_std_frac_s * h;
   s->P.setZero();
-  s->P.block<4, 4>(0, 0) = MeasurementNoise(h);
+  s->P.block<4, 4>(0, 0) = MeasurementNoise(h, z(2));
   s->P.block<4, 4>(4, 4) = Vector4d(sv * sv, sv * sv, sr * sr, sr * sr).asDiagonal();
   s->frame = frame.frame;
   s->t_s = frame.t_s;
@@ -123,7 +129,7 @@ std::unique_ptr<SignatureState> PixelEkfComparator::Initiate(const Observation& 
 
 void PixelEkfComparator::CachePrediction(PixelEkfState& s) const {
   s.z_pred = s.x.head<4>();
-  s.S = s.P.block<4, 4>(0, 0) + MeasurementNoise(s.x(3));
+  s.S = s.P.block<4, 4>(0, 0) + MeasurementNoise(s.x(3), s.x(2));
   if (!Factor<4>(s.S, kMinEigPx2, &health_, &s.S_factor)) {
     // Non-finite: reset the state's uncertainty around the last finite box (counted above).
     Vector8d x = s.x.allFinite() ? s.x : Vector8d::Zero();
@@ -131,7 +137,7 @@ void PixelEkfComparator::CachePrediction(PixelEkfState& s) const {
     s.x.tail<4>().setZero();
     s.P = Matrix8d::Identity() * 1e4;
     s.z_pred = s.x.head<4>();
-    s.S = s.P.block<4, 4>(0, 0) + MeasurementNoise(s.x(3));
+    s.S = s.P.block<4, 4>(0, 0) + MeasurementNoise(s.x(3), s.x(2));
     Factor<4>(s.S, kMinEigPx2, &health_, &s.S_factor);
   }
   s.has_prediction = true;
@@ -143,7 +149,7 @@ void PixelEkfComparator::Predict(SignatureState& state, const FrameContext& fram
   const double dt = frame.t_s - s.t_s;
   if (dt != 0) {
     const Matrix8d F = Transition(dt);
-    const Matrix8d Q = ProcessNoise(std::fabs(dt), s.x(3));
+    const Matrix8d Q = ProcessNoise(std::fabs(dt), s.x(3), s.x(2));
     s.x = F * s.x;
     s.P = F * s.P * F.transpose() + Q;
     if (!RepairCovariance<8>(&s.P, kMinEigPx2, &health_)) s.P = Matrix8d::Identity() * 1e4;
@@ -179,7 +185,7 @@ std::unique_ptr<SignatureState> PixelEkfComparator::Update(const SignatureState&
   auto s = std::make_unique<PixelEkfState>(AsPixel(predicted));
   if (!s->has_prediction || s->frame != frame.frame) Predict(*s, frame);
   const Vector4d nu = BoxToMeasurement(obs.detection.box) - s->z_pred;
-  const Matrix4d R = MeasurementNoise(s->x(3));
+  const Matrix4d R = MeasurementNoise(s->x(3), s->x(2));
   // K = P H' S^-1 via the Cholesky factor: solve S K' = H P.
   const Eigen::Matrix<double, 4, 8> HP = s->P.block<4, 8>(0, 0);
   Eigen::Matrix<double, 4, 8> Kt =

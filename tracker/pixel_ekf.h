@@ -8,7 +8,9 @@
 //
 // Noise standard deviations scale with the box height (a box twice as tall moves, and is measured,
 // twice as coarsely in pixels; cf. Wojke et al. 2017, DeepSORT), each as base + frac * h_ref with
-// h_ref = max(h, 1 px) of the state being propagated or predicted:
+// h_ref = max(h, 1 px) of the state being propagated or predicted (with per_axis_noise the
+// horizontal axes cx, w use the width instead; off by default: it scored worse on simulated
+// walkers, whose widths swing with the gait):
 //   R = diag(s_p^2, s_p^2, s_s^2, s_s^2)                     measurement noise
 //   Q = per axis, discrete white-noise acceleration with std a (Bar-Shalom, Li, Kirubarajan 2001,
 //       "Estimation with Applications to Tracking and Navigation", sec. 6.3.2):
@@ -45,6 +47,9 @@ struct PixelEkfOptions {
   // Initial velocity std of a new track: base px/s + frac * box height per s.
   double init_vel_std_px_s = 20.0, init_vel_std_frac_s = 2.0;
   double init_size_rate_std_px_s = 5.0, init_size_rate_std_frac_s = 0.3;
+  // When true, the horizontal axes (cx, w) scale with the box width and the vertical ones (cy, h)
+  // with the height; when false all four scale with the height.
+  bool per_axis_noise = false;
   // Gate on the squared Mahalanobis distance (chi-square, 4 dof).
   double gate_chi2 = kChi2Dof4P99;
 
@@ -92,8 +97,9 @@ class PixelEkfComparator final : public SignatureComparator {
   const PixelEkfOptions& options() const { return options_; }
   // The model matrices (documented in the file header), exposed for tests and reuse.
   static Matrix8d Transition(double dt_s);
-  Matrix8d ProcessNoise(double dt_s, double h_ref_px) const;
-  Matrix4d MeasurementNoise(double h_ref_px) const;
+  // w_ref_px < 0: use h_ref_px for every axis (also when per_axis_noise is false).
+  Matrix8d ProcessNoise(double dt_s, double h_ref_px, double w_ref_px = -1) const;
+  Matrix4d MeasurementNoise(double h_ref_px, double w_ref_px = -1) const;
 
  private:
   // Fills the cached predicted measurement and the factored S of `s`.

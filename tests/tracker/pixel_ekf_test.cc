@@ -163,6 +163,24 @@ TEST(PixelEkf, CloneIsIndependent) {
   EXPECT_NE(static_cast<const PixelEkfState&>(*a2).x(0), 100);
 }
 
+TEST(PixelEkf, NoiseScalesWithTheHeightOrPerAxis) {
+  PixelEkfOptions opt;
+  const PixelEkfComparator by_height(opt);
+  opt.per_axis_noise = true;
+  const PixelEkfComparator per_axis(opt);
+  const auto sq = [](double v) { return v * v; };
+  const Matrix4d Rh = by_height.MeasurementNoise(40, 10);
+  EXPECT_DOUBLE_EQ(Rh(0, 0), sq(opt.meas_pos_std_px + opt.meas_pos_std_frac * 40));
+  EXPECT_DOUBLE_EQ(Rh(2, 2), sq(opt.meas_size_std_px + opt.meas_size_std_frac * 40));
+  const Matrix4d Ra = per_axis.MeasurementNoise(40, 10);
+  EXPECT_DOUBLE_EQ(Ra(0, 0), sq(opt.meas_pos_std_px + opt.meas_pos_std_frac * 10));
+  EXPECT_DOUBLE_EQ(Ra(1, 1), sq(opt.meas_pos_std_px + opt.meas_pos_std_frac * 40));
+  EXPECT_DOUBLE_EQ(Ra(2, 2), sq(opt.meas_size_std_px + opt.meas_size_std_frac * 10));
+  EXPECT_DOUBLE_EQ(Ra(3, 3), sq(opt.meas_size_std_px + opt.meas_size_std_frac * 40));
+  const double a = opt.accel_pos_std_px_s2 + opt.accel_pos_std_frac_s2 * 10;
+  EXPECT_DOUBLE_EQ(per_axis.ProcessNoise(0.1, 40, 10)(4, 4), 0.01 * a * a);
+}
+
 TEST(PixelEkf, InvalidOptionsAreRejected) {
   PixelEkfOptions opt;
   opt.gate_chi2 = -1;
