@@ -50,8 +50,8 @@ struct WorldOptions {
   double max_vehicle_speed_mps = 45.0;
   double follow_speed_factor = 1.6;        // followers close on their slot at up to this x default
   double person_radius_per_build_m = 0.22; // capsule radius = this * appearance.build
-  double stride_per_height_walker = 0.8;   // gait cycle length (two steps) / body height
-  double stride_per_height_runner = 1.45;
+  double stride_per_height_walker = 0.83;  // gait cycle length (two steps) / body height, as
+  double stride_per_height_runner = 1.5;   // sim/assets StrideLength_m (no foot sliding)
   double penetration_tolerance_m = 0.005;  // contact depth below this does not count as overlap
   // Vehicle box size {length, width, height} by mesh file name (the simulator fills it from the
   // loaded meshes); missing names fall back to a car 4.5x1.8x1.5 m or a truck 8x2.5x3.2 m.
