@@ -47,10 +47,14 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Matrix46d = Eigen::Matrix<double, 4, 6>;
 
+// Defaults chosen on simulated sequences (walkers and runners; 2 and 10 frames/s): accel 1 m/s^2
+// and initial speed std 2 m/s doubled EAO (original UID) on the shipped 2 frames/s scenarios
+// (a target unseen for seconds keeps a plausible gate) for a small loss (IDF1 -0.04) on 10 frames/s
+// orbits; the white-acceleration model lets the position gate grow with the square of a gap.
 struct GeoEkfOptions {
-  double accel_std_m_s2 = 2.0;            // white acceleration on the ground
+  double accel_std_m_s2 = 1.0;            // white acceleration on the ground
   double size_rate_std_m_sqrt_s = 0.1;    // random walk of w_m, h_m
-  double init_speed_std_m_s = 3.0;        // per axis, new tracks
+  double init_speed_std_m_s = 2.0;        // per axis, new tracks
   double max_range_m = 5000;              // placement when the foot ray misses the ground
   // Measurement noise and gate, as in the pixel EKF.
   double meas_pos_std_px = 1.0, meas_pos_std_frac = 0.05;
