@@ -1,0 +1,3 @@
+# Associator benchmarks: greedy vs MHT against targets, clutter and N-scan depth.
+# Build Release; run ./build-<you>/bench/tracker/bench_tracker (--benchmark_filter=... to pick).
+skytrack_add_benchmark(bench_tracker SOURCES tracker_bench.cc LIBS skytrack_tracker)

@@ -94,10 +94,9 @@ void MwisSolver::Prepare(const MwisProblem& problem) {
   std::sort(group_order_.begin(), group_order_.end(), [&](int a, int b) {
     return max_w(a) > max_w(b) || (max_w(a) == max_w(b) && a < b);
   });
-  const int depth = static_cast<int>(group_order_.size());
-  suffix_max_.assign(depth + 1, 0.0);
-  for (int d = depth - 1; d >= 0; --d) suffix_max_[d] = suffix_max_[d + 1] + max_w(group_order_[d]);
   key_use_.assign(problem.num_keys, 0);
+  key_stamp_.assign(problem.num_keys, 0);
+  key_group_.assign(problem.num_keys, 0);
   stack_.clear();
   best_.clear();
   best_weight_ = 0;
@@ -194,7 +193,21 @@ void MwisSolver::Solve(const MwisProblem& problem, Clock::time_point deadline, M
   Prepare(problem);
   deadline_ = deadline;
   Greedy(problem);
-  Search(0, 0.0);
+  const std::vector<int> greedy = best_;
+  const double greedy_weight = best_weight_;
+  // Search for a set strictly heavier than the greedy one; keep greedy when none exists.
+  std::vector<int> groups(group_order_.begin(), group_order_.end());
+  std::vector<int> found;
+  double value = 0;
+  const double eps = 1e-9 * std::max(1.0, greedy_weight);
+  if (SolveGroups(groups, greedy_weight + eps, 0, &value, &found)) {
+    best_ = found;
+    best_weight_ = 0;
+    for (int i : best_) best_weight_ += problem.weight[i];
+  } else {
+    best_ = greedy;
+    best_weight_ = greedy_weight;
+  }
   std::sort(best_.begin(), best_.end());
   result->chosen = best_;
   result->weight = best_weight_;
@@ -202,46 +215,272 @@ void MwisSolver::Solve(const MwisProblem& problem, Clock::time_point deadline, M
   result->nodes = nodes_;
 }
 
-// Depth-first branch and bound over groups in group_order_ (see the header for the bound).
-void MwisSolver::Search(int depth, double current) {
-  if (timed_out_) return;
-  if ((++nodes_ & 255) == 0 && Clock::now() > deadline_) {
-    timed_out_ = true;
-    return;
+// Heaviest item of group g compatible with the current choices, or -1.
+int MwisSolver::BestCompatible(int g) const {
+  for (int q = group_items_begin_[g]; q < group_items_begin_[g + 1]; ++q) {
+    if (Compatible(group_items_[q])) return group_items_[q];
   }
-  const double eps = 1e-12;
-  const int end = static_cast<int>(group_order_.size());
-  if (current > best_weight_ + eps) {
-    best_weight_ = current;
-    best_ = stack_;
-  }
-  if (depth == end) return;
-  // Cheap static bound first, then the compatibility-aware bound.
-  if (current + suffix_max_[depth] <= best_weight_ + eps) return;
-  double bound = current;
-  for (int d = depth; d < end; ++d) {
-    const int g = group_order_[d];
+  return -1;
+}
+
+// Splits `groups` into connected components of the conflict graph restricted to the items still
+// compatible (groups with none are dropped): union-find over groups through shared keys.
+void MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components) {
+  const MwisProblem& p = *p_;
+  ++stamp_;
+  components->clear();
+  const int n = static_cast<int>(groups.size());
+  uf_.resize(n);
+  for (int a = 0; a < n; ++a) uf_[a] = a;
+  const auto find = [&](int a) {
+    while (uf_[a] != a) a = uf_[a] = uf_[uf_[a]];
+    return a;
+  };
+  live_.assign(n, 0);
+  for (int a = 0; a < n; ++a) {
+    const int g = groups[a];
     for (int q = group_items_begin_[g]; q < group_items_begin_[g + 1]; ++q) {
-      if (Compatible(group_items_[q])) {
-        bound += p_->weight[group_items_[q]];
-        break;
+      const int item = group_items_[q];
+      if (!Compatible(item)) continue;
+      live_[a] = 1;
+      for (int k = p.key_begin[item]; k < p.key_begin[item + 1]; ++k) {
+        const int key = p.keys[k];
+        if (key_stamp_[key] != stamp_) {
+          key_stamp_[key] = stamp_;
+          key_group_[key] = a;
+        } else {
+          const int ra = find(a), rb = find(key_group_[key]);
+          if (ra != rb) uf_[std::max(ra, rb)] = std::min(ra, rb);
+        }
       }
     }
   }
-  if (bound <= best_weight_ + eps) return;
-  // Branch: each compatible item of this group, heaviest first, then "none".
-  const int g = group_order_[depth];
-  for (int q = group_items_begin_[g]; q < group_items_begin_[g + 1]; ++q) {
+  comp_index_.assign(n, -1);
+  for (int a = 0; a < n; ++a) {
+    if (!live_[a]) continue;
+    const int r = find(a);
+    if (comp_index_[r] < 0) {
+      comp_index_[r] = static_cast<int>(components->size());
+      components->emplace_back();
+    }
+    (*components)[comp_index_[r]].push_back(groups[a]);
+  }
+}
+
+// AND/OR branch and bound. Finds the heaviest independent choice (at most one compatible item
+// per group of `groups`) when it weighs more than `floor`: returns true with its weight and items
+// (appended to *items). Returns false when no choice beats `floor` (or time ran out).
+// Independent components are solved separately (their optima add up); each component is
+// branched on one group ("each compatible item, heaviest first" then "none"), pruned by the
+// bound  sum over its groups of the heaviest compatible item.
+bool MwisSolver::SolveGroups(const std::vector<int>& groups, double floor, int depth,
+                             double* value, std::vector<int>* items) {
+  if (timed_out_) return false;
+  if ((++nodes_ & 255) == 0 && Clock::now() > deadline_) {
+    timed_out_ = true;
+    return false;
+  }
+  std::vector<std::vector<int>> components;
+  Split(groups, &components);
+  if (components.empty()) {
+    *value = 0;
+    return 0 > floor;
+  }
+  if (components.size() > 1) {
+    // Upper bounds of every component, so each can be given the floor it must beat.
+    std::vector<double> ub(components.size(), 0.0);
+    double ub_total = 0;
+    for (size_t c = 0; c < components.size(); ++c) {
+      for (int g : components[c]) ub[c] += p_->weight[BestCompatible(g)];
+      ub_total += ub[c];
+    }
+    if (ub_total <= floor) return false;
+    // Largest bound first: the others' bounds then tighten its floor the most.
+    std::vector<int> order(components.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return ub[a] > ub[b] || (ub[a] == ub[b] && a < b); });
+    const size_t mark = items->size();
+    double total = 0, rest = ub_total;
+    for (int c : order) {
+      rest -= ub[c];
+      double v = 0;
+      // The component's optimum is needed exactly unless even it cannot lift the sum over floor.
+      const double need = floor - total - rest;
+      if (!SolveComponent(components[c], need, depth, &v, items)) {
+        items->resize(mark);
+        return false;
+      }
+      total += v;
+    }
+    if (total <= floor) {
+      items->resize(mark);
+      return false;
+    }
+    *value = total;
+    return true;
+  }
+  return SolveComponent(components[0], floor, depth, value, items);
+}
+
+// Tighter admissible bound: keep only the conflicts along a spanning forest of the groups and
+// solve that relaxation exactly by dynamic programming. Groups are taken by decreasing heaviest
+// compatible item; each joins, as a child, the earlier group with which it shares most distinct
+// keys, or becomes a root. Dropping the other conflicts only
+// enlarges the feasible set, so the optimum of the forest problem bounds the true one:
+//   f(i) = w_i + sum over children c of max( none(c), max over items j of c sharing no key
+//          with i of f(j) ),   none(v) = sum over children c of best(c),
+//   best(v) = max(none(v), max over items i of v of f(i)),   bound = sum over roots of best.
+// Young trees that hold detections of an established tree's good leaves add nothing under them.
+double MwisSolver::ForestBound(const std::vector<int>& groups) {
+  const MwisProblem& p = *p_;
+  const int n = static_cast<int>(groups.size());
+  // Compatible items of each group (heaviest first).
+  fb_items_begin_.assign(n + 1, 0);
+  fb_items_.clear();
+  fb_best_.assign(n, 0.0);
+  for (int a = 0; a < n; ++a) {
+    const int g = groups[a];
+    for (int q = group_items_begin_[g]; q < group_items_begin_[g + 1]; ++q) {
+      if (Compatible(group_items_[q])) fb_items_.push_back(group_items_[q]);
+    }
+    fb_items_begin_[a + 1] = static_cast<int>(fb_items_.size());
+    if (fb_items_begin_[a + 1] > fb_items_begin_[a]) fb_best_[a] = p.weight[fb_items_[fb_items_begin_[a]]];
+  }
+  fb_order_.resize(n);
+  std::iota(fb_order_.begin(), fb_order_.end(), 0);
+  std::sort(fb_order_.begin(), fb_order_.end(), [&](int a, int b) {
+    return fb_best_[a] > fb_best_[b] || (fb_best_[a] == fb_best_[b] && a < b);
+  });
+  // Parents: the earlier group sharing most distinct keys with this one (ties: the earlier).
+  fb_parent_.assign(n, -1);
+  fb_count_.assign(n, 0);
+  fb_key_groups_.resize(std::max<size_t>(fb_key_groups_.size(), p.num_keys));
+  fb_used_keys_.clear();
+  for (int a : fb_order_) {
+    ++stamp_;
+    fb_touched_.clear();
+    fb_keys_.clear();
+    for (int q = fb_items_begin_[a]; q < fb_items_begin_[a + 1]; ++q) {
+      const int item = fb_items_[q];
+      for (int k = p.key_begin[item]; k < p.key_begin[item + 1]; ++k) {
+        const int key = p.keys[k];
+        if (key_stamp_[key] == stamp_) continue;
+        key_stamp_[key] = stamp_;
+        fb_keys_.push_back(key);
+        for (int b : fb_key_groups_[key]) {
+          if (fb_count_[b]++ == 0) fb_touched_.push_back(b);
+        }
+      }
+    }
+    int parent = -1;
+    for (int b : fb_touched_) {
+      if (parent < 0 || fb_count_[b] > fb_count_[parent] ||
+          (fb_count_[b] == fb_count_[parent] && fb_best_[b] > fb_best_[parent])) {
+        parent = b;
+      }
+    }
+    for (int b : fb_touched_) fb_count_[b] = 0;
+    fb_parent_[a] = parent;
+    for (int key : fb_keys_) {
+      if (fb_key_groups_[key].empty()) fb_used_keys_.push_back(key);
+      fb_key_groups_[key].push_back(a);
+    }
+  }
+  for (int key : fb_used_keys_) fb_key_groups_[key].clear();
+  // Dynamic programming, children (later in the order) before parents.
+  fb_value_.assign(fb_items_.size(), 0.0);
+  fb_none_.assign(n, 0.0);
+  for (size_t q = 0; q < fb_items_.size(); ++q) fb_value_[q] = p.weight[fb_items_[q]];
+  const auto disjoint = [&](int x, int y) {
+    for (int k = p.key_begin[x]; k < p.key_begin[x + 1]; ++k) {
+      for (int m = p.key_begin[y]; m < p.key_begin[y + 1]; ++m) {
+        if (p.keys[k] == p.keys[m]) return false;
+      }
+    }
+    return true;
+  };
+  double bound = 0;
+  for (int o = n - 1; o >= 0; --o) {
+    const int c = fb_order_[o];
+    double best_c = fb_none_[c];
+    for (int r = fb_items_begin_[c]; r < fb_items_begin_[c + 1]; ++r) best_c = std::max(best_c, fb_value_[r]);
+    const int v = fb_parent_[c];
+    if (v < 0) {
+      bound += best_c;
+      continue;
+    }
+    fb_none_[v] += best_c;
+    for (int q = fb_items_begin_[v]; q < fb_items_begin_[v + 1]; ++q) {
+      const int i = fb_items_[q];
+      double add = fb_none_[c];
+      for (int r = fb_items_begin_[c]; r < fb_items_begin_[c + 1]; ++r) {
+        if (fb_value_[r] > add && disjoint(i, fb_items_[r])) add = fb_value_[r];
+      }
+      fb_value_[q] += add;
+    }
+  }
+  return bound;
+}
+
+bool MwisSolver::SolveComponent(const std::vector<int>& groups, double floor, int depth,
+                                double* value, std::vector<int>* items) {
+  // Bound, and the group to branch on: the one with the heaviest compatible item (good sets
+  // early; deciding heavy trees first makes the small trees around them fall into components).
+  double bound = 0, branch_w = -1;
+  int branch = -1;
+  for (int g : groups) {
+    const double w = p_->weight[BestCompatible(g)];
+    bound += w;
+    if (branch < 0 || w > branch_w) {
+      branch = g;
+      branch_w = w;
+    }
+  }
+  if (bound <= floor) return false;
+  if (groups.size() > 1 && ForestBound(groups) <= floor) return false;
+  if (groups.size() == 1) {
+    items->push_back(BestCompatible(branch));
+    *value = branch_w;
+    return true;
+  }
+  std::vector<int> rest;
+  rest.reserve(groups.size() - 1);
+  for (int g : groups) {
+    if (g != branch) rest.push_back(g);
+  }
+  double best = floor;
+  bool found = false;
+  std::vector<int> best_items, sub_items;
+  for (int q = group_items_begin_[branch]; q < group_items_begin_[branch + 1]; ++q) {
     const int item = group_items_[q];
     if (!Compatible(item)) continue;
+    const double w = p_->weight[item];
     Choose(item, +1);
-    stack_.push_back(item);
-    Search(depth + 1, current + p_->weight[item]);
-    stack_.pop_back();
+    sub_items.clear();
+    double sub = 0;
+    const bool ok = SolveGroups(rest, best - w, depth + 1, &sub, &sub_items);
     Choose(item, -1);
-    if (timed_out_) return;
+    if (timed_out_) break;
+    if (ok && w + sub > best) {
+      best = w + sub;
+      found = true;
+      best_items.assign(1, item);
+      best_items.insert(best_items.end(), sub_items.begin(), sub_items.end());
+    }
   }
-  Search(depth + 1, current);
+  if (!timed_out_) {
+    sub_items.clear();
+    double sub = 0;
+    if (SolveGroups(rest, best, depth + 1, &sub, &sub_items) && sub > best) {
+      best = sub;
+      found = true;
+      best_items = sub_items;
+    }
+  }
+  if (!found || timed_out_) return false;
+  items->insert(items->end(), best_items.begin(), best_items.end());
+  *value = best;
+  return true;
 }
 
 }  // namespace skytrack::tracker::mht

@@ -4,12 +4,17 @@
 // Items are track hypotheses (leaves) with positive weights, grouped by tree: at most one item per
 // group may be chosen (leaves of one tree are alternatives). Two items also conflict when they
 // share a key (a detection of some frame). The solver exploits the group structure: a depth-first
-// branch and bound that branches per group over "one of its items, in decreasing weight" and
-// "none", with the upper bound
-//   current weight + sum over undecided groups of the heaviest item compatible with the choices,
+// branch and bound that branches per group over "one of its compatible items, heaviest first"
+// and "none", with the upper bound
+//   sum over undecided groups of the heaviest item compatible with the choices so far,
 // which is admissible (each undecided group adds at most one item, and an item incompatible now
-// stays incompatible deeper in the search). Groups are ordered by decreasing heaviest item, the
-// incumbent starts from the greedy + 1-swap solution. Exact unless the deadline stops it.
+// stays incompatible deeper in the search). At every node the undecided groups are split into
+// connected components of the remaining conflict graph, solved independently (AND/OR search;
+// their optima add up), which keeps clusters of many nearly independent targets cheap. The
+// branching group is the one with the fewest compatible items (ties: heaviest item): young trees
+// that link established ones are decided first, after which the rest falls apart into
+// single-tree components solved by their best compatible item. The incumbent starts from the
+// greedy + 1-swap solution. Exact unless the deadline stops it.
 // Reference: Papageorgiou and Salpukas, "The maximum weight independent set problem for data
 // association in multiple hypothesis tracking", 2009 (MWIS formulation of the global hypothesis).
 #include <chrono>
@@ -54,16 +59,31 @@ class MwisSolver final {
  private:
   void Prepare(const MwisProblem& problem);
   void Greedy(const MwisProblem& problem);
-  void Search(int depth, double current);
+  bool SolveGroups(const std::vector<int>& groups, double floor, int depth, double* value,
+                   std::vector<int>* items);
+  bool SolveComponent(const std::vector<int>& groups, double floor, int depth, double* value,
+                      std::vector<int>* items);
+  void Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components);
+  int BestCompatible(int group) const;
+  double ForestBound(const std::vector<int>& groups);
   bool Compatible(int item) const;
   void Choose(int item, int delta);
 
   const MwisProblem* p_ = nullptr;
   // Groups ordered for branching; items of each group sorted by decreasing weight.
   std::vector<int> group_order_, group_items_begin_, group_items_;
-  std::vector<double> suffix_max_;   // sum of heaviest items of groups order[d..]
   std::vector<int> key_use_;         // number of chosen items holding each key
   std::vector<int> stack_, best_;
+  // Component splitting (Split).
+  std::vector<int64_t> key_stamp_;
+  std::vector<int> key_group_, uf_, comp_index_;
+  // Forest bound (ForestBound), indexed by position in the component's group list.
+  std::vector<int> fb_items_begin_, fb_items_, fb_order_, fb_parent_, fb_count_, fb_touched_,
+      fb_keys_, fb_used_keys_;
+  std::vector<std::vector<int>> fb_key_groups_;  // per key: groups already placed that hold it
+  std::vector<double> fb_best_, fb_value_, fb_none_;
+  std::vector<char> live_;
+  int64_t stamp_ = 0;
   std::vector<int> key_owner_, group_owner_;  // greedy / local search
   std::vector<int> by_weight_, conflicts_;
   double best_weight_ = 0;
