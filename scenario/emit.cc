@@ -6,6 +6,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "scenario/internal.h"
 #include "scenario/load.h"
 #include "scenario/schema.h"
 
@@ -15,18 +16,9 @@ namespace {
 using schema::Need;
 using schema::Rule;
 
-template <class T>
-struct IsStdArray : std::false_type {};
-template <size_t N>
-struct IsStdArray<std::array<double, N>> : std::true_type {};
-template <class T>
-struct IsOptional : std::false_type {};
-template <class T>
-struct IsOptional<std::optional<T>> : std::true_type {};
-template <class T>
-struct IsVector : std::false_type {};
-template <class T>
-struct IsVector<std::vector<T>> : std::true_type {};
+using internal::IsOptional;
+using internal::IsStdArray;
+using internal::IsVector;
 
 // Small records written on one line ({t_s: 0, hfov_deg: 30}) to keep long lists readable.
 template <class T>

@@ -1,12 +1,30 @@
 #pragma once
 // Private to scenario/: the pieces ParseScenario chains together.
+#include <array>
 #include <map>
+#include <optional>
+#include <type_traits>
+#include <vector>
 #include <string>
 #include <utility>
 
 #include "scenario/scenario.h"
 
 namespace skytrack::scenario::internal {
+
+// Type traits the schema walkers (reader, validator, emitter) dispatch on.
+template <class T>
+struct IsStdArray : std::false_type {};
+template <size_t N>
+struct IsStdArray<std::array<double, N>> : std::true_type {};
+template <class T>
+struct IsOptional : std::false_type {};
+template <class T>
+struct IsOptional<std::optional<T>> : std::true_type {};
+template <class T>
+struct IsVector : std::false_type {};
+template <class T>
+struct IsVector<std::vector<T>> : std::true_type {};
 
 // Key path ("entities[1].appearance.height_m") -> 1-based {line, column} of its YAML value.
 using MarkMap = std::map<std::string, std::pair<int, int>>;

@@ -79,18 +79,9 @@ std::string Shown(const YAML::Node& n) {
 
 bool IsPlainScalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
 
-template <class T>
-struct IsStdArray : std::false_type {};
-template <size_t N>
-struct IsStdArray<std::array<double, N>> : std::true_type {};
-template <class T>
-struct IsOptional : std::false_type {};
-template <class T>
-struct IsOptional<std::optional<T>> : std::true_type {};
-template <class T>
-struct IsVector : std::false_type {};
-template <class T>
-struct IsVector<std::vector<T>> : std::true_type {};
+using internal::IsOptional;
+using internal::IsStdArray;
+using internal::IsVector;
 
 // Walks schema::Serialize over YAML maps, filling the struct and recording where each value was.
 class Reader final {

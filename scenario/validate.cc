@@ -27,18 +27,9 @@ constexpr double kPi = 3.14159265358979323846;
 // A height field larger than this (2048 x 2048 samples) is refused: it would not fit a render.
 constexpr double kMaxHeightSamples = 2048.0 * 2048.0;
 
-template <class T>
-struct IsStdArray : std::false_type {};
-template <size_t N>
-struct IsStdArray<std::array<double, N>> : std::true_type {};
-template <class T>
-struct IsOptional : std::false_type {};
-template <class T>
-struct IsOptional<std::optional<T>> : std::true_type {};
-template <class T>
-struct IsVector : std::false_type {};
-template <class T>
-struct IsVector<std::vector<T>> : std::true_type {};
+using internal::IsOptional;
+using internal::IsStdArray;
+using internal::IsVector;
 
 // Where a key path is in the file: its own mark, else that of the nearest enclosing key.
 class Locator final {
