@@ -9,7 +9,7 @@
 // the whole sequence (kFrames) and Finish(); counters:
 //   fps            frames per second (the headline number)
 //   hyp_mean       MHT leaves (track hypotheses) per frame, mean
-//   fallbacks      MHT frames' clusters solved approximately (budget tripped), per run
+//   fallbacks      MHT clusters solved approximately (the per-frame budget tripped), per run
 //   ids_per_target distinct output ids per ground-truth target (1 = no identity switch)
 //   purity         share of output rows whose id is its target's majority id
 #include <map>
@@ -198,7 +198,7 @@ void BM_Mht(benchmark::State& state) {
   const Scene& scene = CachedScene(targets, clutter, ssd);
   MhtOptions o;
   o.n_scan = n_scan;
-  o.solver_budget_ms = 1e6;  // exact always, so timings compare like with like
+  // Default solver budget (20 ms per frame): what users get; "fallbacks" says when it tripped.
   RunAssociator(state, scene, [&] { return MakeMhtAssociator(o, MakeScorer(ssd)); });
 }
 

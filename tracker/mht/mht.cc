@@ -612,6 +612,7 @@ std::map<std::string, double> MhtAssociator::Stats() const {
   const NumericalHealth h = scorer_->health();
   s["non_positive_definite"] = static_cast<double>(h.non_positive_definite);
   s["non_finite"] = static_cast<double>(h.non_finite);
+  for (const auto& [name, value] : scorer_->Counters()) s[name] = value;
   return s;
 }
 

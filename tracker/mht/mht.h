@@ -73,8 +73,9 @@ struct MhtOptions {
 // was ever confirmed, the boxes of its final best path (the detections it took; see
 // output_missed_frames). Stats(): "frames", "trees" (alive now), "trees_created",
 // "trees_confirmed", "hypotheses_mean" / "hypotheses_max" (leaves per frame), "clusters_mean",
-// "clusters_max", "cluster_leaves_max", "mwis_exact", "mwis_fallbacks", "solver_ms_total",
-// "solver_ms_max", "compare_calls", plus the comparator's numerical health counters.
+// "clusters_max", "cluster_leaves_max", "mwis_exact", "mwis_fallbacks" (clusters solved exactly
+// / approximately), "solver_ms_total", "solver_ms_max", "compare_calls", "non_finite_scores",
+// the comparator's health ("non_positive_definite", "non_finite") and its Counters().
 std::unique_ptr<Associator> MakeMhtAssociator(const MhtOptions& options,
                                               std::unique_ptr<SignatureComparator> scorer);
 

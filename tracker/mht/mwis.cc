@@ -1,6 +1,7 @@
 #include "tracker/mht/mwis.h"
 
 #include <algorithm>
+#include <functional>
 #include <numeric>
 #include <stdexcept>
 
@@ -189,7 +190,92 @@ void MwisSolver::SolveGreedy(const MwisProblem& problem, MwisResult* result) {
   result->nodes = 0;
 }
 
-void MwisSolver::Solve(const MwisProblem& problem, Clock::time_point deadline, MwisResult* result) {
+// Exact presolve by dominance inside a tree. Item B is dropped when another item A of its group
+// has keys K_A containing K_B and
+//   w_A - w_B >= sum of the |F| largest M_g,  F = K_A \ K_B,
+//   M_g = heaviest item of another group g that holds a key of F and none of K_B.
+// Proof: in any set with B, swap B for A and drop the items that hold keys of F; they belong to
+// at most |F| groups (one item per key) and each weighs at most its M_g, so the weight does not
+// fall. Ties (K_A = K_B, w_A = w_B) keep the lower index; chains of drops end at kept items.
+// It removes most "missed-detection" variants of strong tracks and most leaves of young trees.
+void MwisSolver::Reduce(const MwisProblem& problem) {
+  const int n = problem.num_items();
+  red_keep_.assign(n, 1);
+  red_key_items_.resize(std::max<size_t>(red_key_items_.size(), problem.num_keys));
+  for (int k = 0; k < problem.num_keys; ++k) red_key_items_[k].clear();
+  for (int i = 0; i < n; ++i) {
+    for (int k = problem.key_begin[i]; k < problem.key_begin[i + 1]; ++k) red_key_items_[problem.keys[k]].push_back(i);
+  }
+  red_mark_.assign(problem.num_keys, -1);
+  red_group_max_.assign(problem.num_groups, 0.0);
+  // Items of each group.
+  std::vector<int>& gb = red_group_begin_;
+  std::vector<int>& gi = red_group_items_;
+  gb.assign(problem.num_groups + 1, 0);
+  for (int i = 0; i < n; ++i) ++gb[problem.group[i] + 1];
+  for (int g = 0; g < problem.num_groups; ++g) gb[g + 1] += gb[g];
+  gi.resize(n);
+  red_cursor_.assign(gb.begin(), gb.end() - 1);
+  for (int i = 0; i < n; ++i) gi[red_cursor_[problem.group[i]]++] = i;
+  for (int b = 0; b < n; ++b) {
+    const int g = problem.group[b];
+    const int nb = problem.key_begin[b + 1] - problem.key_begin[b];
+    // Mark K_B with b.
+    for (int k = problem.key_begin[b]; k < problem.key_begin[b + 1]; ++k) red_mark_[problem.keys[k]] = b;
+    for (int q = gb[g]; q < gb[g + 1] && red_keep_[b]; ++q) {
+      const int a = gi[q];
+      if (a == b || problem.weight[a] < problem.weight[b]) continue;
+      // K_B subset of K_A?
+      int shared = 0;
+      for (int k = problem.key_begin[a]; k < problem.key_begin[a + 1]; ++k) shared += red_mark_[problem.keys[k]] == b;
+      if (shared != nb) continue;
+      const int nf = (problem.key_begin[a + 1] - problem.key_begin[a]) - nb;
+      if (nf == 0) {
+        if (problem.weight[a] > problem.weight[b] || a < b) red_keep_[b] = 0;
+        continue;
+      }
+      // M_g for the groups that could use the freed keys F.
+      red_touched_.clear();
+      for (int k = problem.key_begin[a]; k < problem.key_begin[a + 1]; ++k) {
+        const int f = problem.keys[k];
+        if (red_mark_[f] == b) continue;  // in K_B
+        for (int j : red_key_items_[f]) {
+          const int h = problem.group[j];
+          if (h == g || problem.weight[j] <= red_group_max_[h]) continue;
+          bool clash = false;
+          for (int m = problem.key_begin[j]; m < problem.key_begin[j + 1] && !clash; ++m) clash = red_mark_[problem.keys[m]] == b;
+          if (clash) continue;
+          if (red_group_max_[h] == 0) red_touched_.push_back(h);
+          red_group_max_[h] = problem.weight[j];
+        }
+      }
+      red_values_.clear();
+      for (int h : red_touched_) {
+        red_values_.push_back(red_group_max_[h]);
+        red_group_max_[h] = 0;
+      }
+      std::sort(red_values_.begin(), red_values_.end(), std::greater<double>());
+      double gain = 0;
+      for (int t = 0; t < std::min<int>(nf, static_cast<int>(red_values_.size())); ++t) gain += red_values_[t];
+      if (problem.weight[a] - problem.weight[b] >= gain) red_keep_[b] = 0;
+    }
+  }
+  // The reduced problem (same groups and keys) and the map back.
+  reduced_.Clear();
+  red_map_.clear();
+  for (int i = 0; i < n; ++i) {
+    if (!red_keep_[i]) continue;
+    reduced_.AddItem(problem.weight[i], problem.group[i], problem.keys.data() + problem.key_begin[i],
+                     problem.key_begin[i + 1] - problem.key_begin[i]);
+    red_map_.push_back(i);
+  }
+  reduced_.num_groups = problem.num_groups;
+  reduced_.num_keys = problem.num_keys;
+}
+
+void MwisSolver::Solve(const MwisProblem& original, Clock::time_point deadline, MwisResult* result) {
+  Reduce(original);
+  const MwisProblem& problem = reduced_;
   Prepare(problem);
   deadline_ = deadline;
   Greedy(problem);
@@ -208,6 +294,7 @@ void MwisSolver::Solve(const MwisProblem& problem, Clock::time_point deadline, M
     best_ = greedy;
     best_weight_ = greedy_weight;
   }
+  for (int& i : best_) i = red_map_[i];
   std::sort(best_.begin(), best_.end());
   result->chosen = best_;
   result->weight = best_weight_;
@@ -387,39 +474,128 @@ double MwisSolver::ForestBound(const std::vector<int>& groups) {
     }
   }
   for (int key : fb_used_keys_) fb_key_groups_[key].clear();
-  // Dynamic programming, children (later in the order) before parents.
+  // Children lists (in placement order).
+  fb_child_begin_.assign(n + 1, 0);
+  for (int a = 0; a < n; ++a) {
+    if (fb_parent_[a] >= 0) ++fb_child_begin_[fb_parent_[a] + 1];
+  }
+  for (int a = 0; a < n; ++a) fb_child_begin_[a + 1] += fb_child_begin_[a];
+  fb_children_.resize(fb_child_begin_[n]);
+  fb_cursor_.assign(fb_child_begin_.begin(), fb_child_begin_.end() - 1);
+  for (int a : fb_order_) {
+    if (fb_parent_[a] >= 0) fb_children_[fb_cursor_[fb_parent_[a]]++] = a;
+  }
+  // Dynamic programming, children (placed later) before parents. The children of a group are
+  // combined jointly (their mutual conflicts kept) by a small search, JointChildren.
   fb_value_.assign(fb_items_.size(), 0.0);
   fb_none_.assign(n, 0.0);
-  for (size_t q = 0; q < fb_items_.size(); ++q) fb_value_[q] = p.weight[fb_items_[q]];
-  const auto disjoint = [&](int x, int y) {
-    for (int k = p.key_begin[x]; k < p.key_begin[x + 1]; ++k) {
-      for (int m = p.key_begin[y]; m < p.key_begin[y + 1]; ++m) {
-        if (p.keys[k] == p.keys[m]) return false;
-      }
-    }
-    return true;
-  };
+  fb_subtree_.assign(n, 0.0);
   double bound = 0;
   for (int o = n - 1; o >= 0; --o) {
-    const int c = fb_order_[o];
-    double best_c = fb_none_[c];
-    for (int r = fb_items_begin_[c]; r < fb_items_begin_[c + 1]; ++r) best_c = std::max(best_c, fb_value_[r]);
-    const int v = fb_parent_[c];
-    if (v < 0) {
-      bound += best_c;
-      continue;
-    }
-    fb_none_[v] += best_c;
+    const int v = fb_order_[o];
+    fb_none_[v] = JointChildren(v, -1);
+    double best = fb_none_[v];
     for (int q = fb_items_begin_[v]; q < fb_items_begin_[v + 1]; ++q) {
-      const int i = fb_items_[q];
-      double add = fb_none_[c];
-      for (int r = fb_items_begin_[c]; r < fb_items_begin_[c + 1]; ++r) {
-        if (fb_value_[r] > add && disjoint(i, fb_items_[r])) add = fb_value_[r];
-      }
-      fb_value_[q] += add;
+      fb_value_[q] = p.weight[fb_items_[q]] + JointChildren(v, fb_items_[q]);
+      best = std::max(best, fb_value_[q]);
     }
+    fb_subtree_[v] = best;
+    if (fb_parent_[v] < 0) bound += best;
   }
   return bound;
+}
+
+bool MwisSolver::Disjoint(int x, int y) const {
+  const MwisProblem& p = *p_;
+  for (int k = p.key_begin[x]; k < p.key_begin[x + 1]; ++k) {
+    for (int m = p.key_begin[y]; m < p.key_begin[y + 1]; ++m) {
+      if (p.keys[k] == p.keys[m]) return false;
+    }
+  }
+  return true;
+}
+
+// Best total of the children of group v (positions in the forest) when v takes `item` (-1:
+// none): each child takes nothing (its subtree's "none" value) or one of its items disjoint
+// from `item` (its subtree value), the children's chosen items pairwise disjoint. Depth-first
+// over the children with a sum-of-maxima bound; past a node limit the children are summed
+// independently, which is still an upper bound.
+double MwisSolver::JointChildren(int v, int item) {
+  const int cb = fb_child_begin_[v], ce = fb_child_begin_[v + 1];
+  if (cb == ce) return 0;
+  // Candidates per child: (value, item), best first; "none" is the fallback value.
+  fb_cand_begin_.assign(ce - cb + 1, 0);
+  fb_cand_.clear();
+  fb_child_max_.assign(ce - cb, 0.0);
+  double independent = 0;
+  for (int c = cb; c < ce; ++c) {
+    const int ch = fb_children_[c];
+    double mx = fb_none_[ch];
+    for (int r = fb_items_begin_[ch]; r < fb_items_begin_[ch + 1]; ++r) {
+      if (fb_value_[r] <= fb_none_[ch]) continue;
+      if (item >= 0 && !Disjoint(item, fb_items_[r])) continue;
+      fb_cand_.push_back({fb_value_[r], fb_items_[r]});
+      mx = std::max(mx, fb_value_[r]);
+    }
+    std::sort(fb_cand_.begin() + fb_cand_begin_[c - cb], fb_cand_.end(),
+              [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
+                return a.first > b.first || (a.first == b.first && a.second < b.second);
+              });
+    fb_cand_begin_[c - cb + 1] = static_cast<int>(fb_cand_.size());
+    fb_child_max_[c - cb] = mx;
+    independent += mx;
+  }
+  const int m = ce - cb;
+  // Children with no candidate contribute their "none" value; nothing to combine.
+  bool any_conflict_possible = false;
+  for (int c = 0; c < m && !any_conflict_possible; ++c) {
+    if (fb_cand_begin_[c + 1] > fb_cand_begin_[c]) {
+      for (int d = c + 1; d < m && !any_conflict_possible; ++d) {
+        if (fb_cand_begin_[d + 1] > fb_cand_begin_[d]) any_conflict_possible = true;
+      }
+    }
+  }
+  if (!any_conflict_possible) return independent;
+  fb_suffix_.assign(m + 1, 0.0);
+  for (int c = m - 1; c >= 0; --c) fb_suffix_[c] = fb_suffix_[c + 1] + fb_child_max_[c];
+  fb_chosen_.clear();
+  double best = -1;
+  long budget = 4000;
+  // Recursive lambda over children 0..m-1.
+  struct Frame {
+    MwisSolver* self;
+    int v, cb, m;
+    double* best;
+    long* budget;
+    void Go(int c, double sum) {
+      if (--*budget < 0) return;
+      if (c == m) {
+        *best = std::max(*best, sum);
+        return;
+      }
+      if (sum + self->fb_suffix_[c] <= *best) return;
+      const int ch = self->fb_children_[cb + c];
+      for (int r = self->fb_cand_begin_[c]; r < self->fb_cand_begin_[c + 1]; ++r) {
+        const auto& cand = self->fb_cand_[r];
+        bool ok = true;
+        for (int x : self->fb_chosen_) {
+          if (!self->Disjoint(x, cand.second)) {
+            ok = false;
+            break;
+          }
+        }
+        if (!ok) continue;
+        self->fb_chosen_.push_back(cand.second);
+        Go(c + 1, sum + cand.first);
+        self->fb_chosen_.pop_back();
+      }
+      Go(c + 1, sum + self->fb_none_[ch]);
+    }
+  };
+  Frame f{this, v, cb, m, &best, &budget};
+  f.Go(0, 0.0);
+  if (budget < 0) return independent;
+  return best;
 }
 
 bool MwisSolver::SolveComponent(const std::vector<int>& groups, double floor, int depth,

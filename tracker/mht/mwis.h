@@ -19,6 +19,7 @@
 // association in multiple hypothesis tracking", 2009 (MWIS formulation of the global hypothesis).
 #include <chrono>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace skytrack::tracker::mht {
@@ -57,6 +58,7 @@ class MwisSolver final {
   void SolveGreedy(const MwisProblem& problem, MwisResult* result);
 
  private:
+  void Reduce(const MwisProblem& problem);
   void Prepare(const MwisProblem& problem);
   void Greedy(const MwisProblem& problem);
   bool SolveGroups(const std::vector<int>& groups, double floor, int depth, double* value,
@@ -66,6 +68,8 @@ class MwisSolver final {
   void Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components);
   int BestCompatible(int group) const;
   double ForestBound(const std::vector<int>& groups);
+  double JointChildren(int v, int item);
+  bool Disjoint(int x, int y) const;
   bool Compatible(int item) const;
   void Choose(int item, int delta);
 
@@ -77,11 +81,19 @@ class MwisSolver final {
   // Component splitting (Split).
   std::vector<int64_t> key_stamp_;
   std::vector<int> key_group_, uf_, comp_index_;
+  // Presolve (Reduce): the reduced problem and its items' indices in the original.
+  MwisProblem reduced_;
+  std::vector<int> red_map_, red_group_begin_, red_group_items_, red_cursor_, red_mark_, red_touched_;
+  std::vector<char> red_keep_;
+  std::vector<double> red_group_max_, red_values_;
+  std::vector<std::vector<int>> red_key_items_;
   // Forest bound (ForestBound), indexed by position in the component's group list.
   std::vector<int> fb_items_begin_, fb_items_, fb_order_, fb_parent_, fb_count_, fb_touched_,
       fb_keys_, fb_used_keys_;
   std::vector<std::vector<int>> fb_key_groups_;  // per key: groups already placed that hold it
-  std::vector<double> fb_best_, fb_value_, fb_none_;
+  std::vector<double> fb_best_, fb_value_, fb_none_, fb_subtree_, fb_child_max_, fb_suffix_;
+  std::vector<int> fb_child_begin_, fb_children_, fb_cursor_, fb_cand_begin_, fb_chosen_;
+  std::vector<std::pair<double, int>> fb_cand_;
   std::vector<char> live_;
   int64_t stamp_ = 0;
   std::vector<int> key_owner_, group_owner_;  // greedy / local search

@@ -1,13 +1,16 @@
 // Track-oriented MHT on hand-made detections, with the real pixel EKF comparator.
 #include "tracker/mht/mht.h"
 
+#include <cmath>
 #include <map>
+#include <tuple>
 #include <random>
 #include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "tracker/greedy.h"
 #include "tracker/pixel_ekf.h"
 
 namespace skytrack::tracker {
@@ -245,6 +248,88 @@ TEST(Mht, NScanDepthZeroAndFiveBothTrackTheCrossing) {
     const IdMap m = MapIds(scene, RunScene(*mht, scene));
     EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u) << "n_scan " << n;
     EXPECT_EQ(m.ids_of_truth.at(2).size(), 1u) << "n_scan " << n;
+  }
+}
+
+}  // namespace
+}  // namespace skytrack::tracker
+
+namespace skytrack::tracker {
+namespace {
+
+// Occluded crossing: A moves right, B moves left, their lines `sep_px` apart at the crossing;
+// for `hidden` frames around it only the front target B is detected.
+Scene OccludedCrossing(double sep_px, double dy_a, double dy_b, int hidden, double speed, double wb) {
+  Scene scene(60);
+  for (int f = 1; f <= 60; ++f) {
+    const double s = f - 30;
+    const bool a_hidden = std::abs(s) <= hidden / 2.0;
+    if (!a_hidden) scene[f - 1].push_back({Box(320 + speed * s, 240 + dy_a * s), 1});
+    scene[f - 1].push_back({Box(320 - speed * s, 240 + sep_px + dy_b * s, wb, 2 * wb), 2});
+  }
+  return scene;
+}
+
+// Output id of `truth` on its first and last frame.
+std::pair<int, int> EndIds(const Scene& scene, const std::vector<TrackBox>& rows, int truth) {
+  int first = -1, last = -1, ff = 1 << 30, lf = -1;
+  for (const TrackBox& r : rows) {
+    if (TruthOf(scene, r) != truth) continue;
+    if (r.frame < ff) { ff = r.frame; first = r.id; }
+    if (r.frame > lf) { lf = r.frame; last = r.id; }
+  }
+  return {first, last};
+}
+
+// A moves right and is hidden on frames [gap_begin, gap_begin + 9]; C appears on frame
+// c_begin where A would be and moves down (another direction); A returns on its path.
+Scene StolenDuringGap(int c_begin, double c_vy, double c_vx) {
+  Scene scene(60);
+  const double c_x0 = 100 + 4 * c_begin;
+  for (int f = 1; f <= 60; ++f) {
+    if (f < 21 || f > 30) scene[f - 1].push_back({Box(100 + 4 * f, 240), 1});
+    if (f >= c_begin) scene[f - 1].push_back({Box(c_x0 + c_vx * (f - c_begin), 240 + c_vy * (f - c_begin)), 3});
+  }
+  return scene;
+}
+
+TEST(Mht, CrossingWithTheRearTargetHiddenKeepsBothIds) {
+  for (int hidden : {2, 4, 8}) {
+    SCOPED_TRACE(testing::Message() << hidden << " hidden frames");
+    const Scene scene = OccludedCrossing(10, 0, -1, hidden, 6, 24);
+    auto mht = MakeMht();
+    const auto rows = RunScene(*mht, scene);
+    const auto a = EndIds(scene, rows, 1), b = EndIds(scene, rows, 2);
+    EXPECT_EQ(a.first, a.second);
+    EXPECT_EQ(b.first, b.second);
+    EXPECT_NE(a.first, b.first);
+  }
+}
+
+TEST(Mht, KeepsTheIdThatGreedyHandsToANewcomerDuringAGap) {
+  // A (moving right) is unseen on frames 21..30; on frame c_begin, C appears where A would be and
+  // walks away downwards. Greedy (even allowed to coast 15 frames) lets A's track take C, so C
+  // carries A's id and the returning A gets another one: a swap. MHT keeps both hypotheses; the
+  // following frames show C's motion does not fit A, so A's tree keeps its id across the gap
+  // and C ends with its own id.
+  for (const auto& [c_begin, vy, vx] : {std::tuple<int, double, double>{24, 2.0, 0.0},
+                                        std::tuple<int, double, double>{25, 4.0, 2.0}}) {
+    SCOPED_TRACE(testing::Message() << "C from frame " << c_begin << " velocity " << vx << "," << vy);
+    const Scene scene = StolenDuringGap(c_begin, vy, vx);
+    GreedyOptions go;
+    go.max_misses = 15;
+    auto greedy = MakeGreedyAssociator(go, std::make_unique<PixelEkfComparator>());
+    auto mht = MakeMht();
+    const auto rg = RunScene(*greedy, scene);
+    const auto rm = RunScene(*mht, scene);
+    const auto ga = EndIds(scene, rg, 1), gc = EndIds(scene, rg, 3);
+    const auto ma = EndIds(scene, rm, 1), mc = EndIds(scene, rm, 3);
+    // Greedy: C ends with A's first id, A ends with another.
+    EXPECT_EQ(gc.second, ga.first);
+    EXPECT_NE(ga.second, ga.first);
+    // MHT: A ends with its first id, C with a different one.
+    EXPECT_EQ(ma.second, ma.first);
+    EXPECT_NE(mc.second, ma.first);
   }
 }
 
