@@ -72,7 +72,9 @@ struct Scene {
 };
 
 Scene MakeScene(int targets, int clutter, bool chips) {
-  std::mt19937_64 rng(1000 + 7 * targets + clutter);
+  // Trajectories and detections from rng, chips from chip_rng: the scenes with and without
+  // chips have the same boxes, so EKF-only and EKF+SSD runs compare on identical detections.
+  std::mt19937_64 rng(1000 + 7 * targets + clutter), chip_rng(99 + targets);
   cv::theRNG().state = 12345;
   std::uniform_real_distribution<double> ux(100, kWidth - 100), uy(100, kHeight - 100);
   std::uniform_real_distribution<double> uv(-4, 4), uw(20, 60), u01(0, 1);
@@ -83,12 +85,12 @@ Scene MakeScene(int targets, int clutter, bool chips) {
     t = {ux(rng), uy(rng), uv(rng), uv(rng), uw(rng), 0, {}};
     t.h = 1.5 * t.w;
     if (chips) {
-      const cv::Mat base = RandomChip(rng);
-      for (int k = 0; k < 3; ++k) t.looks.push_back(NoisyVariant(base, rng, 0.3f));
+      const cv::Mat base = RandomChip(chip_rng);
+      for (int k = 0; k < 3; ++k) t.looks.push_back(NoisyVariant(base, chip_rng, 0.3f));
     }
   }
   std::vector<cv::Mat> clutter_pool;
-  if (chips) for (int k = 0; k < 32; ++k) clutter_pool.push_back(RandomChip(rng));
+  if (chips) for (int k = 0; k < 32; ++k) clutter_pool.push_back(RandomChip(chip_rng));
   Scene s;
   s.targets = targets;
   for (int f = 1; f <= kFrames; ++f) {

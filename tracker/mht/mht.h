@@ -68,7 +68,10 @@ struct MhtOptions {
 };
 
 // The MHT associator. `scorer` is the (usually fused) signature comparator; throws
-// std::invalid_argument when the options are invalid or scorer is null. Output ids are tree ids
+// std::invalid_argument when the options are invalid or scorer is null. Every leaf is compared
+// with every detection of the frame (the comparator interface has no gate region to index
+// detections by; the fuser skips its visual children outside the kinematic gate). Finish() may
+// be called more than once (same rows); ProcessFrame after Finish throws std::logic_error. Output ids are tree ids
 // (1-based, in order of creation, stable across frames). Finish() returns, for every tree that
 // was ever confirmed, the boxes of its final best path (the detections it took; see
 // output_missed_frames). Stats(): "frames", "trees" (alive now), "trees_created",
