@@ -49,6 +49,9 @@ std::string MhtOptions::Validate() const {
   if (!std::isfinite(tentative_delete_score)) {
     return Bad("tentative_delete_score", tentative_delete_score, "must be finite");
   }
+  if (!(solver_node_budget > 0)) {
+    return Bad("solver_node_budget", solver_node_budget, "must be > 0");
+  }
   if (!(solver_budget_ms > 0) || !std::isfinite(solver_budget_ms)) {
     return Bad("solver_budget_ms", solver_budget_ms, "must be finite and > 0");
   }
@@ -152,6 +155,7 @@ class MhtAssociator final : public Associator {
   long frames_ = 0, trees_created_ = 0, trees_confirmed_ = 0;
   double leaves_sum_ = 0, leaves_max_ = 0, clusters_sum_ = 0, clusters_max_ = 0;
   double cluster_leaves_max_ = 0;
+  int64_t solver_nodes_ = 0;
   long mwis_exact_ = 0, mwis_fallbacks_ = 0, compare_calls_ = 0, non_finite_scores_ = 0;
   double solver_ms_total_ = 0, solver_ms_max_ = 0;
 };
@@ -442,6 +446,7 @@ void MhtAssociator::SolveGlobalHypothesis() {
   std::vector<int> local_key(num_keys, -1);
   std::vector<int> touched_keys;
   bool budget_spent = false;
+  int64_t nodes_left = opt_.solver_node_budget;
   for (int c : order_) {
     cluster_leaves_max_ = std::max(cluster_leaves_max_, static_cast<double>(cluster_size[c]));
     const int tb = cluster_begin[c], te = cluster_begin[c + 1];
@@ -480,8 +485,11 @@ void MhtAssociator::SolveGlobalHypothesis() {
       }
     }
     for (int k : touched_keys) local_key[k] = -1;
-    if (!budget_spent && Clock::now() < deadline) {
+    if (!budget_spent && Clock::now() < deadline && nodes_left > 0) {
+      solver_.set_node_limit(nodes_left);
       solver_.Solve(problem_, deadline, &result_);
+      nodes_left -= result_.nodes;
+      solver_nodes_ += result_.nodes;
     } else {
       solver_.SolveGreedy(problem_, &result_);
     }
@@ -605,6 +613,7 @@ std::map<std::string, double> MhtAssociator::Stats() const {
   s["cluster_leaves_max"] = cluster_leaves_max_;
   s["mwis_exact"] = static_cast<double>(mwis_exact_);
   s["mwis_fallbacks"] = static_cast<double>(mwis_fallbacks_);
+  s["solver_nodes"] = static_cast<double>(solver_nodes_);
   s["solver_ms_total"] = solver_ms_total_;
   s["solver_ms_max"] = solver_ms_max_;
   s["compare_calls"] = static_cast<double>(compare_calls_);

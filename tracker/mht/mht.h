@@ -53,12 +53,18 @@ struct MhtOptions {
   int max_consecutive_misses = 15;
   // A tree that was never confirmed is deleted once its best leaf score is below this.
   double tentative_delete_score = -4.0;
-  // Wall-clock budget per frame for the exact global-hypothesis solver, milliseconds (> 0).
-  // Clusters are solved smallest first; once the budget is spent, the current and the remaining
-  // clusters keep their greedy-by-weight + 1-swap local-search solution; each such cluster counts
-  // one in Stats()["mwis_fallbacks"]. Note: timing makes fallbacks (and then outputs) depend on
-  // machine speed; set a large budget for bit-reproducible runs.
-  double solver_budget_ms = 20.0;
+  // Per-frame budget of the exact global-hypothesis solver. Clusters are solved smallest first;
+  // once a budget is spent, the current and the remaining clusters keep their greedy-by-weight +
+  // 1-swap local-search solution; each such cluster counts one in Stats()["mwis_fallbacks"].
+  // Two budgets, whichever trips first:
+  //  - solver_node_budget: work, in branch-and-bound nodes per frame (> 0). This is the one that
+  //    normally trips; it is deterministic, so the same sequence gives the same tracks on every
+  //    machine (5000 nodes: 30-60 ms on the hardest frames of the 100-target benchmark on this
+  //    project's 2-core machine, far less on typical frames).
+  //  - solver_budget_ms: wall clock per frame, milliseconds (> 0), a real-time safety net set
+  //    well above the node budget's time; when it trips, outputs depend on machine speed.
+  int64_t solver_node_budget = 5000;
+  double solver_budget_ms = 250.0;
   // Whether Finish() also outputs frames on which a track's best path missed (using the
   // comparator's PredictedBox). Default false: only frames with a detection are output.
   bool output_missed_frames = false;

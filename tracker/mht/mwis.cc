@@ -363,7 +363,7 @@ void MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<i
 bool MwisSolver::SolveGroups(const std::vector<int>& groups, double floor, int depth,
                              double* value, std::vector<int>* items) {
   if (timed_out_) return false;
-  if ((++nodes_ & 255) == 0 && Clock::now() > deadline_) {
+  if (++nodes_ > node_limit_ || ((nodes_ & 255) == 0 && Clock::now() > deadline_)) {
     timed_out_ = true;
     return false;
   }

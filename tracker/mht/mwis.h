@@ -56,6 +56,9 @@ class MwisSolver final {
   // Greedy by decreasing weight, then 1-swap local search (insert one item, remove the chosen
   // items it conflicts with, when that gains weight) until no move improves. Never exact.
   void SolveGreedy(const MwisProblem& problem, MwisResult* result);
+  // Work budget of the next Solve calls, in branch-and-bound nodes (a deterministic measure of
+  // time: the same problem stops at the same node on every machine). Default: unlimited.
+  void set_node_limit(int64_t nodes) { node_limit_ = nodes; }
 
  private:
   void Reduce(const MwisProblem& problem);
@@ -100,6 +103,7 @@ class MwisSolver final {
   std::vector<int> by_weight_, conflicts_;
   double best_weight_ = 0;
   int64_t nodes_ = 0;
+  int64_t node_limit_ = INT64_MAX;
   bool timed_out_ = false;
   Clock::time_point deadline_;
 };

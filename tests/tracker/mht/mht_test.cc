@@ -211,6 +211,23 @@ TEST(Mht, SameInputGivesIdenticalOutput) {
   }
 }
 
+TEST(Mht, SpentNodeBudgetFallsBackTheSameWayOnEveryRun) {
+  // The work budget is counted in solver nodes, so a tripped budget gives identical tracks.
+  const Scene scene = CrossingScene();
+  MhtOptions o;
+  o.solver_node_budget = 1;
+  auto a = MakeMht(o), b = MakeMht(o);
+  const auto ra = RunScene(*a, scene), rb = RunScene(*b, scene);
+  EXPECT_GT(a->Stats().at("mwis_fallbacks"), 0);
+  EXPECT_EQ(a->Stats().at("mwis_fallbacks"), b->Stats().at("mwis_fallbacks"));
+  ASSERT_EQ(ra.size(), rb.size());
+  for (size_t i = 0; i < ra.size(); ++i) {
+    EXPECT_EQ(ra[i].frame, rb[i].frame);
+    EXPECT_EQ(ra[i].id, rb[i].id);
+    EXPECT_EQ(ra[i].box.x_px, rb[i].box.x_px);
+  }
+}
+
 TEST(Mht, SpentSolverBudgetFallsBackCountsAndStillOutputsConsistentTracks) {
   const Scene scene = CrossingScene();
   MhtOptions o;
