@@ -69,6 +69,8 @@ struct Leaf {
   int hits = 0;             // detections on the whole path (root included)
   int misses_run = 0;       // consecutive misses at the end of the path
   bool selected = false;    // in the current best global hypothesis
+  // The track ended here (it ran out of misses): no more detections, the score is kept.
+  bool terminated = false;
   std::array<int32_t, kMaxWindow> det;
   // Predicted box of missed frames (only filled when output_missed_frames).
   std::array<std::array<float, 4>, kMaxWindow> miss_box{};
@@ -86,11 +88,13 @@ struct Tree {
   std::vector<char> committed_miss;
 };
 
-// A branch before it becomes a leaf: parent leaf, detection (or kMiss), score.
+// A branch before it becomes a leaf: parent leaf, detection (or kMiss), score; `terminal`:
+// the track-termination branch (det is kMiss).
 struct Candidate {
   int parent;
   int32_t det;
   double score;
+  bool terminal = false;
 };
 
 class MhtAssociator final : public Associator {
@@ -204,8 +208,15 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
   next_leaves_.clear();
   for (Tree& tree : trees_) {
     candidates_.clear();
+    bool all_terminated = true;
     for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
       Leaf& leaf = leaves_[l];
+      if (leaf.terminated) {
+        // An ended track carries on unchanged until N-scan pruning decides it.
+        candidates_.push_back({l, kMiss, leaf.score, true});
+        continue;
+      }
+      all_terminated = false;
       scorer_->Predict(*leaf.state, ctx);
       for (int j = 0; j < n_obs; ++j) {
         const Score s = scorer_->Compare(*leaf.state, obs[j], ctx);
@@ -220,13 +231,18 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
       }
       if (leaf.misses_run + 1 <= opt_.max_consecutive_misses) {
         candidates_.push_back({l, kMiss, leaf.score + log_miss_});
+      } else {
+        // Out of misses: the track ends and keeps its score (track termination as a
+        // hypothesis, Blackman 2004). Without it the tree's whole score would vanish from the
+        // global hypothesis, and the solver would rather hand it another tree's detection.
+        candidates_.push_back({l, kMiss, leaf.score, true});
       }
     }
     const int old_begin = tree.leaf_begin, old_end = tree.leaf_end;
     const int first = static_cast<int>(next_leaves_.size());
     tree.leaf_begin = tree.leaf_end = first;
-    if (candidates_.empty()) {
-      // Every leaf ran past max_consecutive_misses: the tree ends. Its best leaf's detections
+    if (candidates_.empty() || all_terminated) {
+      // Every leaf ended (ran past max_consecutive_misses): the tree ends. Its best leaf's detections
       // still in the window (only when max_consecutive_misses < n_scan) are kept for output.
       int best = old_begin;
       for (int l = old_begin; l < old_end; ++l) {
@@ -243,15 +259,24 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
       tree.alive = false;
       continue;
     }
-    // Keep the max_leaves_per_tree best (ties: parent, then detection, for determinism).
+    // Keep every child of the tree's leaf in the last global hypothesis, then the best others up
+    // to max_leaves_per_tree (ties: parent, then detection, for determinism). The children of
+    // the selected leaf extend the last global hypothesis; without them, a tree whose own
+    // detection is missing keeps only branches that took a neighbour's detection (a few points
+    // better locally than its miss branch) and the global hypothesis is forced into a swap.
     const auto better = [](const Candidate& a, const Candidate& b) {
       if (a.score != b.score) return a.score > b.score;
       if (a.parent != b.parent) return a.parent < b.parent;
       return a.det < b.det;
     };
-    const size_t keep = std::min<size_t>(candidates_.size(), opt_.max_leaves_per_tree);
+    const auto protected_end =
+        std::stable_partition(candidates_.begin(), candidates_.end(),
+                              [&](const Candidate& c) { return leaves_[c.parent].selected; });
+    const size_t n_protected = static_cast<size_t>(protected_end - candidates_.begin());
+    const size_t keep = std::max(
+        n_protected, std::min<size_t>(candidates_.size(), opt_.max_leaves_per_tree));
     if (keep < candidates_.size()) {
-      std::nth_element(candidates_.begin(), candidates_.begin() + keep, candidates_.end(), better);
+      std::nth_element(protected_end, candidates_.begin() + keep, candidates_.end(), better);
       candidates_.resize(keep);
     }
     std::sort(candidates_.begin(), candidates_.end(), better);
@@ -274,8 +299,12 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
       if (c.det != kMiss) continue;
       Leaf& parent = leaves_[c.parent];
       Leaf child;
-      scorer_->Miss(*parent.state, ctx);
-      if (opt_.output_missed_frames) {
+      if (c.terminal) {
+        child.miss_box[slot] = {0, 0, -1, -1};  // no box after the track ended
+      } else {
+        scorer_->Miss(*parent.state, ctx);
+      }
+      if (opt_.output_missed_frames && !c.terminal) {
         BoundingBox b;
         if (scorer_->PredictedBox(*parent.state, &b)) {
           child.miss_box[slot] = {static_cast<float>(b.x_px), static_cast<float>(b.y_px),
@@ -289,6 +318,7 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
       child.tree = parent.tree;
       child.hits = parent.hits;
       child.misses_run = parent.misses_run + 1;
+      child.terminated = c.terminal;
       child.det = parent.det;
       const auto mb = child.miss_box[slot];
       child.miss_box = parent.miss_box;
@@ -516,6 +546,7 @@ void MhtAssociator::SolveGlobalHypothesis() {
   solver_ms_max_ = std::max(solver_ms_max_, ms);
   clusters_sum_ += n_clusters;
   clusters_max_ = std::max(clusters_max_, static_cast<double>(n_clusters));
+
 }
 
 // N-scan pruning at `step` (Kim and Rehg 2015 sec. 2.4): fix each tree's decision on that frame.

@@ -11,7 +11,8 @@
 //   L(k) = L(k-1) + log P_D + llr_k     when the leaf takes a detection, llr_k = Score::llr() of
 //                                        the injected (fused kinematic + visual) comparator, whose
 //                                        log_likelihood_null carries the clutter density;
-//   L(k) = L(k-1) + log(1 - P_D)        when the leaf misses.
+//   L(k) = L(k-1) + log(1 - P_D)        when the leaf misses;
+//   L(k) = L(k-1)                        once the track has ended (max_consecutive_misses).
 // The best global hypothesis is the maximum weighted independent set (MWIS) of the conflict graph
 // whose nodes are the leaves with a positive score (a leaf with L <= 0 can never raise the weight
 // of an independent set, so it is left out: dropping it from any optimal set keeps it optimal),
@@ -34,7 +35,10 @@ struct MhtOptions {
   // where "best" skips leaves whose frame k - N detection was already fixed by another tree (such
   // a tree is deleted when no leaf is left). 0 decides every frame at once. Range [0, 15].
   int n_scan = 3;
-  // At most this many leaves per tree; the lowest-scoring are dropped after branching. >= 1.
+  // At most this many leaves per tree; the lowest-scoring are dropped after branching, except
+  // that every child of the tree's leaf in the last global hypothesis is kept (so the last
+  // global hypothesis can always be extended, e.g. by a miss, rather than forced into a swap
+  // when the local cap fills with branches that take neighbours' detections). >= 1.
   int max_leaves_per_tree = 16;
   // Probability that a target is detected in a frame, P_D, in (0, 1).
   double detection_probability = 0.9;
@@ -48,8 +52,11 @@ struct MhtOptions {
   // that happens to fall in a young track's wide gate) and its 50/50 fusion with SSD.
   double confirm_score = 25.0;
   int confirm_hits = 4;
-  // A leaf with more than this many consecutive misses is dropped; a tree without leaves is
-  // deleted. Must be >= 10 for a target that is unseen for 10 frames to keep its id.
+  // A leaf that has missed this many consecutive frames ends its track on the next miss: the
+  // ended leaf takes no more detections and keeps its score (track termination, so the global
+  // hypothesis never has to hand such a tree another target's detection to keep its score); a
+  // tree whose leaves have all ended is retired. Must be >= 10 for a target that is unseen for
+  // 10 frames to keep its id.
   int max_consecutive_misses = 15;
   // A tree that was never confirmed is deleted once its best leaf score is below this.
   double tentative_delete_score = -4.0;

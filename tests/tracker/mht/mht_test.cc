@@ -352,3 +352,83 @@ TEST(Mht, KeepsTheIdThatGreedyHandsToANewcomerDuringAGap) {
 
 }  // namespace
 }  // namespace skytrack::tracker
+
+namespace skytrack::tracker {
+namespace {
+
+// Rows of `truth` that carry an id other than the one the truth has on most of its rows.
+int RowsOffMajorityId(const Scene& scene, const std::vector<TrackBox>& rows, int truth) {
+  std::map<int, int> count;
+  for (const TrackBox& r : rows) {
+    if (TruthOf(scene, r) == truth) ++count[r.id];
+  }
+  int total = 0, best = 0;
+  for (const auto& [id, n] : count) {
+    total += n;
+    best = std::max(best, n);
+  }
+  return total - best;
+}
+
+// A tight group of walkers (pedestrians at different depths: centres 6-14 px apart, heights 130
+// to 200 px, so each walker's detection lies inside its neighbours' gates) moving left together;
+// from frame 11 on, about 15% of the detections are dropped (seeded).
+Scene WalkingGroup(int frames) {
+  const double cx0[] = {420, 432, 441, 455}, cy0[] = {172, 180, 170, 185};
+  const double w[] = {39, 59, 45, 60}, h[] = {131, 180, 150, 195};
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(0, 1);
+  Scene scene(frames);
+  for (int f = 1; f <= frames; ++f) {
+    for (int k = 0; k < 4; ++k) {
+      if (f > 10 && u(rng) < 0.15) continue;
+      scene[f - 1].push_back({Box(cx0[k] - 1.5 * f, cy0[k] + 0.05 * f, w[k], h[k]), k + 1});
+    }
+  }
+  return scene;
+}
+
+TEST(Mht, WalkingGroupWithDroppedDetectionsKeepsEveryId) {
+  // Regression: a tree keeps only max_leaves_per_tree leaves, and in a group nearly all of them
+  // take some neighbour's detection (a few log-likelihood points below the own one, ~10 above a
+  // miss). When a walker's detection was dropped, its tree's miss branch did not make the cut,
+  // so the global hypothesis could only be completed by the tree taking a neighbour's detection
+  // and the neighbour's tree missing: a one-frame id swap. The children of the leaf in the last
+  // global hypothesis are now always kept.
+  const Scene scene = WalkingGroup(120);
+  auto mht = MakeMht();
+  const auto rows = RunScene(*mht, scene);
+  const IdMap m = MapIds(scene, rows);
+  for (int k = 1; k <= 4; ++k) {
+    SCOPED_TRACE(testing::Message() << "walker " << k);
+    EXPECT_EQ(RowsOffMajorityId(scene, rows, k), 0);
+    ASSERT_EQ(m.ids_of_truth.count(k), 1u);
+    EXPECT_EQ(m.ids_of_truth.at(k).size(), 1u);
+    EXPECT_GE(m.rows_of_truth.at(k), 90);
+  }
+  EXPECT_EQ(m.truths_of_id.size(), 4u);
+}
+
+TEST(Mht, TrackOutOfMissesEndsInsteadOfTakingAnotherTargetsDetection) {
+  // Regression: A (moving right) is last seen on frame 20; B walks down through A's predicted
+  // position, reaching it on frame 36, the first frame A's tree has no miss branch left
+  // (max_consecutive_misses 15). The tree ending used to drop its whole score from the global
+  // hypothesis, so the solver handed it B's detection (B's tree missing one frame) to keep it
+  // alive: B's row of frame 36 carried A's id. An ended track now keeps its score.
+  Scene scene(60);
+  for (int f = 1; f <= 60; ++f) {
+    if (f <= 20) scene[f - 1].push_back({Box(100 + 4 * f, 240), 1});
+    scene[f - 1].push_back({Box(100 + 4 * 36, 240 + 3 * (f - 36)), 2});
+  }
+  auto mht = MakeMht();
+  const auto rows = RunScene(*mht, scene);
+  const IdMap m = MapIds(scene, rows);
+  ASSERT_EQ(m.ids_of_truth.at(1).size(), 1u);
+  ASSERT_EQ(m.ids_of_truth.at(2).size(), 1u);
+  EXPECT_NE(*m.ids_of_truth.at(1).begin(), *m.ids_of_truth.at(2).begin());
+  EXPECT_EQ(m.rows_of_truth.at(1), 20);
+  EXPECT_EQ(m.rows_of_truth.at(2), 60);
+}
+
+}  // namespace
+}  // namespace skytrack::tracker
