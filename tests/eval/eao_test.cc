@@ -8,16 +8,9 @@
 namespace skytrack::eval {
 namespace {
 
+using testing::Evaluate;
 using testing::Gt;
 using testing::Tr;
-
-SequenceMetrics Evaluate(const std::vector<GroundTruthBox>& gt, const std::vector<TrackBox>& tr) {
-  SequenceInput in;
-  in.name = "case";
-  in.gt = gt;
-  in.tracks = tr;
-  return EvaluateSequence(in);
-}
 
 TEST(EaoCredits, TrackerIdSwitchKeepsCreditOnlyUnderAnyUid) {
   // One gt over 4 frames; tracker id 1 follows it in frames 1-2, id 2 in frames 3-4.

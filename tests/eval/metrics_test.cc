@@ -11,18 +11,9 @@
 namespace skytrack::eval {
 namespace {
 
+using testing::Evaluate;
 using testing::Gt;
 using testing::Tr;
-
-SequenceMetrics Evaluate(const std::vector<GroundTruthBox>& gt, const std::vector<TrackBox>& tr) {
-  SequenceInput in;
-  in.name = "case";
-  in.gt = gt;
-  in.tracks = tr;
-  in.gt_source = "gt.txt";
-  in.tracks_source = "tracks.txt";
-  return EvaluateSequence(in);
-}
 
 // One gt over 4 frames, boxes exact, tracker id 1 in frames 1-2 and id 2 in frames 3-4.
 SequenceMetrics IdSwitchCase() {

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "eval/evaluate.h"
 
 namespace skytrack::eval::testing {
 
@@ -23,6 +24,18 @@ inline TrackBox Tr(int frame, int id, double x0_px, double iou) {
   t.id = id;
   t.box = {x0_px, 0, 10, 10 * iou};
   return t;
+}
+
+// All metrics of one hand-made sequence (errors name "gt.txt" / "tracks.txt").
+inline SequenceMetrics Evaluate(const std::vector<GroundTruthBox>& gt,
+                                const std::vector<TrackBox>& tr) {
+  SequenceInput in;
+  in.name = "case";
+  in.gt = gt;
+  in.tracks = tr;
+  in.gt_source = "gt.txt";
+  in.tracks_source = "tracks.txt";
+  return EvaluateSequence(in);
 }
 
 }  // namespace skytrack::eval::testing
