@@ -5,7 +5,8 @@
 // gallery, an embedding history) lives in a SignatureState that the associator stores in each
 // track-tree node, so branching a hypothesis is copying (cloning) a state. The MHT loop is:
 //   Predict(state, frame)            once per leaf per frame
-//   Compare(state, obs, frame)       per gated (leaf, detection) pair -> Score
+//   Compare(state, obs, frame)       per (leaf, detection) pair -> Score; pairs whose detection
+//                                    centre is outside GateRegion (when given) are skipped
 //   Update(state, obs, frame)        per branch that takes the detection -> child state
 //   Miss(state, frame)               per missed-detection branch
 // The similarity fuser (fuser.h) is itself a comparator owning weighted children.
@@ -66,6 +67,18 @@ class SignatureComparator {
   // The box the hypothesis reports for output when it has no detection on this frame.
   // Default: none (the associator then reports the last detection's box or nothing).
   virtual bool PredictedBox(const SignatureState& /*state*/, BoundingBox* /*box*/) const {
+    return false;
+  }
+  // Gate region of a predicted state (an optional speed-up for the associators): an
+  // axis-aligned box, in pixels, that contains the centre (box.cx_px(), box.cy_px()) of every
+  // detection whose Compare(predicted, obs, frame) could return in_gate == true. Contract when it
+  // returns true: Compare on this state and frame has no side effects (no counter changes), and
+  // a detection whose centre lies outside the closed box *region (or is not finite) gets
+  // in_gate == false, so an associator may skip its Compare without changing any result. The
+  // box may be larger than needed (conservative), never smaller. Default: no region (every
+  // detection is compared).
+  virtual bool GateRegion(const SignatureState& /*predicted*/, const FrameContext& /*frame*/,
+                          BoundingBox* /*region*/) const {
     return false;
   }
   virtual NumericalHealth health() const { return {}; }

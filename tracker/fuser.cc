@@ -1,5 +1,6 @@
 #include "tracker/fuser.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -85,6 +86,32 @@ bool SimilarityFuser::PredictedBox(const SignatureState& state, BoundingBox* box
   for (size_t i = 0; i < children_.size(); ++i)
     if (children_[i].comparator->PredictedBox(*s.children[i], box)) return true;
   return false;
+}
+
+bool SimilarityFuser::GateRegion(const SignatureState& predicted, const FrameContext& frame,
+                                 BoundingBox* region) const {
+  const auto& s = static_cast<const FusedState&>(predicted);
+  bool any = false;
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  // Intersect the gating children's boxes; any gating child without a region: no region.
+  for (size_t i = 0; i < children_.size(); ++i) {
+    if (!children_[i].gates) continue;
+    BoundingBox r;
+    if (!children_[i].comparator->GateRegion(*s.children[i], frame, &r)) return false;
+    if (!any) {
+      x0 = r.x_px, y0 = r.y_px, x1 = r.x_px + r.w_px, y1 = r.y_px + r.h_px;
+      any = true;
+    } else {
+      x0 = std::max(x0, r.x_px), y0 = std::max(y0, r.y_px);
+      x1 = std::min(x1, r.x_px + r.w_px), y1 = std::min(y1, r.y_px + r.h_px);
+    }
+  }
+  if (!any) return false;
+  region->x_px = x0;
+  region->y_px = y0;
+  region->w_px = std::max(0.0, x1 - x0);
+  region->h_px = std::max(0.0, y1 - y0);
+  return true;
 }
 
 NumericalHealth SimilarityFuser::health() const {

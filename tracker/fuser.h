@@ -44,6 +44,12 @@ class SimilarityFuser final : public SignatureComparator {
   std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
                                          const FrameContext& frame) const override;
   void Miss(SignatureState& state, const FrameContext& frame) const override;
+  // The intersection of the gating children's regions (a pair outside any of them is outside
+  // the fused gate, and the other children are not compared outside the gate). False when there
+  // is no gating child or a gating child has no region. An empty intersection is returned as a
+  // zero-width (or zero-height) box at the larger lower edge (conservative).
+  bool GateRegion(const SignatureState& predicted, const FrameContext& frame,
+                  BoundingBox* region) const override;
   // The first child (in order) that has a predicted box.
   bool PredictedBox(const SignatureState& state, BoundingBox* box) const override;
   // Sums of the children's counters.

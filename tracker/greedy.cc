@@ -5,6 +5,8 @@
 #include <tuple>
 #include <vector>
 
+#include "tracker/gate_index.h"
+
 namespace skytrack::tracker {
 namespace {
 
@@ -37,8 +39,20 @@ class GreedyAssociator final : public Associator {
       size_t track, det;
     };
     std::vector<Pair> pairs;
+    // With a gate region only the detections whose centre lies in it can be in the gate (the
+    // others would give in_gate == false, see comparator.h); they are taken in detection order.
+    centre_index_.Build(obs);
     for (size_t i = 0; i < live_.size(); ++i) {
-      for (size_t j = 0; j < obs.size(); ++j) {
+      BoundingBox region;
+      const bool has_region = scorer_->GateRegion(*live_[i].state, ctx, &region);
+      size_t n_try = obs.size();
+      if (has_region) {
+        centre_index_.Query(region, &in_region_);
+        n_try = in_region_.size();
+        compare_skipped_ += static_cast<long>(obs.size() - n_try);
+      }
+      for (size_t k = 0; k < n_try; ++k) {
+        const size_t j = has_region ? static_cast<size_t>(in_region_[k]) : k;
         ++compare_calls_;
         const Score s = scorer_->Compare(*live_[i].state, obs[j], ctx);
         if (s.in_gate) pairs.push_back({s.llr(), i, j});
@@ -130,6 +144,8 @@ class GreedyAssociator final : public Associator {
     s["assignments"] = static_cast<double>(assignments_);
     s["gated_pairs"] = static_cast<double>(gated_pairs_);
     s["compare_calls"] = static_cast<double>(compare_calls_);
+    // Track-detection pairs outside the track's gate region, not compared.
+    s["compare_skipped"] = static_cast<double>(compare_skipped_);
     s["ekf_non_pd"] = static_cast<double>(h.non_positive_definite);
     s["ekf_non_finite"] = static_cast<double>(h.non_finite);
     return s;
@@ -149,7 +165,9 @@ class GreedyAssociator final : public Associator {
   std::vector<Track> done_;
   long next_serial_ = 0;
   long frames_ = 0, detections_ = 0, assignments_ = 0, gated_pairs_ = 0, compare_calls_ = 0;
-  long tracks_output_ = 0;
+  long tracks_output_ = 0, compare_skipped_ = 0;
+  DetectionCentreIndex centre_index_;  // this frame's detection centres
+  std::vector<int> in_region_;         // detections in a track's gate region
 };
 
 }  // namespace

@@ -214,4 +214,29 @@ bool PixelEkfComparator::PredictedBox(const SignatureState& state, BoundingBox* 
   return true;
 }
 
+// Gate region: |nu_i| <= sqrt(gate_chi2 * S_ii) for every nu in the gate (see the file header).
+// S_ii are read from the factor the gate uses (S = L L', after any repair): S_xx = L00^2,
+// S_yy = L10^2 + L11^2. The half-widths and the box edges are widened by a relative 1e-9 so that
+// the rounding of the triangular solve (which only adds non-negative terms to y0^2 = nu_x^2 /
+// S_xx, and y0^2 + y1^2 for y) and of the box edges can never exclude a centre the gate passes.
+bool PixelEkfComparator::GateRegion(const SignatureState& predicted, const FrameContext& frame,
+                                    BoundingBox* region) const {
+  const PixelEkfState& s = AsPixel(predicted);
+  if (!s.has_prediction || s.frame != frame.frame) return false;
+  const Matrix4d& L = s.S_factor.L;
+  const double sxx = L(0, 0) * L(0, 0);
+  const double syy = L(1, 0) * L(1, 0) + L(1, 1) * L(1, 1);
+  constexpr double kRel = 1e-9;
+  const double hx = std::sqrt(options_.gate_chi2 * sxx) * (1 + kRel);
+  const double hy = std::sqrt(options_.gate_chi2 * syy) * (1 + kRel);
+  const double cx = s.z_pred(0), cy = s.z_pred(1);
+  const double mx = hx + kRel * (std::fabs(cx) + hx), my = hy + kRel * (std::fabs(cy) + hy);
+  region->x_px = cx - mx;
+  region->y_px = cy - my;
+  region->w_px = 2 * mx;
+  region->h_px = 2 * my;
+  return std::isfinite(region->x_px) && std::isfinite(region->y_px) &&
+         std::isfinite(region->w_px) && std::isfinite(region->h_px);
+}
+
 }  // namespace skytrack::tracker

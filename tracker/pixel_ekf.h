@@ -21,6 +21,9 @@
 // the image (1 / (W*H)) and its size uniform over [0, W] x [0, H] (another 1 / (W*H)), so
 //   log_likelihood_null = -2 log(W*H)   (W, H from the frame context; documented choice).
 // Gate: Mahalanobis distance nu' S^-1 nu <= gate_chi2 (default 13.2767, chi-square 4 dof, p 0.99).
+// Gate region (GateRegion): for any vector nu, nu' S^-1 nu >= nu_i^2 / S_ii (Cauchy-Schwarz in
+// the S^-1 inner product), so a detection in the gate has |nu_x| <= sqrt(gate_chi2 S_xx) and
+// |nu_y| <= sqrt(gate_chi2 S_yy): the box bounds the ellipse, it never excludes a gated centre.
 // Covariance trouble (not positive definite, non-finite) is repaired and counted, never fatal.
 #include <memory>
 #include <string>
@@ -92,6 +95,12 @@ class PixelEkfComparator final : public SignatureComparator {
   std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
                                          const FrameContext& frame) const override;
   bool PredictedBox(const SignatureState& state, BoundingBox* box) const override;
+  // The bounding box of the gate ellipse's projection on the centre plane: predicted centre
+  // +- sqrt(gate_chi2 * S_xx), +- sqrt(gate_chi2 * S_yy), S = L L' the factored innovation
+  // covariance the gate uses, widened by a relative 1e-9 for rounding. False unless `predicted`
+  // holds a prediction for `frame` (Compare would predict it first) or the box is not finite.
+  bool GateRegion(const SignatureState& predicted, const FrameContext& frame,
+                  BoundingBox* region) const override;
   NumericalHealth health() const override { return health_; }
 
   const PixelEkfOptions& options() const { return options_; }

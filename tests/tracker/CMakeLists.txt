@@ -3,6 +3,7 @@ skytrack_add_test(test_tracker
     pixel_ekf_test.cc
     geo_ekf_test.cc
     ssd_fuser_test.cc
+    fuser_test.cc
     greedy_test.cc
     sequence_test.cc
     configurations_test.cc

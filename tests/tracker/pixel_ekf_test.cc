@@ -3,6 +3,7 @@
 #include "tracker/pixel_ekf.h"
 
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -188,6 +189,115 @@ TEST(PixelEkf, InvalidOptionsAreRejected) {
   EXPECT_FALSE(opt.IsValid(&err));
   EXPECT_NE(err.find("gate_chi2"), std::string::npos);
   EXPECT_THROW(PixelEkfComparator{opt}, std::invalid_argument);
+}
+
+
+bool CentreIn(const BoundingBox& region, const BoundingBox& box) {
+  const double cx = box.cx_px(), cy = box.cy_px();
+  return cx >= region.x_px && cx <= region.x_px + region.w_px && cy >= region.y_px &&
+         cy <= region.y_px + region.h_px;
+}
+
+// Random filters (random boxes, velocities, a few updates, per-axis noise on and off) and random
+// detections spread around each prediction, many close to the gate boundary: every detection
+// the gate passes has its centre in the gate region, and the region is not trivially the image.
+TEST(PixelEkf, GateRegionContainsEveryDetectionCentreThatPassesTheGate) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u01(0, 1), upos(0, 1920), usize(4, 300);
+  std::normal_distribution<double> n01(0, 1);
+  long in_gate = 0, outside_region = 0, pairs = 0;
+  for (int c = 0; c < 400; ++c) {
+    PixelEkfOptions opt;
+    opt.per_axis_noise = c % 2 == 1;
+    opt.gate_chi2 = c % 3 == 0 ? kChi2Dof4P999 : kChi2Dof4P99;
+    PixelEkfComparator ekf(opt);
+    const double w = usize(rng), h = usize(rng);
+    double cx = upos(rng), cy = upos(rng) * 0.6;
+    const double vx = 30 * n01(rng), vy = 30 * n01(rng);
+    auto st = ekf.Initiate(Obs(cx, cy, w, h), Frame(1));
+    const int updates = static_cast<int>(u01(rng) * 4);
+    int f = 1;
+    for (int k = 0; k < updates; ++k) {
+      f += 1 + static_cast<int>(u01(rng) * 3);
+      cx += vx * 0.1, cy += vy * 0.1;
+      ekf.Predict(*st, Frame(f));
+      st = ekf.Update(*st, Obs(cx + n01(rng), cy + n01(rng), w + n01(rng), h + n01(rng)), Frame(f));
+    }
+    f += 1 + static_cast<int>(u01(rng) * 5);
+    const FrameContext frame = Frame(f);
+    ekf.Predict(*st, frame);
+    BoundingBox region;
+    ASSERT_TRUE(ekf.GateRegion(*st, frame, &region));
+    const auto& s = static_cast<const PixelEkfState&>(*st);
+    for (int d = 0; d < 50; ++d) {
+      // Innovation nu = L y, y random with a norm around the gate radius (0.5 .. 2 of it).
+      Vector4d y(n01(rng), n01(rng), n01(rng), n01(rng));
+      y *= std::sqrt(opt.gate_chi2) * (0.5 + 1.5 * u01(rng)) / y.norm();
+      const Vector4d z = s.z_pred + s.S_factor.L * y;
+      Observation o;
+      o.detection.box = MeasurementToBox(z);
+      const Score sc = ekf.Compare(*st, o, frame);
+      ++pairs;
+      if (sc.in_gate) {
+        ++in_gate;
+        EXPECT_TRUE(CentreIn(region, o.detection.box)) << "case " << c << " det " << d;
+      }
+      if (!CentreIn(region, o.detection.box)) ++outside_region;
+    }
+  }
+  // Both kinds occur: the test is not vacuous and the region is not everything.
+  EXPECT_GT(in_gate, pairs / 5);
+  EXPECT_GT(outside_region, pairs / 20);
+}
+
+// A detection exactly at the gate ellipse's x (and y) extreme, nu = sqrt(chi2 / S_ii) S e_i,
+// lies on the boundary (nu' S^-1 nu = chi2): just inside it passes the gate and is in the region;
+// just outside it fails the gate and is outside the region too (the box is tight).
+TEST(PixelEkf, GateRegionBoundsTheGateEllipseTightlyAtItsBoundary) {
+  PixelEkfComparator ekf;
+  auto st = ekf.Initiate(Obs(400, 300, 30, 60), Frame(1));
+  ekf.Predict(*st, Frame(2));
+  st = ekf.Update(*st, Obs(403, 301, 31, 61), Frame(2));
+  const FrameContext frame = Frame(3);
+  ekf.Predict(*st, frame);
+  const auto& s = static_cast<const PixelEkfState&>(*st);
+  const Matrix4d S = s.S_factor.L * s.S_factor.L.transpose();
+  BoundingBox region;
+  ASSERT_TRUE(ekf.GateRegion(*st, frame, &region));
+  EXPECT_NEAR(region.w_px, 2 * std::sqrt(kChi2Dof4P99 * S(0, 0)), 1e-6);
+  EXPECT_NEAR(region.h_px, 2 * std::sqrt(kChi2Dof4P99 * S(1, 1)), 1e-6);
+  EXPECT_NEAR(region.x_px + 0.5 * region.w_px, s.z_pred(0), 1e-9);
+  for (int axis = 0; axis < 2; ++axis) {
+    for (double sign : {-1.0, 1.0}) {
+      const Vector4d extreme = sign * std::sqrt(kChi2Dof4P99 / S(axis, axis)) * S.col(axis);
+      for (double scale : {1.0 - 1e-7, 1.0, 1.0 + 1e-7}) {
+        Observation o;
+        o.detection.box = MeasurementToBox(s.z_pred + scale * extreme);
+        const Score sc = ekf.Compare(*st, o, frame);
+        const bool in_region = CentreIn(region, o.detection.box);
+        if (sc.in_gate) {
+          EXPECT_TRUE(in_region) << axis << " " << sign << " " << scale;
+        }
+        if (scale < 1) {
+          EXPECT_TRUE(sc.in_gate && in_region) << axis << " " << sign;
+        }
+        if (scale > 1) {
+          EXPECT_FALSE(sc.in_gate || in_region) << axis << " " << sign;
+        }
+      }
+    }
+  }
+}
+
+// No region for a state without a prediction for this frame (Compare would predict it first).
+TEST(PixelEkf, GateRegionNeedsAPredictionForTheFrame) {
+  PixelEkfComparator ekf;
+  auto st = ekf.Initiate(Obs(100, 100, 20, 40), Frame(1));
+  BoundingBox region;
+  EXPECT_FALSE(ekf.GateRegion(*st, Frame(2), &region));
+  ekf.Predict(*st, Frame(2));
+  EXPECT_TRUE(ekf.GateRegion(*st, Frame(2), &region));
+  EXPECT_FALSE(ekf.GateRegion(*st, Frame(3), &region));
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "tracker/gate_index.h"
 #include "tracker/mht/mwis.h"
 
 namespace skytrack::tracker {
@@ -154,6 +155,8 @@ class MhtAssociator final : public Associator {
   mht::MwisSolver solver_;
   mht::MwisResult result_;
   std::vector<int> item_leaf_, item_keys_;
+  DetectionCentreIndex centre_index_;  // this frame's detection centres
+  std::vector<int> in_region_;         // detections in a leaf's gate region
 
   // Statistics.
   long frames_ = 0, trees_created_ = 0, trees_confirmed_ = 0;
@@ -161,6 +164,7 @@ class MhtAssociator final : public Associator {
   double cluster_leaves_max_ = 0;
   int64_t solver_nodes_ = 0;
   long mwis_exact_ = 0, mwis_fallbacks_ = 0, compare_calls_ = 0, non_finite_scores_ = 0;
+  long compare_skipped_ = 0;  // pairs outside the leaf's gate region, not compared
   double solver_ms_total_ = 0, solver_ms_max_ = 0;
 };
 
@@ -206,6 +210,7 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
   const auto& obs = frame.observations;
   const int n_obs = static_cast<int>(obs.size());
   next_leaves_.clear();
+  centre_index_.Build(obs);
   for (Tree& tree : trees_) {
     candidates_.clear();
     bool all_terminated = true;
@@ -218,7 +223,18 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
       }
       all_terminated = false;
       scorer_->Predict(*leaf.state, ctx);
-      for (int j = 0; j < n_obs; ++j) {
+      // With a gate region, only the detections whose centre lies in it can be in the gate
+      // (the others would give in_gate == false, see comparator.h), in detection order.
+      BoundingBox region;
+      const bool has_region = scorer_->GateRegion(*leaf.state, ctx, &region);
+      int n_try = n_obs;
+      if (has_region) {
+        centre_index_.Query(region, &in_region_);
+        n_try = static_cast<int>(in_region_.size());
+        compare_skipped_ += n_obs - n_try;
+      }
+      for (int k = 0; k < n_try; ++k) {
+        const int j = has_region ? in_region_[k] : k;
         const Score s = scorer_->Compare(*leaf.state, obs[j], ctx);
         ++compare_calls_;
         if (!s.in_gate) continue;
@@ -648,6 +664,7 @@ std::map<std::string, double> MhtAssociator::Stats() const {
   s["solver_ms_total"] = solver_ms_total_;
   s["solver_ms_max"] = solver_ms_max_;
   s["compare_calls"] = static_cast<double>(compare_calls_);
+  s["compare_skipped"] = static_cast<double>(compare_skipped_);
   s["non_finite_scores"] = static_cast<double>(non_finite_scores_);
   const NumericalHealth h = scorer_->health();
   s["non_positive_definite"] = static_cast<double>(h.non_positive_definite);

@@ -82,15 +82,19 @@ struct MhtOptions {
 
 // The MHT associator. `scorer` is the (usually fused) signature comparator; throws
 // std::invalid_argument when the options are invalid or scorer is null. Every leaf is compared
-// with every detection of the frame (the comparator interface has no gate region to index
-// detections by; the fuser skips its visual children outside the kinematic gate). Finish() may
+// with every detection of the frame whose centre lies in the leaf's gate region
+// (SignatureComparator::GateRegion, found through a per-frame index of detection centres sorted
+// by x), or with every detection when the comparator gives no region; the pairs left out are
+// exactly pairs the comparator would put outside its gate, so the output is the same either way
+// (the fuser also skips its visual children outside the kinematic gate). Finish() may
 // be called more than once (same rows); ProcessFrame after Finish throws std::logic_error. Output ids are tree ids
 // (1-based, in order of creation, stable across frames). Finish() returns, for every tree that
 // was ever confirmed, the boxes of its final best path (the detections it took; see
 // output_missed_frames). Stats(): "frames", "trees" (alive now), "trees_created",
 // "trees_confirmed", "hypotheses_mean" / "hypotheses_max" (leaves per frame), "clusters_mean",
 // "clusters_max", "cluster_leaves_max", "mwis_exact", "mwis_fallbacks" (clusters solved exactly
-// / approximately), "solver_ms_total", "solver_ms_max", "compare_calls", "non_finite_scores",
+// / approximately), "solver_ms_total", "solver_ms_max", "compare_calls" (Compare calls made),
+// "compare_skipped" (leaf-detection pairs outside the gate region, not compared), "non_finite_scores",
 // the comparator's health ("non_positive_definite", "non_finite") and its Counters().
 std::unique_ptr<Associator> MakeMhtAssociator(const MhtOptions& options,
                                               std::unique_ptr<SignatureComparator> scorer);

@@ -1,2 +1,3 @@
 skytrack_add_test(test_tracker_mwis SOURCES mwis_test.cc LIBS skytrack_tracker_mht)
 skytrack_add_test(test_tracker_mht SOURCES mht_test.cc LIBS skytrack_tracker)
+skytrack_add_test(test_tracker_gate_region SOURCES gate_region_test.cc LIBS skytrack_tracker)
