@@ -31,7 +31,8 @@ struct GreedyOptions {
 
 // Throws std::invalid_argument when the options are invalid or scorer is null.
 // Stats(): "frames", "tracks_started", "tracks_output", "tracks_alive", "detections",
-// "assignments", "gated_pairs", "compare_calls", "ekf_non_pd", "ekf_non_finite" and the
+// "assignments", "gated_pairs", "compare_calls" (made), "compare_skipped"
+// (outside the scorer's GateRegion), "ekf_non_pd", "ekf_non_finite" and the
 // comparator's Counters().
 std::unique_ptr<Associator> MakeGreedyAssociator(const GreedyOptions& options,
                                                  std::unique_ptr<SignatureComparator> scorer);
