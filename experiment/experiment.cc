@@ -37,7 +37,7 @@ std::vector<std::string> RequestedTrackers(const RunOptions& options) {
     if (!found) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw InputError(SourceLocation{"--trackers", 0, 0}, "tracker", name,
+      throw InputError(SourceLocation{}, "--trackers", name,
                        "unknown tracker configuration; valid names: " + list);
     }
   }
