@@ -1,1 +1,1 @@
-skytrack_add_test(test_experiment SOURCES experiment_test.cc LIBS skytrack_experiment skytrack_eval)
+skytrack_add_test(test_experiment SOURCES experiment_test.cc LIBS skytrack_experiment skytrack_eval skytrack_core)
