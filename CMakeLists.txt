@@ -11,6 +11,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 
 option(SKYTRACK_USE_CCACHE "Compile through ccache when it is installed" ON)
 option(SKYTRACK_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -37,7 +38,12 @@ set(SKYTRACK_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference CACHE
 
 # Third-party dependencies, all Debian 12 packages installed by tools/install-deps.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(yaml-cpp REQUIRED)
+# libyaml (the reference YAML parser, fuzzed upstream) behind core/yaml.h.
+find_path(LIBYAML_INCLUDE_DIR yaml.h REQUIRED)
+find_library(LIBYAML_LIBRARY yaml REQUIRED)
+add_library(skytrack_libyaml INTERFACE)
+target_include_directories(skytrack_libyaml SYSTEM INTERFACE ${LIBYAML_INCLUDE_DIR})
+target_link_libraries(skytrack_libyaml INTERFACE ${LIBYAML_LIBRARY})
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
@@ -66,6 +72,9 @@ add_subdirectory(eval)
 add_subdirectory(experiment)
 add_subdirectory(app)
 add_subdirectory(tools)
+
+# `cmake --install build`: the command and the meshes a scenario without assets_dir falls back on.
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skytrack/scenes)
 
 if(SKYTRACK_BUILD_TESTS)
   enable_testing()

@@ -1,8 +1,10 @@
-# core: value types, errors, MOTChallenge I/O. Depends on nothing but the standard library.
+# core: value types, errors, MOTChallenge I/O, the strict YAML reader. Depends on the standard
+# library and (privately, behind core/yaml.h) libyaml.
 add_library(skytrack_core
   error.cc
   types.cc
   mot_io.cc
+  yaml.cc
 )
 target_include_directories(skytrack_core PUBLIC ${SKYTRACK_ROOT})
-target_link_libraries(skytrack_core PRIVATE skytrack_warnings)
+target_link_libraries(skytrack_core PRIVATE skytrack_libyaml skytrack_warnings)

@@ -31,8 +31,15 @@ using MarkMap = std::map<std::string, std::pair<int, int>>;
 
 // Fills what the file left to be worked out: the name (stem of source_name), each entity's speed
 // and mesh by kind, each occluder's mesh by kind, and assets_dir as an absolute, normalised path
-// (relative ones are taken from base_dir).
-void Resolve(Scenario* scenario, const std::string& source_name, const std::string& base_dir);
+// (relative ones are taken from base_dir). When the file did not give assets_dir and the default
+// "../scenes" is not a folder there, the project's own scenes folder (ProjectScenesDir) is used.
+void Resolve(Scenario* scenario, const std::string& source_name, const std::string& base_dir,
+             bool assets_dir_given);
+
+// The project's scenes folder, the first that is a folder of: $SKYTRACK_SCENES_DIR, the source
+// tree's scenes/ (SKYTRACK_SOURCE_SCENES_DIR, compiled in), the installed
+// share/skytrack/scenes (SKYTRACK_INSTALLED_SCENES_DIR). nullopt when none is.
+std::optional<std::string> ProjectScenesDir();
 
 // Every range in schema.h, then the consistency, reference and asset rules. Errors point at the
 // value's place in `marks` (or the nearest enclosing key that has one).

@@ -1,21 +1,20 @@
 // Reading scenario YAML into the typed structs: keys, types and presence (ranges and consistency
 // are validate.cc's). Strict: unknown and duplicate keys, wrong types and missing required keys
 // are errors that name the file, line, column and key path.
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <climits>
+#include <cmath>
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
-#include <fstream>
 #include <optional>
-#include <sstream>
+#include <string>
 #include <type_traits>
 #include <vector>
 
 #include "core/error.h"
+#include "core/yaml.h"
 #include "scenario/internal.h"
 #include "scenario/load.h"
 #include "scenario/schema.h"
@@ -55,29 +54,8 @@ bool LooksLikeInteger(const std::string& s) {
   return true;
 }
 
-// How a node shows in a message: scalars as written (quoted ones in quotes), others by shape.
-std::string Shown(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Scalar: {
-      // Long or multi-line text is cut so that the message stays one readable line.
-      std::string text = n.Scalar();
-      const size_t cut = std::min(text.find('\n'), size_t{60});
-      if (cut < text.size()) text = text.substr(0, cut) + "...";
-      return n.Tag() == "!" ? "\"" + text + "\"" : text;
-    }
-    case YAML::NodeType::Sequence:
-      return "[...]";
-    case YAML::NodeType::Map:
-      return "{...}";
-    case YAML::NodeType::Null:
-      return "null";
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "";
-}
-
-bool IsPlainScalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
+using yaml::Node;
+using yaml::Shown;
 
 using internal::IsOptional;
 using internal::IsStdArray;
@@ -88,8 +66,8 @@ class Reader final {
  public:
   Reader(std::string file, internal::MarkMap* marks) : file_(std::move(file)), marks_(marks) {}
 
-  void ReadTop(const YAML::Node& root, Scenario* s) {
-    if (!root.IsMap())
+  void ReadTop(const Node& root, Scenario* s) {
+    if (!root.IsMapping())
       Fail(root, "", Shown(root), "the top level of a scenario must be a map of keys");
     Note(root, "");
     ReadStruct(root, "", *s);
@@ -102,97 +80,84 @@ class Reader final {
     Frame& f = frames_.back();
     f.known.push_back(key);
     const std::string path = schema::Child(f.path, key);
-    for (size_t i = 0; i < f.entries.size(); ++i) {
-      if (f.entries[i].first.Scalar() != key) continue;
+    for (size_t i = 0; i < f.node->entries.size(); ++i) {
+      if (f.node->entries[i].key.scalar != key) continue;
       f.used[i] = true;
-      const YAML::Node child = f.entries[i].second;
-      ReadValue(child, path, value);
+      ReadValue(f.node->entries[i].value, path, value);
       return;
     }
-    if (need == Need::kRequired) Fail(f.node, path, "", "missing required key");
+    if (need == Need::kRequired) Fail(*f.node, path, "", "missing required key");
   }
 
  private:
   struct Frame {
     std::string path;
-    YAML::Node node;
-    std::vector<std::pair<YAML::Node, YAML::Node>> entries;
+    const Node* node = nullptr;  // a mapping; its keys are scalars and distinct (core/yaml.h)
     std::vector<bool> used;
     std::vector<std::string> known;
   };
 
-  [[noreturn]] void Fail(const YAML::Node& at, const std::string& path, const std::string& value,
+  [[noreturn]] void Fail(const Node& at, const std::string& path, const std::string& value,
                          const std::string& rule) const {
-    const YAML::Mark m = at.Mark();
-    SourceLocation where{file_, m.is_null() ? 0 : m.line + 1, m.is_null() ? 0 : m.column + 1};
-    throw InputError(where, path, value, rule);
+    throw InputError(SourceLocation{file_, at.mark.line, at.mark.column}, path, value, rule);
   }
 
-  void Note(const YAML::Node& n, const std::string& path) {
-    const YAML::Mark m = n.Mark();
-    if (!m.is_null()) (*marks_)[path] = {m.line + 1, m.column + 1};
+  void Note(const Node& n, const std::string& path) {
+    if (n.mark.line > 0) (*marks_)[path] = {n.mark.line, n.mark.column};
   }
 
-  // A map: check keys are scalars and unique, read the known ones, reject the rest.
+  // A map: read the known keys, reject the rest (the YAML reader already refused non-scalar and
+  // duplicate keys).
   template <class T>
-  void ReadStruct(const YAML::Node& n, const std::string& path, T& value) {
-    if (!n.IsMap()) Fail(n, path, Shown(n), "must be a map of keys");
+  void ReadStruct(const Node& n, const std::string& path, T& value) {
+    if (!n.IsMapping()) Fail(n, path, Shown(n), "must be a map of keys");
     Frame f;
     f.path = path;
-    f.node = n;
-    for (auto it = n.begin(); it != n.end(); ++it) {
-      const YAML::Node k = it->first;
-      if (!k.IsScalar()) Fail(k, path, Shown(k), "keys must be plain names");
-      for (const auto& e : f.entries)
-        if (e.first.Scalar() == k.Scalar())
-          Fail(k, schema::Child(path, k.Scalar().c_str()), Shown(it->second),
-               "duplicate key (first given on line " + std::to_string(e.first.Mark().line + 1) +
-                   ")");
-      f.entries.emplace_back(k, it->second);
-    }
-    f.used.assign(f.entries.size(), false);
+    f.node = &n;
+    f.used.assign(n.entries.size(), false);
     frames_.push_back(std::move(f));
     schema::Serialize(*this, value);
     Frame done = std::move(frames_.back());
     frames_.pop_back();
-    for (size_t i = 0; i < done.entries.size(); ++i) {
+    for (size_t i = 0; i < n.entries.size(); ++i) {
       if (done.used[i]) continue;
       std::string known;
       for (const auto& k : done.known) known += (known.empty() ? "" : ", ") + k;
-      Fail(done.entries[i].first, schema::Child(path, done.entries[i].first.Scalar().c_str()),
-           Shown(done.entries[i].second), "unknown key (known keys here: " + known + ")");
+      const yaml::Entry& e = n.entries[i];
+      Fail(e.key, schema::Child(path, e.key.scalar.c_str()), Shown(e.value),
+           "unknown key (known keys here: " + known + ")");
     }
   }
 
-  void Read(const YAML::Node& n, const std::string& path, double& v) {
-    if (!IsPlainScalar(n) || !LooksLikeNumber(n.Scalar()))
+  void Read(const Node& n, const std::string& path, double& v) {
+    if (!n.IsPlainScalar() || !LooksLikeNumber(n.scalar))
       Fail(n, path, Shown(n), "must be a number");
     errno = 0;
-    v = std::strtod(n.Scalar().c_str(), nullptr);
+    v = std::strtod(n.scalar.c_str(), nullptr);
     if (errno == ERANGE && std::abs(v) > 1) Fail(n, path, Shown(n), "must be a finite number");
   }
 
-  void Read(const YAML::Node& n, const std::string& path, int& v) {
-    if (!IsPlainScalar(n) || !LooksLikeInteger(n.Scalar()))
+  void Read(const Node& n, const std::string& path, int& v) {
+    if (!n.IsPlainScalar() || !LooksLikeInteger(n.scalar))
       Fail(n, path, Shown(n), "must be an integer");
     errno = 0;
-    const long long x = std::strtoll(n.Scalar().c_str(), nullptr, 10);
+    const long long x = std::strtoll(n.scalar.c_str(), nullptr, 10);
     if (errno == ERANGE || x < INT_MIN || x > INT_MAX)
       Fail(n, path, Shown(n), "must be an integer in [-2147483648, 2147483647]");
     v = static_cast<int>(x);
   }
 
-  void Read(const YAML::Node& n, const std::string& path, uint64_t& v) {
-    if (!IsPlainScalar(n) || !LooksLikeInteger(n.Scalar()) || n.Scalar()[0] == '-')
+  void Read(const Node& n, const std::string& path, uint64_t& v) {
+    if (!n.IsPlainScalar() || !LooksLikeInteger(n.scalar) || n.scalar[0] == '-')
       Fail(n, path, Shown(n), "must be a non-negative integer");
     errno = 0;
-    const unsigned long long x = std::strtoull(n.Scalar().c_str(), nullptr, 10);
+    const unsigned long long x = std::strtoull(n.scalar.c_str(), nullptr, 10);
     if (errno == ERANGE) Fail(n, path, Shown(n), "must be an integer in [0, 18446744073709551615]");
     v = static_cast<uint64_t>(x);
   }
 
-  void Read(const YAML::Node& n, const std::string& path, bool& v) {
-    const std::string s = IsPlainScalar(n) ? n.Scalar() : "";
+  void Read(const Node& n, const std::string& path, bool& v) {
+    const std::string s = n.IsPlainScalar() ? n.scalar : "";
     if (s == "true" || s == "True" || s == "TRUE") {
       v = true;
     } else if (s == "false" || s == "False" || s == "FALSE") {
@@ -202,15 +167,15 @@ class Reader final {
     }
   }
 
-  void Read(const YAML::Node& n, const std::string& path, std::string& v) {
+  void Read(const Node& n, const std::string& path, std::string& v) {
     if (!n.IsScalar()) Fail(n, path, Shown(n), "must be a string");
-    v = n.Scalar();
+    v = n.scalar;
   }
 
   // Dispatch on the value's type: enums, optionals, lists, fixed-size vectors, nested maps,
   // scalars.
   template <class T>
-  void ReadValue(const YAML::Node& n, const std::string& path, T& v) {
+  void ReadValue(const Node& n, const std::string& path, T& v) {
     Note(n, path);
     if constexpr (std::is_enum_v<T>) {
       ReadEnum(n, path, v);
@@ -225,16 +190,16 @@ class Reader final {
     } else if constexpr (IsVector<T>::value) {
       if (!n.IsSequence()) Fail(n, path, Shown(n), "must be a list");
       v.clear();
-      for (size_t i = 0; i < n.size(); ++i) {
+      for (size_t i = 0; i < n.items.size(); ++i) {
         typename T::value_type x{};
-        ReadValue(n[i], schema::Index(path, i), x);
+        ReadValue(n.items[i], schema::Index(path, i), x);
         v.push_back(std::move(x));
       }
     } else if constexpr (IsStdArray<T>::value) {
       const size_t count = std::tuple_size<T>::value;
-      if (!n.IsSequence() || n.size() != count)
+      if (!n.IsSequence() || n.items.size() != count)
         Fail(n, path, Shown(n), "must be a list of " + std::to_string(count) + " numbers");
-      for (size_t i = 0; i < count; ++i) ReadValue(n[i], schema::Index(path, i), v[i]);
+      for (size_t i = 0; i < count; ++i) ReadValue(n.items[i], schema::Index(path, i), v[i]);
     } else if constexpr (std::is_class_v<T> && !std::is_same_v<T, std::string>) {
       ReadStruct(n, path, v);
     } else {
@@ -243,10 +208,10 @@ class Reader final {
   }
 
   template <class E>
-  void ReadEnum(const YAML::Node& n, const std::string& path, E& v) {
+  void ReadEnum(const Node& n, const std::string& path, E& v) {
     if (n.IsScalar()) {
       for (const auto& [value, name] : schema::EnumTable<E>()) {
-        if (n.Scalar() == name) {
+        if (n.scalar == name) {
           v = value;
           return;
         }
@@ -268,7 +233,8 @@ std::string Stem(const std::string& source_name) {
 
 namespace internal {
 
-void Resolve(Scenario* s, const std::string& source_name, const std::string& base_dir) {
+void Resolve(Scenario* s, const std::string& source_name, const std::string& base_dir,
+             bool assets_dir_given) {
   if (s->name.empty()) s->name = Stem(source_name);
   for (EntitySpec& e : s->entities) {
     if (e.speed_mps == 0) e.speed_mps = DefaultSpeed(e.kind);
@@ -280,51 +246,68 @@ void Resolve(Scenario* s, const std::string& source_name, const std::string& bas
   namespace fs = std::filesystem;
   fs::path dir(s->assets_dir.empty() ? "." : s->assets_dir);
   if (dir.is_relative()) dir = fs::absolute(fs::path(base_dir.empty() ? "." : base_dir)) / dir;
+  if (!assets_dir_given) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+      if (const std::optional<std::string> project = ProjectScenesDir()) dir = *project;
+  }
   std::string normal = dir.lexically_normal().string();
   while (normal.size() > 1 && normal.back() == '/') normal.pop_back();
   s->assets_dir = normal;
 }
 
+std::optional<std::string> ProjectScenesDir() {
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("SKYTRACK_SCENES_DIR"); env && *env) candidates.push_back(env);
+#ifdef SKYTRACK_SOURCE_SCENES_DIR
+  candidates.push_back(SKYTRACK_SOURCE_SCENES_DIR);
+#endif
+#ifdef SKYTRACK_INSTALLED_SCENES_DIR
+  candidates.push_back(SKYTRACK_INSTALLED_SCENES_DIR);
+#endif
+  for (const std::string& c : candidates) {
+    std::error_code ec;
+    const std::filesystem::path p = std::filesystem::absolute(c, ec);
+    if (!ec && std::filesystem::is_directory(p, ec)) return p.string();
+  }
+  return std::nullopt;
+}
+
 }  // namespace internal
+
+namespace {
+
+// The reader's limits: 1 MiB of text, 64 levels (a scenario needs 5).
+yaml::ParseLimits ScenarioLimits() {
+  yaml::ParseLimits limits;
+  limits.file_kind = "scenario file";
+  return limits;
+}
+
+}  // namespace
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source_name,
                        const std::string& base_dir) {
-  std::vector<YAML::Node> docs;
-  try {
-    docs = YAML::LoadAll(yaml_text);
-  } catch (const YAML::Exception& e) {
-    const YAML::Mark& m = e.mark;
-    SourceLocation where{source_name, m.is_null() ? 0 : m.line + 1,
-                         m.is_null() ? 0 : m.column + 1};
-    throw InputError(where, "", "", "invalid YAML: " + e.msg);
-  }
-  if (docs.empty())
+  const std::optional<Node> root = yaml::Parse(yaml_text, source_name, ScenarioLimits());
+  if (!root)
     throw InputError(SourceLocation{source_name, 1, 1}, "", "",
                      "the file is empty; a scenario needs at least origin and entities");
-  if (docs.size() > 1) {
-    const YAML::Mark m = docs[1].Mark();
-    throw InputError(SourceLocation{source_name, m.is_null() ? 0 : m.line + 1,
-                                    m.is_null() ? 0 : m.column + 1},
-                     "", "", "a scenario file holds exactly one YAML document");
-  }
   Scenario s;
   internal::MarkMap marks;
   Reader reader(source_name, &marks);
-  reader.ReadTop(docs[0], &s);
+  reader.ReadTop(*root, &s);
   s.source_file = source_name;
-  internal::Resolve(&s, source_name, base_dir);
+  internal::Resolve(&s, source_name, base_dir, marks.count("assets_dir") > 0);
   internal::Validate(s, source_name, marks);
   return s;
 }
 
 Scenario LoadScenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path))
+  std::string text;
+  if (!yaml::ReadFileBounded(path, ScenarioLimits().max_bytes, &text))
     throw InputError(path, "cannot open the scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  return ParseScenario(text.str(), path, parent.empty() ? "." : parent.string());
+  return ParseScenario(text, path, parent.empty() ? "." : parent.string());
 }
 
 void ValidateScenario(const Scenario& scenario) {
