@@ -16,6 +16,7 @@ include(GNUInstallDirs)
 option(SKYTRACK_USE_CCACHE "Compile through ccache when it is installed" ON)
 option(SKYTRACK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SKYTRACK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SKYTRACK_FUZZ "Build only the libFuzzer targets (tests/fuzz, needs clang) and their libraries" OFF)
 
 if(SKYTRACK_USE_CCACHE)
   find_program(CCACHE_PROGRAM ccache)
@@ -62,6 +63,23 @@ foreach(m core imgproc imgcodecs)
 endforeach()
 add_library(skytrack_opencv INTERFACE)
 target_link_libraries(skytrack_opencv INTERFACE opencv_core_imported opencv_imgproc_imported opencv_imgcodecs_imported)
+
+# The fuzz build (tests/fuzz/README.md): the readers' libraries instrumented for libFuzzer, ASan
+# and UBSan, the fuzz targets and their ctest smoke runs; nothing else.
+if(SKYTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SKYTRACK_FUZZ=ON needs clang (libFuzzer): configure a separate build with "
+      "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ (Debian packages clang-14 and "
+      "libclang-rt-14-dev); the compiler here is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(core)
+  add_subdirectory(scenario)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(core)
 add_subdirectory(geometry)
