@@ -83,8 +83,10 @@ void AppendUtf8(uint32_t cp, std::string* out) {
   }
 }
 
-// A double-quoted YAML string: \" \\ \n \t \r \b, other control characters, U+0080..U+00A0 and
-// the byte-order mark as \xXX / \uXXXX; everything else as UTF-8.
+// A double-quoted YAML string: \" \\ \n \t \r \b, and as \xXX / \uXXXX every code point a YAML 1.1
+// reader would not take back as written: other control characters, DEL, U+0080..U+00A0, the
+// line and paragraph separators U+2028 / U+2029 (line breaks in YAML 1.1), the byte-order mark
+// and U+FFFE / U+FFFF. Everything else as UTF-8.
 std::string DoubleQuoted(const std::string& s) {
   static const char kHex[] = "0123456789abcdef";
   std::string out = "\"";
@@ -99,7 +101,8 @@ std::string DoubleQuoted(const std::string& s) {
       case '\b': out += "\\b"; continue;
       default: break;
     }
-    if (cp < 0x20 || (cp >= 0x80 && cp <= 0xA0) || cp == 0xFEFF) {
+    if (cp < 0x20 || (cp >= 0x7F && cp <= 0xA0) || cp == 0x2028 || cp == 0x2029 ||
+        cp == 0xFEFF || cp == 0xFFFE || cp == 0xFFFF) {
       const int digits = cp < 0xFF ? 2 : cp < 0xFFFF ? 4 : 8;
       out += digits == 2 ? "\\x" : digits == 4 ? "\\u" : "\\U";
       for (int d = digits - 1; d >= 0; --d) out += kHex[(cp >> (4 * d)) & 0xF];

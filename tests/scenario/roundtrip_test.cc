@@ -187,6 +187,29 @@ TEST_F(RoundTrip, EveryDefaultIsWrittenOut) {
   EXPECT_EQ(EmitScenario(back), text);
 }
 
+// Free text (the name) with every kind of character: escaped where a YAML 1.1 reader would not
+// take it back raw (controls, DEL, NEL, the line separators, U+FFFE), UTF-8 otherwise.
+TEST_F(RoundTrip, AwkwardTextIsEscapedSoThatItReadsBack) {
+  const std::string here = (root_ / "a" / "scenarios").string();
+  const Scenario s = ParseScenario(
+      "origin: {latitude_deg: 1, longitude_deg: 2}\n"
+      "assets_dir: ../../art\n"
+      "name: \"q\\\"b\\\\ t\\tn\\n\\x01\\x7f\\u0085\\u00a0\\u00e9\\u2028\\u2029\\ufeff\\ufffe"
+      "\\U0001F600\\0\"\n"
+      "entities: [{id: a, waypoints: [{position_m: [0, 0]}]}]\n",
+      here + "/text.yaml", here);
+  EXPECT_EQ(s.name, std::string("q\"b\\ t\tn\n\x01\x7f\u0085\u00a0\u00e9\u2028\u2029\ufeff\ufffe"
+                                "\U0001F600") + std::string(1, '\0'));
+  const std::string text = EmitScenario(s);
+  EXPECT_NE(text.find("name: \"q\\\"b\\\\ t\\tn\\n\\x01\\x7f\\x85\\xa0\u00e9\\u2028\\u2029\\ufeff"
+                      "\\ufffe\U0001F600\\x00\"\n"),
+            std::string::npos)
+      << text;
+  const Scenario back = ParseScenario(text, here + "/text.yaml", here);
+  EXPECT_EQ(back, s);
+  EXPECT_EQ(EmitScenario(back), text);
+}
+
 TEST_F(RoundTrip, NumbersAreWrittenInTheShortestExactForm) {
   const std::string here = (root_ / "a" / "scenarios").string();
   Scenario s = ParseScenario(
