@@ -33,7 +33,8 @@ struct Node {
   enum class Kind { kNull, kScalar, kSequence, kMapping };
 
   Kind kind = Kind::kNull;
-  Mark mark;                   // where the node starts ('{', '[', '-' content, first character)
+  Mark mark;  // where it starts: its first character ('{', '[', a quote); a block list's first
+              // '-', a block map's first key; an empty value: just after its key's ':'
   std::string scalar;          // kScalar: the text after unescaping and folding
   bool quoted = false;         // kScalar: written quoted or as a block scalar (| or >)
   std::vector<Node> items;     // kSequence, in file order
