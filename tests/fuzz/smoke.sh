@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # A short fuzzing run, as a ctest test: smoke.sh FUZZER scenario|mot SOURCE_DIR WORK_DIR SECONDS
 # Builds WORK_DIR/corpus from the committed seeds (below), then runs FUZZER on it for SECONDS
-# with a 1 s limit per input. Exit 0 when nothing was found; the finding is in WORK_DIR otherwise.
+# with a 5 s limit per input (instrumented, on a possibly busy machine: a scheduler stall must not
+# read as a hang; uninstrumented parses take milliseconds). Exit 0 when nothing was found; the
+# finding is in WORK_DIR otherwise.
 set -euo pipefail
 fuzzer=$1 kind=$2 src=$3 work=$4 seconds=$5
 corpus=$work/corpus
@@ -25,4 +27,4 @@ case $kind in
 esac
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$src/tests/fuzz/ubsan.supp"
 cd "$work"
-exec "$fuzzer" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 "$corpus"
+exec "$fuzzer" -max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 -print_final_stats=1 "$corpus"
