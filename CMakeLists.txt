@@ -11,10 +11,12 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 
 option(SKYTRACK_USE_CCACHE "Compile through ccache when it is installed" ON)
 option(SKYTRACK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SKYTRACK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SKYTRACK_FUZZ "Build only the libFuzzer targets (tests/fuzz, needs clang) and their libraries" OFF)
 
 if(SKYTRACK_USE_CCACHE)
   find_program(CCACHE_PROGRAM ccache)
@@ -37,7 +39,12 @@ set(SKYTRACK_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference CACHE
 
 # Third-party dependencies, all Debian 12 packages installed by tools/install-deps.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(yaml-cpp REQUIRED)
+# libyaml (the reference YAML parser, fuzzed upstream) behind core/yaml.h.
+find_path(LIBYAML_INCLUDE_DIR yaml.h REQUIRED)
+find_library(LIBYAML_LIBRARY yaml REQUIRED)
+add_library(skytrack_libyaml INTERFACE)
+target_include_directories(skytrack_libyaml SYSTEM INTERFACE ${LIBYAML_INCLUDE_DIR})
+target_link_libraries(skytrack_libyaml INTERFACE ${LIBYAML_LIBRARY})
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
@@ -57,6 +64,23 @@ endforeach()
 add_library(skytrack_opencv INTERFACE)
 target_link_libraries(skytrack_opencv INTERFACE opencv_core_imported opencv_imgproc_imported opencv_imgcodecs_imported)
 
+# The fuzz build (tests/fuzz/README.md): the readers' libraries instrumented for libFuzzer, ASan
+# and UBSan, the fuzz targets and their ctest smoke runs; nothing else.
+if(SKYTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SKYTRACK_FUZZ=ON needs clang (libFuzzer): configure a separate build with "
+      "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ (Debian packages clang-14 and "
+      "libclang-rt-14-dev); the compiler here is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(core)
+  add_subdirectory(scenario)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(scenario)
@@ -66,6 +90,9 @@ add_subdirectory(eval)
 add_subdirectory(experiment)
 add_subdirectory(app)
 add_subdirectory(tools)
+
+# `cmake --install build`: the command and the meshes a scenario without assets_dir falls back on.
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skytrack/scenes)
 
 if(SKYTRACK_BUILD_TESTS)
   enable_testing()
