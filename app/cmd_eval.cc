@@ -9,6 +9,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/mot_io.h"
 #include "eval/evaluate.h"
 
@@ -66,10 +67,7 @@ std::vector<eval::SequenceMetrics> EvaluateDirectories(const std::string& gt_dir
 }
 
 void WriteJson(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path, "--json: cannot open file for writing");
-  out << j.dump(2) << '\n';
-  if (!out) throw InputError(path, "--json: write failed");
+  WriteFileAtomically(path, j.dump(2) + "\n");
 }
 
 void RunEval(const EvalOptions& o) {

@@ -4,10 +4,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/mot_io.h"
 #include "experiment/experiment.h"
 #include "scenario/load.h"
 #include "tracker/configurations.h"
@@ -46,67 +48,43 @@ struct RegressArgs {
   std::string out = "runs/regress";
   bool update = false;
   int width = 0, height = 0;
-  double margin = 0.02;
+  double margin = -1;  // < 0: not given
 };
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open baseline file");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, std::string("baseline is not valid JSON: ") + e.what());
-  }
-}
-
 void RegressCommand(const RegressArgs& a) {
-  namespace fs = std::filesystem;
-  nlohmann::json baseline;
-  int width = a.width, height = a.height;
-  if (!a.update) {
-    baseline = ReadJson(a.baseline);
-    for (const char* key : {"margin", "width_px", "height_px", "scenarios"})
-      if (!baseline.contains(key))
-        throw InputError(SourceLocation{a.baseline, 0, 0}, key, "", "required key missing from the baseline");
-    width = baseline["width_px"].get<int>();
-    height = baseline["height_px"].get<int>();
-  } else {
-    if (width <= 0 || height <= 0)
-      throw InputError("skytrack regress", "--update needs --width and --height (the reduced resolution to record)");
-    baseline = {{"margin", a.margin}, {"width_px", width}, {"height_px", height},
-                {"scenarios", nlohmann::json::object()}};
-  }
-  std::vector<experiment::RegressionFailure> failures;
-  for (const std::string& path : a.scenarios) {
-    const scenario::Scenario s = scenario::LoadScenario(path);
-    experiment::RunOptions o;
-    o.width_px = width;
-    o.height_px = height;
-    const auto report = experiment::RunScenario(s, o, (fs::path(a.out) / s.name).string());
-    experiment::PrintScoreTable(std::cout, report);
-    if (a.update) {
-      baseline["scenarios"][report.scenario_name] = experiment::BaselineEntry(report);
-    } else {
-      auto f = experiment::CompareToBaseline(report, baseline);
-      failures.insert(failures.end(), f.begin(), f.end());
-    }
-  }
+  std::vector<scenario::Scenario> scenarios;
+  for (const std::string& path : a.scenarios) scenarios.push_back(scenario::LoadScenario(path));
+  experiment::RegressOptions o;
+  o.baseline_path = a.baseline;
+  o.out_dir = a.out;
+  o.update = a.update;
+  if (a.width > 0) o.width_px = a.width;
+  if (a.height > 0) o.height_px = a.height;
+  if (a.margin >= 0) o.margin = a.margin;
+  if (!a.update && (o.width_px || o.height_px || o.margin))
+    throw InputError("skytrack regress", "--width, --height and --margin are only for --update "
+                                         "(a check runs at the baseline's own resolution)");
+  const experiment::RegressResult r = experiment::Regress(scenarios, o);
+  for (const auto& report : r.reports) experiment::PrintScoreTable(std::cout, report);
+  for (const auto& [scenario, configuration] : r.not_in_baseline)
+    std::cout << "regress: " << scenario << ": " << configuration
+              << ": not in baseline (not checked; add it with --update)\n";
   if (a.update) {
-    std::ofstream out(a.baseline, std::ios::binary);
-    if (!out) throw InputError(a.baseline, "cannot open baseline file for writing");
-    out << baseline.dump(2) << '\n';
-    std::cout << "regress: baseline rewritten: " << a.baseline << '\n';
+    std::cout << "regress: baseline written: " << a.baseline << '\n';
     return;
   }
-  if (failures.empty()) {
-    std::cout << "regress: every score within " << baseline["margin"].get<double>()
+  if (r.failures.empty()) {
+    std::cout << "regress: every score within " << r.baseline["margin"].get<double>()
               << " of its baseline\n";
     return;
   }
-  for (const auto& f : failures)
-    std::cerr << "regress: " << f.scenario << ": " << f.configuration << ": " << f.metric << ": "
-              << f.message << '\n';
-  throw CLI::RuntimeError("regress: " + std::to_string(failures.size()) + " score(s) regressed", 1);
+  for (const auto& f : r.failures) {
+    std::cerr << "regress: " << f.scenario << ": ";
+    if (!f.configuration.empty()) std::cerr << f.configuration << ": ";
+    if (!f.metric.empty()) std::cerr << f.metric << ": ";
+    std::cerr << f.message << '\n';
+  }
+  throw CLI::RuntimeError("regress: " + std::to_string(r.failures.size()) + " failure(s)", 1);
 }
 
 }  // namespace
@@ -121,26 +99,37 @@ void AddRunCommand(CLI::App& app) {
                   "Comma-separated configurations (default: all registered)")
       ->delimiter(',');
   run->add_option("--out", args->out, "Output folder (sequence/, tracks/, scores.json, "
-                                      "timings.json, scenario.resolved.yaml)")
+                                      "timings.json, scenario.resolved.yaml, and run.json last: "
+                                      "a folder without it is incomplete; docs/file-layouts.md)")
       ->required();
-  run->add_option("--width", args->width, "Override the image width (px)");
-  run->add_option("--height", args->height, "Override the image height (px)");
-  run->add_option("--frames", args->frames, "Simulate only the first N frames");
-  run->add_option("--seed", args->seed, "Override the scenario seed");
+  run->add_option("--width", args->width, "Override the image width (px)")->check(IntegerIn(16, 8192));
+  run->add_option("--height", args->height, "Override the image height (px)")->check(IntegerIn(16, 8192));
+  run->add_option("--frames", args->frames, "Simulate only the first N frames")
+      ->check(IntegerIn(1, kMaxSequenceFrames));
+  run->add_option("--seed", args->seed, "Override the scenario seed")
+      ->check(IntegerIn(0, std::numeric_limits<long long>::max()));
   run->callback([args] { RunCommand(*args); });
 
   auto rargs = std::make_shared<RegressArgs>();
   CLI::App* reg = app.add_subcommand(
-      "regress", "Scenario regression: run scenarios end to end at the baseline's reduced "
-                 "resolution and fail (exit 1) when a score falls more than the baseline's "
-                 "margin below its baseline; --update rewrites the baseline from a fresh run");
+      "regress", "Scenario regression: run each scenario's baseline configurations end to end "
+                 "at the baseline's reduced resolution and fail (exit 1) when a score falls more "
+                 "than the baseline's margin below its baseline; a registered configuration the "
+                 "baseline lacks is reported as not in baseline. --update runs every registered "
+                 "configuration and writes its scores into the baseline, keeping other entries");
   reg->add_option("scenarios", rargs->scenarios, "Scenario YAML files")->required();
   reg->add_option("--baseline", rargs->baseline, "Baseline JSON file")->required();
   reg->add_option("--out", rargs->out, "Folder for the runs' outputs")->capture_default_str();
-  reg->add_flag("--update", rargs->update, "Rewrite the baseline from this run");
-  reg->add_option("--width", rargs->width, "With --update: image width to record");
-  reg->add_option("--height", rargs->height, "With --update: image height to record");
-  reg->add_option("--margin", rargs->margin, "With --update: allowed drop below baseline")->capture_default_str();
+  reg->add_flag("--update", rargs->update, "Write this run's scores into the baseline");
+  reg->add_option("--width", rargs->width,
+                  "With --update: image width to record (required for a new baseline)")
+      ->check(IntegerIn(16, 8192));
+  reg->add_option("--height", rargs->height,
+                  "With --update: image height to record (required for a new baseline)")
+      ->check(IntegerIn(16, 8192));
+  reg->add_option("--margin", rargs->margin,
+                  "With --update: allowed drop below baseline (default: the file's, else 0.02)")
+      ->check(NumberIn(0, 1));
   reg->callback([rargs] { RegressCommand(*rargs); });
 }
 

@@ -3,11 +3,13 @@
 // Writes a MOTChallenge sequence directory (DESIGN.md) from a scenario file.
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <string>
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/mot_io.h"
 #include "scenario/load.h"
 #include "sim/pipeline/simulator.h"
 
@@ -61,17 +63,17 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--out", args->out_dir, "sequence directory to write (created if needed)")
       ->required();
   cmd->add_option("--seed", args->seed, "random seed (replaces the scenario's seed)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(IntegerIn(0, std::numeric_limits<int64_t>::max()));
   cmd->add_option("--frames", args->frames, "number of frames (replaces frame_count)")
-      ->check(CLI::PositiveNumber);
+      ->check(IntegerIn(1, kMaxSequenceFrames));
   cmd->add_flag("--no-images", args->no_images,
                 "skip the colour pass and the JPEGs (truth, detections and metadata still written)");
   cmd->add_option("--renderer", args->renderer, "rendering backend: osmesa (default) or egl")
       ->check(CLI::IsMember({"osmesa", "egl"}));
   cmd->add_option("--width", args->width_px, "image width in pixels (replaces image.width_px)")
-      ->check(CLI::Range(16, 8192));
+      ->check(IntegerIn(16, 8192));
   cmd->add_option("--height", args->height_px, "image height in pixels (replaces image.height_px)")
-      ->check(CLI::Range(16, 8192));
+      ->check(IntegerIn(16, 8192));
   cmd->callback([args] { RunSimulate(*args); });
 }
 

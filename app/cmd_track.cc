@@ -8,6 +8,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/mot_io.h"
 #include "tracker/configurations.h"
 
@@ -36,13 +37,13 @@ void RunTrackCommand(const TrackArgs& args) {
   if (out.empty()) out = (fs::path(args.sequence) / "tracks" / (args.tracker + ".txt")).string();
   if (out == "-") {
     WriteTracks(std::cout, run.tracks);
-    std::cout.flush();
+    CheckStreamWritten(std::cout, "stdout");
   } else {
     const fs::path parent = fs::path(out).parent_path();
     std::error_code ec;
     if (!parent.empty()) fs::create_directories(parent, ec);
     if (ec) throw InputError(out, "cannot create folder " + parent.string() + ": " + ec.message());
-    WriteTracks(out, run.tracks);
+    WriteTracks(out, run.tracks);  // whole or not at all; a failed write throws naming `out`
   }
 
   // Counters and timing on stderr (timing never goes into the tracks file).

@@ -15,4 +15,10 @@ void AddRunCommand(CLI::App& app);        // cmd_run.cc      (end to end)
 // True when standard error is a terminal: long work shows progress only then.
 bool ProgressWanted();
 
+// Validators for numeric options with a readable rule; CLI11 then prints
+//   --frames: 0: must be an integer in [1, 1000000]
+// and the command exits 2. IntegerIn accepts decimal integers only (no "1e3", no "5.0").
+CLI::Validator IntegerIn(long long lo, long long hi);
+CLI::Validator NumberIn(double lo, double hi);
+
 }  // namespace skytrack::app

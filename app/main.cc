@@ -1,10 +1,15 @@
 // skytrack: the front door. Parses the command line and dispatches to a subcommand.
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <unistd.h>
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/file_io.h"
 
 #ifndef SKYTRACK_VERSION
 #define SKYTRACK_VERSION "unknown"
@@ -12,6 +17,35 @@
 
 namespace skytrack::app {
 bool ProgressWanted() { return isatty(fileno(stderr)) != 0; }
+
+CLI::Validator IntegerIn(long long lo, long long hi) {
+  const std::string rule = "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, rule](std::string& in) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        const long long v = std::strtoll(in.c_str(), &end, 10);
+        if (in.empty() || end != in.c_str() + in.size() || errno == ERANGE || v < lo || v > hi)
+          return in + ": " + rule;
+        return "";
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+CLI::Validator NumberIn(double lo, double hi) {
+  std::ostringstream r;
+  r << "[" << lo << ", " << hi << "]";
+  const std::string range = r.str();
+  return CLI::Validator(
+      [lo, hi, range](std::string& in) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(in.c_str(), &end);
+        if (in.empty() || end != in.c_str() + in.size() || !std::isfinite(v) || v < lo || v > hi)
+          return in + ": must be a number in " + range;
+        return "";
+      },
+      "NUMBER in " + range);
+}
 }  // namespace skytrack::app
 
 int main(int argc, char** argv) {
@@ -27,6 +61,8 @@ int main(int argc, char** argv) {
   app::AddRunCommand(app);
   try {
     app.parse(argc, argv);
+    // A command's table or rows on stdout that could not be written are lost output.
+    CheckStreamWritten(std::cout, "standard output");
   } catch (const CLI::RuntimeError& e) {
     // A command's own failure with a chosen exit code (e.g. a scenario regression).
     std::cerr << e.what() << '\n';

@@ -12,20 +12,16 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 
 namespace skytrack {
 namespace {
 
 std::ifstream OpenIn(const std::string& path) {
+  CheckReadableFile(path);  // a folder opens as an empty stream: refuse it by name
   std::ifstream in(path);
   if (!in) throw InputError(path, "cannot open file for reading");
   return in;
-}
-
-std::ofstream OpenOut(const std::string& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path, "cannot open file for writing");
-  return out;
 }
 
 std::string Trim(const std::string& s) {
@@ -67,11 +63,28 @@ double ParseDouble(const LineContext& ctx, const std::string& field, const std::
   return v;
 }
 
+// An integer in [lo, hi], range-checked as a double before the conversion (an out-of-range
+// float-to-integer cast is undefined behaviour). Accepts "12", "12.0" and "1.2e1".
+int64_t ParseInteger(const LineContext& ctx, const std::string& field, const std::string& text,
+                     double lo, double hi, const char* range_rule) {
+  const double v = ParseDouble(ctx, field, text);
+  if (v != std::floor(v)) throw InputError({ctx.file, ctx.line, 0}, field, text, "must be an integer");
+  if (v < lo || v > hi) throw InputError({ctx.file, ctx.line, 0}, field, text, range_rule);
+  return static_cast<int64_t>(v);
+}
+
 int ParseInt(const LineContext& ctx, const std::string& field, const std::string& text) {
-  double v = ParseDouble(ctx, field, text);
-  if (v != std::floor(v) || std::fabs(v) > 2e9)
-    throw InputError({ctx.file, ctx.line, 0}, field, text, "must be an integer");
-  return static_cast<int>(v);
+  return static_cast<int>(ParseInteger(ctx, field, text, -2e9, 2e9,
+                                       "must be an integer between -2000000000 and 2000000000"));
+}
+
+// A line read by std::getline that hit the end of the input before its newline: the file was
+// cut part-way (every row of a MOTChallenge text file ends with a newline).
+void CheckLineEnded(std::istream& in, const std::string& line, const std::string& name, int line_no) {
+  if (in.eof() && !Trim(line).empty())
+    throw InputError({name, line_no, 0}, "line", "",
+                     "last line has no newline: the file looks cut part-way (every row must end "
+                     "with a newline)");
 }
 
 // Common part of every MOT row: frame, id, box. Validates column count and value ranges.
@@ -82,6 +95,7 @@ void ForEachRow(std::istream& in, const std::string& name, size_t min_cols, size
   while (std::getline(in, line)) {
     ++line_no;
     if (Trim(line).empty()) continue;
+    CheckLineEnded(in, line, name, line_no);
     auto f = SplitFields(line, ',');
     LineContext ctx{name, line_no};
     if (f.size() < min_cols || f.size() > max_cols) {
@@ -214,16 +228,19 @@ void WriteTracks(std::ostream& out, const std::vector<TrackBox>& rows) {
   }
 }
 void WriteGroundTruth(const std::string& path, const std::vector<GroundTruthBox>& rows) {
-  auto out = OpenOut(path);
+  std::ostringstream out;
   WriteGroundTruth(out, rows);
+  WriteFileAtomically(path, out.str());
 }
 void WriteDetections(const std::string& path, const std::vector<Detection>& rows) {
-  auto out = OpenOut(path);
+  std::ostringstream out;
   WriteDetections(out, rows);
+  WriteFileAtomically(path, out.str());
 }
 void WriteTracks(const std::string& path, const std::vector<TrackBox>& rows) {
-  auto out = OpenOut(path);
+  std::ostringstream out;
   WriteTracks(out, rows);
+  WriteFileAtomically(path, out.str());
 }
 
 SequenceInfo ReadSequenceInfo(const std::string& path) {
@@ -261,22 +278,30 @@ SequenceInfo ReadSequenceInfo(const std::string& path) {
     LineContext ctx{path, v->second};
     return ParseDouble(ctx, key, v->first);
   };
+  auto integer = [&](const char* key, bool required, double hi, const std::string& rule) -> int {
+    auto* v = get(key, required);
+    if (!v) return 0;
+    LineContext ctx{path, v->second};
+    return static_cast<int>(ParseInteger(ctx, key, v->first, 0, hi, rule.c_str()));
+  };
   if (auto* v = get("name", false)) info.name = v->first;
   info.frame_rate_hz = num("frameRate", true, 0);
-  info.length_frames = static_cast<int>(num("seqLength", true, 0));
-  info.image_width_px = static_cast<int>(num("imWidth", false, 0));
-  info.image_height_px = static_cast<int>(num("imHeight", false, 0));
+  info.length_frames = integer("seqLength", true, kMaxSequenceFrames,
+                               "must be an integer from 0 to " + std::to_string(kMaxSequenceFrames) +
+                                   " (frames; the limit of mot_io.h)");
+  const std::string size_rule =
+      "must be an integer from 0 to " + std::to_string(kMaxImageSidePx) + " (pixels)";
+  info.image_width_px = integer("imWidth", false, kMaxImageSidePx, size_rule);
+  info.image_height_px = integer("imHeight", false, kMaxImageSidePx, size_rule);
   if (auto* v = get("imDir", false)) info.image_dir = v->first;
   if (auto* v = get("imExt", false)) info.image_ext = v->first;
   if (info.frame_rate_hz <= 0)
     throw InputError({path, kv["frameRate"].second, 0}, "frameRate", kv["frameRate"].first, "must be > 0");
-  if (info.length_frames < 0)
-    throw InputError({path, kv["seqLength"].second, 0}, "seqLength", kv["seqLength"].first, "must be >= 0");
   return info;
 }
 
 void WriteSequenceInfo(const std::string& path, const SequenceInfo& info) {
-  auto out = OpenOut(path);
+  std::ostringstream out;
   out << "[Sequence]\n"
       << "name=" << info.name << '\n'
       << "imDir=" << info.image_dir << '\n'
@@ -285,6 +310,7 @@ void WriteSequenceInfo(const std::string& path, const SequenceInfo& info) {
       << "imWidth=" << info.image_width_px << '\n'
       << "imHeight=" << info.image_height_px << '\n'
       << "imExt=" << info.image_ext << '\n';
+  WriteFileAtomically(path, out.str());
 }
 
 namespace {
@@ -322,13 +348,14 @@ std::string MetadataHeader() {
 }
 
 void WriteMetadata(const std::string& path, const std::vector<FrameMetadata>& rows) {
-  auto out = OpenOut(path);
+  std::ostringstream out;
   out << MetadataHeader() << '\n';
   for (const auto& m : rows) {
     out << m.frame << ',' << m.precision_time_stamp_us;
     for (const auto& f : kMetaFields) out << ',' << FormatNumber(m.*(f.member));
     out << '\n';
   }
+  WriteFileAtomically(path, out.str());
 }
 
 std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
@@ -345,6 +372,7 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_no;
     if (Trim(line).empty()) continue;
+    CheckLineEnded(in, line, path, line_no);
     auto f = SplitFields(line, ',');
     LineContext ctx{path, line_no};
     if (f.size() != ncols)
@@ -353,8 +381,10 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
     FrameMetadata m;
     m.frame = ParseInt(ctx, "frame", f[0]);
     if (m.frame < 1) throw InputError({path, line_no, 0}, "frame", f[0], "must be >= 1");
-    double ts = ParseDouble(ctx, "precision_time_stamp_us", f[1]);
-    m.precision_time_stamp_us = static_cast<int64_t>(ts);
+    // Microseconds since 1970 (MISB ST 0603); +-2^53 keeps every value exact in a double.
+    m.precision_time_stamp_us =
+        ParseInteger(ctx, "precision_time_stamp_us", f[1], -9007199254740992.0, 9007199254740992.0,
+                     "must be an integer between -9007199254740992 and 9007199254740992");
     for (size_t i = 0; i < std::size(kMetaFields); ++i)
       m.*(kMetaFields[i].member) = ParseDouble(ctx, kMetaFields[i].name, f[i + 2]);
     rows.push_back(m);

@@ -15,7 +15,11 @@ namespace skytrack {
 //   det:    7 to 10   frame,-1,x,y,w,h,score[,class[,-1,-1]]   (class defaults to 1)
 //   tracks: 6 to 10   frame,id,x,y,w,h[,conf,...]              (conf defaults to 1)
 // Every line: frame >= 1 integer, id integer, x,y,w,h finite numbers with w,h >= 0.
-// Blank lines are skipped. Rows are returned in file order.
+// Blank lines are skipped. Rows are returned in file order. Every row must end with a newline:
+// a last line without one is an error ("the file looks cut part-way"), so a file cut inside a
+// row is never read as a valid shorter one. (A file cut exactly at a row boundary cannot be told
+// apart from a shorter file; the writers rename complete files into place and a sequence's
+// seqinfo.ini is written last, see docs/file-layouts.md.) A path naming a folder is an error.
 std::vector<GroundTruthBox> ReadGroundTruth(const std::string& path);
 std::vector<Detection> ReadDetections(const std::string& path);
 std::vector<TrackBox> ReadTracks(const std::string& path);
@@ -26,6 +30,8 @@ std::vector<Detection> ParseDetections(std::istream& in, const std::string& name
 std::vector<TrackBox> ParseTracks(std::istream& in, const std::string& name);
 
 // Writers emit the canonical column layouts of DESIGN.md with enough digits to round-trip.
+// The path writers write the file whole or not at all (core/file_io.h WriteFileAtomically) and
+// throw InputError naming the file when it cannot be written.
 void WriteGroundTruth(const std::string& path, const std::vector<GroundTruthBox>& rows);
 void WriteDetections(const std::string& path, const std::vector<Detection>& rows);
 void WriteTracks(const std::string& path, const std::vector<TrackBox>& rows);
@@ -33,13 +39,21 @@ void WriteGroundTruth(std::ostream& out, const std::vector<GroundTruthBox>& rows
 void WriteDetections(std::ostream& out, const std::vector<Detection>& rows);
 void WriteTracks(std::ostream& out, const std::vector<TrackBox>& rows);
 
+// Upper bounds of seqinfo.ini: seqLength at most 1,000,000 frames (9 h at 30 frames/s; the
+// longest MOTChallenge sequence has 3,315), image sides at most 65,535 px (the JPEG limit).
+// Readers size nothing by seqLength before the rows that need it are read.
+inline constexpr int kMaxSequenceFrames = 1000000;
+inline constexpr int kMaxImageSidePx = 65535;
+
 // seqinfo.ini ([Sequence] section; keys name, frameRate, seqLength, imWidth, imHeight, imDir,
-// imExt). Missing required keys or non-numeric values are errors naming file and line.
+// imExt). Missing required keys, non-numeric values, non-integer or out-of-range seqLength,
+// imWidth, imHeight are errors naming file, line, key, value and rule.
 SequenceInfo ReadSequenceInfo(const std::string& path);
 void WriteSequenceInfo(const std::string& path, const SequenceInfo& info);
 
 // metadata.csv: header row of column names (frame first, then the FrameMetadata fields in
-// declaration order), one row per frame.
+// declaration order), one row per frame, each ending with a newline. precision_time_stamp_us is
+// an integer with |value| <= 2^53.
 std::vector<FrameMetadata> ReadMetadata(const std::string& path);
 void WriteMetadata(const std::string& path, const std::vector<FrameMetadata>& rows);
 // The header line of metadata.csv, without newline.

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/mot_io.h"
 #include "eval/evaluate.h"
 #include "scenario/load.h"
@@ -22,10 +24,39 @@ namespace {
 namespace fs = std::filesystem;
 
 void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path.string(), "cannot open file for writing");
-  out << text;
-  if (!out) throw InputError(path.string(), "write failed");
+  WriteFileAtomically(path.string(), text);
+}
+
+// The files a previous run's manifest lists (relative paths inside the run folder only); empty
+// when there is no readable manifest.
+std::vector<std::string> PreviousRunFiles(const fs::path& manifest) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest, ec)) return files;
+  std::ifstream in(manifest);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("files") || !j["files"].is_array()) return files;
+  for (const auto& f : j["files"]) {
+    if (!f.is_string()) continue;
+    const fs::path p = fs::path(f.get<std::string>()).lexically_normal();
+    if (p.empty() || p.is_absolute() || *p.begin() == "..") continue;
+    files.push_back(p.string());
+  }
+  return files;
+}
+
+// Clears what an earlier run left in `out`: the manifest first (so an interrupted rerun is
+// visibly incomplete), then the files it listed and the result files this run will write.
+// The sequence folder is cleared by the simulator itself.
+void RemovePreviousRun(const fs::path& out, const std::vector<std::string>& trackers) {
+  const std::vector<std::string> listed = PreviousRunFiles(out / kRunManifest);
+  RemoveFileIfPresent((out / kRunManifest).string());
+  for (const std::string& f : listed)
+    if (f.rfind("sequence/", 0) != 0) RemoveFileIfPresent((out / f).string());
+  for (const char* f : {"scores.json", "timings.json", "scenario.resolved.yaml"})
+    RemoveFileIfPresent((out / f).string());
+  for (const std::string& name : trackers)
+    RemoveFileIfPresent((out / "tracks" / (name + ".txt")).string());
 }
 
 std::vector<std::string> RequestedTrackers(const RunOptions& options) {
@@ -72,6 +103,7 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   std::error_code ec;
   fs::create_directories(out / "tracks", ec);
   if (ec) throw InputError(out_dir, "cannot create output folder: " + ec.message());
+  RemovePreviousRun(out, trackers);
   const fs::path seq = out / "sequence";
   const sim::SimulateSummary summary = sim::SimulateToDirectory(scenario, sim_options, seq.string());
   WriteText(out / "scenario.resolved.yaml", scenario::EmitScenario(resolved));
@@ -113,6 +145,23 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   for (const auto& r : report.results)
     timings[r.configuration] = {{"tracking_fps", r.tracking_fps}, {"total_fps", r.total_fps}};
   WriteText(out / "timings.json", timings.dump(2) + "\n");
+
+  // Last: the manifest that marks the folder as one complete run.
+  nlohmann::json manifest;
+  manifest["complete"] = true;
+  manifest["scenario"] = resolved.name;
+  manifest["seed"] = resolved.seed;
+  manifest["frames"] = report.frames;
+  manifest["width_px"] = report.width_px;
+  manifest["height_px"] = report.height_px;
+  manifest["configurations"] = trackers;
+  std::vector<std::string> files = {"sequence/seqinfo.ini", "sequence/gt/gt.txt",
+                                    "sequence/det/det.txt", "sequence/metadata.csv",
+                                    "sequence/scenario.resolved.yaml"};
+  for (const std::string& name : trackers) files.push_back("tracks/" + name + ".txt");
+  for (const char* f : {"scores.json", "timings.json", "scenario.resolved.yaml"}) files.push_back(f);
+  manifest["files"] = files;
+  WriteText(out / kRunManifest, manifest.dump(2) + "\n");
   return report;
 }
 
@@ -189,6 +238,133 @@ std::vector<RegressionFailure> CompareToBaseline(const RunReport& report,
     }
   }
   return failures;
+}
+
+namespace {
+
+[[noreturn]] void BadBaseline(const std::string& file, const std::string& key_path,
+                              const nlohmann::json& value, const std::string& rule) {
+  throw InputError(SourceLocation{file, 0, 0}, key_path, value.is_null() ? "" : value.dump(), rule);
+}
+
+bool IsNumber(const nlohmann::json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
+
+}  // namespace
+
+void ValidateBaseline(const nlohmann::json& b, const std::string& file) {
+  if (!b.is_object()) BadBaseline(file, "(top level)", b, "must be a JSON object");
+  for (const auto& [key, value] : b.items())
+    if (key != "margin" && key != "width_px" && key != "height_px" && key != "scenarios")
+      BadBaseline(file, key, nullptr, "unknown key (expected margin, width_px, height_px, scenarios)");
+  for (const char* key : {"margin", "width_px", "height_px", "scenarios"})
+    if (!b.contains(key)) BadBaseline(file, key, nullptr, "required key missing from the baseline");
+  if (!IsNumber(b["margin"]) || b["margin"].get<double>() < 0 || b["margin"].get<double>() > 1)
+    BadBaseline(file, "margin", b["margin"], "must be a number in [0, 1]");
+  for (const char* key : {"width_px", "height_px"})
+    if (!b[key].is_number_integer() || b[key].get<int64_t>() < 16 || b[key].get<int64_t>() > 8192)
+      BadBaseline(file, key, b[key], "must be an integer in [16, 8192]");
+  const nlohmann::json& scenarios = b["scenarios"];
+  if (!scenarios.is_object()) BadBaseline(file, "scenarios", scenarios, "must be an object");
+  for (const auto& [scenario, configs] : scenarios.items()) {
+    const std::string sp = "scenarios." + scenario;
+    if (!configs.is_object()) BadBaseline(file, sp, configs, "must be an object of configurations");
+    for (const auto& [config, metrics] : configs.items()) {
+      const std::string cp = sp + "." + config;
+      if (!metrics.is_object()) BadBaseline(file, cp, metrics, "must be an object of metrics");
+      for (const std::string& m : RegressionMetrics())
+        if (!metrics.contains(m)) BadBaseline(file, cp + "." + m, nullptr, "required metric missing");
+      for (const auto& [metric, value] : metrics.items()) {
+        const auto& known = RegressionMetrics();
+        if (std::find(known.begin(), known.end(), metric) == known.end())
+          BadBaseline(file, cp + "." + metric, nullptr, "unknown metric");
+        if (!IsNumber(value)) BadBaseline(file, cp + "." + metric, value, "must be a number");
+      }
+    }
+  }
+}
+
+nlohmann::json ReadBaseline(const std::string& path) {
+  CheckReadableFile(path);
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open baseline file");
+  nlohmann::json b;
+  try {
+    b = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, std::string("baseline is not valid JSON: ") + e.what());
+  }
+  ValidateBaseline(b, path);
+  return b;
+}
+
+RegressResult Regress(const std::vector<scenario::Scenario>& scenarios, const RegressOptions& o) {
+  RegressResult result;
+  const std::vector<std::string> registered = tracker::ListConfigurations();
+  auto is_registered = [&](const std::string& n) {
+    return std::find(registered.begin(), registered.end(), n) != registered.end();
+  };
+  nlohmann::json& baseline = result.baseline;
+  std::error_code ec;
+  if (!o.update || fs::exists(o.baseline_path, ec)) baseline = ReadBaseline(o.baseline_path);
+  if (o.update) {
+    // A new resolution starts a fresh baseline (scores at two sizes do not mix); else keep it.
+    const bool resized = baseline.is_object() &&
+                         ((o.width_px && *o.width_px != baseline["width_px"].get<int>()) ||
+                          (o.height_px && *o.height_px != baseline["height_px"].get<int>()));
+    if (!baseline.is_object() || resized) {
+      if (!o.width_px || !o.height_px)
+        throw InputError("skytrack regress",
+                         "--update of a new baseline needs --width and --height (the reduced "
+                         "resolution to record)");
+      baseline = {{"margin", o.margin.value_or(0.02)}, {"width_px", *o.width_px},
+                  {"height_px", *o.height_px}, {"scenarios", nlohmann::json::object()}};
+    }
+    if (o.margin) baseline["margin"] = *o.margin;
+    ValidateBaseline(baseline, "skytrack regress --update");
+  }
+  const int width = baseline["width_px"].get<int>(), height = baseline["height_px"].get<int>();
+
+  for (const scenario::Scenario& s : scenarios) {
+    RunOptions run;
+    run.width_px = width;
+    run.height_px = height;
+    run.quiet = o.quiet;
+    const nlohmann::json* entry =
+        baseline["scenarios"].contains(s.name) ? &baseline["scenarios"][s.name] : nullptr;
+    if (o.update) {
+      run.trackers = registered;
+    } else if (!entry) {
+      result.failures.push_back({s.name, "", "", 0, 0,
+                                 "scenario not in the baseline (add it with skytrack regress --update)"});
+      continue;
+    } else {
+      // The baseline's configurations; registered ones it lacks are reported, not failed.
+      for (const auto& [config, metrics] : entry->items()) {
+        if (is_registered(config)) {
+          run.trackers.push_back(config);
+        } else {
+          result.failures.push_back({s.name, config, "", 0, 0,
+                                     "in the baseline but not a registered configuration"});
+        }
+      }
+      for (const std::string& n : registered)
+        if (!entry->contains(n)) result.not_in_baseline.push_back({s.name, n});
+      if (run.trackers.empty()) continue;
+    }
+    RunReport report = RunScenario(s, run, (fs::path(o.out_dir) / s.name).string());
+    if (o.update) {
+      nlohmann::json& kept = baseline["scenarios"][report.scenario_name];
+      if (!kept.is_object()) kept = nlohmann::json::object();
+      const nlohmann::json fresh = BaselineEntry(report);
+      for (const auto& [config, metrics] : fresh.items()) kept[config] = metrics;
+    } else {
+      const auto f = CompareToBaseline(report, baseline);
+      result.failures.insert(result.failures.end(), f.begin(), f.end());
+    }
+    result.reports.push_back(std::move(report));
+  }
+  if (o.update) WriteFileAtomically(o.baseline_path, baseline.dump(2) + "\n");
+  return result;
 }
 
 }  // namespace skytrack::experiment

@@ -36,9 +36,16 @@ struct RunReport {
   std::vector<ConfigurationResult> results;
 };
 
+// The run folder's manifest, written last (docs/file-layouts.md "Run folder").
+inline constexpr const char* kRunManifest = "run.json";
+
 // Simulates `scenario` into OUT/sequence, runs every requested configuration into
 // OUT/tracks/NAME.txt, evaluates, writes OUT/scores.json (deterministic: metrics only),
-// OUT/timings.json (frames/s, which vary run to run) and OUT/scenario.resolved.yaml.
+// OUT/timings.json (frames/s, which vary run to run), OUT/scenario.resolved.yaml and last
+// OUT/run.json, the manifest (scenario, seed, frames, size, configurations, files) that marks
+// the folder complete. Before anything is written, a previous run's run.json is removed first,
+// then the files it lists and this run's result files: a folder without run.json is incomplete.
+// Every file is written whole (temporary name + rename).
 // An unknown tracker name throws InputError listing the valid names before anything runs.
 RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& options,
                       const std::string& out_dir);
@@ -67,5 +74,40 @@ struct RegressionFailure {
 nlohmann::json BaselineEntry(const RunReport& report);
 std::vector<RegressionFailure> CompareToBaseline(const RunReport& report,
                                                  const nlohmann::json& baseline);
+
+// Checks the baseline layout strictly: exactly the four top-level keys, margin a number in
+// [0, 1], width_px/height_px integers in [16, 8192], every configuration holding every
+// RegressionMetrics() value as a finite number and nothing else. Throws InputError
+// "FILE: error: KEY.PATH: VALUE: RULE" (e.g. scenarios.S.mht-ekf.HOTA: "high": must be a number).
+void ValidateBaseline(const nlohmann::json& baseline, const std::string& file);
+// Parses and validates a baseline file (InputError naming the file on any problem).
+nlohmann::json ReadBaseline(const std::string& path);
+
+struct RegressOptions {
+  std::string baseline_path;
+  std::string out_dir = "runs/regress";  // runs go to OUT/SCENARIO_NAME
+  // Rewrite the baseline from this run: every registered configuration of each scenario is run
+  // and its entry replaced; other entries (configurations or scenarios not run) are kept.
+  // Without an existing file, or with a width/height other than the file's (a fresh baseline),
+  // width_px and height_px are required.
+  bool update = false;
+  std::optional<int> width_px, height_px;
+  std::optional<double> margin;          // with update: replaces the margin (default 0.02)
+  bool quiet = false;
+};
+
+struct RegressResult {
+  std::vector<RunReport> reports;        // one per scenario that ran
+  std::vector<RegressionFailure> failures;
+  // Registered configurations the baseline has no entry for (check mode): reported, not run,
+  // not a failure. Pairs of (scenario, configuration).
+  std::vector<std::pair<std::string, std::string>> not_in_baseline;
+  nlohmann::json baseline;               // the baseline checked against, or as written (update)
+};
+
+// The scenario regression. Check mode runs, for each scenario, the configurations its baseline
+// entry holds (at the baseline's resolution) and compares; a scenario missing from the baseline
+// and a baseline configuration that is not registered are failures. Bad baseline: InputError.
+RegressResult Regress(const std::vector<scenario::Scenario>& scenarios, const RegressOptions& options);
 
 }  // namespace skytrack::experiment

@@ -169,6 +169,7 @@ TrackerRun RunTracker(const std::string& name, const std::string& sequence_dir,
   run.tracks = tracker->Finish();
   track += Clock::now() - t3;
   run.stats = tracker->Stats();
+  run.stats["frames_unreadable_image"] = reader.frames_unreadable_image();
   run.frames = reader.num_frames();
   run.read_s = Seconds(read);
   run.track_s = Seconds(track);

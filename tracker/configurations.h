@@ -47,7 +47,8 @@ std::unique_ptr<Associator> MakeTracker(const std::string& name, const SequenceI
 struct TrackerRun {
   std::string configuration;
   std::vector<TrackBox> tracks;          // MOTChallenge rows, sorted by frame then id
-  std::map<std::string, double> stats;   // the associator's counters
+  std::map<std::string, double> stats;   // the associator's counters, plus the reader's
+                                         // frames_unreadable_image (sequence.h)
   int frames = 0;
   double read_s = 0;   // reading detections, images and cutting chips
   double track_s = 0;  // the associator alone (ProcessFrame + Finish)

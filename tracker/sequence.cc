@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/mot_io.h"
 
 namespace skytrack::tracker {
@@ -75,19 +76,33 @@ SequenceReader::SequenceReader(std::string sequence_dir) : dir_(std::move(sequen
   const std::string det = (root / "det" / "det.txt").string();
   if (!fs::exists(det)) throw InputError(det, "missing: a sequence directory needs det/det.txt");
   detections_ = ReadDetections(det);
-  detections_by_frame_.assign(info_.length_frames, {});
+  // Sized by the last frame with a detection, not by seqLength: a huge seqLength costs no memory.
   for (size_t i = 0; i < detections_.size(); ++i) {
     const int f = detections_[i].frame;
     if (f > info_.length_frames)
       throw InputError({det, 0, 0}, "frame", std::to_string(f),
                        "beyond seqLength " + std::to_string(info_.length_frames) +
                            " of seqinfo.ini (detection row " + std::to_string(i + 1) + ")");
+    if (static_cast<size_t>(f) > detections_by_frame_.size()) detections_by_frame_.resize(f);
     detections_by_frame_[f - 1].push_back(static_cast<int>(i));
   }
 
   const std::string meta = (root / "metadata.csv").string();
   if (fs::exists(meta)) {
     std::vector<FrameMetadata> rows = ReadMetadata(meta);
+    // Fewer rows than frames: name the first frame without a row, sizing nothing by seqLength.
+    if (rows.size() < static_cast<size_t>(info_.length_frames)) {
+      std::vector<int> frames;
+      for (const FrameMetadata& m : rows) frames.push_back(m.frame);
+      std::sort(frames.begin(), frames.end());
+      int missing = 1;
+      for (int f : frames) {
+        if (f > missing) break;
+        if (f == missing) ++missing;
+      }
+      throw InputError({meta, 0, 0}, "frame", std::to_string(missing),
+                       "no metadata row (every frame 1..seqLength needs one)");
+    }
     metadata_.assign(info_.length_frames, {});
     std::vector<bool> seen(info_.length_frames, false);
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -108,7 +123,56 @@ SequenceReader::SequenceReader(std::string sequence_dir) : dir_(std::move(sequen
                          "no metadata row (every frame 1..seqLength needs one)");
   }
 
-  has_images_ = fs::is_directory(root / info_.image_dir);
+  // An image folder is optional, but a file in its place is a broken sequence, not "no images".
+  const fs::path images = root / info_.image_dir;
+  std::error_code ec;
+  if (fs::exists(images, ec) && !fs::is_directory(images, ec))
+    throw InputError(images.string(), "imDir of seqinfo.ini names a file, expected the folder "
+                                      "of frame images (remove it to run without images)");
+  has_images_ = fs::is_directory(images, ec);
+}
+
+namespace {
+// True when a .jpg/.jpeg file ends with the JPEG end-of-image marker FF D9 (trailing zero
+// padding allowed). A file cut part-way lacks it; other formats are not checked here.
+bool JpegLooksComplete(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".jpg" && ext != ".jpeg") return true;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  unsigned char tail[64] = {};
+  size_t n = 0;
+  if (std::fseek(f, -static_cast<long>(sizeof tail), SEEK_END) != 0) std::fseek(f, 0, SEEK_SET);
+  n = std::fread(tail, 1, sizeof tail, f);
+  std::fclose(f);
+  while (n > 0 && tail[n - 1] == 0) --n;
+  return n >= 2 && tail[n - 2] == 0xFF && tail[n - 1] == 0xD9;
+}
+}  // namespace
+
+cv::Mat SequenceReader::ReadImage(int frame) const {
+  const std::string path = ImagePath(frame);
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    throw InputError(path, "missing frame image (the image folder exists, so every frame "
+                           "needs its image)");
+  cv::Mat image;
+  const bool complete = JpegLooksComplete(path);
+  if (complete) image = cv::imread(path, cv::IMREAD_COLOR);
+  if (image.empty()) {
+    ++frames_unreadable_image_;
+    std::fprintf(stderr, "warning: %s: %s; frame %d is tracked without image chips\n", path.c_str(),
+                 complete ? "cannot decode image" : "JPEG has no end marker (file cut part-way?)",
+                 frame);
+    return {};
+  }
+  if (image.cols != info_.image_width_px || image.rows != info_.image_height_px)
+    throw InputError(path, "image is " + std::to_string(image.cols) + "x" +
+                               std::to_string(image.rows) + " but seqinfo.ini says " +
+                               std::to_string(info_.image_width_px) + "x" +
+                               std::to_string(info_.image_height_px));
+  return image;
 }
 
 std::string SequenceReader::ImagePath(int frame) const {
@@ -130,20 +194,11 @@ FrameInput SequenceReader::ReadFrame(int frame) const {
   in.context.metadata = metadata_.empty() ? nullptr : &metadata_[frame - 1];
 
   cv::Mat image;
-  const auto& idx = detections_by_frame_[frame - 1];
-  if (has_images_ && !idx.empty()) {
-    const std::string path = ImagePath(frame);
-    if (!fs::exists(path))
-      throw InputError(path, "missing frame image (the image folder exists, so every frame "
-                             "needs its image)");
-    image = cv::imread(path, cv::IMREAD_COLOR);
-    if (image.empty()) throw InputError(path, "cannot decode image");
-    if (image.cols != info_.image_width_px || image.rows != info_.image_height_px)
-      throw InputError(path, "image is " + std::to_string(image.cols) + "x" +
-                                 std::to_string(image.rows) + " but seqinfo.ini says " +
-                                 std::to_string(info_.image_width_px) + "x" +
-                                 std::to_string(info_.image_height_px));
-  }
+  static const std::vector<int> kNone;
+  const auto& idx = static_cast<size_t>(frame) <= detections_by_frame_.size()
+                        ? detections_by_frame_[frame - 1]
+                        : kNone;
+  if (has_images_ && !idx.empty()) image = ReadImage(frame);
   in.observations.reserve(idx.size());
   for (int i : idx) {
     Observation o;

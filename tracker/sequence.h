@@ -4,6 +4,11 @@
 //   SEQ/det/det.txt     required (may be empty): frame,-1,x,y,w,h,score[,class,...]
 //   SEQ/metadata.csv    optional: when present, exactly one row per frame 1..seqLength
 //   SEQ/<imDir>/NNNNNN<imExt>   optional: when the folder exists, every frame's image must too
+//                       (a file where the folder belongs is an error). A frame image that
+//                       cannot be decoded, or a .jpg without its end-of-image marker (cut
+//                       part-way), is not an error: the frame is tracked without chips, a
+//                       one-line warning naming the file goes to stderr and
+//                       frames_unreadable_image() counts it.
 // Frames count from 1. Every frame 1..seqLength gives a FrameInput, with or without detections.
 // Missing or malformed files throw InputError naming the file (and line where known).
 #include <string>
@@ -41,6 +46,8 @@ class SequenceReader final {
   // The frame's input, frame in [1, num_frames()]. Reads and cuts the frame image when the
   // sequence has images. FrameContext::metadata points into this reader (valid while it lives).
   FrameInput ReadFrame(int frame) const;
+  // Frames whose image could not be read so far (each read once per ReadFrame call).
+  int frames_unreadable_image() const { return frames_unreadable_image_; }
 
  private:
   std::string dir_;
@@ -49,6 +56,9 @@ class SequenceReader final {
   std::vector<std::vector<int>> detections_by_frame_;  // indices into detections_, per frame - 1
   std::vector<FrameMetadata> metadata_;
   bool has_images_ = false;
+  mutable int frames_unreadable_image_ = 0;
+
+  cv::Mat ReadImage(int frame) const;  // empty (and counted) when unreadable
 };
 
 }  // namespace skytrack::tracker

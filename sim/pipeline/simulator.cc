@@ -4,6 +4,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <mutex>
 #include <thread>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/mot_io.h"
 #include "geometry/attitude.h"
 #include "geometry/geodesy.h"
@@ -68,6 +70,7 @@ int ClassOf(scenario::EntityKind k) { return k == scenario::EntityKind::kVehicle
 // next. At most `depth` frames wait; Push blocks beyond that. Finish() rethrows a write failure.
 class JpegWriter final {
  public:
+
   JpegWriter(int quality, size_t depth) : quality_(quality), depth_(depth), thread_([this] { Run(); }) {}
   ~JpegWriter() {
     try {
@@ -77,8 +80,8 @@ class JpegWriter final {
   }
   void Push(std::string path, cv::Mat bgr) {
     std::unique_lock<std::mutex> lock(mutex_);
-    space_.wait(lock, [&] { return queue_.size() < depth_ || !error_.empty(); });
-    if (!error_.empty()) throw std::runtime_error(error_);
+    space_.wait(lock, [&] { return queue_.size() < depth_ || error_; });
+    if (error_) std::rethrow_exception(error_);
     queue_.push_back({std::move(path), std::move(bgr)});
     ready_.notify_one();
   }
@@ -89,7 +92,7 @@ class JpegWriter final {
       ready_.notify_one();
     }
     if (thread_.joinable()) thread_.join();
-    if (!error_.empty()) throw std::runtime_error(error_);
+    if (error_) std::rethrow_exception(error_);
   }
 
  private:
@@ -105,14 +108,24 @@ class JpegWriter final {
         queue_.pop_front();
         space_.notify_one();
       }
-      bool ok = false;
+      // Encoded in memory, then written whole (temporary name + rename): a killed run never
+      // leaves a cut JPEG under its final name.
+      std::exception_ptr error;
       try {
-        ok = cv::imwrite(job.first, job.second, params);
-      } catch (const cv::Exception&) {
+        std::vector<uchar> bytes;
+        bool encoded = false;
+        try {
+          encoded = cv::imencode(".jpg", job.second, bytes, params);
+        } catch (const cv::Exception&) {
+        }
+        if (!encoded) throw std::runtime_error("cannot encode JPEG for " + job.first);
+        WriteFileAtomically(job.first, std::string(bytes.begin(), bytes.end()));
+      } catch (...) {
+        error = std::current_exception();
       }
-      if (!ok) {
+      if (error) {
         std::lock_guard<std::mutex> lock(mutex_);
-        error_ = "cannot write " + job.first;
+        error_ = error;
         space_.notify_all();
         return;
       }
@@ -124,7 +137,7 @@ class JpegWriter final {
   std::condition_variable ready_, space_;
   std::deque<std::pair<std::string, cv::Mat>> queue_;
   bool done_ = false;
-  std::string error_;
+  std::exception_ptr error_;  // the writer thread's first failure (e.g. InputError naming the file)
   std::thread thread_;
 };
 
@@ -301,20 +314,32 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
   const scenario::Scenario sc = ApplyOverrides(scenario_in, options);
   Simulator sim(sc, options.write_images, options.backend);
 
-  // Output folders; frame images of an earlier run are removed so img1/ matches this run.
+  // Output folders. A path that should be a folder but is a file is bad input, named.
   const fs::path out(out_dir);
-  std::error_code ec;
-  fs::create_directories(out / "gt", ec);
-  fs::create_directories(out / "det", ec);
-  if (!fs::is_directory(out / "gt") || !fs::is_directory(out / "det"))
-    throw InputError(out_dir, "cannot create the sequence directory");
   const fs::path img = out / "img1";
-  if (fs::is_directory(img))
+  std::error_code ec;
+  for (const fs::path& dir : {out, out / "gt", out / "det", img})
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+      throw InputError(dir.string(), "exists and is not a folder (the sequence directory needs "
+                                     "it as a folder)");
+  // The earlier sequence goes first, seqinfo.ini before everything else: a directory without
+  // seqinfo.ini is an incomplete sequence (docs/file-layouts.md), so an interrupted or failed
+  // run never leaves new files beside old ones that look like one sequence.
+  for (const fs::path& p : {out / "seqinfo.ini", out / "gt" / "gt.txt", out / "det" / "det.txt",
+                            out / "metadata.csv", out / "scenario.resolved.yaml"})
+    RemoveFileIfPresent(p.string());
+  if (fs::is_directory(img, ec))
     for (const auto& entry : fs::directory_iterator(img)) {
       const std::string name = entry.path().filename().string();
-      if (name.size() == 10 && name.substr(6) == ".jpg") fs::remove(entry.path(), ec);
+      if (name.size() == 10 && name.substr(6) == ".jpg") RemoveFileIfPresent(entry.path().string());
     }
+  fs::create_directories(out / "gt", ec);
+  fs::create_directories(out / "det", ec);
   if (options.write_images) fs::create_directories(img, ec);
+  for (const fs::path& dir : {out / "gt", out / "det"})
+    if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "cannot create folder");
+  if (options.write_images && !fs::is_directory(img, ec))
+    throw InputError(img.string(), "cannot create folder");
 
   std::vector<GroundTruthBox> gt;
   std::vector<Detection> det;
@@ -345,15 +370,13 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
   info.image_height_px = sc.image.height_px;
   info.image_dir = "img1";
   info.image_ext = ".jpg";
-  WriteSequenceInfo((out / "seqinfo.ini").string(), info);
+  // Each file whole or not at all (temporary name + rename); seqinfo.ini last, as the marker
+  // that the directory holds one complete sequence.
   WriteGroundTruth((out / "gt" / "gt.txt").string(), gt);
   WriteDetections((out / "det" / "det.txt").string(), det);
   WriteMetadata((out / "metadata.csv").string(), md);
-  {
-    std::ofstream y(out / "scenario.resolved.yaml", std::ios::binary);
-    y << scenario::EmitScenario(sc);
-    if (!y) throw std::runtime_error("cannot write " + (out / "scenario.resolved.yaml").string());
-  }
+  WriteFileAtomically((out / "scenario.resolved.yaml").string(), scenario::EmitScenario(sc));
+  WriteSequenceInfo((out / "seqinfo.ini").string(), info);
 
   SimulateSummary s;
   s.frames = sc.frame_count;

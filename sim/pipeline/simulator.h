@@ -92,8 +92,11 @@ struct SimulateSummary {
 // Simulates the scenario (with overrides) into `out_dir` (created if needed):
 //   seqinfo.ini, img1/000001.jpg... (unless !write_images), gt/gt.txt, det/det.txt,
 //   metadata.csv, scenario.resolved.yaml.
-// Stale frame images of an earlier run in img1/ are removed first. Same scenario and seed give
-// byte-identical files.
+// The files of an earlier sequence there (seqinfo.ini first) and its frame images in img1/ are
+// removed before simulating; every file is written whole (core/file_io.h) and seqinfo.ini last,
+// so a directory with seqinfo.ini holds one complete sequence (docs/file-layouts.md). A path of
+// the layout that exists as a file where a folder belongs (e.g. DIR/img1) or a failed write
+// throws InputError naming it. Same scenario and seed give byte-identical files.
 SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario,
                                     const SimulateOptions& options, const std::string& out_dir);
 
