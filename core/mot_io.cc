@@ -362,6 +362,7 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
   auto in = OpenIn(path);
   std::string line;
   if (!std::getline(in, line)) throw InputError({path, 1, 0}, "header", "", "file is empty; expected a header row");
+  CheckLineEnded(in, line, path, 1);
   auto header = SplitFields(line, ',');
   std::string expected = MetadataHeader();
   if (Trim(line) != expected)

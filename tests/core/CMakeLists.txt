@@ -1,1 +1,1 @@
-skytrack_add_test(test_core SOURCES mot_io_test.cc LIBS skytrack_core)
+skytrack_add_test(test_core SOURCES mot_io_test.cc file_io_test.cc LIBS skytrack_core)

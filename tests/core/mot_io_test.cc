@@ -1,5 +1,8 @@
 #include "core/mot_io.h"
 
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -78,6 +81,160 @@ TEST(MotIo, FrameBelowOneIsAnError) {
 
 TEST(MotIo, NanIsAnError) {
   EXPECT_EQ(ErrorOf("1,1,nan,3,4,5\n", 2), "tracks.txt:1: error: x: nan: must be finite");
+}
+
+
+// ---- Bad input: out-of-range numbers, folders, files cut part-way ----
+
+namespace fs = std::filesystem;
+
+fs::path TempFile(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "skytrack_core_mot_io";
+  fs::create_directories(dir);
+  const fs::path p = dir / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+template <typename Fn>
+std::string ErrorOfCall(Fn fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string SeqinfoError(const std::string& key, const std::string& value) {
+  std::string text = "[Sequence]\nname=s\nframeRate=30\nseqLength=10\nimWidth=64\nimHeight=48\n";
+  const size_t at = text.find(key + "=");
+  const size_t end = text.find('\n', at);
+  text.replace(at, end - at, key + "=" + value);
+  const fs::path p = TempFile("seqinfo_" + key + ".ini", text);
+  return ErrorOfCall([&] { ReadSequenceInfo(p.string()); });
+}
+
+TEST(MotIo, SeqLengthBeyondTheLimitIsAnErrorNamingFileKeyValueAndRule) {
+  const std::string rule = ": must be an integer from 0 to 1000000 (frames; the limit of mot_io.h)";
+  for (const char* v : {"2000000000", "100000000", "1000001", "3e11", "-1"}) {
+    const std::string e = SeqinfoError("seqLength", v);
+    EXPECT_NE(e.find("seqinfo_seqLength.ini:4: error: seqLength: " + std::string(v) + rule),
+              std::string::npos) << e;
+  }
+  EXPECT_NE(SeqinfoError("seqLength", "12.5").find("seqLength: 12.5: must be an integer"),
+            std::string::npos);
+  EXPECT_EQ(SeqinfoError("seqLength", "1000000"), "");
+}
+
+TEST(MotIo, ImageSizeBeyondTheLimitIsAnError) {
+  EXPECT_NE(SeqinfoError("imWidth", "1e30").find(
+                "imWidth: 1e30: must be an integer from 0 to 65535 (pixels)"),
+            std::string::npos);
+  EXPECT_NE(SeqinfoError("imHeight", "70000").find("imHeight: 70000: must be an integer from 0 to 65535"),
+            std::string::npos);
+}
+
+TEST(MotIo, IntegersTooLargeForTheirTypeAreErrorsNotCasts) {
+  EXPECT_EQ(ErrorOf("3e11,1,2,3,4,5\n", 2),
+            "tracks.txt:1: error: frame: 3e11: must be an integer between -2000000000 and 2000000000");
+  EXPECT_EQ(ErrorOf("1,-1e300,2,3,4,5\n", 2),
+            "tracks.txt:1: error: id: -1e300: must be an integer between -2000000000 and 2000000000");
+  std::string meta = MetadataHeader() + "\n1,1e30";
+  for (int i = 0; i < 15; ++i) meta += ",0";
+  const fs::path p = TempFile("metadata_big_ts.csv", meta + "\n");
+  EXPECT_EQ(ErrorOfCall([&] { ReadMetadata(p.string()); }),
+            p.string() + ":2: error: precision_time_stamp_us: 1e30: must be an integer between "
+                         "-9007199254740992 and 9007199254740992");
+}
+
+TEST(MotIo, AFolderWhereAFileBelongsIsAnError) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "skytrack_core_mot_io_dir" / "det.txt";
+  fs::create_directories(dir);
+  const std::string expected = dir.string() + ": error: cannot read: is a directory (expected a file)";
+  EXPECT_EQ(ErrorOfCall([&] { ReadDetections(dir.string()); }), expected);
+  EXPECT_EQ(ErrorOfCall([&] { ReadGroundTruth(dir.string()); }), expected);
+  EXPECT_EQ(ErrorOfCall([&] { ReadTracks(dir.string()); }), expected);
+  EXPECT_EQ(ErrorOfCall([&] { ReadSequenceInfo(dir.string()); }), expected);
+  EXPECT_EQ(ErrorOfCall([&] { ReadMetadata(dir.string()); }), expected);
+}
+
+TEST(MotIo, ALastLineWithoutNewlineIsAnErrorSayingTheFileLooksCut) {
+  EXPECT_EQ(ErrorOf("1,1,2,3,4,5\n2,1,2,3,4,5", 2),
+            "tracks.txt:2: error: line: last line has no newline: the file looks cut part-way "
+            "(every row must end with a newline)");
+  EXPECT_EQ(ErrorOf("1,1,2,3,4,5\n\n", 2), "") << "blank lines at the end are fine";
+}
+
+// Every cut of a written file either ends at a row boundary (and reads as exactly those rows)
+// or is an error: no cut reads as a different, valid shorter file.
+TEST(MotIo, EveryCutInsideARowIsAnErrorForEveryFormat) {
+  std::vector<GroundTruthBox> gt;
+  std::vector<TrackBox> tracks;
+  std::vector<Detection> dets;
+  for (int f = 1; f <= 6; ++f) {
+    gt.push_back({f, 2, {10.5 * f, 20.25, 30, 40.125}, true, 1, 0.875});
+    tracks.push_back({f, 3, {1.5 * f, 2, 30, 60}, 0.75});
+    dets.push_back({f, {100.0 / f, 7, 20, 40}, 0.5, 1});
+  }
+  std::ostringstream go, to, dout;
+  WriteGroundTruth(go, gt);
+  WriteTracks(to, tracks);
+  WriteDetections(dout, dets);
+  for (int kind = 0; kind < 3; ++kind) {
+    const std::string full = kind == 0 ? go.str() : kind == 1 ? dout.str() : to.str();
+    for (size_t cut = 1; cut < full.size(); ++cut) {
+      const std::string part = full.substr(0, cut);
+      const size_t rows = std::count(part.begin(), part.end(), '\n');
+      std::istringstream in(part);
+      size_t got = 0;
+      bool error = false;
+      try {
+        got = kind == 0 ? ParseGroundTruth(in, "f").size()
+                        : kind == 1 ? ParseDetections(in, "f").size() : ParseTracks(in, "f").size();
+      } catch (const InputError&) {
+        error = true;
+      }
+      if (part.back() == '\n') {
+        EXPECT_FALSE(error) << "cut at a row boundary, kind " << kind << " at " << cut;
+        EXPECT_EQ(got, rows);
+      } else {
+        EXPECT_TRUE(error) << "cut inside a row read as valid, kind " << kind << " at " << cut;
+      }
+    }
+  }
+  // metadata.csv through the file reader (the header row is checked whole).
+  std::vector<FrameMetadata> md(2);
+  for (int i = 0; i < 2; ++i) {
+    md[i].frame = i + 1;
+    md[i].precision_time_stamp_us = 1700000000000000 + i * 33333;
+    md[i].sensor_hfov_deg = 10.25;
+  }
+  const fs::path full = TempFile("metadata_full.csv", "");
+  WriteMetadata(full.string(), md);
+  std::ifstream fin(full, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(fin)), std::istreambuf_iterator<char>());
+  for (size_t cut = 1; cut < text.size(); ++cut) {
+    const fs::path p = TempFile("metadata_cut.csv", text.substr(0, cut));
+    const std::string e = ErrorOfCall([&] { ReadMetadata(p.string()); });
+    if (text[cut - 1] == '\n') {
+      EXPECT_EQ(e, "") << cut;
+    } else {
+      EXPECT_NE(e, "") << "cut metadata.csv read as valid at " << cut;
+    }
+  }
+}
+
+TEST(MotIo, WritersReportAFailedWriteNamingTheFile) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const std::vector<TrackBox> rows = {{1, 1, {1, 2, 3, 4}, 1}};
+  EXPECT_EQ(ErrorOfCall([&] { WriteTracks("/dev/full", rows); }),
+            "/dev/full: error: cannot write: No space left on device");
+  SequenceInfo info;
+  EXPECT_NE(ErrorOfCall([&] { WriteSequenceInfo("/dev/full", info); }).find("/dev/full"),
+            std::string::npos);
+  EXPECT_NE(ErrorOfCall([&] { WriteMetadata("/dev/full", {}); }).find("No space left"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -10,7 +10,7 @@ skytrack_add_test(test_tracker
   LIBS skytrack_tracker)
 
 # Runs the skytrack executable (SKYTRACK_BINARY); built after it.
-skytrack_add_test(test_track_command SOURCES track_command_test.cc LIBS skytrack_core)
+skytrack_add_test(test_track_command SOURCES track_command_test.cc LIBS skytrack_core skytrack_opencv)
 add_dependencies(test_track_command skytrack)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mht/CMakeLists.txt)

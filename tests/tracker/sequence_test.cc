@@ -150,5 +150,67 @@ TEST(Sequence, MissingAndMalformedFilesAreErrorsNamingTheFile) {
   EXPECT_NE(ErrorOf([&] { rg.ReadFrame(2); }).find("10x10"), std::string::npos);
 }
 
+
+// A .jpg cut part-way decodes (libjpeg fills the rest grey and warns) but is not the frame:
+// it is tracked without chips, counted and named on stderr; an undecodable file likewise.
+TEST(Sequence, ACutOrCorruptJpegFrameIsTrackedWithoutChipsAndCounted) {
+  const fs::path dir = WriteSequence(FreshDir(), 3, {Det(1, 100, 50), Det(2, 100, 50), Det(3, 100, 50)});
+  SequenceInfo info = ReadSequenceInfo((dir / "seqinfo.ini").string());
+  info.image_ext = ".jpg";
+  WriteSequenceInfo((dir / "seqinfo.ini").string(), info);
+  cv::Mat img(480, 640, CV_8UC3);
+  cv::randu(img, 0, 255);
+  fs::create_directories(dir / "img1");
+  for (const char* f : {"000001.jpg", "000002.jpg", "000003.jpg"})
+    ASSERT_TRUE(cv::imwrite((dir / "img1" / f).string(), img));
+  // Frame 2 cut to half its bytes, frame 3 garbage with a valid end marker.
+  const fs::path cut = dir / "img1" / "000002.jpg";
+  fs::resize_file(cut, fs::file_size(cut) / 2);
+  WriteText(dir / "img1" / "000003.jpg", std::string("not a jpeg\xff\xd9", 12));
+  const SequenceReader r(dir.string());
+  ::testing::internal::CaptureStderr();
+  const FrameInput f1 = r.ReadFrame(1);
+  const FrameInput f2 = r.ReadFrame(2);
+  const FrameInput f3 = r.ReadFrame(3);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  ASSERT_EQ(f1.observations.size(), 1u);
+  EXPECT_FALSE(f1.observations[0].chip.empty());
+  ASSERT_EQ(f2.observations.size(), 1u);
+  EXPECT_TRUE(f2.observations[0].chip.empty());
+  ASSERT_EQ(f3.observations.size(), 1u);
+  EXPECT_TRUE(f3.observations[0].chip.empty());
+  EXPECT_EQ(r.frames_unreadable_image(), 2);
+  EXPECT_NE(err.find("warning: " + cut.string() +
+                     ": JPEG has no end marker (file cut part-way?); frame 2 is tracked without "
+                     "image chips"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("000003.jpg: cannot decode image; frame 3"), std::string::npos) << err;
+  EXPECT_EQ(err.find("Premature end of JPEG"), std::string::npos) << "cut file was not decoded";
+}
+
+TEST(Sequence, AFileWhereTheImageFolderOrDetFileBelongsIsAnError) {
+  const fs::path a = WriteSequence(FreshDir(), 3, {Det(1, 10, 10)});
+  WriteText(a / "img1", "a file\n");
+  EXPECT_EQ(ErrorOf([&] { SequenceReader r(a.string()); }),
+            (a / "img1").string() +
+                ": error: imDir of seqinfo.ini names a file, expected the folder of frame images "
+                "(remove it to run without images)");
+  const fs::path b = WriteSequence(FreshDir("_det"), 3, {Det(1, 10, 10)});
+  fs::remove(b / "det" / "det.txt");
+  fs::create_directories(b / "det" / "det.txt");
+  EXPECT_EQ(ErrorOf([&] { SequenceReader r(b.string()); }),
+            (b / "det" / "det.txt").string() + ": error: cannot read: is a directory (expected a file)");
+}
+
+// seqLength at its limit with one detection costs no memory or time per empty frame up front.
+TEST(Sequence, ALongSequenceIsNotAllocatedBySeqLength) {
+  const fs::path dir = WriteSequence(FreshDir(), kMaxSequenceFrames, {Det(2, 10, 10)});
+  const SequenceReader r(dir.string());
+  EXPECT_EQ(r.num_frames(), kMaxSequenceFrames);
+  EXPECT_EQ(r.ReadFrame(2).observations.size(), 1u);
+  EXPECT_TRUE(r.ReadFrame(kMaxSequenceFrames).observations.empty());
+}
+
 }  // namespace
 }  // namespace skytrack::tracker

@@ -1,4 +1,5 @@
 // `skytrack track`: the command a user runs (output file, stdout, exit codes, messages).
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <set>
@@ -6,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/mot_io.h"
 #include "test_sequence_util.h"
@@ -16,6 +18,7 @@ namespace {
 using testing::Det;
 using testing::FreshDir;
 using testing::WriteSequence;
+using testing::WriteText;
 namespace fs = std::filesystem;
 
 struct Result {
@@ -105,6 +108,80 @@ TEST(TrackCommand, BadInputExitsTwoWithAMessage) {
   EXPECT_NE(missing.err.find("det.txt"), std::string::npos) << missing.err;
   const Result no_tracker = RunSkytrack("track " + seq.string(), root);
   EXPECT_EQ(no_tracker.rc, 2);
+}
+
+
+TEST(TrackCommand, AFailedWriteOfTheTracksIsAnErrorNamingTheFile) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  const Result file = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf --out /dev/full", root);
+  EXPECT_EQ(file.rc, 2);
+  EXPECT_NE(file.err.find("/dev/full: error: cannot write: No space left on device"), std::string::npos)
+      << file.err;
+  // Standard output on a full device: the rows are lost, so it is a failure too.
+  const std::string cmd = std::string(SKYTRACK_BINARY) + " track " + seq.string() +
+                          " --tracker greedy-ekf --out - >/dev/full 2>" + (root / "e.txt").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::stringstream se;
+  se << std::ifstream(root / "e.txt").rdbuf();
+  EXPECT_NE(se.str().find("stdout: error: cannot write"), std::string::npos) << se.str();
+}
+
+TEST(TrackCommand, AnImpossibleSeqLengthIsExitTwoNamingFileKeyValueAndRule) {
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  WriteText(seq / "seqinfo.ini",
+            "[Sequence]\nname=t\nframeRate=30\nseqLength=2000000000\nimWidth=640\nimHeight=480\n");
+  const Result r = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf", root);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find((seq / "seqinfo.ini").string() +
+                       ":4: error: seqLength: 2000000000: must be an integer from 0 to 1000000"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(TrackCommand, FoldersAndFilesInTheWrongPlaceAreExitTwo) {
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  WriteText(seq / "img1", "not a folder\n");
+  const Result img = RunSkytrack("track " + seq.string() + " --tracker mht-ekf-ssd", root);
+  EXPECT_EQ(img.rc, 2);
+  EXPECT_NE(img.err.find((seq / "img1").string() + ": error: imDir of seqinfo.ini names a file"),
+            std::string::npos)
+      << img.err;
+  fs::remove(seq / "img1");
+  fs::remove(seq / "det" / "det.txt");
+  fs::create_directories(seq / "det" / "det.txt");
+  const Result det = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf", root);
+  EXPECT_EQ(det.rc, 2);
+  EXPECT_NE(det.err.find("det.txt: error: cannot read: is a directory"), std::string::npos) << det.err;
+}
+
+TEST(TrackCommand, ACutFrameImageIsAWarningAndACounter) {
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  SequenceInfo info = ReadSequenceInfo((seq / "seqinfo.ini").string());
+  info.image_ext = ".jpg";
+  WriteSequenceInfo((seq / "seqinfo.ini").string(), info);
+  fs::create_directories(seq / "img1");
+  cv::Mat img(480, 640, CV_8UC3);
+  cv::randu(img, 0, 255);
+  for (int f = 1; f <= 30; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.jpg", f);
+    ASSERT_TRUE(cv::imwrite((seq / "img1" / name).string(), img));
+  }
+  fs::resize_file(seq / "img1" / "000007.jpg", fs::file_size(seq / "img1" / "000007.jpg") / 3);
+  const Result r = RunSkytrack("track " + seq.string() + " --tracker mht-ekf-ssd --out -", root);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: " + (seq / "img1" / "000007.jpg").string() +
+                       ": JPEG has no end marker"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("frames_unreadable_image: 1\n"), std::string::npos) << r.err;
 }
 
 }  // namespace
