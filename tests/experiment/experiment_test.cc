@@ -90,5 +90,55 @@ TEST(Run, UnknownTrackerIsAnErrorListingTheValidNamesBeforeAnythingRuns) {
   }
 }
 
+
+// ---- The baseline file is checked strictly: file, key path, value, rule ----
+
+std::string BaselineError(const nlohmann::json& b) {
+  try {
+    ValidateBaseline(b, "baseline.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Baseline, AStringWhereANumberBelongsNamesFileAndKeyPath) {
+  const RunReport r = MakeReport(true);
+  nlohmann::json b = BaselineFrom(r, 0.02);
+  EXPECT_EQ(BaselineError(b), "");
+  b["scenarios"]["toy"]["greedy-ekf"]["HOTA"] = "high";
+  EXPECT_EQ(BaselineError(b),
+            "baseline.json: error: scenarios.toy.greedy-ekf.HOTA: \"high\": must be a number");
+}
+
+TEST(Baseline, EveryLayoutRuleHasItsMessage) {
+  const RunReport r = MakeReport(true);
+  const nlohmann::json good = BaselineFrom(r, 0.02);
+  nlohmann::json b = good;
+  b["margin"] = "0.02";
+  EXPECT_EQ(BaselineError(b), "baseline.json: error: margin: \"0.02\": must be a number in [0, 1]");
+  b = good;
+  b["width_px"] = 64.5;
+  EXPECT_EQ(BaselineError(b), "baseline.json: error: width_px: 64.5: must be an integer in [16, 8192]");
+  b = good;
+  b.erase("scenarios");
+  EXPECT_EQ(BaselineError(b), "baseline.json: error: scenarios: required key missing from the baseline");
+  b = good;
+  b["colour"] = 1;
+  EXPECT_NE(BaselineError(b).find("colour: unknown key"), std::string::npos);
+  b = good;
+  b["scenarios"]["toy"]["greedy-ekf"].erase("IDF1");
+  EXPECT_EQ(BaselineError(b), "baseline.json: error: scenarios.toy.greedy-ekf.IDF1: required metric missing");
+  b = good;
+  b["scenarios"]["toy"]["greedy-ekf"] = 3;
+  EXPECT_EQ(BaselineError(b), "baseline.json: error: scenarios.toy.greedy-ekf: 3: must be an object of metrics");
+  EXPECT_EQ(BaselineError(nlohmann::json::array()),
+            "baseline.json: error: (top level): []: must be a JSON object");
+}
+
+TEST(Baseline, TheCommittedBaselineIsValid) {
+  EXPECT_NO_THROW(ReadBaseline(std::string(SKYTRACK_SOURCE_DIR) + "/tests/scenarios/baseline.json"));
+}
+
 }  // namespace
 }  // namespace skytrack::experiment

@@ -298,5 +298,77 @@ TEST(SimulateCommandTest, EndToEndLowResolution) {
                             " --renderer vulkan", &out), 2);
 }
 
+
+// ---- Bad paths, failed writes, reruns: never a half-written sequence ----
+
+TEST(SimulateToDirectoryTest, AFileWhereAFolderBelongsIsAnErrorNamingIt) {
+  const fs::path dir = TempDir("img1_file");
+  std::ofstream(dir / "img1") << "x\n";
+  SimulateOptions o;
+  o.frames = 2;
+  try {
+    SimulateToDirectory(Small(), o, dir.string());
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "img1").string() +
+                                         ": error: exists and is not a folder (the sequence "
+                                         "directory needs it as a folder)");
+  }
+}
+
+TEST(SimulateToDirectoryTest, ARerunReplacesEveryFileAndLeavesNoTemporaries) {
+  const fs::path dir = TempDir("rerun");
+  SimulateOptions o;
+  o.frames = 3;
+  SimulateToDirectory(Small(), o, dir.string());
+  o.frames = 2;
+  SimulateToDirectory(Small(), o, dir.string());
+  EXPECT_EQ(ReadSequenceInfo((dir / "seqinfo.ini").string()).length_frames, 2);
+  EXPECT_FALSE(fs::exists(dir / "img1" / "000003.jpg"));
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+// A rewrite that fails part-way leaves no seqinfo.ini: the old gt.txt is never beside a new
+// seqinfo.ini, and a directory without seqinfo.ini is not a sequence to any reader.
+TEST(SimulateToDirectoryTest, AFailedRewriteLeavesNoSeqinfoBesideOldFiles) {
+  const fs::path dir = TempDir("failed_rewrite");
+  SimulateOptions o;
+  o.frames = 2;
+  o.write_images = false;
+  SimulateToDirectory(Small(), o, dir.string());
+  ASSERT_TRUE(fs::exists(dir / "seqinfo.ini"));
+  fs::remove(dir / "scenario.resolved.yaml");
+  fs::create_directories(dir / "scenario.resolved.yaml");  // cannot be replaced by a file
+  EXPECT_THROW(SimulateToDirectory(Small(), o, dir.string()), InputError);
+  EXPECT_FALSE(fs::exists(dir / "seqinfo.ini"));
+  EXPECT_FALSE(fs::exists(dir / "gt" / "gt.txt"));
+}
+
+TEST(SimulateCommandTest, BadOptionsAndPathsAreExitTwoWithReadableMessages) {
+  const fs::path dir = TempDir("cli_bad");
+  const fs::path yaml = dir / "walkers.yaml";
+  std::ofstream(yaml) << "origin: {latitude_deg: 47.0, longitude_deg: 8.0, altitude_m: 400}\n"
+                         "assets_dir: " SKYTRACK_SCENES_DIR "\n"
+                         "frame_count: 5\n"
+                         "entities:\n"
+                         "  - id: a\n"
+                         "    waypoints: [{position_m: [-5, 0]}, {position_m: [5, 0]}]\n";
+  std::string out;
+  EXPECT_EQ(RunSkytrack("simulate " + yaml.string() + " --out " + (dir / "s").string() + " --frames 0", &out), 2);
+  EXPECT_NE(out.find("--frames: 0: must be an integer in [1, 1000000]"), std::string::npos) << out;
+  EXPECT_EQ(RunSkytrack("simulate " + yaml.string() + " --out " + (dir / "s").string() + " --width 100000", &out), 2);
+  EXPECT_NE(out.find("--width: 100000: must be an integer in [16, 8192]"), std::string::npos) << out;
+  EXPECT_EQ(RunSkytrack("simulate " + yaml.string() + " --out " + (dir / "s").string() + " --seed -3", &out), 2);
+  EXPECT_NE(out.find("--seed: -3: must be an integer in [0, "), std::string::npos) << out;
+  fs::create_directories(dir / "f");
+  std::ofstream(dir / "f" / "img1") << "x\n";
+  EXPECT_EQ(RunSkytrack("simulate " + yaml.string() + " --out " + (dir / "f").string() +
+                            " --frames 2 --width 64 --height 48", &out), 2);
+  EXPECT_NE(out.find((dir / "f" / "img1").string() + ": error: exists and is not a folder"),
+            std::string::npos)
+      << out;
+}
+
 }  // namespace
 }  // namespace skytrack::sim

@@ -1,0 +1,57 @@
+// `skytrack run` and `skytrack regress` as a user runs them: bad options and a bad baseline
+// are exit 2 naming the option or the file and key.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int rc = -1;
+  std::string out;  // stdout and stderr
+};
+
+Result RunSkytrack(const std::string& args) {
+  const fs::path log = fs::path(::testing::TempDir()) / "skytrack_run_command.log";
+  const std::string cmd = std::string(SKYTRACK_BINARY) + " " + args + " >" + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::stringstream s;
+  s << std::ifstream(log).rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+const std::string kScenario = std::string(SKYTRACK_SCENARIOS_DIR) + "/three_walkers_field.yaml";
+
+TEST(RunCommand, OutOfRangeOptionsAreExitTwoNamingTheOption) {
+  const std::string out = (fs::path(::testing::TempDir()) / "skytrack_run_command_out").string();
+  Result r = RunSkytrack("run " + kScenario + " --out " + out + " --frames -5");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.out.find("--frames: -5: must be an integer in [1, 1000000]"), std::string::npos) << r.out;
+  r = RunSkytrack("run " + kScenario + " --out " + out + " --frames 0");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.out.find("1797693134862315708"), std::string::npos) << r.out;
+  r = RunSkytrack("run " + kScenario + " --out " + out + " --width 100000");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.out.find("--width: 100000: must be an integer in [16, 8192]"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("three_walkers_field.yaml"), std::string::npos) << "not the scenario's fault";
+  EXPECT_FALSE(fs::exists(out)) << "nothing runs on a bad option";
+}
+
+TEST(RegressCommand, ABaselineWithAStringWhereANumberBelongsIsExitTwoNamingFileAndKey) {
+  const fs::path baseline = fs::path(::testing::TempDir()) / "skytrack_bad_baseline.json";
+  std::ofstream(baseline) << R"({"margin": 0.02, "width_px": "640", "height_px": 360, "scenarios": {}})";
+  const Result r = RunSkytrack("regress --baseline " + baseline.string() + " " + kScenario);
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find(baseline.string() + ": error: width_px: \"640\": must be an integer in [16, 8192]"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;
+}
+
+}  // namespace
