@@ -100,7 +100,7 @@ void AddRunCommand(CLI::App& app) {
       ->delimiter(',');
   run->add_option("--out", args->out, "Output folder (sequence/, tracks/, scores.json, "
                                       "timings.json, scenario.resolved.yaml, and run.json last: "
-                                      "a folder without it is incomplete; docs/file-layouts.md)")
+                                      "a folder without it is incomplete; docs/outputs.md)")
       ->required();
   run->add_option("--width", args->width, "Override the image width (px)")->check(IntegerIn(16, 8192));
   run->add_option("--height", args->height, "Override the image height (px)")->check(IntegerIn(16, 8192));

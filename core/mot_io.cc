@@ -75,7 +75,7 @@ int64_t ParseInteger(const LineContext& ctx, const std::string& field, const std
 
 int ParseInt(const LineContext& ctx, const std::string& field, const std::string& text) {
   return static_cast<int>(ParseInteger(ctx, field, text, -2e9, 2e9,
-                                       "must be an integer between -2000000000 and 2000000000"));
+                                       "must be an integer in [-2000000000, 2000000000]"));
 }
 
 // A line read by std::getline that hit the end of the input before its newline: the file was
@@ -287,10 +287,10 @@ SequenceInfo ReadSequenceInfo(const std::string& path) {
   if (auto* v = get("name", false)) info.name = v->first;
   info.frame_rate_hz = num("frameRate", true, 0);
   info.length_frames = integer("seqLength", true, kMaxSequenceFrames,
-                               "must be an integer from 0 to " + std::to_string(kMaxSequenceFrames) +
-                                   " (frames; the limit of mot_io.h)");
+                               "must be an integer in [0, " + std::to_string(kMaxSequenceFrames) +
+                                   "] (frames; kMaxSequenceFrames of core/mot_io.h)");
   const std::string size_rule =
-      "must be an integer from 0 to " + std::to_string(kMaxImageSidePx) + " (pixels)";
+      "must be an integer in [0, " + std::to_string(kMaxImageSidePx) + "] (pixels)";
   info.image_width_px = integer("imWidth", false, kMaxImageSidePx, size_rule);
   info.image_height_px = integer("imHeight", false, kMaxImageSidePx, size_rule);
   if (auto* v = get("imDir", false)) info.image_dir = v->first;
@@ -385,7 +385,7 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
     // Microseconds since 1970 (MISB ST 0603); +-2^53 keeps every value exact in a double.
     m.precision_time_stamp_us =
         ParseInteger(ctx, "precision_time_stamp_us", f[1], -9007199254740992.0, 9007199254740992.0,
-                     "must be an integer between -9007199254740992 and 9007199254740992");
+                     "must be an integer in [-9007199254740992, 9007199254740992] (microseconds)");
     for (size_t i = 0; i < std::size(kMetaFields); ++i)
       m.*(kMetaFields[i].member) = ParseDouble(ctx, kMetaFields[i].name, f[i + 2]);
     rows.push_back(m);

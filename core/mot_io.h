@@ -19,7 +19,7 @@ namespace skytrack {
 // a last line without one is an error ("the file looks cut part-way"), so a file cut inside a
 // row is never read as a valid shorter one. (A file cut exactly at a row boundary cannot be told
 // apart from a shorter file; the writers rename complete files into place and a sequence's
-// seqinfo.ini is written last, see docs/file-layouts.md.) A path naming a folder is an error.
+// seqinfo.ini is written last, see docs/outputs.md.) A path naming a folder is an error.
 std::vector<GroundTruthBox> ReadGroundTruth(const std::string& path);
 std::vector<Detection> ReadDetections(const std::string& path);
 std::vector<TrackBox> ReadTracks(const std::string& path);

@@ -36,7 +36,7 @@ struct RunReport {
   std::vector<ConfigurationResult> results;
 };
 
-// The run folder's manifest, written last (docs/file-layouts.md "Run folder").
+// The run folder's manifest, written last (docs/outputs.md "Run folder").
 inline constexpr const char* kRunManifest = "run.json";
 
 // Simulates `scenario` into OUT/sequence, runs every requested configuration into

@@ -323,7 +323,7 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
       throw InputError(dir.string(), "exists and is not a folder (the sequence directory needs "
                                      "it as a folder)");
   // The earlier sequence goes first, seqinfo.ini before everything else: a directory without
-  // seqinfo.ini is an incomplete sequence (docs/file-layouts.md), so an interrupted or failed
+  // seqinfo.ini is an incomplete sequence (docs/outputs.md), so an interrupted or failed
   // run never leaves new files beside old ones that look like one sequence.
   for (const fs::path& p : {out / "seqinfo.ini", out / "gt" / "gt.txt", out / "det" / "det.txt",
                             out / "metadata.csv", out / "scenario.resolved.yaml"})

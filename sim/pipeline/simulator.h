@@ -94,7 +94,7 @@ struct SimulateSummary {
 //   metadata.csv, scenario.resolved.yaml.
 // The files of an earlier sequence there (seqinfo.ini first) and its frame images in img1/ are
 // removed before simulating; every file is written whole (core/file_io.h) and seqinfo.ini last,
-// so a directory with seqinfo.ini holds one complete sequence (docs/file-layouts.md). A path of
+// so a directory with seqinfo.ini holds one complete sequence (docs/outputs.md). A path of
 // the layout that exists as a file where a folder belongs (e.g. DIR/img1) or a failed write
 // throws InputError naming it. Same scenario and seed give byte-identical files.
 SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario,

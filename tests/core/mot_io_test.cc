@@ -116,7 +116,7 @@ std::string SeqinfoError(const std::string& key, const std::string& value) {
 }
 
 TEST(MotIo, SeqLengthBeyondTheLimitIsAnErrorNamingFileKeyValueAndRule) {
-  const std::string rule = ": must be an integer from 0 to 1000000 (frames; the limit of mot_io.h)";
+  const std::string rule = ": must be an integer in [0, 1000000] (frames; kMaxSequenceFrames of core/mot_io.h)";
   for (const char* v : {"2000000000", "100000000", "1000001", "3e11", "-1"}) {
     const std::string e = SeqinfoError("seqLength", v);
     EXPECT_NE(e.find("seqinfo_seqLength.ini:4: error: seqLength: " + std::string(v) + rule),
@@ -129,23 +129,23 @@ TEST(MotIo, SeqLengthBeyondTheLimitIsAnErrorNamingFileKeyValueAndRule) {
 
 TEST(MotIo, ImageSizeBeyondTheLimitIsAnError) {
   EXPECT_NE(SeqinfoError("imWidth", "1e30").find(
-                "imWidth: 1e30: must be an integer from 0 to 65535 (pixels)"),
+                "imWidth: 1e30: must be an integer in [0, 65535] (pixels)"),
             std::string::npos);
-  EXPECT_NE(SeqinfoError("imHeight", "70000").find("imHeight: 70000: must be an integer from 0 to 65535"),
+  EXPECT_NE(SeqinfoError("imHeight", "70000").find("imHeight: 70000: must be an integer in [0, 65535]"),
             std::string::npos);
 }
 
 TEST(MotIo, IntegersTooLargeForTheirTypeAreErrorsNotCasts) {
   EXPECT_EQ(ErrorOf("3e11,1,2,3,4,5\n", 2),
-            "tracks.txt:1: error: frame: 3e11: must be an integer between -2000000000 and 2000000000");
+            "tracks.txt:1: error: frame: 3e11: must be an integer in [-2000000000, 2000000000]");
   EXPECT_EQ(ErrorOf("1,-1e300,2,3,4,5\n", 2),
-            "tracks.txt:1: error: id: -1e300: must be an integer between -2000000000 and 2000000000");
+            "tracks.txt:1: error: id: -1e300: must be an integer in [-2000000000, 2000000000]");
   std::string meta = MetadataHeader() + "\n1,1e30";
   for (int i = 0; i < 15; ++i) meta += ",0";
   const fs::path p = TempFile("metadata_big_ts.csv", meta + "\n");
   EXPECT_EQ(ErrorOfCall([&] { ReadMetadata(p.string()); }),
-            p.string() + ":2: error: precision_time_stamp_us: 1e30: must be an integer between "
-                         "-9007199254740992 and 9007199254740992");
+            p.string() + ":2: error: precision_time_stamp_us: 1e30: must be an integer in "
+                         "[-9007199254740992, 9007199254740992] (microseconds)");
 }
 
 TEST(MotIo, AFolderWhereAFileBelongsIsAnError) {

@@ -162,6 +162,37 @@ TEST_F(EvalCommand, NeedsOneCompleteInputMode) {
   EXPECT_NE(r.err.find("absent.txt: error: cannot open file for reading"), std::string::npos) << r.err;
 }
 
+TEST_F(EvalCommand, AFolderGivenAsGtOrTracksIsBadInputNamingIt) {
+  WriteFile(dir_ / "gt.txt", kGt);
+  fs::create_directories(dir_ / "folder");
+  const auto t = Run("--gt " + (dir_ / "gt.txt").string() + " --tracks " + (dir_ / "folder").string());
+  EXPECT_EQ(t.exit_code, 2);
+  EXPECT_NE(t.err.find((dir_ / "folder").string() + ": error: cannot read: is a directory"),
+            std::string::npos)
+      << t.err;
+  const auto g = Run("--gt " + (dir_ / "folder").string() + " --tracks " + (dir_ / "gt.txt").string());
+  EXPECT_EQ(g.exit_code, 2);
+  EXPECT_NE(g.err.find("is a directory"), std::string::npos) << g.err;
+}
+
+TEST_F(EvalCommand, ACutTrackerFileIsBadInputNotAShorterFile) {
+  WriteFile(dir_ / "gt.txt", kGt);
+  WriteFile(dir_ / "cut.txt", "1,1,0,0,10,10,1,-1,-1,-1\n2,1,0,0,10");
+  const auto r = Run("--gt " + (dir_ / "gt.txt").string() + " --tracks " + (dir_ / "cut.txt").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cut.txt:2: error: line: last line has no newline"), std::string::npos) << r.err;
+}
+
+TEST_F(EvalCommand, AFailedJsonWriteIsBadInputNamingTheFile) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  WriteFile(dir_ / "gt.txt", kGt);
+  const auto r = Run("--gt " + (dir_ / "gt.txt").string() + " --tracks " + (dir_ / "gt.txt").string() +
+                     " --json /dev/full");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/dev/full: error: cannot write: No space left on device"), std::string::npos)
+      << r.err;
+}
+
 TEST_F(EvalCommand, ReferenceSequencesThroughTheCommand) {
   const fs::path ref = fs::path(SKYTRACK_REFERENCE_DIR) / "mot-metrics";
   if (!fs::is_directory(ref)) GTEST_SKIP() << "reference data not found at " << ref << "; skipping";

@@ -54,4 +54,22 @@ TEST(RegressCommand, ABaselineWithAStringWhereANumberBelongsIsExitTwoNamingFileA
   EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;
 }
 
+TEST(RegressCommand, RegisteredConfigurationsTheBaselineLacksAreReportedAndDoNotFail) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "skytrack_regress_subset";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path baseline = dir / "baseline.json";
+  std::ofstream(baseline) << R"({"margin": 0.02, "width_px": 64, "height_px": 48, "scenarios":
+    {"three_walkers_field": {"greedy-ekf": {"EAO_oUID": 0, "EAO_aUID": 0, "HOTA": 0, "IDF1": 0,
+     "MOTA": -10}}}})";
+  const Result r = RunSkytrack("regress --baseline " + baseline.string() + " --out " +
+                               (dir / "runs").string() + " " + kScenario);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("regress: three_walkers_field: mht-ekf: not in baseline"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("regress: every score within 0.02 of its baseline"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "runs" / "three_walkers_field" / "tracks" / "greedy-ekf.txt"));
+  EXPECT_FALSE(fs::exists(dir / "runs" / "three_walkers_field" / "tracks" / "mht-ekf.txt"))
+      << "only the baseline's configurations run";
+}
+
 }  // namespace

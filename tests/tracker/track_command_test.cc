@@ -138,7 +138,7 @@ TEST(TrackCommand, AnImpossibleSeqLengthIsExitTwoNamingFileKeyValueAndRule) {
   const Result r = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf", root);
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find((seq / "seqinfo.ini").string() +
-                       ":4: error: seqLength: 2000000000: must be an integer from 0 to 1000000"),
+                       ":4: error: seqLength: 2000000000: must be an integer in [0, 1000000]"),
             std::string::npos)
       << r.err;
 }
