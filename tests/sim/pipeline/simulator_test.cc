@@ -370,5 +370,56 @@ TEST(SimulateCommandTest, BadOptionsAndPathsAreExitTwoWithReadableMessages) {
       << out;
 }
 
+
+// `simulate` killed at several moments over an earlier complete sequence: whatever is left is
+// either one complete sequence (seqinfo.ini, and every file agreeing with it) or a directory
+// without seqinfo.ini; no file under its final name is ever cut (JPEGs end with FF D9).
+TEST(SimulateCommandTest, AKilledSimulationNeverLeavesACutFileOrAMixedSequence) {
+  const fs::path dir = TempDir("killed");
+  const fs::path yaml = dir / "walkers.yaml";
+  std::ofstream(yaml) << "origin: {latitude_deg: 47.0, longitude_deg: 8.0, altitude_m: 400}\n"
+                         "assets_dir: " SKYTRACK_SCENES_DIR "\n"
+                         "frame_count: 400\n"
+                         "entities:\n"
+                         "  - id: a\n"
+                         "    waypoints: [{position_m: [-5, 0]}, {position_m: [5, 0]}]\n"
+                         "camera: {hfov_deg: 8}\n";
+  const fs::path seq = dir / "seq";
+  std::string out;
+  for (const char* after_s : {"0.3", "1", "2"}) {
+    ASSERT_EQ(RunSkytrack("simulate " + yaml.string() + " --out " + seq.string() +
+                              " --frames 3 --width 160 --height 96", &out), 0) << out;
+    const std::string cmd = "timeout -s KILL " + std::string(after_s) + " " + SKYTRACK_BINARY +
+                            " simulate " + yaml.string() + " --out " + seq.string() +
+                            " --width 160 --height 96 >/dev/null 2>&1";
+    (void)std::system(cmd.c_str());
+    if (fs::exists(seq / "seqinfo.ini")) {
+      const int n = ReadSequenceInfo((seq / "seqinfo.ini").string()).length_frames;
+      EXPECT_TRUE(n == 3 || n == 400) << n;
+      EXPECT_EQ(ReadMetadata((seq / "metadata.csv").string()).size(), static_cast<size_t>(n));
+      const auto gt = ReadGroundTruth((seq / "gt" / "gt.txt").string());
+      for (const auto& g : gt) EXPECT_LE(g.frame, n);
+      EXPECT_NO_THROW(ReadDetections((seq / "det" / "det.txt").string()));
+    }
+    // Whatever text file is there is whole (it would fail to parse if cut inside a row).
+    if (fs::exists(seq / "gt" / "gt.txt")) {
+      EXPECT_NO_THROW(ReadGroundTruth((seq / "gt" / "gt.txt").string()));
+    }
+    if (fs::exists(seq / "det" / "det.txt")) {
+      EXPECT_NO_THROW(ReadDetections((seq / "det" / "det.txt").string()));
+    }
+    if (fs::exists(seq / "metadata.csv")) {
+      EXPECT_NO_THROW(ReadMetadata((seq / "metadata.csv").string()));
+    }
+    if (fs::is_directory(seq / "img1"))
+      for (const auto& e : fs::directory_iterator(seq / "img1")) {
+        if (e.path().extension() != ".jpg") continue;
+        const std::string bytes = ReadFile(e.path());
+        ASSERT_GE(bytes.size(), 2u) << e.path();
+        EXPECT_EQ(bytes.substr(bytes.size() - 2), "\xff\xd9") << "cut JPEG " << e.path();
+      }
+  }
+}
+
 }  // namespace
 }  // namespace skytrack::sim
