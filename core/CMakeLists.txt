@@ -5,6 +5,7 @@ add_library(skytrack_core
   types.cc
   mot_io.cc
   yaml.cc
+  file_io.cc
 )
 target_include_directories(skytrack_core PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_core PRIVATE skytrack_libyaml skytrack_warnings)
