@@ -1,8 +1,15 @@
 # tracker: sequence input, signature comparators, similarity fuser, associators, configurations.
 # Never links sim/: it runs on any MOTChallenge-format sequence, simulated or real.
+#   skytrack_tracker_hypothesiser  the gate-and-score step every associator calls
 #   skytrack_tracker_base  comparators (pixel EKF, geo EKF, SSD), fuser, greedy, sequence input
 #   skytrack_tracker_mht   tracker/mht/: the MHT associator (its own library)
 #   skytrack_tracker       configurations and RunTracker (links both; what app/ links)
+add_library(skytrack_tracker_hypothesiser hypothesiser.cc)
+target_include_directories(skytrack_tracker_hypothesiser PUBLIC ${SKYTRACK_ROOT})
+target_link_libraries(skytrack_tracker_hypothesiser
+  PUBLIC skytrack_core skytrack_opencv
+  PRIVATE skytrack_warnings)
+
 add_library(skytrack_tracker_base
   pixel_ekf.cc
   geo_ekf.cc
@@ -13,7 +20,7 @@ add_library(skytrack_tracker_base
 )
 target_include_directories(skytrack_tracker_base PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_base
-  PUBLIC skytrack_core skytrack_geometry skytrack_opencv Eigen3::Eigen
+  PUBLIC skytrack_core skytrack_geometry skytrack_opencv Eigen3::Eigen skytrack_tracker_hypothesiser
   PRIVATE skytrack_warnings)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mht/CMakeLists.txt)

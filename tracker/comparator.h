@@ -3,16 +3,25 @@
 //
 // A comparator is a stateless model. The per-hypothesis memory it needs (a filter state, a chip
 // gallery, an embedding history) lives in a SignatureState that the associator stores in each
-// track-tree node, so branching a hypothesis is copying (cloning) a state. The MHT loop is:
-//   Predict(state, frame)            once per leaf per frame
-//   Compare(state, obs, frame)       per (leaf, detection) pair -> Score; pairs whose detection
-//                                    centre is outside GateRegion (when given) are skipped
-//   Update(state, obs, frame)        per branch that takes the detection -> child state
-//   Miss(state, frame)               per missed-detection branch
-// The similarity fuser (fuser.h) is itself a comparator owning weighted children.
+// track-tree node, so branching a hypothesis is copying (cloning) a state. Per frame, the
+// associators (greedy, MHT) call, through the one shared gate-and-score step (hypothesiser.h):
+//   BeginFrame(frame)                once, first: sees every observation (detection, chip,
+//                                    index) and the frame context before anything else of
+//                                    the frame (a CNN embeds all chips here in one batch)
+//   PredictBatch(states, frame)      once, every live hypothesis (default: Predict each)
+//   GateRegion(state, frame)         per hypothesis (optional speed-up, see below)
+//   CompareBatch(states, obs, pairs) once, every (hypothesis, detection) pair left after the
+//                                    gate regions (default: Compare each) -> Score per pair
+// and then, per branch, Update(state, obs, frame) (the child that takes the detection),
+// Miss(state, frame) (the missed-detection branch) and Initiate(obs, frame) (new tracks).
+// A learned model batches by overriding PredictBatch / CompareBatch (one call per frame, all
+// hypotheses and all candidate pairs); the associators never change for it.
+// The similarity fuser (fuser.h) is itself a comparator owning weighted children; it forwards
+// BeginFrame and the batches to every child.
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "tracker/observation.h"
 
@@ -43,6 +52,13 @@ class SignatureState {
 struct NumericalHealth {
   long non_positive_definite = 0;  // innovation covariance not PD (repaired)
   long non_finite = 0;             // NaN/inf produced and reset
+};
+
+// One (hypothesis, detection) pair of a frame: an index into the batch's states and one into
+// FrameInput::observations.
+struct ComparePair {
+  int state = 0;
+  int observation = 0;
 };
 
 class SignatureComparator {
@@ -80,6 +96,32 @@ class SignatureComparator {
   virtual bool GateRegion(const SignatureState& /*predicted*/, const FrameContext& /*frame*/,
                           BoundingBox* /*region*/) const {
     return false;
+  }
+  // Per-frame hook, called once per frame before any Predict, Compare, Update, Miss or Initiate
+  // of that frame, with all of the frame's observations (detections, chips, Observation::index)
+  // and its context. For per-frame work shared by every hypothesis: embed every detection chip
+  // in one batch and cache it per Observation::index, drop the previous frame's cache. Results
+  // must not depend on it being called (a comparator used without it, e.g. in a unit test,
+  // computes without its cache); only its speed may. Default: nothing.
+  virtual void BeginFrame(const FrameInput& /*frame*/) {}
+  // Predict for every state of the batch (all live hypotheses of the frame, each once).
+  // Override to run a learned motion model on all hypotheses at once; the result must equal
+  // calling Predict on each. Default: a loop over Predict.
+  virtual void PredictBatch(const std::vector<SignatureState*>& states,
+                            const FrameContext& frame) const {
+    for (SignatureState* s : states) Predict(*s, frame);
+  }
+  // Scores of every pair: (*scores)[k] = Compare(*states[pairs[k].state],
+  // observations[pairs[k].observation], frame). Pairs come grouped by state, detections
+  // ascending. Override to score all (hypothesis, detection) pairs of a frame in one batch; the
+  // result must equal the loop. Default: a loop over Compare.
+  virtual void CompareBatch(const std::vector<const SignatureState*>& states,
+                            const std::vector<Observation>& observations,
+                            const std::vector<ComparePair>& pairs, const FrameContext& frame,
+                            std::vector<Score>* scores) const {
+    scores->resize(pairs.size());
+    for (size_t k = 0; k < pairs.size(); ++k)
+      (*scores)[k] = Compare(*states[pairs[k].state], observations[pairs[k].observation], frame);
   }
   virtual NumericalHealth health() const { return {}; }
   // Further named counters worth reporting (e.g. "ssd_no_chip", "geoekf_no_metadata"), stable

@@ -65,6 +65,60 @@ Score SimilarityFuser::Compare(const SignatureState& state, const Observation& o
   return fused;
 }
 
+void SimilarityFuser::BeginFrame(const FrameInput& frame) {
+  for (auto& c : children_) c.comparator->BeginFrame(frame);
+}
+
+void SimilarityFuser::PredictBatch(const std::vector<SignatureState*>& states,
+                                   const FrameContext& frame) const {
+  std::vector<SignatureState*> child_states(states.size());
+  for (size_t i = 0; i < children_.size(); ++i) {
+    for (size_t k = 0; k < states.size(); ++k)
+      child_states[k] = static_cast<FusedState&>(*states[k]).children[i].get();
+    children_[i].comparator->PredictBatch(child_states, frame);
+  }
+}
+
+void SimilarityFuser::CompareBatch(const std::vector<const SignatureState*>& states,
+                                   const std::vector<Observation>& observations,
+                                   const std::vector<ComparePair>& pairs,
+                                   const FrameContext& frame, std::vector<Score>* scores) const {
+  scores->assign(pairs.size(), Score{0, 0, true});
+  std::vector<const SignatureState*> child_states(states.size());
+  std::vector<ComparePair> in_gate_pairs;
+  std::vector<size_t> in_gate_index;
+  std::vector<Score> child_scores;
+  // Gating children first, on every pair; the others only on the pairs still in the gate.
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::vector<ComparePair>* batch = &pairs;
+    if (pass == 1) {
+      in_gate_pairs.clear();
+      in_gate_index.clear();
+      for (size_t k = 0; k < pairs.size(); ++k) {
+        if (!(*scores)[k].in_gate) continue;
+        in_gate_pairs.push_back(pairs[k]);
+        in_gate_index.push_back(k);
+      }
+      if (in_gate_pairs.empty()) return;
+      batch = &in_gate_pairs;
+    }
+    for (size_t i = 0; i < children_.size(); ++i) {
+      const Child& c = children_[i];
+      if (c.gates != (pass == 0)) continue;
+      for (size_t k = 0; k < states.size(); ++k)
+        child_states[k] = static_cast<const FusedState&>(*states[k]).children[i].get();
+      c.comparator->CompareBatch(child_states, observations, *batch, frame, &child_scores);
+      for (size_t b = 0; b < batch->size(); ++b) {
+        Score& fused = (*scores)[pass == 0 ? b : in_gate_index[b]];
+        const Score& sc = child_scores[b];
+        fused.log_likelihood += c.weight * sc.log_likelihood;
+        fused.log_likelihood_null += c.weight * sc.log_likelihood_null;
+        if (c.gates && !sc.in_gate) fused.in_gate = false;
+      }
+    }
+  }
+}
+
 std::unique_ptr<SignatureState> SimilarityFuser::Update(const SignatureState& predicted,
                                                         const Observation& obs,
                                                         const FrameContext& frame) const {

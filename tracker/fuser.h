@@ -41,6 +41,17 @@ class SimilarityFuser final : public SignatureComparator {
   void Predict(SignatureState& state, const FrameContext& frame) const override;
   Score Compare(const SignatureState& state, const Observation& obs,
                 const FrameContext& frame) const override;
+  // Forwarded to every child, in order.
+  void BeginFrame(const FrameInput& frame) override;
+  // Each child's PredictBatch on its own states.
+  void PredictBatch(const std::vector<SignatureState*>& states,
+                    const FrameContext& frame) const override;
+  // Each gating child's CompareBatch on every pair, then each other child's on the pairs still in
+  // the gate: the same scores (same sums in the same order) as Compare pair by pair.
+  void CompareBatch(const std::vector<const SignatureState*>& states,
+                    const std::vector<Observation>& observations,
+                    const std::vector<ComparePair>& pairs, const FrameContext& frame,
+                    std::vector<Score>* scores) const override;
   std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
                                          const FrameContext& frame) const override;
   void Miss(SignatureState& state, const FrameContext& frame) const override;

@@ -5,7 +5,7 @@
 #include <tuple>
 #include <vector>
 
-#include "tracker/gate_index.h"
+#include "tracker/hypothesiser.h"
 
 namespace skytrack::tracker {
 namespace {
@@ -22,7 +22,7 @@ struct Track {
 class GreedyAssociator final : public Associator {
  public:
   GreedyAssociator(const GreedyOptions& options, std::unique_ptr<SignatureComparator> scorer)
-      : options_(options), scorer_(std::move(scorer)) {}
+      : options_(options), scorer_(std::move(scorer)), hypothesiser_(scorer_.get()) {}
 
   std::string name() const override { return "greedy(" + scorer_->name() + ")"; }
 
@@ -31,33 +31,18 @@ class GreedyAssociator final : public Associator {
     const FrameContext& ctx = frame.context;
     const auto& obs = frame.observations;
     detections_ += static_cast<long>(obs.size());
-    // 1. Predict.
-    for (auto& t : live_) scorer_->Predict(*t.state, ctx);
-    // 2. Score and gate.
+    // 1-2. Predict, gate and score (the shared step, hypothesiser.h).
+    states_.clear();
+    for (auto& t : live_) states_.push_back(t.state.get());
+    hypothesiser_.Hypothesise(frame, states_, &gated_);
     struct Pair {
       double llr;
       size_t track, det;
     };
     std::vector<Pair> pairs;
-    // With a gate region only the detections whose centre lies in it can be in the gate (the
-    // others would give in_gate == false, see comparator.h); they are taken in detection order.
-    centre_index_.Build(obs);
-    for (size_t i = 0; i < live_.size(); ++i) {
-      BoundingBox region;
-      const bool has_region = scorer_->GateRegion(*live_[i].state, ctx, &region);
-      size_t n_try = obs.size();
-      if (has_region) {
-        centre_index_.Query(region, &in_region_);
-        n_try = in_region_.size();
-        compare_skipped_ += static_cast<long>(obs.size() - n_try);
-      }
-      for (size_t k = 0; k < n_try; ++k) {
-        const size_t j = has_region ? static_cast<size_t>(in_region_[k]) : k;
-        ++compare_calls_;
-        const Score s = scorer_->Compare(*live_[i].state, obs[j], ctx);
-        if (s.in_gate) pairs.push_back({s.llr(), i, j});
-      }
-    }
+    pairs.reserve(gated_.size());
+    for (const GatedPair& g : gated_)
+      pairs.push_back({g.score.llr(), static_cast<size_t>(g.state), static_cast<size_t>(g.observation)});
     gated_pairs_ += static_cast<long>(pairs.size());
     // 3. Greedy by decreasing llr; live_ is in creation order, so ties favour older tracks.
     std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
@@ -143,9 +128,12 @@ class GreedyAssociator final : public Associator {
     s["detections"] = static_cast<double>(detections_);
     s["assignments"] = static_cast<double>(assignments_);
     s["gated_pairs"] = static_cast<double>(gated_pairs_);
-    s["compare_calls"] = static_cast<double>(compare_calls_);
+    const HypothesiserCounters& c = hypothesiser_.counters();
+    s["compare_calls"] = static_cast<double>(c.compare_calls);
     // Track-detection pairs outside the track's gate region, not compared.
-    s["compare_skipped"] = static_cast<double>(compare_skipped_);
+    s["compare_skipped"] = static_cast<double>(c.compare_skipped);
+    // Pairs in the gate with a non-finite llr (dropped, never assigned).
+    s["non_finite_scores"] = static_cast<double>(c.non_finite_scores);
     s["ekf_non_pd"] = static_cast<double>(h.non_positive_definite);
     s["ekf_non_finite"] = static_cast<double>(h.non_finite);
     return s;
@@ -164,10 +152,11 @@ class GreedyAssociator final : public Associator {
   std::vector<Track> live_;  // creation order
   std::vector<Track> done_;
   long next_serial_ = 0;
-  long frames_ = 0, detections_ = 0, assignments_ = 0, gated_pairs_ = 0, compare_calls_ = 0;
-  long tracks_output_ = 0, compare_skipped_ = 0;
-  DetectionCentreIndex centre_index_;  // this frame's detection centres
-  std::vector<int> in_region_;         // detections in a track's gate region
+  long frames_ = 0, detections_ = 0, assignments_ = 0, gated_pairs_ = 0;
+  long tracks_output_ = 0;
+  Hypothesiser hypothesiser_;           // predict / gate / score, on scorer_
+  std::vector<SignatureState*> states_;  // live_'s states, this frame
+  std::vector<GatedPair> gated_;
 };
 
 }  // namespace

@@ -1,8 +1,8 @@
 #pragma once
 // Greedy associator: the paper's baseline ("Greedy: EKF (non-NN)", section 5).
 // Per frame:
-//   1. predict every live track (comparator Predict);
-//   2. score every (track, detection) pair (comparator Compare) and keep the pairs in the gate;
+//   1-2. the shared gate-and-score step (hypothesiser.h): predict every live track, score the
+//      (track, detection) pairs in its gate region, keep the pairs in the gate with a finite llr;
 //   3. assign pairs greedily by decreasing llr (ties: older track first, then detection order),
 //      each track and each detection at most once;
 //   4. update assigned tracks, mark the others missed (comparator Miss);
@@ -32,8 +32,8 @@ struct GreedyOptions {
 // Throws std::invalid_argument when the options are invalid or scorer is null.
 // Stats(): "frames", "tracks_started", "tracks_output", "tracks_alive", "detections",
 // "assignments", "gated_pairs", "compare_calls" (made), "compare_skipped"
-// (outside the scorer's GateRegion), "ekf_non_pd", "ekf_non_finite" and the
-// comparator's Counters().
+// (outside the scorer's GateRegion), "non_finite_scores" (gated pairs with a non-finite llr,
+// dropped), "ekf_non_pd", "ekf_non_finite" and the comparator's Counters().
 std::unique_ptr<Associator> MakeGreedyAssociator(const GreedyOptions& options,
                                                  std::unique_ptr<SignatureComparator> scorer);
 

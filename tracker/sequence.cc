@@ -149,6 +149,7 @@ FrameInput SequenceReader::ReadFrame(int frame) const {
     Observation o;
     o.detection = detections_[i];
     if (!image.empty()) o.chip = CutChip(image, o.detection.box);
+    o.index = static_cast<int>(in.observations.size());
     in.observations.push_back(std::move(o));
   }
   return in;

@@ -30,35 +30,40 @@ SsdComparator::SsdComparator(SsdOptions options) : options_(options) {
   if (!options_.IsValid(&error)) throw std::invalid_argument("SsdOptions: " + error);
 }
 
+void SsdComparator::BeginFrame(const FrameInput& frame) {
+  frame_begun_ = true;
+  frame_number_ = frame.context.frame;
+  ++frame_serial_;
+  frame_chips_.clear();
+  for (const Observation& o : frame.observations) frame_chips_.push_back(o.chip.data);
+  cache_.assign(frame.observations.size(), {});
+}
+
+int SsdComparator::FrameIndex(const Observation& obs, const FrameContext& frame) const {
+  if (!frame_begun_ || frame.frame != frame_number_ || obs.index < 0 ||
+      obs.index >= static_cast<int>(frame_chips_.size()) || obs.chip.empty() ||
+      frame_chips_[obs.index] != obs.chip.data) {
+    return -1;
+  }
+  return obs.index;
+}
+
+SsdState::Chip SsdComparator::GalleryChip(const Observation& obs, const FrameContext& frame) const {
+  SsdState::Chip c;
+  c.pixels = obs.chip;
+  const int j = FrameIndex(obs, frame);
+  if (j >= 0) c.id = (frame_serial_ << 32) | static_cast<int64_t>(j);
+  return c;
+}
+
 std::unique_ptr<SignatureState> SsdComparator::Initiate(const Observation& obs,
-                                                        const FrameContext&) const {
+                                                        const FrameContext& frame) const {
   auto s = std::make_unique<SsdState>();
-  if (!obs.chip.empty()) s->gallery.push_back(obs.chip);
+  if (!obs.chip.empty()) s->gallery.push_back(GalleryChip(obs, frame));
   return s;
 }
 
 void SsdComparator::Predict(SignatureState&, const FrameContext&) const {}
-
-double SsdComparator::CachedChipSsd(const cv::Mat& gallery_chip, const cv::Mat& detection_chip,
-                                    int frame) const {
-  if (frame != cache_frame_) {
-    cache_.clear();
-    cache_frame_ = frame;
-  }
-  // Chips are continuous (created by CutChip or clone); a non-continuous view is not cached.
-  if (!gallery_chip.isContinuous() || !detection_chip.isContinuous()) {
-    ++computed_;
-    return ChipSsd(gallery_chip, detection_chip);
-  }
-  const auto key = std::make_pair(gallery_chip.data, detection_chip.data);
-  auto it = cache_.find(key);
-  if (it == cache_.end()) {
-    ++computed_;
-    it = cache_.emplace(key, CachedSsd{gallery_chip, detection_chip,
-                                       ChipSsd(gallery_chip, detection_chip)}).first;
-  }
-  return it->second.ssd;
-}
 
 Score SsdComparator::Compare(const SignatureState& state, const Observation& obs,
                              const FrameContext& frame) const {
@@ -71,14 +76,28 @@ Score SsdComparator::Compare(const SignatureState& state, const Observation& obs
     ++no_chip_;
     return score;
   }
-  // Smallest SSD over the gallery (chips of another size or type are skipped and counted).
+  // Smallest SSD over the gallery (chips of another size or type are skipped and counted),
+  // through the frame's cache when both chips have an identity.
+  const int j = FrameIndex(obs, frame);
   double best = std::numeric_limits<double>::infinity();
-  for (const cv::Mat& g : s.gallery) {
-    if (g.size() != obs.chip.size() || g.type() != obs.chip.type()) {
+  for (const SsdState::Chip& g : s.gallery) {
+    if (g.pixels.size() != obs.chip.size() || g.pixels.type() != obs.chip.type()) {
       ++size_mismatch_;
       continue;
     }
-    best = std::min(best, CachedChipSsd(g, obs.chip, frame.frame));
+    double ssd;
+    if (j >= 0 && g.id >= 0) {
+      auto [it, inserted] = cache_[j].try_emplace(g.id, 0.0);
+      if (inserted) {
+        ++computed_;
+        it->second = ChipSsd(g.pixels, obs.chip);
+      }
+      ssd = it->second;
+    } else {
+      ++computed_;
+      ssd = ChipSsd(g.pixels, obs.chip);
+    }
+    best = std::min(best, ssd);
   }
   if (!std::isfinite(best)) {
     ++no_chip_;
@@ -91,10 +110,10 @@ Score SsdComparator::Compare(const SignatureState& state, const Observation& obs
 
 std::unique_ptr<SignatureState> SsdComparator::Update(const SignatureState& predicted,
                                                       const Observation& obs,
-                                                      const FrameContext&) const {
+                                                      const FrameContext& frame) const {
   auto s = std::make_unique<SsdState>(static_cast<const SsdState&>(predicted));
   if (!obs.chip.empty()) {
-    s->gallery.push_back(obs.chip);
+    s->gallery.push_back(GalleryChip(obs, frame));
     while (static_cast<int>(s->gallery.size()) > options_.gallery_size) s->gallery.pop_front();
   }
   return s;

@@ -17,17 +17,23 @@
 // measured on simulated walkers (consecutive detections of the same person: SSD/N 1.13-1.38;
 // different persons: 1.47-1.51; boxes 14-35 px tall, 5% box jitter), where it also scored best.
 // The SSD comparator never gates (in_gate is always true); the kinematic comparator gates.
-// Speed: within one frame the SSD of a (gallery chip, detection chip) pair is computed once and
-// cached (MHT leaves of one tree share gallery chips); the cache holds references to both chips,
-// so their pixels cannot be freed and reused while it lives, and it is cleared on a new frame.
+// Speed: within one frame the SSD of a (gallery chip, detection) pair is computed once and cached
+// (MHT leaves of one tree share gallery chips). The cache is set up by the per-frame hook
+// BeginFrame (comparator.h): it is emptied there and keyed by the detection's
+// Observation::index and the gallery chip's identity (the frame and detection index it was cut
+// for, recorded in the gallery when Initiate/Update take a detection of a begun frame). Chips
+// without an identity (a frame not announced by BeginFrame, Observation::index -1) are compared
+// without the cache; the scores are the same either way.
 // Counters()["ssd_computed"] counts the SSDs actually computed.
 // No chip (no images, a detection outside the image, or an empty gallery): a neutral score
 // (log_likelihood = log_likelihood_null, llr 0), counted in Counters()["ssd_no_chip"].
+#include <cstdint>
 #include <deque>
 #include <map>
-#include <utility>
 #include <memory>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -48,8 +54,14 @@ class SsdState final : public SignatureState {
   std::unique_ptr<SignatureState> Clone() const override {
     return std::make_unique<SsdState>(*this);
   }
-  // Most recent last. cv::Mat copies share pixels; chips are never written after creation.
-  std::deque<cv::Mat> gallery;
+  struct Chip {
+    cv::Mat pixels;  // shares pixels with the observation's chip; never written after creation
+    // Identity for the SSD comparator's per-frame cache: (BeginFrame serial << 32) | detection
+    // index of the frame it was cut for; -1 when unknown (then never cached).
+    int64_t id = -1;
+  };
+  // Most recent last.
+  std::deque<Chip> gallery;
 };
 
 // Sum of squared differences of two chips of equal size and type.
@@ -67,22 +79,26 @@ class SsdComparator final : public SignatureComparator {
                 const FrameContext& frame) const override;
   std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
                                          const FrameContext& frame) const override;
+  // Starts the frame's SSD cache (one entry per detection, filled as pairs are compared).
+  void BeginFrame(const FrameInput& frame) override;
   std::map<std::string, double> Counters() const override;
 
   const SsdOptions& options() const { return options_; }
 
  private:
-  // One cached SSD and the chips it belongs to (held so that their pixels stay allocated).
-  struct CachedSsd {
-    cv::Mat gallery_chip, detection_chip;
-    double ssd = 0;
-  };
-  double CachedChipSsd(const cv::Mat& gallery_chip, const cv::Mat& detection_chip,
-                       int frame) const;
+  // Index of `obs` in the begun frame (-1 when `obs` is not one of its observations).
+  int FrameIndex(const Observation& obs, const FrameContext& frame) const;
+  SsdState::Chip GalleryChip(const Observation& obs, const FrameContext& frame) const;
 
   SsdOptions options_;
-  mutable int cache_frame_ = -1;
-  mutable std::map<std::pair<const uchar*, const uchar*>, CachedSsd> cache_;
+  // The begun frame: its number, a serial per BeginFrame call, each detection's chip pixels
+  // (checked, so an observation from another FrameInput never hits the cache) and its cache of
+  // SSDs keyed by gallery chip id.
+  bool frame_begun_ = false;
+  int frame_number_ = 0;
+  int64_t frame_serial_ = 0;
+  std::vector<const uchar*> frame_chips_;
+  mutable std::vector<std::unordered_map<int64_t, double>> cache_;
   mutable long computed_ = 0;
   mutable long no_chip_ = 0;
   mutable long size_mismatch_ = 0;

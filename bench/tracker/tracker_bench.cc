@@ -124,6 +124,8 @@ Scene MakeScene(int targets, int clutter, bool chips) {
       in.observations.push_back(o);
       truth.push_back(-1);
     }
+    // As SequenceReader does: each observation knows its index (comparators' per-frame caches).
+    for (size_t j = 0; j < in.observations.size(); ++j) in.observations[j].index = static_cast<int>(j);
     s.frames.push_back(std::move(in));
     s.truth.push_back(std::move(truth));
   }

@@ -7,6 +7,8 @@ skytrack_add_test(test_tracker
     greedy_test.cc
     sequence_test.cc
     configurations_test.cc
+    golden_tracks_test.cc
+    hypothesiser_test.cc
   LIBS skytrack_tracker)
 
 # Runs the skytrack executable (SKYTRACK_BINARY); built after it.

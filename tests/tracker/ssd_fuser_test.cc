@@ -69,20 +69,60 @@ TEST(Ssd, NoChipGivesANeutralScoreAndIsCounted) {
   EXPECT_EQ(ssd.Counters().at("ssd_no_chip"), 2);
 }
 
-TEST(Ssd, APairIsComputedOncePerFrameAndTheCacheGivesTheSameScore) {
+// A frame holding `chips` as its observations, numbered as SequenceReader numbers them.
+FrameInput FrameOf(int frame, const std::vector<cv::Mat>& chips) {
+  FrameInput in;
+  in.context.frame = frame;
+  for (const cv::Mat& c : chips) {
+    Observation o = WithChip(c);
+    o.index = static_cast<int>(in.observations.size());
+    in.observations.push_back(o);
+  }
+  return in;
+}
+
+TEST(Ssd, APairIsComputedOncePerFrameThroughTheBeginFrameCache) {
   SsdComparator ssd;
-  FrameContext f1;
-  f1.frame = 1;
-  FrameContext f2 = f1;
-  f2.frame = 2;
-  const cv::Mat a = RandomChip(1), b = RandomChip(2);
-  auto st = ssd.Initiate(WithChip(a), f1);
+  const FrameInput f1 = FrameOf(1, {RandomChip(1)});
+  ssd.BeginFrame(f1);
+  auto st = ssd.Initiate(f1.observations[0], f1.context);
   auto copy = st->Clone();  // shares the gallery chip, as MHT siblings do
-  const double first = ssd.Compare(*st, WithChip(b), f1).llr();
-  EXPECT_EQ(ssd.Compare(*copy, WithChip(b), f1).llr(), first);
+  const FrameInput f2 = FrameOf(2, {RandomChip(2), RandomChip(3)});
+  ssd.BeginFrame(f2);
+  const double first = ssd.Compare(*st, f2.observations[0], f2.context).llr();
+  EXPECT_EQ(ssd.Compare(*copy, f2.observations[0], f2.context).llr(), first);
   EXPECT_EQ(ssd.Counters().at("ssd_computed"), 1);
-  EXPECT_EQ(ssd.Compare(*copy, WithChip(b), f2).llr(), first);
+  ssd.Compare(*copy, f2.observations[1], f2.context);  // another detection: computed
   EXPECT_EQ(ssd.Counters().at("ssd_computed"), 2);
+  // The next frame starts a new cache, even for the same pixels.
+  const FrameInput f3 = FrameOf(3, {f2.observations[0].chip});
+  ssd.BeginFrame(f3);
+  EXPECT_EQ(ssd.Compare(*copy, f3.observations[0], f3.context).llr(), first);
+  EXPECT_EQ(ssd.Counters().at("ssd_computed"), 3);
+}
+
+TEST(Ssd, WithoutBeginFrameOrIndexNothingIsCachedAndScoresAreTheSame) {
+  SsdComparator cached, plain;
+  const FrameInput f1 = FrameOf(1, {RandomChip(1)});
+  cached.BeginFrame(f1);
+  auto a = cached.Initiate(f1.observations[0], f1.context);
+  auto b = plain.Initiate(f1.observations[0], f1.context);
+  const FrameInput f2 = FrameOf(2, {RandomChip(2)});
+  cached.BeginFrame(f2);
+  const Score with = cached.Compare(*a, f2.observations[0], f2.context);
+  cached.Compare(*a, f2.observations[0], f2.context);
+  EXPECT_EQ(cached.Counters().at("ssd_computed"), 1);
+  // `plain` never saw BeginFrame: every Compare computes, with the same score.
+  const Score without = plain.Compare(*b, f2.observations[0], f2.context);
+  plain.Compare(*b, f2.observations[0], f2.context);
+  EXPECT_EQ(without.llr(), with.llr());
+  EXPECT_EQ(plain.Counters().at("ssd_computed"), 2);
+  // An observation that is not the begun frame's (another FrameInput, same index) is not
+  // looked up in the cache.
+  const FrameInput other = FrameOf(2, {RandomChip(4)});
+  const Score o = cached.Compare(*a, other.observations[0], other.context);
+  EXPECT_NE(o.llr(), with.llr());
+  EXPECT_EQ(cached.Counters().at("ssd_computed"), 2);
 }
 
 // A comparator with a fixed score, counting its calls.

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "tracker/gate_index.h"
+#include "tracker/hypothesiser.h"
 #include "tracker/mht/mwis.h"
 
 namespace skytrack::tracker {
@@ -101,10 +101,9 @@ struct Candidate {
 class MhtAssociator final : public Associator {
  public:
   MhtAssociator(const MhtOptions& options, std::unique_ptr<SignatureComparator> scorer)
-      : opt_(options), scorer_(std::move(scorer)) {
+      : opt_(options), scorer_(CheckScorer(std::move(scorer))), hypothesiser_(scorer_.get()) {
     const std::string error = opt_.Validate();
     if (!error.empty()) throw std::invalid_argument("MhtOptions: " + error);
-    if (!scorer_) throw std::invalid_argument("MakeMhtAssociator: the comparator is null");
     window_ = opt_.n_scan + 1;
     log_pd_ = std::log(opt_.detection_probability);
     log_miss_ = std::log1p(-opt_.detection_probability);
@@ -133,8 +132,14 @@ class MhtAssociator final : public Associator {
   void RetireTree(Tree& tree);
   int KeyOf(int slot, int32_t det) const { return ring_[slot].key_offset + det; }
 
+  static std::unique_ptr<SignatureComparator> CheckScorer(std::unique_ptr<SignatureComparator> s) {
+    if (!s) throw std::invalid_argument("MakeMhtAssociator: the comparator is null");
+    return s;
+  }
+
   MhtOptions opt_;
   std::unique_ptr<SignatureComparator> scorer_;
+  Hypothesiser hypothesiser_;  // predict / gate / score, on scorer_
   int window_ = 1;
   double log_pd_ = 0, log_miss_ = 0;
   int step_ = -1;           // index of the last processed frame (0-based)
@@ -155,16 +160,15 @@ class MhtAssociator final : public Associator {
   mht::MwisSolver solver_;
   mht::MwisResult result_;
   std::vector<int> item_leaf_, item_keys_;
-  DetectionCentreIndex centre_index_;  // this frame's detection centres
-  std::vector<int> in_region_;         // detections in a leaf's gate region
+  std::vector<SignatureState*> step_states_;  // the frame's live leaves' states
+  std::vector<GatedPair> gated_;               // their gated detections
 
   // Statistics.
   long frames_ = 0, trees_created_ = 0, trees_confirmed_ = 0;
   double leaves_sum_ = 0, leaves_max_ = 0, clusters_sum_ = 0, clusters_max_ = 0;
   double cluster_leaves_max_ = 0;
   int64_t solver_nodes_ = 0;
-  long mwis_exact_ = 0, mwis_fallbacks_ = 0, compare_calls_ = 0, non_finite_scores_ = 0;
-  long compare_skipped_ = 0;  // pairs outside the leaf's gate region, not compared
+  long mwis_exact_ = 0, mwis_fallbacks_ = 0;
   double solver_ms_total_ = 0, solver_ms_max_ = 0;
 };
 
@@ -208,9 +212,18 @@ void MhtAssociator::ProcessFrame(const FrameInput& frame) {
 void MhtAssociator::Branch(const FrameInput& frame, int slot) {
   const FrameContext& ctx = frame.context;
   const auto& obs = frame.observations;
-  const int n_obs = static_cast<int>(obs.size());
   next_leaves_.clear();
-  centre_index_.Build(obs);
+  // Predict, gate and score every leaf that has not ended (the shared step, hypothesiser.h), in
+  // tree and leaf order; the gated pairs come back grouped by leaf in that order.
+  step_states_.clear();
+  for (const Tree& tree : trees_) {
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+      if (!leaves_[l].terminated) step_states_.push_back(leaves_[l].state.get());
+    }
+  }
+  hypothesiser_.Hypothesise(frame, step_states_, &gated_);
+  int state_index = 0;
+  size_t next_pair = 0;
   for (Tree& tree : trees_) {
     candidates_.clear();
     bool all_terminated = true;
@@ -222,29 +235,11 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
         continue;
       }
       all_terminated = false;
-      scorer_->Predict(*leaf.state, ctx);
-      // With a gate region, only the detections whose centre lies in it can be in the gate
-      // (the others would give in_gate == false, see comparator.h), in detection order.
-      BoundingBox region;
-      const bool has_region = scorer_->GateRegion(*leaf.state, ctx, &region);
-      int n_try = n_obs;
-      if (has_region) {
-        centre_index_.Query(region, &in_region_);
-        n_try = static_cast<int>(in_region_.size());
-        compare_skipped_ += n_obs - n_try;
+      for (; next_pair < gated_.size() && gated_[next_pair].state == state_index; ++next_pair) {
+        const GatedPair& g = gated_[next_pair];
+        candidates_.push_back({l, g.observation, leaf.score + log_pd_ + g.score.llr()});
       }
-      for (int k = 0; k < n_try; ++k) {
-        const int j = has_region ? in_region_[k] : k;
-        const Score s = scorer_->Compare(*leaf.state, obs[j], ctx);
-        ++compare_calls_;
-        if (!s.in_gate) continue;
-        const double llr = s.llr();
-        if (!std::isfinite(llr)) {
-          ++non_finite_scores_;
-          continue;
-        }
-        candidates_.push_back({l, j, leaf.score + log_pd_ + llr});
-      }
+      ++state_index;
       if (leaf.misses_run + 1 <= opt_.max_consecutive_misses) {
         candidates_.push_back({l, kMiss, leaf.score + log_miss_});
       } else {
@@ -663,9 +658,10 @@ std::map<std::string, double> MhtAssociator::Stats() const {
   s["solver_nodes"] = static_cast<double>(solver_nodes_);
   s["solver_ms_total"] = solver_ms_total_;
   s["solver_ms_max"] = solver_ms_max_;
-  s["compare_calls"] = static_cast<double>(compare_calls_);
-  s["compare_skipped"] = static_cast<double>(compare_skipped_);
-  s["non_finite_scores"] = static_cast<double>(non_finite_scores_);
+  const HypothesiserCounters& c = hypothesiser_.counters();
+  s["compare_calls"] = static_cast<double>(c.compare_calls);
+  s["compare_skipped"] = static_cast<double>(c.compare_skipped);
+  s["non_finite_scores"] = static_cast<double>(c.non_finite_scores);
   const NumericalHealth h = scorer_->health();
   s["non_positive_definite"] = static_cast<double>(h.non_positive_definite);
   s["non_finite"] = static_cast<double>(h.non_finite);

@@ -81,7 +81,8 @@ struct MhtOptions {
 };
 
 // The MHT associator. `scorer` is the (usually fused) signature comparator; throws
-// std::invalid_argument when the options are invalid or scorer is null. Every leaf is compared
+// std::invalid_argument when the options are invalid or scorer is null. Predicting, gating and
+// scoring go through the shared step (tracker/hypothesiser.h), once per frame. Every leaf is compared
 // with every detection of the frame whose centre lies in the leaf's gate region
 // (SignatureComparator::GateRegion, found through a per-frame index of detection centres sorted
 // by x), or with every detection when the comparator gives no region; the pairs left out are
