@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/tracker_setup.h"
 #include "core/error.h"
 #include "experiment/experiment.h"
 #include "scenario/load.h"
@@ -21,6 +22,7 @@ struct RunArgs {
   std::string out;
   int width = 0, height = 0, frames = 0;
   long long seed = -1;
+  TrackerSetupArgs setup;
 };
 
 experiment::RunOptions ToOptions(const RunArgs& a) {
@@ -30,6 +32,8 @@ experiment::RunOptions ToOptions(const RunArgs& a) {
   if (a.height > 0) o.height_px = a.height;
   if (a.frames > 0) o.frames = a.frames;
   if (a.seed >= 0) o.seed = static_cast<uint64_t>(a.seed);
+  o.tracker_setup = ToTrackerSetup(a.setup);
+  o.tracker_setup.skip_absent_parts = true;  // --set applies to the configurations that have the part
   return o;
 }
 
@@ -127,6 +131,8 @@ void AddRunCommand(CLI::App& app) {
   run->add_option("--height", args->height, "Override the image height (px)");
   run->add_option("--frames", args->frames, "Simulate only the first N frames");
   run->add_option("--seed", args->seed, "Override the scenario seed");
+  AddTrackerSetupOptions(run, &args->setup,
+                         "applies to every configuration that has the part; each part must be in one");
   run->callback([args] { RunCommand(*args); });
 
   auto rargs = std::make_shared<RegressArgs>();

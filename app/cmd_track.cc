@@ -1,4 +1,5 @@
-// skytrack track SEQ --tracker NAME [--out FILE]: one tracker configuration on one sequence.
+// skytrack track SEQ --tracker NAME [--set PART.KEY=VALUE]... [--models DIR] [--out FILE]: one
+// tracker configuration on one sequence.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -7,6 +8,7 @@
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/tracker_setup.h"
 #include "core/error.h"
 #include "core/mot_io.h"
 #include "tracker/configurations.h"
@@ -18,6 +20,7 @@ struct TrackArgs {
   std::string sequence;
   std::string tracker;
   std::string out;
+  TrackerSetupArgs setup;
 };
 
 void RunTrackCommand(const TrackArgs& args) {
@@ -29,7 +32,8 @@ void RunTrackCommand(const TrackArgs& args) {
       if (f == n) std::fprintf(stderr, "\n");
     };
   }
-  const tracker::TrackerRun run = tracker::RunTracker(args.tracker, args.sequence, progress);
+  const tracker::TrackerRun run =
+      tracker::RunTracker(args.tracker, args.sequence, progress, ToTrackerSetup(args.setup));
 
   // Output: stdout for "-", else the file (default SEQ/tracks/NAME.txt; folders created).
   std::string out = args.out;
@@ -76,6 +80,7 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--tracker", args->tracker, "tracker configuration:" + names)->required();
   cmd->add_option("--out", args->out,
                   "output file (default SEQ/tracks/NAME.txt, folders created; '-' for stdout)");
+  AddTrackerSetupOptions(cmd, &args->setup, "each must be an option of the configuration's parts");
   cmd->callback([args] { RunTrackCommand(*args); });
 }
 

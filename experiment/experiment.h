@@ -11,6 +11,7 @@
 
 #include "eval/results.h"
 #include "scenario/scenario.h"
+#include "tracker/configurations.h"
 
 namespace skytrack::experiment {
 
@@ -19,6 +20,7 @@ struct RunOptions {
   std::optional<int> width_px, height_px, frames;  // simulation overrides (reduced-size runs)
   std::optional<uint64_t> seed;
   bool quiet = false;                  // no progress lines even on a terminal
+  tracker::TrackerSetup tracker_setup;  // --set / --models, for every configuration
 };
 
 struct ConfigurationResult {

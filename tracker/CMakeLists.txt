@@ -3,7 +3,7 @@
 #   skytrack_tracker_hypothesiser  the gate-and-score step every associator calls
 #   skytrack_tracker_base  comparators (pixel EKF, geo EKF, SSD), fuser, greedy, sequence input
 #   skytrack_tracker_mht   tracker/mht/: the MHT associator (its own library)
-#   skytrack_tracker       configurations and RunTracker (links both; what app/ links)
+#   skytrack_tracker       options, parts, configurations and RunTracker (links both; what app/ links)
 add_library(skytrack_tracker_hypothesiser hypothesiser.cc)
 target_include_directories(skytrack_tracker_hypothesiser PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_hypothesiser
@@ -27,8 +27,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mht/CMakeLists.txt)
   add_subdirectory(mht)
 endif()
 
-add_library(skytrack_tracker configurations.cc)
+add_library(skytrack_tracker configurations.cc options.cc parts.cc)
 target_link_libraries(skytrack_tracker
   PUBLIC skytrack_tracker_base
   PRIVATE skytrack_warnings)
 target_link_libraries(skytrack_tracker PUBLIC skytrack_tracker_mht)
+# Where learned parts find their weights by default (--models overrides).
+target_compile_definitions(skytrack_tracker PRIVATE SKYTRACK_MODELS_DIR="${SKYTRACK_ROOT}/models")

@@ -1,106 +1,105 @@
 #include "tracker/configurations.h"
 
+#include <algorithm>
 #include <chrono>
-#include <iostream>
+#include <deque>
 #include <stdexcept>
 
 #include "core/error.h"
 #include "tracker/fuser.h"
-#include "tracker/geo_ekf.h"
-#include "tracker/greedy.h"
-#include "tracker/mht/mht.h"
-#include "tracker/pixel_ekf.h"
 #include "tracker/sequence.h"
-#include "tracker/ssd.h"
+
+#ifndef SKYTRACK_MODELS_DIR
+#define SKYTRACK_MODELS_DIR "models"
+#endif
 
 namespace skytrack::tracker {
 namespace {
 
-struct Entry {
-  std::string name, description;
-  TrackerFactory factory;
-};
-
-// Adds to an associator's Stats the comparator's Counters() (the MHT reports only the numerical
-// health) and fixed entries (e.g. a documented fallback). `scorer` is owned by `inner`.
+// Adds fixed entries (e.g. a documented fallback) to an associator's Stats.
 class WithExtraStats final : public Associator {
  public:
-  WithExtraStats(std::unique_ptr<Associator> inner, const SignatureComparator* scorer,
-                 std::map<std::string, double> extra)
-      : inner_(std::move(inner)), scorer_(scorer), extra_(std::move(extra)) {}
+  WithExtraStats(std::unique_ptr<Associator> inner, std::map<std::string, double> extra)
+      : inner_(std::move(inner)), extra_(std::move(extra)) {}
   std::string name() const override { return inner_->name(); }
   void ProcessFrame(const FrameInput& frame) override { inner_->ProcessFrame(frame); }
   std::vector<TrackBox> Finish() override { return inner_->Finish(); }
   std::map<std::string, double> Stats() const override {
     auto s = inner_->Stats();
-    if (scorer_)
-      for (const auto& [k, v] : scorer_->Counters()) s.emplace(k, v);
     for (const auto& [k, v] : extra_) s[k] = v;
     return s;
   }
 
  private:
   std::unique_ptr<Associator> inner_;
-  const SignatureComparator* scorer_;
   std::map<std::string, double> extra_;
 };
 
-std::unique_ptr<Associator> MakeMht(std::unique_ptr<SignatureComparator> scorer,
-                                    std::map<std::string, double> extra = {}) {
-  const SignatureComparator* raw = scorer.get();
-  return std::make_unique<WithExtraStats>(MakeMhtAssociator(MhtOptions{}, std::move(scorer)), raw,
-                                          std::move(extra));
-}
-
-std::vector<Entry>& Registry() {
-  static std::vector<Entry> registry = [] {
-    std::vector<Entry> r;
-    r.push_back({"greedy-ekf", "greedy association, pixel EKF (the paper's baseline)",
-                 [](const TrackerContext&) {
-                   return MakeGreedyAssociator(GreedyOptions{},
-                                               std::make_unique<PixelEkfComparator>());
-                 }});
-    r.push_back({"mht-ekf", "track-oriented MHT, pixel EKF only",
-                 [](const TrackerContext&) {
-                   return MakeMht(std::make_unique<PixelEkfComparator>());
-                 }});
-    r.push_back({"mht-ekf-ssd", "track-oriented MHT, 50/50 fusion of pixel EKF and chip SSD",
-                 [](const TrackerContext&) {
-                   return MakeMht(MakeKinematicVisualFuser(std::make_unique<PixelEkfComparator>(),
-                                                           std::make_unique<SsdComparator>()));
-                 }});
-    r.push_back(
-        {"mht-geoekf-ssd",
-         "track-oriented MHT, 50/50 fusion of ground-plane EKF (through the metadata camera) and "
-         "chip SSD; pixel EKF without metadata",
-         [](const TrackerContext& ctx) -> std::unique_ptr<Associator> {
-           if (!ctx.has_metadata) {
-             std::cerr << "warning: mht-geoekf-ssd: sequence"
-                       << (ctx.info.name.empty() ? "" : " " + ctx.info.name)
-                       << " has no metadata.csv; using the pixel EKF instead of the geo EKF\n";
-             return MakeMht(MakeKinematicVisualFuser(std::make_unique<PixelEkfComparator>(),
-                                                     std::make_unique<SsdComparator>()),
-                            {{"geoekf_fallback_pixel", 1}});
-           }
-           std::optional<geometry::Geodetic> anchor;
-           if (ctx.first_metadata) {
-             anchor = geometry::Geodetic{ctx.first_metadata->frame_center_latitude_deg,
-                                         ctx.first_metadata->frame_center_longitude_deg,
-                                         ctx.first_metadata->frame_center_elevation_m};
-           }
-           return MakeMht(MakeKinematicVisualFuser(
-               std::make_unique<GeoEkfComparator>(GeoEkfOptions{}, anchor),
-               std::make_unique<SsdComparator>()));
-         }});
-    return r;
-  }();
+// The named configurations (docs/trackers.md), in the order they are listed.
+std::deque<TrackerSpec>& Registry() {
+  static std::deque<TrackerSpec> registry = {
+      {"greedy-ekf", "greedy association, pixel EKF (the paper's baseline)", "greedy", "pixel-ekf", "", {}},
+      {"mht-ekf", "track-oriented MHT, pixel EKF only", "mht", "pixel-ekf", "", {}},
+      {"mht-ekf-ssd", "track-oriented MHT, 50/50 fusion of pixel EKF and chip SSD", "mht",
+       "pixel-ekf", "ssd", {}},
+      {"mht-geoekf-ssd",
+       "track-oriented MHT, 50/50 fusion of ground-plane EKF (through the metadata camera) and "
+       "chip SSD; pixel EKF without metadata",
+       "mht", "geo-ekf", "ssd", {}},
+  };
   return registry;
 }
 
-const Entry* Find(const std::string& name) {
-  for (const Entry& e : Registry())
-    if (e.name == name) return &e;
+std::string Join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+std::vector<std::string> PartNames() {
+  std::vector<std::string> names;
+  for (const PartDefinition* p : ListParts()) names.push_back(p->name);
+  return names;
+}
+
+const PartDefinition& PartOf(const TrackerSpec& spec, const std::string& name) {
+  const PartDefinition* p = FindPart(name);
+  if (!p) throw std::invalid_argument("configuration " + spec.name + ": unknown part " + name);
+  return *p;
+}
+
+const OptionSpec* FindOption(const PartDefinition& part, const std::string& key) {
+  for (const OptionSpec& o : part.options)
+    if (o.key == key) return &o;
   return nullptr;
+}
+
+// Applies one "PART.KEY" = text to `resolved`. Returns false when skipped (the configuration
+// lacks the part and absent parts may be skipped).
+bool Apply(const TrackerSpec& spec, const std::vector<std::string>& parts, const OptionSetting& s,
+           bool skip_absent_parts, ResolvedTracker* resolved) {
+  const size_t dot = s.key.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == s.key.size())
+    throw InputError(s.where, s.key, s.value, "an option is PART.KEY (e.g. mht.n_scan)");
+  const std::string part_name = s.key.substr(0, dot), key = s.key.substr(dot + 1);
+  const PartDefinition* part = FindPart(part_name);
+  if (!part)
+    throw InputError(s.where, s.key, s.value, "unknown part " + part_name + "; parts: " + Join(PartNames()));
+  if (std::find(parts.begin(), parts.end(), part_name) == parts.end()) {
+    if (skip_absent_parts) return false;
+    throw InputError(s.where, s.key, s.value,
+                     "configuration " + spec.name + " has no part " + part_name + "; its parts: " + Join(parts));
+  }
+  const OptionSpec* option = FindOption(*part, key);
+  if (!option) {
+    std::vector<std::string> keys;
+    for (const OptionSpec& o : part->options) keys.push_back(o.key);
+    throw InputError(s.where, s.key, s.value,
+                     "unknown option of " + part_name + "; its options: " + Join(keys));
+  }
+  resolved->options[part_name].Set(
+      key, ParseOptionValue(*option, s.key, s.value, s.where, resolved->models_dir));
+  return true;
 }
 
 double Seconds(std::chrono::steady_clock::duration d) {
@@ -109,51 +108,152 @@ double Seconds(std::chrono::steady_clock::duration d) {
 
 }  // namespace
 
-void RegisterConfiguration(const std::string& name, const std::string& description,
-                           TrackerFactory factory) {
-  if (name.empty()) throw std::invalid_argument("RegisterConfiguration: empty name");
-  if (Find(name)) throw std::invalid_argument("RegisterConfiguration: " + name + " exists");
-  if (!factory) throw std::invalid_argument("RegisterConfiguration: null factory");
-  Registry().push_back({name, description, std::move(factory)});
+std::vector<std::string> TrackerSpec::Parts() const {
+  std::vector<std::string> p{associator, kinematic};
+  if (!visual.empty()) {
+    p.push_back(visual);
+    p.push_back("fuser");
+  }
+  return p;
+}
+
+void RegisterConfiguration(TrackerSpec spec) {
+  if (spec.name.empty()) throw std::invalid_argument("RegisterConfiguration: empty name");
+  if (FindConfiguration(spec.name))
+    throw std::invalid_argument("RegisterConfiguration: " + spec.name + " exists");
+  if (spec.associator.empty() || spec.kinematic.empty())
+    throw std::invalid_argument("RegisterConfiguration: " + spec.name +
+                                ": needs an associator and a kinematic part");
+  Registry().push_back(std::move(spec));
 }
 
 std::vector<std::string> ListConfigurations() {
   std::vector<std::string> names;
-  for (const Entry& e : Registry()) names.push_back(e.name);
+  for (const TrackerSpec& s : Registry()) names.push_back(s.name);
   return names;
 }
 
+const TrackerSpec* FindConfiguration(const std::string& name) {
+  for (const TrackerSpec& s : Registry())
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
 std::string DescribeConfiguration(const std::string& name) {
-  const Entry* e = Find(name);
-  return e ? e->description : "";
+  const TrackerSpec* s = FindConfiguration(name);
+  return s ? s->description : "";
+}
+
+std::string DefaultModelsDir() { return SKYTRACK_MODELS_DIR; }
+
+ResolvedTracker ResolveTracker(const std::string& name, const TrackerSetup& setup) {
+  const TrackerSpec* spec = FindConfiguration(name);
+  if (!spec) {
+    throw InputError({"", 0, 0}, "--tracker", name,
+                     "unknown tracker configuration; valid names: " + Join(ListConfigurations()));
+  }
+  ResolvedTracker r;
+  r.spec = spec;
+  r.models_dir = setup.models_dir.empty() ? DefaultModelsDir() : setup.models_dir;
+  const std::vector<std::string> parts = spec->Parts();
+  // Defaults (model files are resolved last, when no setting replaced them).
+  const PartRole slot_role[] = {PartRole::kAssociator, PartRole::kKinematic, PartRole::kVisual,
+                                PartRole::kFuser};
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    const PartDefinition& part = PartOf(*spec, p);
+    if (part.role != slot_role[i])
+      throw std::invalid_argument("configuration " + spec->name + ": part " + p + " is a " +
+                                  PartRoleName(part.role) + " part, not a " +
+                                  PartRoleName(slot_role[i]) + " one");
+    OptionValues& values = r.options[p];
+    for (const OptionSpec& o : part.options) values.Set(o.key, o.default_value);
+  }
+  std::map<std::string, bool> file_set;
+  const SourceLocation preset_where{"configuration " + spec->name, 0, 0};
+  for (const auto& [key, value] : spec->presets) {
+    if (Apply(*spec, parts, {key, value, preset_where}, false, &r)) file_set[key] = true;
+  }
+  for (const OptionSetting& s : setup.settings) {
+    if (Apply(*spec, parts, s, setup.skip_absent_parts, &r)) file_set[s.key] = true;
+  }
+  for (const std::string& p : parts) {
+    for (const OptionSpec& o : PartOf(*spec, p).options) {
+      const std::string full = p + "." + o.key;
+      if (o.type != OptionType::kFile || file_set.count(full)) continue;
+      const std::string& text = std::get<std::string>(o.default_value);
+      if (text.empty()) continue;  // not set: the part decides whether it needs one
+      r.options[p].Set(o.key, ParseOptionValue(o, full, text, {"", 0, 0}, r.models_dir));
+    }
+  }
+  return r;
+}
+
+std::unique_ptr<Associator> BuildTracker(const ResolvedTracker& r, const TrackerContext& ctx) {
+  const TrackerSpec& spec = *r.spec;
+  std::map<std::string, double> extra;
+  PartContext pc;
+  pc.tracker = &ctx;
+  pc.configuration = spec.name;
+  pc.models_dir = r.models_dir;
+  pc.extra_stats = &extra;
+  std::unique_ptr<SignatureComparator> scorer =
+      PartOf(spec, spec.kinematic).make_comparator(r.options.at(spec.kinematic), pc);
+  if (!spec.visual.empty()) {
+    auto visual = PartOf(spec, spec.visual).make_comparator(r.options.at(spec.visual), pc);
+    const FuserWeights w = ReadFuserWeights(r.options.at("fuser"));
+    scorer = MakeKinematicVisualFuser(std::move(scorer), std::move(visual), w.kinematic_weight,
+                                      w.visual_weight);
+  }
+  auto associator =
+      PartOf(spec, spec.associator).make_associator(r.options.at(spec.associator), std::move(scorer));
+  if (extra.empty()) return associator;
+  return std::make_unique<WithExtraStats>(std::move(associator), std::move(extra));
+}
+
+std::unique_ptr<Associator> MakeTracker(const std::string& name, const TrackerContext& ctx,
+                                        const TrackerSetup& setup) {
+  return BuildTracker(ResolveTracker(name, setup), ctx);
 }
 
 std::unique_ptr<Associator> MakeTracker(const std::string& name, const SequenceInfo& info,
                                         bool has_metadata, const FrameMetadata* first_metadata) {
-  const Entry* e = Find(name);
-  if (!e) {
-    std::string valid;
-    for (const std::string& n : ListConfigurations()) valid += (valid.empty() ? "" : ", ") + n;
-    throw InputError({"", 0, 0}, "--tracker", name,
-                     "unknown tracker configuration; valid names: " + valid);
-  }
   TrackerContext ctx;
   ctx.info = info;
   ctx.has_metadata = has_metadata;
   ctx.first_metadata = has_metadata ? first_metadata : nullptr;
-  return e->factory(ctx);
+  return MakeTracker(name, ctx);
+}
+
+void CheckTrackerSetup(const std::vector<std::string>& names, const TrackerSetup& setup) {
+  std::vector<std::string> parts;
+  for (const std::string& n : names) {
+    ResolveTracker(n, setup);
+    for (const std::string& p : FindConfiguration(n)->Parts())
+      if (std::find(parts.begin(), parts.end(), p) == parts.end()) parts.push_back(p);
+  }
+  for (const OptionSetting& s : setup.settings) {
+    const std::string part = s.key.substr(0, s.key.find('.'));
+    if (std::find(parts.begin(), parts.end(), part) == parts.end())
+      throw InputError(s.where, s.key, s.value,
+                       "no configuration of this run has part " + part + "; their parts: " + Join(parts));
+  }
 }
 
 TrackerRun RunTracker(const std::string& name, const std::string& sequence_dir,
-                      const std::function<void(int, int)>& progress) {
+                      const std::function<void(int, int)>& progress, const TrackerSetup& setup) {
   using Clock = std::chrono::steady_clock;
-  // Check the name before reading the sequence: a typo should not wait for the input.
-  if (!Find(name)) MakeTracker(name, SequenceInfo{}, false);
+  // Check the name and the options before reading the sequence: a typo should not wait for the
+  // input.
+  const ResolvedTracker resolved = ResolveTracker(name, setup);
   const SequenceReader reader(sequence_dir);
   TrackerRun run;
   run.configuration = name;
-  auto tracker = MakeTracker(name, reader.info(), reader.has_metadata(),
-                             reader.has_metadata() ? &reader.metadata().front() : nullptr);
+  TrackerContext ctx;
+  ctx.info = reader.info();
+  ctx.has_metadata = reader.has_metadata();
+  ctx.first_metadata = reader.has_metadata() ? &reader.metadata().front() : nullptr;
+  auto tracker = BuildTracker(resolved, ctx);
   Clock::duration read{}, track{};
   for (int f = 1; f <= reader.num_frames(); ++f) {
     const auto t0 = Clock::now();
