@@ -9,6 +9,7 @@ skytrack_add_test(test_tracker
     configurations_test.cc
     golden_tracks_test.cc
     hypothesiser_test.cc
+    options_test.cc
   LIBS skytrack_tracker)
 
 # Runs the skytrack executable (SKYTRACK_BINARY); built after it.

@@ -61,6 +61,7 @@ std::vector<Detection> TwoTargets() {
 TEST(Configurations, EachConfigurationTracksTwoTargetsOnAWrittenSequence) {
   const auto dir = WriteSequence(FreshDir(), 40, TwoTargets());
   for (const std::string& n : ListConfigurations()) {
+    if (n.rfind("test-", 0) == 0) continue;  // test-only configurations (options_test.cc)
     const TrackerRun run = RunTracker(n, dir.string());
     EXPECT_EQ(run.frames, 40) << n;
     std::set<int> ids;

@@ -107,5 +107,56 @@ TEST(TrackCommand, BadInputExitsTwoWithAMessage) {
   EXPECT_EQ(no_tracker.rc, 2);
 }
 
+TEST(TrackCommand, SetOptionsChangeTheTrackerAndBadOnesExitTwo) {
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  // A track needs more detections than the 30 frames hold: nothing is output.
+  const Result none = RunSkytrack("track " + seq.string() +
+                                      " --tracker greedy-ekf --set greedy.min_hits=31 --out -", root);
+  ASSERT_EQ(none.rc, 0) << none.err;
+  EXPECT_TRUE(none.out.empty()) << none.out;
+  const Result two = RunSkytrack("track " + seq.string() +
+                                     " --tracker mht-ekf-ssd --set mht.n_scan=5 --set fuser.visual_weight=0.3 --out -",
+                                 root);
+  ASSERT_EQ(two.rc, 0) << two.err;
+  std::istringstream in(two.out);
+  std::set<int> ids;
+  for (const auto& t : ParseTracks(in, "stdout")) ids.insert(t.id);
+  EXPECT_EQ(ids.size(), 2u);
+  const struct {
+    const char* args;
+    const char* message;
+  } bad[] = {
+      {"--tracker mht-ekf-ssd --set mht.n_scan=99", "--set: error: mht.n_scan: 99: must be in [0, 15]"},
+      {"--tracker mht-ekf --set mht.n_scan=many", "--set: error: mht.n_scan: many: must be an integer"},
+      {"--tracker mht-ekf --set mht.scan=3", "--set: error: mht.scan: 3: unknown option of mht"},
+      {"--tracker mht-ekf --set fuser.visual_weight=0.3",
+       "--set: error: fuser.visual_weight: 0.3: configuration mht-ekf has no part fuser"},
+      {"--tracker mht-ekf --set n_scan", "--set: error: n_scan: must be PART.KEY=VALUE"},
+      {"--tracker mht-ekf --models /does/not/exist", "--models: error: /does/not/exist: not a directory"},
+  };
+  for (const auto& b : bad) {
+    const Result r = RunSkytrack("track " + seq.string() + " " + b.args + " --out " +
+                                     (root / "never.txt").string(), root);
+    EXPECT_EQ(r.rc, 2) << b.args;
+    EXPECT_NE(r.err.find(b.message), std::string::npos) << b.args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(root / "never.txt")) << b.args;
+  }
+}
+
+TEST(TrackCommand, RunRefusesABadSetBeforeSimulating) {
+  const fs::path root = FreshDir();
+  const std::string scenario = std::string(SKYTRACK_SCENARIOS_DIR) + "/three_walkers_field.yaml";
+  const Result r = RunSkytrack("run " + scenario + " --trackers greedy-ekf,mht-ekf --set mht.n_scan=16 --out " +
+                                   (root / "run").string(), root);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("--set: error: mht.n_scan: 16: must be in [0, 15]"), std::string::npos) << r.err;
+  const Result unused = RunSkytrack("run " + scenario + " --trackers greedy-ekf --set mht.n_scan=2 --out " +
+                                        (root / "run").string(), root);
+  EXPECT_EQ(unused.rc, 2);
+  EXPECT_NE(unused.err.find("no configuration of this run has part mht"), std::string::npos) << unused.err;
+  EXPECT_FALSE(fs::exists(root / "run" / "sequence"));
+}
+
 }  // namespace
 }  // namespace skytrack::tracker
