@@ -7,6 +7,7 @@ add_executable(skytrack
   cmd_eval.cc
   cmd_run.cc
   tracker_setup.cc
+  cmd_trackers.cc
 )
 target_compile_definitions(skytrack PRIVATE SKYTRACK_VERSION="${PROJECT_VERSION}"
   SKYTRACK_SCENES_DIR="${SKYTRACK_SCENES_DIR}" SKYTRACK_SCENARIOS_DIR="${SKYTRACK_SCENARIOS_DIR}")

@@ -32,8 +32,9 @@ experiment::RunOptions ToOptions(const RunArgs& a) {
   if (a.height > 0) o.height_px = a.height;
   if (a.frames > 0) o.frames = a.frames;
   if (a.seed >= 0) o.seed = static_cast<uint64_t>(a.seed);
-  o.tracker_setup = ToTrackerSetup(a.setup);
-  o.tracker_setup.skip_absent_parts = true;  // --set applies to the configurations that have the part
+  ToTrackerSetup(a.setup);  // checks --set and --models
+  o.tracker_settings = a.setup.set;
+  o.models_dir = a.setup.models;
   return o;
 }
 

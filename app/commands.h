@@ -9,6 +9,7 @@ namespace skytrack::app {
 void AddValidateCommand(CLI::App& app);   // cmd_validate.cc (scenario)
 void AddSimulateCommand(CLI::App& app);   // cmd_simulate.cc (sim)
 void AddTrackCommand(CLI::App& app);      // cmd_track.cc    (tracker)
+void AddTrackersCommand(CLI::App& app);   // cmd_trackers.cc (tracker configurations, options)
 void AddEvalCommand(CLI::App& app);       // cmd_eval.cc     (eval)
 void AddRunCommand(CLI::App& app);        // cmd_run.cc      (end to end)
 

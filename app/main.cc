@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   app::AddValidateCommand(app);
   app::AddSimulateCommand(app);
   app::AddTrackCommand(app);
+  app::AddTrackersCommand(app);
   app::AddEvalCommand(app);
   app::AddRunCommand(app);
   try {

@@ -54,7 +54,12 @@ double MetricValue(const nlohmann::json& metrics, const std::string& name) {
 RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& options,
                       const std::string& out_dir) {
   const std::vector<std::string> trackers = RequestedTrackers(options);
-  tracker::CheckTrackerSetup(trackers, options.tracker_setup);  // before anything runs
+  tracker::TrackerSetup setup;
+  for (const std::string& s : options.tracker_settings)
+    setup.settings.push_back(tracker::ParseOptionSetting(s, SourceLocation{"--set", 0, 0}));
+  setup.models_dir = options.models_dir;
+  setup.skip_absent_parts = true;
+  tracker::CheckTrackerSetup(trackers, setup);  // before anything runs
   const bool progress = !options.quiet && isatty(fileno(stderr));
 
   sim::SimulateOptions sim_options;
@@ -92,7 +97,7 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
         if (f == n || f % 10 == 0) std::fprintf(stderr, "\rtrack %s: frame %d/%d", name.c_str(), f, n);
         if (f == n) std::fprintf(stderr, "\n");
       };
-    const tracker::TrackerRun run = tracker::RunTracker(name, seq.string(), tick, options.tracker_setup);
+    const tracker::TrackerRun run = tracker::RunTracker(name, seq.string(), tick, setup);
     ConfigurationResult r;
     r.configuration = name;
     r.tracks_file = (out / "tracks" / (name + ".txt")).string();

@@ -11,7 +11,6 @@
 
 #include "eval/results.h"
 #include "scenario/scenario.h"
-#include "tracker/configurations.h"
 
 namespace skytrack::experiment {
 
@@ -20,7 +19,10 @@ struct RunOptions {
   std::optional<int> width_px, height_px, frames;  // simulation overrides (reduced-size runs)
   std::optional<uint64_t> seed;
   bool quiet = false;                  // no progress lines even on a terminal
-  tracker::TrackerSetup tracker_setup;  // --set / --models, for every configuration
+  // Tracker options "PART.KEY=VALUE" (--set; each applies to the configurations that have the
+  // part, and must be in one) and the models directory ("" the default) (docs/trackers.md).
+  std::vector<std::string> tracker_settings;
+  std::string models_dir;
 };
 
 struct ConfigurationResult {

@@ -240,6 +240,30 @@ void CheckTrackerSetup(const std::vector<std::string>& names, const TrackerSetup
   }
 }
 
+std::string TrackersMarkdown() {
+  std::string md = "| configuration | associator | kinematic | visual | presets | what |\n|---|---|---|---|---|---|\n";
+  for (const TrackerSpec& s : Registry()) {
+    std::string presets;
+    for (const auto& [k, v] : s.presets) presets += (presets.empty() ? "" : ", ") + k + "=" + v;
+    md += "| `" + s.name + "` | " + s.associator + " | " + s.kinematic + " | " +
+          (s.visual.empty() ? "-" : s.visual) + " | " + (presets.empty() ? "-" : presets) + " | " +
+          s.description + " |\n";
+  }
+  for (const PartDefinition* p : ListParts()) {
+    md += "\n### " + p->name + " (" + PartRoleName(p->role) + ")\n\n" + p->description + "\n\n";
+    md += "| option | type | default | range | meaning |\n|---|---|---|---|---|\n";
+    for (const OptionSpec& o : p->options) {
+      const bool numeric = o.type == OptionType::kInt || o.type == OptionType::kReal;
+      const std::string def = FormatOptionValue(o.default_value);
+      md += "| `" + p->name + "." + o.key + "` | " + OptionTypeName(o.type) + " | " +
+            (def.empty() ? "-" : def) + " | " +
+            (numeric ? o.range.Text() : o.type == OptionType::kBool ? "true, false" : "-") +
+            " | " + o.doc + " |\n";
+    }
+  }
+  return md;
+}
+
 TrackerRun RunTracker(const std::string& name, const std::string& sequence_dir,
                       const std::function<void(int, int)>& progress, const TrackerSetup& setup) {
   using Clock = std::chrono::steady_clock;

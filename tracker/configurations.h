@@ -88,6 +88,11 @@ std::unique_ptr<Associator> MakeTracker(const std::string& name, const SequenceI
 // each setting's part belongs to at least one of them (else InputError).
 void CheckTrackerSetup(const std::vector<std::string>& names, const TrackerSetup& setup);
 
+// Markdown tables of every configuration (name, parts, presets, description) and of every part's
+// options (key, type, default, range, meaning), generated from the registries: what
+// `skytrack trackers` prints and docs/trackers.md holds.
+std::string TrackersMarkdown();
+
 // One configuration run over one sequence directory.
 struct TrackerRun {
   std::string configuration;

@@ -1,6 +1,5 @@
 #include "tracker/options.h"
 
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +14,12 @@ namespace {
 std::string FormatReal(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   char buf[64];
-  // Shortest text that reads back as the same double.
+  // Whole numbers as integers (5000, not 5e+03); else the shortest text that reads back as the
+  // same double.
+  if (std::abs(v) < 1e15 && v == std::floor(v)) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
   for (int precision = 1; precision <= 17; ++precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     if (std::strtod(buf, nullptr) == v) break;
@@ -94,6 +98,7 @@ OptionValue ParseOptionValue(const OptionSpec& spec, const std::string& full_key
       const char* begin = text.data();
       const char* end = text.data() + text.size();
       if (!text.empty() && text[0] == '+') ++begin;
+      if (begin != text.data() && begin != end && *begin == '-') throw fail("must be an integer");
       const auto [ptr, ec] = std::from_chars(begin, end, v);
       if (text.empty() || ec != std::errc() || ptr != end) throw fail("must be an integer");
       if (!spec.range.Contains(static_cast<double>(v))) throw fail(range_rule());
@@ -103,7 +108,6 @@ OptionValue ParseOptionValue(const OptionSpec& spec, const std::string& full_key
       if (text.empty() || std::isspace(static_cast<unsigned char>(text[0])))
         throw fail("must be a finite number");
       char* end = nullptr;
-      errno = 0;
       const double v = std::strtod(text.c_str(), &end);
       if (end != text.c_str() + text.size() || !std::isfinite(v)) throw fail("must be a finite number");
       if (!spec.range.Contains(v)) throw fail(range_rule());

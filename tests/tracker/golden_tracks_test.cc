@@ -3,7 +3,8 @@
 // by the code before the shared gate-and-score step (hypothesiser.h) and the configurations
 // built from parts: the refactorings changed no output. The sequence is generated from integer
 // hashes only (no std:: distributions), so every compiler and standard library draws the same.
-// Set SKYTRACK_WRITE_GOLDEN=DIR to write the files instead (only on purpose, with a reason).
+// Set SKYTRACK_WRITE_GOLDEN=DIR to write the files instead (only on purpose, with a reason). The
+// files were written with this test's sequence by the code of commit 73aca2a.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -43,7 +44,7 @@ double Unit(uint64_t a, uint64_t b, uint64_t c) {
   return static_cast<double>(z >> 11) / 9007199254740992.0;
 }
 
-constexpr int kW = 320, kH = 240, kFrames = 50;
+constexpr int kW = 480, kH = 360, kFrames = 50;
 
 // Four people on the ground, two of them crossing, seen from an aircraft flying east with the
 // gimbal on the origin and a zoom step at frame 26; detections are their projected boxes with
@@ -54,7 +55,7 @@ fs::path WriteGoldenSequence(const fs::path& dir) {
   std::vector<FrameMetadata> rows;
   std::vector<Detection> dets;
   fs::create_directories(dir / "img1");
-  const double ground[4][4] = {{-6, 0, 1.4, 0}, {6, 0.5, -1.4, 0}, {0, -5, 0, 1.0}, {3, 4, 0.3, -0.6}};
+  const double ground[4][4] = {{-5, 0, 1.4, 0}, {5, 1.0, -1.4, 0}, {0, -15, 0, 1.0}, {15, 12, 0.3, -0.6}};
   const cv::Vec3b colour[4] = {{40, 40, 200}, {200, 60, 40}, {60, 200, 60}, {180, 180, 40}};
   for (int f = 1; f <= kFrames; ++f) {
     const double t = (f - 1) / 10.0;
@@ -133,12 +134,24 @@ std::string ReadText(const fs::path& p) {
   return s.str();
 }
 
+// The MHT's wall-clock safety net (mht.solver_budget_ms, 250 ms a frame) trips when a loaded
+// machine preempts the test for that long, and then the global hypothesis may differ; the
+// deterministic node budget decides alone here (it never trips on this sequence: no fallbacks).
+TrackerSetup NoWallClock(const std::string& name) {
+  TrackerSetup setup;
+  if (name.rfind("mht", 0) == 0) setup.settings.push_back({"mht.solver_budget_ms", "1e9", {"test", 0, 0}});
+  return setup;
+}
+
 TEST(GoldenTracks, EveryNamedConfigurationGivesTheRecordedRows) {
   const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   const char* write = std::getenv("SKYTRACK_WRITE_GOLDEN");
   for (const char* name : {"greedy-ekf", "mht-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
-    const TrackerRun run = RunTracker(name, dir.string());
+    const TrackerRun run = RunTracker(name, dir.string(), nullptr, NoWallClock(name));
+    if (run.stats.count("mwis_fallbacks")) {
+      EXPECT_EQ(run.stats.at("mwis_fallbacks"), 0) << name;
+    }
     const std::string text = TrackText(run.tracks);
     if (write) {
       std::ofstream(fs::path(write) / (std::string(name) + ".txt"), std::ios::binary) << text;
@@ -153,7 +166,7 @@ TEST(GoldenTracks, EveryNamedConfigurationGivesTheRecordedRows) {
 TEST(GoldenTracks, GeoEkfWithoutMetadataGivesThePixelEkfRows) {
   const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
   fs::remove(dir / "metadata.csv");
-  const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string());
+  const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string(), nullptr, NoWallClock("mht"));
   EXPECT_EQ(geo.stats.at("geoekf_fallback_pixel"), 1);
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   EXPECT_EQ(TrackText(geo.tracks), ReadText(golden / "mht-ekf-ssd.txt"));

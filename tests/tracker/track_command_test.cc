@@ -158,5 +158,23 @@ TEST(TrackCommand, RunRefusesABadSetBeforeSimulating) {
   EXPECT_FALSE(fs::exists(root / "run" / "sequence"));
 }
 
+// docs/trackers.md ends with the output of `skytrack trackers` (every configuration, part and
+// option with type, default and range), so the page cannot drift from the tables.
+TEST(TrackCommand, TrackersListsEveryOptionAsDocumented) {
+  const fs::path root = FreshDir();
+  const Result r = RunSkytrack("trackers", root);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* s : {"`mht-geoekf-ssd` | mht | geo-ekf | ssd", "`mht.n_scan` | integer | 3 | [0, 15]",
+                        "`pixel-ekf.gate_probability` | number | 0.99 | [0.5, 0.999999]",
+                        "`fuser.visual_weight` | number | 0.5 | [0, 1]"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+  std::stringstream doc;
+  doc << std::ifstream(fs::path(SKYTRACK_SOURCE_DIR) / "docs" / "trackers.md").rdbuf();
+  const std::string text = doc.str();
+  ASSERT_GE(text.size(), r.out.size());
+  EXPECT_EQ(text.substr(text.size() - r.out.size()), r.out)
+      << "docs/trackers.md must end with the output of `skytrack trackers`";
+}
+
 }  // namespace
 }  // namespace skytrack::tracker
