@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/tracker_setup.h"
 #include "core/error.h"
 #include "core/mot_io.h"
 #include "experiment/experiment.h"
@@ -23,6 +24,7 @@ struct RunArgs {
   std::string out;
   int width = 0, height = 0, frames = 0;
   long long seed = -1;
+  TrackerSetupArgs setup;
 };
 
 experiment::RunOptions ToOptions(const RunArgs& a) {
@@ -32,6 +34,9 @@ experiment::RunOptions ToOptions(const RunArgs& a) {
   if (a.height > 0) o.height_px = a.height;
   if (a.frames > 0) o.frames = a.frames;
   if (a.seed >= 0) o.seed = static_cast<uint64_t>(a.seed);
+  ToTrackerSetup(a.setup);  // checks --set and --models
+  o.tracker_settings = a.setup.set;
+  o.models_dir = a.setup.models;
   return o;
 }
 
@@ -108,6 +113,8 @@ void AddRunCommand(CLI::App& app) {
       ->check(IntegerIn(1, kMaxSequenceFrames));
   run->add_option("--seed", args->seed, "Override the scenario seed")
       ->check(IntegerIn(0, std::numeric_limits<long long>::max()));
+  AddTrackerSetupOptions(run, &args->setup,
+                         "applies to every configuration that has the part; each part must be in one");
   run->callback([args] { RunCommand(*args); });
 
   auto rargs = std::make_shared<RegressArgs>();

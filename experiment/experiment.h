@@ -19,6 +19,10 @@ struct RunOptions {
   std::optional<int> width_px, height_px, frames;  // simulation overrides (reduced-size runs)
   std::optional<uint64_t> seed;
   bool quiet = false;                  // no progress lines even on a terminal
+  // Tracker options "PART.KEY=VALUE" (--set; each applies to the configurations that have the
+  // part, and must be in one) and the models directory ("" the default) (docs/trackers.md).
+  std::vector<std::string> tracker_settings;
+  std::string models_dir;
 };
 
 struct ConfigurationResult {
