@@ -24,6 +24,17 @@ if(SKYTRACK_USE_CCACHE)
   endif()
 endif()
 
+# Sanitizer build (Development section of README.md): every target, third-party code compiled
+# here included, with AddressSanitizer + UndefinedBehaviorSanitizer; UB is fatal. The tests get
+# the runtime options (and the LeakSanitizer suppressions for Mesa's own leaks) through ctest
+# (tests/CMakeLists.txt).
+option(SKYTRACK_SANITIZE "Build with -fsanitize=address,undefined (tests run under ASan/UBSan/LSan)" OFF)
+if(SKYTRACK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings apply to project targets only (not to third-party headers, which are SYSTEM).
 add_library(skytrack_warnings INTERFACE)
 target_compile_options(skytrack_warnings INTERFACE -Wall -Wextra -Wpedantic)

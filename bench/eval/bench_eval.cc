@@ -62,8 +62,10 @@ SequenceInput MakeSequence() {
       in.tracks.push_back(tr);
     }
     // Occasional swap of two targets' tracker ids.
-    if (u(rng) < 0.01) std::swap(t[static_cast<int>(u(rng) * kTargets)].tracker_id,
-                                 t[static_cast<int>(u(rng) * kTargets)].tracker_id);
+    if (u(rng) < 0.01) {
+      const int a = static_cast<int>(u(rng) * kTargets), b = static_cast<int>(u(rng) * kTargets);
+      std::swap(t[a].tracker_id, t[b].tracker_id);
+    }
     for (int k = 0; k < 3; ++k) {
       TrackBox fp;
       fp.frame = f;

@@ -22,6 +22,7 @@ FlightModel::FlightModel(const scenario::Scenario& s)
       local_frame(s.origin.latitude_deg, s.origin.longitude_deg, s.origin.altitude_m),
       width_px(s.image.width_px),
       height_px(s.image.height_px),
+      frame_period_s(1.0 / s.frame_rate_hz),
       follow_entity_index(FollowIndex(s)) {}
 
 GimbalInputs MakeGimbalInputs(const FlightModel& model, const PlatformState& platform,
@@ -48,6 +49,19 @@ void Step(const FlightModel& model, const std::optional<Eigen::Vector3d>& follow
   Step(model.platform, &state->platform, dt_s);
   Step(model.gimbal, MakeGimbalInputs(model, state->platform, follow_target_W), &state->gimbal,
        dt_s);
+}
+
+double FrameTime_s(const FlightModel& model, int frame) {
+  return (frame - 1) * model.frame_period_s;
+}
+
+void StepToFrame(const FlightModel& model, const std::optional<Eigen::Vector3d>& follow_target_W,
+                 FlightState* state, int frame) {
+  if (frame < 2) throw std::invalid_argument("flight StepToFrame: frame must be >= 2");
+  Step(model.platform, &state->platform, model.frame_period_s);
+  state->platform.t_s = FrameTime_s(model, frame);
+  Step(model.gimbal, MakeGimbalInputs(model, state->platform, follow_target_W), &state->gimbal,
+       model.frame_period_s);
 }
 
 FrameView View(const FlightModel& model, const FlightState& state, int frame,

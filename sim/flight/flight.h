@@ -3,7 +3,9 @@
 // camera and metadata row. This is what the simulator pipeline calls; the parts are usable on
 // their own (platform.h, gimbal.h, zoom.h, sensor.h).
 //
-// Per frame (time t):  Step(model, follow_target(t), &state, dt)  then  View(model, state, ...).
+// Per frame f (1-based, t = FrameTime_s(model, f)):
+//   StepToFrame(model, follow_target(t), &state, f)   (f >= 2)   then   View(model, state, f, ...).
+// The simulator (sim/pipeline) and the tests drive the rig through exactly these calls.
 // The gimbal is stepped after the platform, with the platform's new pose, so a stare point stays
 // on the optical axis whenever the slew rate is not saturated.
 #include <optional>
@@ -31,6 +33,7 @@ struct FlightModel {
   geometry::LocalFrame local_frame;
   int width_px = 0, height_px = 0;
   Eigen::Vector3d lever_arm_B = Eigen::Vector3d::Zero();  // camera offset in the body frame
+  double frame_period_s = 0;     // 1 / frame_rate_hz
   int follow_entity_index = -1;  // follow mode: 0-based index in Scenario::entities
 };
 
@@ -58,6 +61,16 @@ FlightState InitialFlightState(const FlightModel& model,
 // the step (ignored unless the gimbal follows).
 void Step(const FlightModel& model, const std::optional<Eigen::Vector3d>& follow_target_W,
           FlightState* state, double dt_s);
+
+// Time of `frame` (1-based): (frame - 1) * frame_period_s.
+double FrameTime_s(const FlightModel& model, int frame);
+
+// Advances the state from frame - 1 to `frame` (>= 2): Step by one frame period, with the clock
+// set to FrameTime_s(model, frame) exactly before the gimbal steps (a clock summed from sub-steps
+// drifts by rounding, which would move zoom and scripted-gimbal times off the frame times).
+// follow_target_W: the entity's position at that frame's time.
+void StepToFrame(const FlightModel& model, const std::optional<Eigen::Vector3d>& follow_target_W,
+                 FlightState* state, int frame);
 
 // Camera and metadata row of `frame` (1-based) at the state's time. Draws the gimbal jitter from
 // rng (3 draws per call when jitter_deg > 0). ground: frame-centre ray cast (FlatGround()).

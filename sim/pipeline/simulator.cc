@@ -22,10 +22,7 @@
 #include "scenario/load.h"
 #include "sim/assets/model.h"
 #include "sim/assets/pose.h"
-#include "sim/flight/gimbal.h"
-#include "sim/flight/platform.h"
-#include "sim/flight/sensor.h"
-#include "sim/flight/zoom.h"
+#include "sim/flight/flight.h"
 #include "sim/pipeline/detector.h"
 #include "sim/pipeline/effects.h"
 #include "sim/pipeline/random.h"
@@ -159,27 +156,23 @@ struct Simulator::Impl {
   world::WorldState ws;
   assets::MeshLibrary library;
   SceneContent content;
-  flight::PlatformModel platform;
-  flight::PlatformState ps;
-  flight::GimbalModel gimbal;
-  flight::GimbalState gs;
-  std::unique_ptr<flight::ZoomSchedule> zoom;
-  geometry::LocalFrame local_frame;
+  flight::FlightModel flight_model;  // sim/flight's rig: platform, gimbal, zoom, camera
+  flight::FlightState flight_state;
   flight::GroundRayCaster ground;
   std::unique_ptr<render::Renderer> renderer;
   std::unique_ptr<DetectorModel> detector;
   ImageEffects effects;
   std::vector<TruthEntityInfo> truth_info;
   std::vector<double> centre_height_m;  // gimbal follow: aim at the body's middle
-  int follow_index = -1;
   Rng det_rng, jitter_rng, noise_rng;
   int done = 0;
 
-  Impl(const scenario::Scenario& s, bool render_colour, render::RenderBackend backend)
+  Impl(const scenario::Scenario& s, bool render_colour, render::RenderBackend backend,
+       const Eigen::Vector3d& camera_lever_arm_B)
       : sc(s),
         colour(render_colour),
         library(""),
-        local_frame(s.origin.latitude_deg, s.origin.longitude_deg, s.origin.altitude_m),
+        flight_model(s),
         effects(s.events),
         det_rng(StreamRng(s.seed, 1)),
         jitter_rng(StreamRng(s.seed, 2)),
@@ -206,14 +199,9 @@ struct Simulator::Impl {
       const auto& e = sc.entities[i];
       truth_info.push_back({e.target, ClassOf(e.kind)});
       centre_height_m.push_back(0.5 * world->entities()[i].body.height_m);
-      if (sc.gimbal.mode == scenario::GimbalMode::kFollow && e.id == sc.gimbal.follow_entity)
-        follow_index = int(i);
     }
-    platform = flight::PlatformModel::FromSpec(sc.platform);
-    ps = flight::InitialPlatformState(platform);
-    gimbal = flight::GimbalModel::FromSpec(sc.gimbal);
-    gs = flight::InitialGimbalState(gimbal, GimbalIn(0.0));
-    zoom = std::make_unique<flight::ZoomSchedule>(sc.camera);
+    flight_model.lever_arm_B = camera_lever_arm_B;
+    flight_state = flight::InitialFlightState(flight_model, FollowTarget_W());
     // Frame centre: the optical axis against the terrain (not the occluders), by Bullet ray test.
     const world::WorldModel* w = world.get();
     ground = [w](const Eigen::Vector3d& o, const Eigen::Vector3d& d) -> std::optional<Eigen::Vector3d> {
@@ -225,31 +213,25 @@ struct Simulator::Impl {
     detector = std::make_unique<DetectorModel>(sc);
   }
 
-  flight::GimbalInputs GimbalIn(double t_s) const {
-    flight::GimbalInputs in;
-    in.t_s = t_s;
-    in.R_WB = geometry::BodyRotation_WB(flight::AttitudeOf(ps));
-    in.p_WC = ps.p_W;
-    if (follow_index >= 0 && ws.entities[size_t(follow_index)].active)
-      in.follow_target_W = ws.entities[size_t(follow_index)].p_W +
-                           Eigen::Vector3d(0, 0, centre_height_m[size_t(follow_index)]);
-    return in;
+  // Gimbal follow mode: the followed entity's middle now, or none while it does not exist.
+  std::optional<Eigen::Vector3d> FollowTarget_W() const {
+    const int i = flight_model.follow_entity_index;
+    if (i < 0 || !ws.entities[size_t(i)].active) return std::nullopt;
+    return ws.entities[size_t(i)].p_W + Eigen::Vector3d(0, 0, centre_height_m[size_t(i)]);
   }
 
   SimFrame Next() {
     if (done >= sc.frame_count) throw std::logic_error("Simulator::Next: past the last frame");
     const int k = done + 1;
-    const double dt = 1.0 / sc.frame_rate_hz;
-    const double t = (k - 1) * dt;
-    // Advance world, aircraft and gimbal to this frame's time.
+    const double t = flight::FrameTime_s(flight_model, k);
+    // Advance the world, then the aircraft and gimbal (aiming at the world's new state), to this
+    // frame's time; the camera and metadata row come from sim/flight's View.
     if (k > 1) {
-      world::Step(*world, &ws, dt);
-      flight::Step(platform, &ps, dt);
-      flight::Step(gimbal, GimbalIn(t), &gs, dt);
+      world::Step(*world, &ws, flight_model.frame_period_s);
+      flight::StepToFrame(flight_model, FollowTarget_W(), &flight_state, k);
     }
-    const geometry::GimbalAngles pointing = flight::PointingWithJitter(gimbal, gs, &jitter_rng);
-    const geometry::PinholeCamera camera = flight::AssembleCamera(
-        ps, pointing, zoom->HfovDeg(t), sc.image.width_px, sc.image.height_px);
+    flight::FrameView view = flight::View(flight_model, flight_state, k, &jitter_rng, ground);
+    const geometry::PinholeCamera& camera = view.camera;
 
     // Render colour (optional) and ids; silhouettes of the entities that show.
     const render::RenderScene scene = BuildRenderScene(content, *world, ws, camera);
@@ -273,7 +255,7 @@ struct Simulator::Impl {
     f.truth = CombineTruth(visible, silhouettes, truth_info);
     f.gt = GroundTruthRows(k, f.truth);
     f.detections = detector->Detect(k, f.truth, sc.image.width_px, sc.image.height_px, det_rng);
-    f.metadata = flight::MakeFrameMetadata(k, t, ps, pointing, camera, local_frame, ground);
+    f.metadata = view.metadata;
     if (colour) {
       f.rgb = cv::Mat(fb.height_px, fb.width_px, CV_8UC3, fb.rgb.data()).clone();
       effects.Apply(k, &f.rgb, noise_rng);
@@ -285,8 +267,8 @@ struct Simulator::Impl {
 };
 
 Simulator::Simulator(const scenario::Scenario& scenario, bool render_colour,
-                     render::RenderBackend backend)
-    : impl_(std::make_unique<Impl>(scenario, render_colour, backend)) {}
+                     render::RenderBackend backend, const Eigen::Vector3d& camera_lever_arm_B)
+    : impl_(std::make_unique<Impl>(scenario, render_colour, backend, camera_lever_arm_B)) {}
 Simulator::~Simulator() = default;
 int Simulator::frame_count() const { return impl_->sc.frame_count; }
 int Simulator::frames_done() const { return impl_->done; }

@@ -4,7 +4,9 @@
 // frame; and the writer of a MOTChallenge sequence directory (DESIGN.md).
 //
 // Time: frame k (1-based) is at t = (k - 1) / frame_rate_hz; the world, aircraft and gimbal are
-// stepped by one frame period between frames (each with its own fixed internal step).
+// stepped by one frame period between frames (each with its own fixed internal step). The
+// aircraft, gimbal, zoom, camera and metadata row are sim/flight's (flight.h: FlightModel,
+// StepToFrame, View); this file only supplies the follow target and the terrain ray cast.
 // Randomness: three generators owned by the run, each std::mt19937_64 seeded from
 // std::seed_seq{seed, stream}: the detector (stream 1), the gimbal jitter (2) and the image
 // noise (3). Separate streams keep det.txt the same with and without --no-images.
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include "core/types.h"
@@ -60,8 +63,11 @@ class Simulator final {
   // Builds everything from an already resolved scenario (see ApplyOverrides). Throws InputError
   // for a missing or unreadable mesh (naming the file) and std::runtime_error when the renderer
   // backend cannot start.
+  // camera_lever_arm_B: the camera's offset from the aircraft's reference point in the body
+  // frame (flight::FlightModel::lever_arm_B; not a scenario field yet, 0 as in every scenario).
   Simulator(const scenario::Scenario& scenario, bool render_colour,
-            render::RenderBackend backend = render::RenderBackend::kOsMesa);
+            render::RenderBackend backend = render::RenderBackend::kOsMesa,
+            const Eigen::Vector3d& camera_lever_arm_B = Eigen::Vector3d::Zero());
   ~Simulator();
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;

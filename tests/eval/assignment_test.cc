@@ -51,7 +51,8 @@ TEST(Assignment, MatchesBruteForceOnRandomRealMatrices) {
   std::uniform_int_distribution<int> dim(1, 6);
   std::uniform_real_distribution<double> val(-5.0, 10.0);
   for (int trial = 0; trial < 600; ++trial) {
-    Matrix m(dim(rng), dim(rng));
+    const int rows = dim(rng), cols = dim(rng);  // fixed draw order (argument order is unspecified)
+    Matrix m(rows, cols);
     for (double& x : m.data) x = val(rng);
     const Assignment a = SolveMinCost(m);
     ExpectValid(m, a);
@@ -65,7 +66,8 @@ TEST(Assignment, MatchesBruteForceWithManyTies) {
   std::uniform_int_distribution<int> dim(1, 7);
   std::uniform_int_distribution<int> val(0, 2);
   for (int trial = 0; trial < 600; ++trial) {
-    Matrix m(dim(rng), dim(rng));
+    const int rows = dim(rng), cols = dim(rng);  // fixed draw order (argument order is unspecified)
+    Matrix m(rows, cols);
     for (double& x : m.data) x = val(rng);
     const Assignment a = SolveMinCost(m);
     ExpectValid(m, a);
@@ -78,7 +80,8 @@ TEST(Assignment, MaxWeightIsMinCostOfTheNegation) {
   std::uniform_int_distribution<int> dim(1, 6);
   std::uniform_real_distribution<double> val(0.0, 1.0);
   for (int trial = 0; trial < 300; ++trial) {
-    Matrix m(dim(rng), dim(rng)), neg;
+    const int rows = dim(rng), cols = dim(rng);  // fixed draw order
+    Matrix m(rows, cols), neg;
     for (double& x : m.data) x = val(rng);
     neg = m;
     for (double& x : neg.data) x = -x;

@@ -77,7 +77,8 @@ TEST(PinholeCameraTest, PixelRayGroundRoundTrip) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0, 1280), v(0, 720);
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector2d uv(u(rng), v(rng));
+    const double u_px = u(rng), v_px = v(rng);  // fixed draw order (argument order is unspecified)
+    const Eigen::Vector2d uv(u_px, v_px);
     const Eigen::Vector3d ray = cam.RayDirection_W(uv);
     EXPECT_NEAR(ray.norm(), 1.0, 1e-12);
     const auto ground = IntersectHorizontalPlane(cam.pose().p_WC, ray, 0.0);
@@ -102,8 +103,8 @@ TEST(PinholeCameraTest, ProjectJacobianMatchesCentralDifference) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0, 1280), v(0, 720), range(50, 800);
   for (int i = 0; i < 50; ++i) {
-    const Eigen::Vector3d p_W =
-        cam.pose().p_WC + range(rng) * cam.RayDirection_W({u(rng), v(rng)});
+    const double r_m = range(rng), u_px = u(rng), v_px = v(rng);  // fixed draw order
+    const Eigen::Vector3d p_W = cam.pose().p_WC + r_m * cam.RayDirection_W({u_px, v_px});
     const Eigen::Matrix<double, 2, 3> J = cam.ProjectJacobian(p_W);
     Eigen::Matrix<double, 2, 3> J_num;
     const double h = 1e-4;
@@ -148,8 +149,8 @@ TEST(PinholeCameraTest, GlMatricesReproduceProject) {
     std::uniform_real_distribution<double> u(-0.2 * w, 1.2 * w), v(-0.2 * h, 1.2 * h),
         range(20, 2000);
     for (int i = 0; i < 100; ++i) {
-      const Eigen::Vector3d p_W =
-          cam.pose().p_WC + range(rng) * cam.RayDirection_W({u(rng), v(rng)});
+      const double r_m = range(rng), u_px = u(rng), v_px = v(rng);  // fixed draw order
+      const Eigen::Vector3d p_W = cam.pose().p_WC + r_m * cam.RayDirection_W({u_px, v_px});
       Eigen::Vector2d uv;
       ASSERT_TRUE(cam.Project(p_W, &uv));
       double ndc_z = 0;

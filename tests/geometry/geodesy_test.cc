@@ -31,7 +31,7 @@ TEST(LocalFrameTest, RoundTripIsExact) {
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> xy(-5000, 5000), z(-100, 3000);
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector3d p(xy(rng), xy(rng), z(rng));
+    const Eigen::Vector3d p{xy(rng), xy(rng), z(rng)};  // braces: drawn left to right
     const Geodetic g = f.ToGeodetic(p);
     EXPECT_LT((f.ToEnu(g) - p).norm(), 1e-6);
   }

@@ -8,4 +8,5 @@ add_test(NAME scenario_regression
           --out ${CMAKE_CURRENT_BINARY_DIR}/runs
           ${SKYTRACK_SCENARIOS_DIR}/three_walkers_field.yaml
           ${SKYTRACK_SCENARIOS_DIR}/two_runners_road.yaml)
-set_tests_properties(scenario_regression PROPERTIES TIMEOUT 900)
+set_tests_properties(scenario_regression PROPERTIES TIMEOUT 900
+                     ENVIRONMENT "${SKYTRACK_TEST_ENVIRONMENT}")

@@ -130,7 +130,8 @@ TEST(FuserGateRegion, KinematicVisualFusionPassesNoDetectionOutsideItsRegion) {
     EXPECT_DOUBLE_EQ(r.x_px, er.x_px);
     EXPECT_NEAR(r.x_px + r.w_px, er.x_px + er.w_px, 1e-9);
     for (int d = 0; d < 40; ++d) {
-      const Observation o = Obs(300 + 20 * c + n(rng), 500 + n(rng), 30 + n(rng) / 5, 60 + n(rng) / 5);
+      const double nx = n(rng), ny = n(rng), nw = n(rng), nh = n(rng);  // fixed draw order
+      const Observation o = Obs(300 + 20 * c + nx, 500 + ny, 30 + nw / 5, 60 + nh / 5);
       if (!fused->Compare(*st, o, Frame(3)).in_gate) continue;
       ++passed;
       const double cx = o.detection.box.cx_px(), cy = o.detection.box.cy_px();

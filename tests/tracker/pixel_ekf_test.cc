@@ -221,7 +221,8 @@ TEST(PixelEkf, GateRegionContainsEveryDetectionCentreThatPassesTheGate) {
       f += 1 + static_cast<int>(u01(rng) * 3);
       cx += vx * 0.1, cy += vy * 0.1;
       ekf.Predict(*st, Frame(f));
-      st = ekf.Update(*st, Obs(cx + n01(rng), cy + n01(rng), w + n01(rng), h + n01(rng)), Frame(f));
+      const double nx = n01(rng), ny = n01(rng), nw = n01(rng), nh = n01(rng);  // fixed draw order
+      st = ekf.Update(*st, Obs(cx + nx, cy + ny, w + nw, h + nh), Frame(f));
     }
     f += 1 + static_cast<int>(u01(rng) * 5);
     const FrameContext frame = Frame(f);
@@ -231,7 +232,7 @@ TEST(PixelEkf, GateRegionContainsEveryDetectionCentreThatPassesTheGate) {
     const auto& s = static_cast<const PixelEkfState&>(*st);
     for (int d = 0; d < 50; ++d) {
       // Innovation nu = L y, y random with a norm around the gate radius (0.5 .. 2 of it).
-      Vector4d y(n01(rng), n01(rng), n01(rng), n01(rng));
+      Vector4d y{n01(rng), n01(rng), n01(rng), n01(rng)};  // braces: drawn left to right
       y *= std::sqrt(opt.gate_chi2) * (0.5 + 1.5 * u01(rng)) / y.norm();
       const Vector4d z = s.z_pred + s.S_factor.L * y;
       Observation o;

@@ -53,8 +53,8 @@ std::string MhtOptions::Validate() const {
   if (!(solver_node_budget > 0)) {
     return Bad("solver_node_budget", solver_node_budget, "must be > 0");
   }
-  if (!(solver_budget_ms > 0) || !std::isfinite(solver_budget_ms)) {
-    return Bad("solver_budget_ms", solver_budget_ms, "must be finite and > 0");
+  if (!(solver_budget_ms >= 0 && solver_budget_ms <= 1e9)) {
+    return Bad("solver_budget_ms", solver_budget_ms, "must be in [0, 1e9] (0: no wall-clock limit)");
   }
   return {};
 }
@@ -424,9 +424,13 @@ void MhtAssociator::Compact() {
 void MhtAssociator::SolveGlobalHypothesis() {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  // No wall-clock limit unless asked for (MhtOptions::solver_budget_ms): outputs depend only on
+  // the deterministic node budget.
   const auto deadline =
-      start + std::chrono::duration_cast<Clock::duration>(
-                  std::chrono::duration<double, std::milli>(opt_.solver_budget_ms));
+      opt_.solver_budget_ms > 0
+          ? start + std::chrono::duration_cast<Clock::duration>(
+                        std::chrono::duration<double, std::milli>(opt_.solver_budget_ms))
+          : Clock::time_point::max();
   // Key ids for every detection of the window.
   int num_keys = 0;
   for (int s = 0; s < window_; ++s) {

@@ -18,7 +18,7 @@
 // of an independent set, so it is left out: dropping it from any optimal set keeps it optimal),
 // whose edges join leaves of the same tree and leaves that share a detection in any frame. It is
 // solved exactly per connected component (cluster) by branch and bound (mwis.h), within a
-// per-frame time budget; past the budget a cluster takes the greedy + 1-swap solution (counted).
+// per-frame work budget; past the budget a cluster takes the greedy + 1-swap solution (counted).
 // N-scan pruning then fixes every decision older than N frames (see MhtOptions::n_scan).
 #include <memory>
 #include <string>
@@ -68,10 +68,12 @@ struct MhtOptions {
   //    normally trips; it is deterministic, so the same sequence gives the same tracks on every
   //    machine (5000 nodes: 30-60 ms on the hardest frames of the 100-target benchmark on this
   //    project's 2-core machine, far less on typical frames).
-  //  - solver_budget_ms: wall clock per frame, milliseconds (> 0), a real-time safety net set
-  //    well above the node budget's time; when it trips, outputs depend on machine speed.
+  //  - solver_budget_ms: wall clock per frame, milliseconds ([0, 1e9]; 0, the default: none). An
+  //    opt-in real-time safety net for live use: when it trips, outputs depend on machine speed
+  //    (a sanitizer build, a loaded machine), so it is off unless asked for; the node budget
+  //    already bounds the work per frame.
   int64_t solver_node_budget = 5000;
-  double solver_budget_ms = 250.0;
+  double solver_budget_ms = 0.0;
   // Whether Finish() also outputs frames on which a track's best path missed (using the
   // comparator's PredictedBox). Default false: only frames with a detection are output.
   bool output_missed_frames = false;

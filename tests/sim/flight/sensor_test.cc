@@ -130,6 +130,30 @@ TEST(SensorTest, FlightModelRejectsAnUnknownFollowEntity) {
   EXPECT_EQ(FlightModel(sc).follow_entity_index, 0);
 }
 
+// StepToFrame is Step by one frame period with the clock on the frame time exactly: the same
+// aircraft and gimbal, while a clock summed from 10 ms sub-steps drifts off (f - 1) / rate.
+TEST(SensorTest, StepToFrameKeepsTheClockOnTheFrameTimes) {
+  scenario::Scenario sc = OrbitScenario();
+  sc.frame_rate_hz = 30;
+  const FlightModel model(sc);
+  EXPECT_EQ(model.frame_period_s, 1.0 / 30);
+  FlightState by_frame = InitialFlightState(model, std::nullopt);
+  FlightState by_dt = by_frame;
+  bool drifted = false;
+  for (int f = 2; f <= 300; ++f) {
+    StepToFrame(model, std::nullopt, &by_frame, f);
+    Step(model, std::nullopt, &by_dt, model.frame_period_s);
+    ASSERT_EQ(by_frame.platform.t_s, (f - 1) * (1.0 / 30)) << "frame " << f;
+    EXPECT_EQ(FrameTime_s(model, f), by_frame.platform.t_s);
+    EXPECT_EQ(by_frame.gimbal.t_s, by_frame.platform.t_s);
+    EXPECT_EQ(by_frame.platform.p_W, by_dt.platform.p_W);
+    EXPECT_NEAR(by_frame.gimbal.angles.azimuth_deg, by_dt.gimbal.angles.azimuth_deg, 1e-9);
+    drifted = drifted || by_dt.platform.t_s != by_frame.platform.t_s;
+  }
+  EXPECT_TRUE(drifted) << "the summed clock happened to stay exact; the test shows nothing";
+  EXPECT_THROW(StepToFrame(model, std::nullopt, &by_frame, 1), std::invalid_argument);
+}
+
 TEST(SensorTest, SameSeedSameMetadata) {
   const scenario::Scenario sc = OrbitScenario();
   const FlightModel model(sc);

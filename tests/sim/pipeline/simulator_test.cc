@@ -15,6 +15,7 @@
 #include "geometry/geodesy.h"
 #include "geometry/metadata.h"
 #include "scenario/load.h"
+#include "sim/flight/flight.h"
 
 namespace skytrack::sim {
 namespace {
@@ -229,6 +230,59 @@ TEST(SimulatorTest, MetadataFrameCentreIsOnTheTerrainAtTheImageCentre) {
     EXPECT_NEAR(uv.x(), 160.0, 0.05);
     EXPECT_NEAR(uv.y(), 90.0, 0.05);
     EXPECT_NEAR((c_W - cam.pose().p_WC).norm(), md.slant_range_m, 0.01);
+  }
+}
+
+// The simulator flies sim/flight's rig (flight.h), lever arm included: with the camera 3 m
+// forward, 1.5 m right and 2 m below the aircraft's reference point (body frame), every metadata
+// row is the one sim/flight's FlightModel / StepToFrame / View give, the sensor sits at
+// p_W + R_WB lever_arm_B, the stare point stays at the image centre, and the rows differ from
+// those of the zero lever arm by that offset.
+TEST(SimulatorTest, CameraLeverArmMovesTheCameraAsTheFlightModelSays) {
+  scenario::Scenario s = Small();
+  s.gimbal.stare_point_m = {10, -5, 0};
+  s.frame_count = 8;
+  s = ApplyOverrides(s, {});
+  const Eigen::Vector3d lever_B(3.0, 1.5, 2.0);
+  Simulator with_arm(s, false, render::RenderBackend::kOsMesa, lever_B);
+  Simulator without_arm(s, false);
+  flight::FlightModel fm(s);
+  fm.lever_arm_B = lever_B;
+  flight::FlightState fs = flight::InitialFlightState(fm, std::nullopt);
+  const geometry::LocalFrame frame(s.origin.latitude_deg, s.origin.longitude_deg, s.origin.altitude_m);
+  for (int k = 1; k <= s.frame_count; ++k) {
+    SCOPED_TRACE(testing::Message() << "frame " << k);
+    if (k > 1) flight::StepToFrame(fm, std::nullopt, &fs, k);
+    const flight::FrameView v = flight::View(fm, fs, k, nullptr, flight::FlatGround());
+    const FrameMetadata md = with_arm.Next().metadata;
+    const FrameMetadata md0 = without_arm.Next().metadata;
+    // The same rig: identical rows (the frame centre by a Bullet ray test against the plane).
+    EXPECT_EQ(md.precision_time_stamp_us, v.metadata.precision_time_stamp_us);
+    EXPECT_EQ(md.platform_heading_deg, v.metadata.platform_heading_deg);
+    EXPECT_EQ(md.sensor_latitude_deg, v.metadata.sensor_latitude_deg);
+    EXPECT_EQ(md.sensor_longitude_deg, v.metadata.sensor_longitude_deg);
+    EXPECT_EQ(md.sensor_true_altitude_m, v.metadata.sensor_true_altitude_m);
+    EXPECT_EQ(md.sensor_relative_azimuth_deg, v.metadata.sensor_relative_azimuth_deg);
+    EXPECT_EQ(md.sensor_relative_elevation_deg, v.metadata.sensor_relative_elevation_deg);
+    EXPECT_NEAR(md.slant_range_m, v.metadata.slant_range_m, 1e-3);  // Bullet casts in float
+    // The camera is at p_W + R_WB lever_arm_B, the zero-arm camera at p_W.
+    const Eigen::Matrix3d R_WB = geometry::BodyRotation_WB(flight::AttitudeOf(fs.platform));
+    const Eigen::Vector3d p_WC = frame.ToEnu(md.sensor_latitude_deg, md.sensor_longitude_deg,
+                                             md.sensor_true_altitude_m);
+    const Eigen::Vector3d p0_WC = frame.ToEnu(md0.sensor_latitude_deg, md0.sensor_longitude_deg,
+                                              md0.sensor_true_altitude_m);
+    EXPECT_LT((p_WC - (fs.platform.p_W + R_WB * lever_B)).norm(), 1e-5);
+    EXPECT_LT((p0_WC - fs.platform.p_W).norm(), 1e-5);
+    EXPECT_NEAR((p_WC - p0_WC).norm(), lever_B.norm(), 1e-5);
+    // The gimbal aims from the offset camera: the stare point is at the image centre of the
+    // metadata's own camera, and the pointing differs from the zero-arm one.
+    const geometry::PinholeCamera cam = geometry::CameraFromMetadata(md, frame, 320, 180);
+    EXPECT_LT((cam.pose().p_WC - p_WC).norm(), 1e-6);
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(cam.Project(Eigen::Vector3d(10, -5, 0), &uv));
+    EXPECT_NEAR(uv.x(), 160.0, 0.05);
+    EXPECT_NEAR(uv.y(), 90.0, 0.05);
+    EXPECT_NE(md.sensor_relative_elevation_deg, md0.sensor_relative_elevation_deg);
   }
 }
 

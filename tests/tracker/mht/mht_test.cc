@@ -2,6 +2,7 @@
 #include "tracker/mht/mht.h"
 
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <tuple>
 #include <random>
@@ -18,6 +19,8 @@ namespace {
 
 constexpr double kFps = 30.0;
 constexpr int kWidth = 640, kHeight = 480;
+// Claims about random clutter hold over this many seeded scenes (seeds 1..N), not one.
+constexpr uint64_t kClutterSeeds = 50;
 
 // One hand-made detection with the ground-truth target it came from (0 = clutter).
 struct Det {
@@ -90,10 +93,34 @@ Scene CrossingScene(int frames = 60) {
   Scene scene(frames);
   for (int f = 1; f <= frames; ++f) {
     const double s = f - 31;
-    scene[f - 1].push_back({Box(320 + 6 * s + noise(rng), 240 + 2 * s + noise(rng)), 1});
-    scene[f - 1].push_back({Box(320 - 6 * s + noise(rng), 256 + 2.5 * s + noise(rng)), 2});
+    // One draw per statement: the evaluation order of a call's arguments is unspecified (gcc
+    // and clang differ), so draws as arguments would make a different scene per compiler.
+    const double n1x = noise(rng), n1y = noise(rng), n2x = noise(rng), n2y = noise(rng);
+    scene[f - 1].push_back({Box(320 + 6 * s + n1x, 240 + 2 * s + n1y), 1});
+    scene[f - 1].push_back({Box(320 - 6 * s + n2x, 256 + 2.5 * s + n2y), 2});
   }
   return scene;
+}
+
+// A clutter box anywhere in the image: centre uniform, width and height uniform in [10, 60] px,
+// drawn in the order x, y, w, h (one statement each, the same on every compiler).
+BoundingBox ClutterBox(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> x(0, kWidth), y(0, kHeight), size(10, 60);
+  const double cx = x(rng);
+  const double cy = y(rng);
+  const double w = size(rng);
+  const double h = size(rng);
+  return Box(cx, cy, w, h);
+}
+
+TEST(Mht, ClutterBoxesAreDrawnInAFixedOrder) {
+  std::mt19937_64 a(11), b(11);
+  const BoundingBox box = ClutterBox(a);
+  std::uniform_real_distribution<double> x(0, kWidth), y(0, kHeight), size(10, 60);
+  const double cx = x(b), cy = y(b), w = size(b), h = size(b);
+  EXPECT_EQ(box.cx_px(), Box(cx, cy, w, h).cx_px());
+  EXPECT_EQ(box.w_px, w);
+  EXPECT_EQ(box.h_px, h);
 }
 
 TEST(Mht, OptionsAreValidatedWithFieldValueAndRule) {
@@ -105,7 +132,8 @@ TEST(Mht, OptionsAreValidatedWithFieldValueAndRule) {
   o.detection_probability = 1.0;
   EXPECT_EQ(o.Validate(), "detection_probability: 1: must be in (0, 1)");
   o = {};
-  o.solver_budget_ms = 0;
+  o.solver_budget_ms = -1;
+  EXPECT_EQ(o.Validate(), "solver_budget_ms: -1: must be in [0, 1e9] (0: no wall-clock limit)");
   EXPECT_THROW(MakeMhtAssociator(o, std::make_unique<PixelEkfComparator>()), std::invalid_argument);
   EXPECT_THROW(MakeMhtAssociator(MhtOptions{}, nullptr), std::invalid_argument);
 }
@@ -169,34 +197,60 @@ TEST(Mht, GapLongerThanTheMissLimitStartsANewId) {
   EXPECT_EQ(m.ids_of_truth.at(1).size(), 2u);
 }
 
-TEST(Mht, PureClutterMakesNoConfirmedTracks) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> x(0, kWidth), y(0, kHeight), size(10, 60);
-  Scene scene(100);
-  for (auto& frame : scene) {
-    for (int k = 0; k < 10; ++k) frame.push_back({Box(x(rng), y(rng), size(rng), size(rng)), 0});
+// Pure clutter (100 frames of 10 uniform boxes, 10-60 px) over 50 seeded scenes: false tracks
+// are rare and short, and tentative trees do not accumulate. Not zero, by the options: the pixel
+// EKF's clutter density (pixel_ekf.h) is one false detection per frame with a size uniform over
+// the whole image, while here there are 10 per frame with sizes in [10, 60] px, so each clutter
+// detection scores about log 10 + log(640 * 480 / 50^2) ~ 7 more than the model expects, and a
+// chance line-up of confirm_hits = 4 boxes can reach confirm_score = 25 (measured: 9 confirmed
+// clutter trees over the 50 scenes, one at most per scene, 4 to 7 rows each). The bounds below
+// leave margin over that rate; a regression in gating, scoring or confirmation breaks them.
+TEST(Mht, PureClutterFalseTracksAreRareAndShort) {
+  int false_tracks = 0;
+  for (uint64_t seed = 1; seed <= kClutterSeeds; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed " << seed);
+    std::mt19937_64 rng(seed);
+    Scene scene(100);
+    for (auto& frame : scene) {
+      for (int k = 0; k < 10; ++k) frame.push_back({ClutterBox(rng), 0});
+    }
+    auto mht = MakeMht();
+    const auto rows = RunScene(*mht, scene);
+    const auto stats = mht->Stats();
+    const IdMap m = MapIds(scene, rows);
+    EXPECT_LE(stats.at("trees_confirmed"), 2);
+    EXPECT_EQ(static_cast<double>(m.truths_of_id.size()), stats.at("trees_confirmed"));
+    for (const auto& [id, n] : m.rows_of_truth) EXPECT_LE(n, 12 * stats.at("trees_confirmed"));
+    false_tracks += static_cast<int>(stats.at("trees_confirmed"));
+    // Tentative clutter trees are deleted, not accumulated.
+    EXPECT_LT(stats.at("hypotheses_max"), 200);
   }
-  auto mht = MakeMht();
-  const auto rows = RunScene(*mht, scene);
-  EXPECT_TRUE(rows.empty()) << rows.size() << " rows";
-  EXPECT_EQ(mht->Stats().at("trees_confirmed"), 0);
-  // Tentative clutter trees are deleted, not accumulated.
-  EXPECT_LT(mht->Stats().at("hypotheses_max"), 200);
+  // At most 0.3 false tracks per 100 frames of this clutter on average (measured 0.18).
+  EXPECT_LE(false_tracks, 15);
 }
 
-TEST(Mht, TargetInClutterIsOneTrackAndClutterIsNotOutput) {
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> x(0, kWidth), y(0, kHeight), size(10, 60);
-  Scene scene(60);
-  for (int f = 1; f <= 60; ++f) {
-    scene[f - 1].push_back({Box(80 + 7 * f, 100 + 4 * f), 1});
-    for (int k = 0; k < 8; ++k) scene[f - 1].push_back({Box(x(rng), y(rng), size(rng), size(rng)), 0});
+// A target crossing the image in 8 clutter boxes per frame, over 50 seeded scenes: always one
+// track with (nearly) every detection; clutter reaches the output rarely (measured: 1 row in 1
+// of the 50 scenes).
+TEST(Mht, TargetInClutterIsOneTrackAndClutterRarelyReachesTheOutput) {
+  int clutter_rows = 0;
+  for (uint64_t seed = 1; seed <= kClutterSeeds; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed " << seed);
+    std::mt19937_64 rng(seed);
+    Scene scene(60);
+    for (int f = 1; f <= 60; ++f) {
+      scene[f - 1].push_back({Box(80 + 7 * f, 100 + 4 * f), 1});
+      for (int k = 0; k < 8; ++k) scene[f - 1].push_back({ClutterBox(rng), 0});
+    }
+    auto mht = MakeMht();
+    const IdMap m = MapIds(scene, RunScene(*mht, scene));
+    ASSERT_EQ(m.ids_of_truth.at(1).size(), 1u);
+    EXPECT_GE(m.rows_of_truth.at(1), 58);
+    const int rows = m.rows_of_truth.count(0) ? m.rows_of_truth.at(0) : 0;
+    EXPECT_LE(rows, 6);
+    clutter_rows += rows;
   }
-  auto mht = MakeMht();
-  const IdMap m = MapIds(scene, RunScene(*mht, scene));
-  ASSERT_EQ(m.ids_of_truth.at(1).size(), 1u);
-  EXPECT_GE(m.rows_of_truth.at(1), 58);
-  EXPECT_EQ(m.rows_of_truth.count(0) ? m.rows_of_truth.at(0) : 0, 0);
+  EXPECT_LE(clutter_rows, 10);
 }
 
 TEST(Mht, SameInputGivesIdenticalOutput) {
@@ -217,6 +271,28 @@ TEST(Mht, SpentNodeBudgetFallsBackTheSameWayOnEveryRun) {
   MhtOptions o;
   o.solver_node_budget = 1;
   auto a = MakeMht(o), b = MakeMht(o);
+  const auto ra = RunScene(*a, scene), rb = RunScene(*b, scene);
+  EXPECT_GT(a->Stats().at("mwis_fallbacks"), 0);
+  EXPECT_EQ(a->Stats().at("mwis_fallbacks"), b->Stats().at("mwis_fallbacks"));
+  ASSERT_EQ(ra.size(), rb.size());
+  for (size_t i = 0; i < ra.size(); ++i) {
+    EXPECT_EQ(ra[i].frame, rb[i].frame);
+    EXPECT_EQ(ra[i].id, rb[i].id);
+    EXPECT_EQ(ra[i].box.x_px, rb[i].box.x_px);
+  }
+}
+
+TEST(Mht, DefaultOptionsHaveNoWallClockLimitSoTheNodeBudgetAloneDecides) {
+  // With a node budget that trips on the crossing, the default options (no wall clock) give the
+  // tracks of a wall-clock limit too far away to trip: only the deterministic budget decides,
+  // however slow the machine (a sanitizer build is several times slower).
+  const Scene scene = CrossingScene();
+  MhtOptions o;
+  o.solver_node_budget = 3;
+  EXPECT_EQ(o.solver_budget_ms, 0.0);
+  MhtOptions far = o;
+  far.solver_budget_ms = 1e9;
+  auto a = MakeMht(o), b = MakeMht(far);
   const auto ra = RunScene(*a, scene), rb = RunScene(*b, scene);
   EXPECT_GT(a->Stats().at("mwis_fallbacks"), 0);
   EXPECT_EQ(a->Stats().at("mwis_fallbacks"), b->Stats().at("mwis_fallbacks"));
