@@ -67,8 +67,9 @@ const OptionTable<MhtOptions>& MhtTable() {
             "a never-confirmed tree is deleted below this best score")
       .Int64("solver_node_budget", &MhtOptions::solver_node_budget, OptionRange::Closed(1, 1e12),
              "branch-and-bound nodes per frame for the exact global hypothesis (deterministic)")
-      .Real("solver_budget_ms", &MhtOptions::solver_budget_ms, OptionRange::Above(0),
-            "wall-clock safety net per frame, milliseconds")
+      .Real("solver_budget_ms", &MhtOptions::solver_budget_ms, OptionRange::Closed(0, 1e9),
+            "opt-in wall-clock safety net per frame, milliseconds (0: none; outputs then depend "
+            "on machine speed)")
       .Bool("output_missed_frames", &MhtOptions::output_missed_frames,
             "also output predicted boxes on frames the best path missed");
   return t;

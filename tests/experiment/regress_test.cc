@@ -58,11 +58,8 @@ TEST(Regress, AConfigurationMissingFromTheBaselineIsReportedNotFailedAndUpdateAd
   std::ofstream(baseline) << written.dump(2) << '\n';
 
   const std::string extra = "greedy-ekf-again";
-  tracker::RegisterConfiguration(extra, "greedy-ekf registered again by regress_test",
-                                 [](const tracker::TrackerContext& c) {
-                                   return tracker::MakeTracker("greedy-ekf", c.info, c.has_metadata,
-                                                               c.first_metadata);
-                                 });
+  tracker::RegisterConfiguration(
+      {extra, "greedy-ekf registered again by regress_test", "greedy", "pixel-ekf", "", {}});
 
   // Check: the baseline's configurations pass; the new one is reported and not run.
   RegressOptions check = o;

@@ -134,21 +134,12 @@ std::string ReadText(const fs::path& p) {
   return s.str();
 }
 
-// The MHT's wall-clock safety net (mht.solver_budget_ms, 250 ms a frame) trips when a loaded
-// machine preempts the test for that long, and then the global hypothesis may differ; the
-// deterministic node budget decides alone here (it never trips on this sequence: no fallbacks).
-TrackerSetup NoWallClock(const std::string& name) {
-  TrackerSetup setup;
-  if (name.rfind("mht", 0) == 0) setup.settings.push_back({"mht.solver_budget_ms", "1e9", {"test", 0, 0}});
-  return setup;
-}
-
 TEST(GoldenTracks, EveryNamedConfigurationGivesTheRecordedRows) {
   const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   const char* write = std::getenv("SKYTRACK_WRITE_GOLDEN");
   for (const char* name : {"greedy-ekf", "mht-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
-    const TrackerRun run = RunTracker(name, dir.string(), nullptr, NoWallClock(name));
+    const TrackerRun run = RunTracker(name, dir.string());
     if (run.stats.count("mwis_fallbacks")) {
       EXPECT_EQ(run.stats.at("mwis_fallbacks"), 0) << name;
     }
@@ -166,7 +157,7 @@ TEST(GoldenTracks, EveryNamedConfigurationGivesTheRecordedRows) {
 TEST(GoldenTracks, GeoEkfWithoutMetadataGivesThePixelEkfRows) {
   const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
   fs::remove(dir / "metadata.csv");
-  const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string(), nullptr, NoWallClock("mht"));
+  const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string());
   EXPECT_EQ(geo.stats.at("geoekf_fallback_pixel"), 1);
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   EXPECT_EQ(TrackText(geo.tracks), ReadText(golden / "mht-ekf-ssd.txt"));

@@ -92,8 +92,8 @@ TEST(Options, BadSettingsNameOptionValueAndRule) {
             "--set: error: mht.detection_probability: 1: must be in (0, 1)");
   EXPECT_EQ(error("mht-ekf", "mht.confirm_score=nan"),
             "--set: error: mht.confirm_score: nan: must be a finite number");
-  EXPECT_EQ(error("mht-ekf", "mht.solver_budget_ms=0"),
-            "--set: error: mht.solver_budget_ms: 0: must be > 0");
+  EXPECT_EQ(error("mht-ekf", "mht.solver_budget_ms=-1"),
+            "--set: error: mht.solver_budget_ms: -1: must be in [0, 1000000000]");
   EXPECT_EQ(error("mht-ekf", "pixel-ekf.meas_pos_std_frac=-0.1"),
             "--set: error: pixel-ekf.meas_pos_std_frac: -0.1: must be >= 0");
   EXPECT_EQ(error("mht-ekf", "pixel-ekf.per_axis_noise=1"),
