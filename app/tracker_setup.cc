@@ -3,10 +3,13 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "tracker/tracker_file.h"
 
 namespace skytrack::app {
 
 void AddTrackerSetupOptions(CLI::App* cmd, TrackerSetupArgs* args, const std::string& what) {
+  cmd->add_option("--tracker-file", args->tracker_file,
+                  "YAML file of part options (PART: {KEY: VALUE}), applied before --set; " + what);
   cmd->add_option("--set", args->set,
                   "PART.KEY=VALUE: set a part's option, e.g. mht.n_scan=5 or "
                   "fuser.visual_weight=0.3 (repeatable; a later one wins; " + what +
@@ -19,6 +22,7 @@ void AddTrackerSetupOptions(CLI::App* cmd, TrackerSetupArgs* args, const std::st
 
 tracker::TrackerSetup ToTrackerSetup(const TrackerSetupArgs& args) {
   tracker::TrackerSetup setup;
+  if (!args.tracker_file.empty()) setup.settings = tracker::ReadTrackerFile(args.tracker_file);
   for (const std::string& text : args.set)
     setup.settings.push_back(tracker::ParseOptionSetting(text, SourceLocation{"--set", 0, 0}));
   if (!args.models.empty()) {

@@ -10,6 +10,7 @@ skytrack_add_test(test_tracker
     golden_tracks_test.cc
     hypothesiser_test.cc
     options_test.cc
+    tracker_file_test.cc
   LIBS skytrack_tracker)
 
 # Runs the skytrack executable (SKYTRACK_BINARY); built after it.

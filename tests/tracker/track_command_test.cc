@@ -184,6 +184,48 @@ TEST(TrackCommand, ACutFrameImageIsAWarningAndACounter) {
   EXPECT_NE(r.err.find("frames_unreadable_image: 1\n"), std::string::npos) << r.err;
 }
 
+TEST(TrackCommand, ATrackerFileSetsWhatSetWouldAndSetOverridesIt) {
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  WriteText(root / "opts.yaml", "mht:\n  n_scan: 5\nfuser:\n  visual_weight: 0.3\n");
+  const Result file = RunSkytrack("track " + seq.string() + " --tracker mht-ekf-ssd --tracker-file " +
+                                      (root / "opts.yaml").string() + " --out -", root);
+  ASSERT_EQ(file.rc, 0) << file.err;
+  const Result set = RunSkytrack("track " + seq.string() +
+                                     " --tracker mht-ekf-ssd --set mht.n_scan=5 --set fuser.visual_weight=0.3 --out -",
+                                 root);
+  ASSERT_EQ(set.rc, 0) << set.err;
+  EXPECT_FALSE(file.out.empty());
+  EXPECT_EQ(file.out, set.out);
+  // greedy.min_hits=31 in the file (nothing confirmed in 30 frames), overridden by --set.
+  WriteText(root / "greedy.yaml", "greedy:\n  min_hits: 31\n");
+  const Result none = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf --tracker-file " +
+                                      (root / "greedy.yaml").string() + " --out -", root);
+  ASSERT_EQ(none.rc, 0) << none.err;
+  EXPECT_TRUE(none.out.empty());
+  const Result back = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf --tracker-file " +
+                                      (root / "greedy.yaml").string() + " --set greedy.min_hits=3 --out -",
+                                  root);
+  ASSERT_EQ(back.rc, 0) << back.err;
+  EXPECT_FALSE(back.out.empty());
+  // A bad value is exit 2 at its place in the file, and nothing is written.
+  WriteText(root / "bad.yaml", "# options\nmht:\n  n_scan: 99\n");
+  const Result bad = RunSkytrack("track " + seq.string() + " --tracker mht-ekf --tracker-file " +
+                                     (root / "bad.yaml").string() + " --out " + (root / "never.txt").string(),
+                                 root);
+  EXPECT_EQ(bad.rc, 2);
+  EXPECT_NE(bad.err.find((root / "bad.yaml").string() + ":3:11: error: mht.n_scan: 99: must be in [0, 15]"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(fs::exists(root / "never.txt"));
+  WriteText(root / "comma.yaml", ",\n");
+  const Result comma = RunSkytrack("track " + seq.string() + " --tracker mht-ekf --tracker-file " +
+                                       (root / "comma.yaml").string() + " --out -", root);
+  EXPECT_EQ(comma.rc, 2);
+  EXPECT_NE(comma.err.find((root / "comma.yaml").string() + ":1:1: error: invalid YAML"), std::string::npos)
+      << comma.err;
+}
+
 TEST(TrackCommand, SetOptionsChangeTheTrackerAndBadOnesExitTwo) {
   const fs::path root = FreshDir();
   const fs::path seq = TwoTargetSequence(root);
