@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -122,6 +123,7 @@ void ForEachRow(std::istream& in, const std::string& name, size_t min_cols, size
 }  // namespace
 
 std::string FormatNumber(double v) {
+  if (std::isnan(v)) return "nan";  // undefined metadata (no ground under the image centre)
   if (v == std::floor(v) && std::fabs(v) < 1e15) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.0f", v);
@@ -318,6 +320,9 @@ namespace {
 struct MetaField {
   const char* name;
   double FrameMetadata::*member;
+  // The value is undefined in a frame whose optical axis misses the ground (it looks above the
+  // horizon): written and read as "nan" (core/types.h FrameMetadata).
+  bool nan_when_no_ground = false;
 };
 const MetaField kMetaFields[] = {
     {"platform_heading_deg", &FrameMetadata::platform_heading_deg},
@@ -331,10 +336,10 @@ const MetaField kMetaFields[] = {
     {"sensor_relative_azimuth_deg", &FrameMetadata::sensor_relative_azimuth_deg},
     {"sensor_relative_elevation_deg", &FrameMetadata::sensor_relative_elevation_deg},
     {"sensor_relative_roll_deg", &FrameMetadata::sensor_relative_roll_deg},
-    {"slant_range_m", &FrameMetadata::slant_range_m},
-    {"frame_center_latitude_deg", &FrameMetadata::frame_center_latitude_deg},
-    {"frame_center_longitude_deg", &FrameMetadata::frame_center_longitude_deg},
-    {"frame_center_elevation_m", &FrameMetadata::frame_center_elevation_m},
+    {"slant_range_m", &FrameMetadata::slant_range_m, true},
+    {"frame_center_latitude_deg", &FrameMetadata::frame_center_latitude_deg, true},
+    {"frame_center_longitude_deg", &FrameMetadata::frame_center_longitude_deg, true},
+    {"frame_center_elevation_m", &FrameMetadata::frame_center_elevation_m, true},
 };
 }  // namespace
 
@@ -386,8 +391,12 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
     m.precision_time_stamp_us =
         ParseInteger(ctx, "precision_time_stamp_us", f[1], -9007199254740992.0, 9007199254740992.0,
                      "must be an integer in [-9007199254740992, 9007199254740992] (microseconds)");
-    for (size_t i = 0; i < std::size(kMetaFields); ++i)
-      m.*(kMetaFields[i].member) = ParseDouble(ctx, kMetaFields[i].name, f[i + 2]);
+    for (size_t i = 0; i < std::size(kMetaFields); ++i) {
+      const MetaField& field = kMetaFields[i];
+      m.*(field.member) = field.nan_when_no_ground && f[i + 2] == "nan"
+                              ? std::numeric_limits<double>::quiet_NaN()
+                              : ParseDouble(ctx, field.name, f[i + 2]);
+    }
     rows.push_back(m);
   }
   return rows;

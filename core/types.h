@@ -64,6 +64,7 @@ struct FrameMetadata {
   double sensor_hfov_deg = 0, sensor_vfov_deg = 0;
   double sensor_relative_azimuth_deg = 0, sensor_relative_elevation_deg = 0,
          sensor_relative_roll_deg = 0;
+  // NaN (written "nan" in metadata.csv) in a frame whose optical axis misses the ground.
   double slant_range_m = 0;
   double frame_center_latitude_deg = 0, frame_center_longitude_deg = 0,
          frame_center_elevation_m = 0;

@@ -128,10 +128,28 @@ const geometry::PinholeCamera* GeoEkfComparator::CameraFor(const FrameContext& f
   }
   if (camera_frame_ == frame.frame && camera_) return &*camera_;
   const FrameMetadata& md = *frame.metadata;
+  const bool has_centre = std::isfinite(md.frame_center_latitude_deg) &&
+                          std::isfinite(md.frame_center_longitude_deg) &&
+                          std::isfinite(md.frame_center_elevation_m);
+  if (!has_centre && last_no_centre_frame_ != frame.frame) {
+    last_no_centre_frame_ = frame.frame;
+    ++no_frame_center_frames_;
+  }
   if (!local_frame_) {
+    // Nothing anchors the local frame yet: like a frame without metadata.
+    if (!has_centre) return nullptr;
     local_frame_.emplace(md.frame_center_latitude_deg, md.frame_center_longitude_deg,
                          md.frame_center_elevation_m);
   }
+  // The ground height under the image centre; carried over from the last frame that had one when
+  // the optical axis misses the ground.
+  if (has_centre) {
+    ground_z_m_ = local_frame_
+                      ->ToEnu(md.frame_center_latitude_deg, md.frame_center_longitude_deg,
+                              md.frame_center_elevation_m)
+                      .z();
+  }
+  if (!ground_z_m_) return nullptr;
   camera_.emplace(geometry::CameraFromMetadata(md, *local_frame_, frame.image_width_px,
                                                frame.image_height_px));
   camera_frame_ = frame.frame;
@@ -151,11 +169,7 @@ std::unique_ptr<SignatureState> GeoEkfComparator::Initiate(const Observation& ob
     s->P = Matrix6d::Identity() * options_.max_range_m * options_.max_range_m;
     return s;
   }
-  const FrameMetadata& md = *frame.metadata;
-  s->ground_z_m = local_frame_
-                      ->ToEnu(md.frame_center_latitude_deg, md.frame_center_longitude_deg,
-                              md.frame_center_elevation_m)
-                      .z();
+  s->ground_z_m = *ground_z_m_;
   // Foot ray onto the ground plane z_g.
   const Eigen::Vector3d c = cam->pose().p_WC;
   const Eigen::Vector3d dir = cam->RayDirection_W(zm.head<2>());
@@ -294,6 +308,7 @@ bool GeoEkfComparator::PredictedBox(const SignatureState& state, BoundingBox* bo
 
 std::map<std::string, double> GeoEkfComparator::Counters() const {
   return {{"geoekf_no_metadata_frames", static_cast<double>(no_metadata_frames_)},
+          {"geoekf_no_frame_center_frames", static_cast<double>(no_frame_center_frames_)},
           {"geoekf_no_ground_hit", static_cast<double>(no_ground_hit_)},
           {"geoekf_behind_camera", static_cast<double>(behind_camera_)}};
 }

@@ -26,7 +26,9 @@
 // measurement, pairs out of gate), "geoekf_no_ground_hit" (the foot ray misses the ground: the
 // target is placed at max_range_m along the ray's ground projection), "geoekf_behind_camera"
 // (the predicted ground point does not project: pairs out of gate, the next update restarts the
-// track state from its detection).
+// track state from its detection), "geoekf_no_frame_center_frames" (a row whose frame centre is
+// "nan", the optical axis above the horizon: the ground height carries over from the last row
+// that had one; before any such row, the frame counts as one without metadata).
 // Without any metadata in a sequence the tracker configurations fall back to the pixel EKF
 // (configurations.h); this comparator is for sequences with metadata.csv.
 #include <memory>
@@ -113,7 +115,9 @@ class GeoEkfComparator final : public SignatureComparator {
   static Matrix6d Transition(double dt_s);
   Matrix6d ProcessNoise(double dt_s) const;
   Matrix4d MeasurementNoise(double h_ref_px) const;
-  // The camera of a frame (cached for the last frame asked); null without metadata.
+  // The camera of a frame (cached for the last frame asked); null without metadata, and while no
+  // frame centre has been defined yet (metadata "nan": the optical axis misses the ground; counted
+  // in Counters()["geoekf_no_frame_center_frames"], the ground height then carries over).
   const geometry::PinholeCamera* CameraFor(const FrameContext& frame) const;
   const std::optional<geometry::LocalFrame>& local_frame() const { return local_frame_; }
 
@@ -127,6 +131,10 @@ class GeoEkfComparator final : public SignatureComparator {
   mutable NumericalHealth health_;
   mutable long no_metadata_frames_ = 0, no_ground_hit_ = 0, behind_camera_ = 0;
   mutable int last_no_metadata_frame_ = -1;
+  // Ground height (local frame z) under the last defined frame centre.
+  mutable std::optional<double> ground_z_m_;
+  mutable long no_frame_center_frames_ = 0;
+  mutable int last_no_centre_frame_ = -1;
 };
 
 }  // namespace skytrack::tracker

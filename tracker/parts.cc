@@ -181,7 +181,11 @@ std::vector<PartDefinition> BuiltInParts() {
         return std::make_unique<PixelEkfComparator>(pixel);
       }
       std::optional<geometry::Geodetic> anchor;
-      if (tc.first_metadata) {
+      // The first row's frame centre anchors the local frame; a first frame that looks above
+      // the horizon (no frame centre) leaves it to the first row that has one.
+      const FrameMetadata* md0 = tc.first_metadata;
+      if (md0 && std::isfinite(md0->frame_center_latitude_deg) &&
+          std::isfinite(md0->frame_center_longitude_deg) && std::isfinite(md0->frame_center_elevation_m)) {
         anchor = geometry::Geodetic{tc.first_metadata->frame_center_latitude_deg,
                                     tc.first_metadata->frame_center_longitude_deg,
                                     tc.first_metadata->frame_center_elevation_m};

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <cmath>
+#include <limits>
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -146,6 +148,33 @@ TEST(MotIo, IntegersTooLargeForTheirTypeAreErrorsNotCasts) {
   EXPECT_EQ(ErrorOfCall([&] { ReadMetadata(p.string()); }),
             p.string() + ":2: error: precision_time_stamp_us: 1e30: must be an integer in "
                          "[-9007199254740992, 9007199254740992] (microseconds)");
+}
+
+// A camera looking above the horizon has no frame centre: the simulator writes "nan" there, and
+// the reader takes it back (only in those four columns).
+TEST(MotIo, MetadataWithoutAFrameCentreRoundTripsAsNan) {
+  FrameMetadata up;
+  up.frame = 1;
+  up.sensor_hfov_deg = 10;
+  up.slant_range_m = up.frame_center_latitude_deg = up.frame_center_longitude_deg =
+      up.frame_center_elevation_m = std::numeric_limits<double>::quiet_NaN();
+  const fs::path p = TempFile("metadata_nan.csv", "");
+  WriteMetadata(p.string(), {up});
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find(",nan,nan,nan,nan\n"), std::string::npos) << text.str();
+  const auto rows = ReadMetadata(p.string());
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(std::isnan(rows[0].slant_range_m));
+  EXPECT_TRUE(std::isnan(rows[0].frame_center_elevation_m));
+  EXPECT_EQ(rows[0].sensor_hfov_deg, 10);
+  // Elsewhere "nan" is still an error.
+  std::string meta = MetadataHeader() + "\n1,0,nan";
+  for (int i = 0; i < 14; ++i) meta += ",0";
+  const fs::path q = TempFile("metadata_nan_heading.csv", meta + "\n");
+  EXPECT_EQ(ErrorOfCall([&] { ReadMetadata(q.string()); }),
+            q.string() + ":2: error: platform_heading_deg: nan: must be finite");
 }
 
 TEST(MotIo, AFolderWhereAFileBelongsIsAnError) {

@@ -1,6 +1,7 @@
 // `skytrack run` and `skytrack regress` as a user runs them: bad options and a bad baseline
 // are exit 2 naming the option or the file and key.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -10,7 +11,15 @@
 #include <gtest/gtest.h>
 
 namespace {
+
 namespace fs = std::filesystem;
+
+// A folder of this test process (tests of several build trees may run at once on one machine).
+fs::path Scratch() {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("skytrack_run_command_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
 
 struct Result {
   int rc = -1;
@@ -18,7 +27,7 @@ struct Result {
 };
 
 Result RunSkytrack(const std::string& args) {
-  const fs::path log = fs::path(::testing::TempDir()) / "skytrack_run_command.log";
+  const fs::path log = Scratch() / "skytrack_run_command.log";
   const std::string cmd = std::string(SKYTRACK_BINARY) + " " + args + " >" + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   std::stringstream s;
@@ -29,7 +38,7 @@ Result RunSkytrack(const std::string& args) {
 const std::string kScenario = std::string(SKYTRACK_SCENARIOS_DIR) + "/three_walkers_field.yaml";
 
 TEST(RunCommand, OutOfRangeOptionsAreExitTwoNamingTheOption) {
-  const std::string out = (fs::path(::testing::TempDir()) / "skytrack_run_command_out").string();
+  const std::string out = (Scratch() / "skytrack_run_command_out").string();
   Result r = RunSkytrack("run " + kScenario + " --out " + out + " --frames -5");
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.out.find("--frames: -5: must be an integer in [1, 1000000]"), std::string::npos) << r.out;
@@ -44,7 +53,7 @@ TEST(RunCommand, OutOfRangeOptionsAreExitTwoNamingTheOption) {
 }
 
 TEST(RegressCommand, ABaselineWithAStringWhereANumberBelongsIsExitTwoNamingFileAndKey) {
-  const fs::path baseline = fs::path(::testing::TempDir()) / "skytrack_bad_baseline.json";
+  const fs::path baseline = Scratch() / "skytrack_bad_baseline.json";
   std::ofstream(baseline) << R"({"margin": 0.02, "width_px": "640", "height_px": 360, "scenarios": {}})";
   const Result r = RunSkytrack("regress --baseline " + baseline.string() + " " + kScenario);
   EXPECT_EQ(r.rc, 2) << r.out;
@@ -55,7 +64,7 @@ TEST(RegressCommand, ABaselineWithAStringWhereANumberBelongsIsExitTwoNamingFileA
 }
 
 TEST(RegressCommand, RegisteredConfigurationsTheBaselineLacksAreReportedAndDoNotFail) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "skytrack_regress_subset";
+  const fs::path dir = Scratch() / "skytrack_regress_subset";
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path baseline = dir / "baseline.json";

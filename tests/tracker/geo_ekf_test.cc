@@ -4,6 +4,7 @@
 #include "tracker/geo_ekf.h"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -171,6 +172,33 @@ TEST(GeoEkf, AFrameWithoutMetadataIsCountedAndGatesNothing) {
   geo.Predict(*st, Ctx(2, nullptr));
   EXPECT_FALSE(geo.Compare(*st, o, Ctx(2, nullptr)).in_gate);
   EXPECT_GE(geo.Counters().at("geoekf_no_metadata_frames"), 1);
+}
+
+// A frame whose camera looks above the horizon has no frame centre ("nan" in metadata.csv): the
+// ground height carries over from the last frame that had one, and the frame is counted; before
+// any frame centre nothing anchors the local frame and the frame is like one without metadata.
+TEST(GeoEkf, AFrameWithoutFrameCentreKeepsTheLastGroundHeight) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  FrameMetadata up = Row(1, {0, -400, 300}, 0, 0, -35, 15);
+  up.frame_center_latitude_deg = up.frame_center_longitude_deg = up.frame_center_elevation_m = nan;
+  GeoEkfComparator fresh;
+  EXPECT_EQ(fresh.CameraFor(Ctx(1, &up)), nullptr);
+  EXPECT_FALSE(fresh.local_frame().has_value());
+  EXPECT_EQ(fresh.Counters().at("geoekf_no_frame_center_frames"), 1);
+
+  GeoEkfComparator geo({}, geometry::Geodetic{47.0, 8.0, 400.0});
+  FrameMetadata md = Row(1, {0, -400, 300}, 0, 0, -35, 15);
+  md.frame_center_elevation_m = 402.0;  // ground 2 m above the anchor's altitude
+  ASSERT_NE(geo.CameraFor(Ctx(1, &md)), nullptr);
+  FrameMetadata later = Row(2, {0, -400, 300}, 0, 0, -35, 15);
+  later.frame_center_latitude_deg = later.frame_center_longitude_deg = later.frame_center_elevation_m = nan;
+  const FrameContext ctx2 = Ctx(2, &later);
+  const geometry::PinholeCamera* cam = geo.CameraFor(ctx2);
+  ASSERT_NE(cam, nullptr);
+  const Eigen::Vector3d target(5, -10, 0);
+  auto st = geo.Initiate(Detect(*cam, target, 0.5, 1.75), ctx2);
+  EXPECT_NEAR(static_cast<const GeoEkfState&>(*st).ground_z_m, 2.0, 1e-6);
+  EXPECT_EQ(geo.Counters().at("geoekf_no_frame_center_frames"), 1);
 }
 
 TEST(GeoEkf, LocalFrameIsAnchoredAtTheFirstMetadataRowsFrameCentreWhenNotGiven) {
