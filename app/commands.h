@@ -11,6 +11,7 @@ void AddSimulateCommand(CLI::App& app);   // cmd_simulate.cc (sim)
 void AddTrackCommand(CLI::App& app);      // cmd_track.cc    (tracker)
 void AddEvalCommand(CLI::App& app);       // cmd_eval.cc     (eval)
 void AddRunCommand(CLI::App& app);        // cmd_run.cc      (end to end)
+void AddDatasetCommand(CLI::App& app);    // cmd_dataset.cc  (learn: training data)
 
 // True when standard error is a terminal: long work shows progress only then.
 bool ProgressWanted();

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   app::AddTrackCommand(app);
   app::AddEvalCommand(app);
   app::AddRunCommand(app);
+  app::AddDatasetCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

@@ -7,6 +7,7 @@ add_library(skytrack_eval
   identity.cc
   eao.cc
   evaluate.cc
+  reid.cc
 )
 target_link_libraries(skytrack_eval PUBLIC skytrack_core nlohmann_json::nlohmann_json
   PRIVATE skytrack_warnings)

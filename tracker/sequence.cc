@@ -15,6 +15,11 @@ namespace skytrack::tracker {
 namespace fs = std::filesystem;
 
 cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box) {
+  const cv::Mat pixels = CutChipPixels(image, box);
+  return pixels.empty() ? pixels : NormalizeChip(pixels);
+}
+
+cv::Mat CutChipPixels(const cv::Mat& image, const BoundingBox& box) {
   if (image.empty() || !std::isfinite(box.x_px) || !std::isfinite(box.y_px) ||
       !std::isfinite(box.w_px) || !std::isfinite(box.h_px))
     return {};
@@ -39,8 +44,12 @@ cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box) {
   }
   cv::Mat resized;
   cv::resize(colour, resized, cv::Size(kChipSizePx, kChipSizePx), 0, 0, cv::INTER_AREA);
+  return resized;
+}
+
+cv::Mat NormalizeChip(const cv::Mat& chip_8u) {
   cv::Mat chip;
-  resized.convertTo(chip, CV_32FC3);
+  chip_8u.convertTo(chip, CV_32FC3);
   // Per-channel zero mean, unit variance.
   cv::Scalar mean, stddev;
   cv::meanStdDev(chip, mean, stddev);

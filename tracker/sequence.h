@@ -21,6 +21,11 @@ namespace skytrack::tracker {
 // variance (a channel with variance < 1e-12 becomes all zeros). Empty when the clamped box has no
 // pixel. `image` is 8-bit, 1 or 3 channels (1 is replicated to 3).
 cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box);
+// The two halves of CutChip, for code that stores chips (the re-identification dataset keeps the
+// 8-bit pixels as JPEG and normalises when it reads them): CutChipPixels is the clamped, cut,
+// resized CV_8UC3 chip (empty as CutChip); NormalizeChip turns it into what CutChip returns.
+cv::Mat CutChipPixels(const cv::Mat& image, const BoundingBox& box);
+cv::Mat NormalizeChip(const cv::Mat& chip_8u);
 
 class SequenceReader final {
  public:

@@ -1,0 +1,56 @@
+// skytrack dataset reid: the simulated re-identification dataset in the Market-1501 layout.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "app/commands.h"
+#include "learn/reid_dataset.h"
+
+#ifndef SKYTRACK_SCENES_DIR
+#define SKYTRACK_SCENES_DIR "scenes"
+#endif
+
+namespace skytrack::app {
+
+void AddDatasetCommand(CLI::App& app) {
+  CLI::App* dataset = app.add_subcommand("dataset", "Generate training data for learned comparators");
+  dataset->require_subcommand(1);
+  auto o = std::make_shared<learn::ReidDatasetOptions>();
+  o->assets_dir = SKYTRACK_SCENES_DIR;
+  CLI::App* reid = dataset->add_subcommand(
+      "reid",
+      "Render randomized people and vehicles seen by several cameras, cut their truth boxes with "
+      "the tracker's chip cutter (100x100) and write the Market-1501 layout (bounding_box_train/, "
+      "bounding_box_test/, query/, PPPP_cCsS_FFFFFF_DD.jpg) and manifest.json. The same options "
+      "give identical files.");
+  reid->add_option("--out", o->out_dir, "dataset folder (created if needed)")->required();
+  reid->add_option("--identities", o->identities, "number of identities, train + test")
+      ->capture_default_str();
+  reid->add_option("--seed", o->seed, "random seed")->capture_default_str();
+  reid->add_option("--cameras", o->cameras, "cameras per scene (2-9)")->capture_default_str();
+  reid->add_option("--group-size", o->group_size, "identities per scene")->capture_default_str();
+  reid->add_option("--frames", o->frames, "frames per camera (1 Hz)")->capture_default_str();
+  reid->add_option("--chips-per-camera", o->chips_per_camera,
+                   "chips kept per identity and camera")->capture_default_str();
+  reid->add_option("--width", o->width_px, "rendered frame width")->capture_default_str();
+  reid->add_option("--height", o->height_px, "rendered frame height")->capture_default_str();
+  reid->add_option("--assets", o->assets_dir, "folder of the meshes")->capture_default_str();
+  reid->callback([o] {
+    std::function<void(int, int)> progress;
+    if (ProgressWanted())
+      progress = [](int k, int n) {
+        std::fprintf(stderr, "\rdataset: sequence %d/%d", k, n);
+        if (k == n) std::fprintf(stderr, "\n");
+        std::fflush(stderr);
+      };
+    const learn::ReidDatasetSummary s = learn::GenerateReidDataset(*o, progress);
+    std::cout << "wrote " << o->out_dir << ": " << s.train_identities << " train identities ("
+              << s.train_chips << " chips), " << s.test_identities << " test identities ("
+              << s.query_chips << " query, " << s.gallery_chips << " gallery chips), "
+              << s.dropped_test_identities << " test identities dropped (< 2 cameras), "
+              << s.sequences << " sequences, people " << s.chip_height_min_px << "-"
+              << s.chip_height_max_px << " px tall\n";
+  });
+}
+
+}  // namespace skytrack::app

@@ -1,0 +1,41 @@
+#pragma once
+// The Market-1501 folder layout (Zheng et al. 2015), read and written by name only, so any
+// re-identification tool reads what `skytrack dataset reid` writes and `skytrack eval-reid` scores
+// the real Market-1501 unchanged:
+//   DIR/bounding_box_train/   training identities
+//   DIR/bounding_box_test/    gallery of the test identities (plus distractors 0000, junk -1)
+//   DIR/query/                queries of the test identities
+// File names PPPP_cCsS_FFFFFF_DD.jpg: identity (4 digits, or -1), camera C and sequence S (one
+// digit each in Market-1501; any count of digits is read), frame, box index in the frame.
+#include <string>
+#include <vector>
+
+namespace skytrack::learn {
+
+inline constexpr const char* kTrainDir = "bounding_box_train";
+inline constexpr const char* kGalleryDir = "bounding_box_test";
+inline constexpr const char* kQueryDir = "query";
+
+struct MarketName {
+  int identity = 0;   // -1 junk, 0 distractor
+  int camera = 1;     // >= 1
+  int sequence = 1;   // >= 1
+  int frame = 0;      // >= 0
+  int box = 0;        // >= 0
+};
+
+// "0007_c2s1_000123_01.jpg" from {7, 2, 1, 123, 1}.
+std::string FormatMarketName(const MarketName& n);
+// Parses a file name (not a path); false when it is not in the layout.
+bool ParseMarketName(const std::string& file_name, MarketName* out);
+
+struct MarketImage {
+  std::string path;
+  MarketName name;
+};
+
+// The .jpg/.jpeg/.png files of DIR/SPLIT sorted by file name. Throws InputError naming the folder
+// when it does not exist, and naming the file when a name is not in the layout.
+std::vector<MarketImage> ReadMarketSplit(const std::string& dir, const std::string& split);
+
+}  // namespace skytrack::learn

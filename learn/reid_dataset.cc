@@ -1,0 +1,498 @@
+#include "learn/reid_dataset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "learn/market.h"
+#include "scenario/scenario.h"
+#include "sim/pipeline/random.h"
+#include "sim/pipeline/simulator.h"
+#include "tracker/sequence.h"
+
+namespace skytrack::learn {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using scenario::Colour;
+using scenario::EntityKind;
+using sim::Rng;
+using sim::Uniform01;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kReferenceHeight_m = 1.75;  // the height the camera zoom is drawn for
+constexpr double kMinVisibility = 0.6;
+constexpr double kMinChipHeight_px = 6;
+constexpr int kChipJpegQuality = 95;
+
+double U(Rng& rng, double lo, double hi) { return lo + (hi - lo) * Uniform01(rng); }
+
+struct Identity {
+  int id = 0;
+  EntityKind kind = EntityKind::kWalker;
+  std::string mesh;  // "" = default by kind
+  scenario::Appearance look;
+  bool test = false;
+  int lookalike_of = 0;  // the identity this one copies (0: none)
+  int group = 0;
+};
+
+struct Camera {
+  int group = 0, camera = 0;
+  uint64_t scene_seed = 0;
+  double person_height_px = 0, slant_range_m = 0, elevation_deg = 0, phase_deg = 0;
+  bool clockwise = false;
+  double hfov_deg = 0;
+  scenario::LightingSpec lighting;
+  double blur_px = 0, blur_angle_deg = 0, noise_sigma = 0, gain = 1;
+  Colour tint = {1, 1, 1};
+  std::string texture;
+  Colour ground = {0.3, 0.45, 0.2};
+};
+
+Colour RandomColour(Rng& rng) {
+  // A value level first, so that dark and light garments are both common.
+  const double v = U(rng, 0.03, 0.95);
+  Colour c;
+  for (double& x : c) x = std::clamp(v * U(rng, 0.25, 1.0) + U(rng, 0.0, 0.1), 0.0, 1.0);
+  return c;
+}
+
+Colour Nudge(Rng& rng, const Colour& c) {
+  Colour o;
+  for (int i = 0; i < 3; ++i) o[size_t(i)] = std::clamp(c[size_t(i)] + U(rng, -0.04, 0.04), 0.0, 1.0);
+  return o;
+}
+
+Identity DrawIdentity(Rng& rng, int id, double vehicle_fraction) {
+  Identity p;
+  p.id = id;
+  const double u = Uniform01(rng);
+  if (u < vehicle_fraction) {
+    p.kind = EntityKind::kVehicle;
+    p.mesh = Uniform01(rng) < 0.3 ? "truck.gltf" : "car.gltf";
+    p.look.body = RandomColour(rng);
+  } else {
+    p.kind = Uniform01(rng) < 0.5 ? EntityKind::kWalker : EntityKind::kRunner;
+    p.look.shirt = RandomColour(rng);
+    p.look.trousers = RandomColour(rng);
+    const double tone = Uniform01(rng);  // skin: dark to light
+    p.look.skin = {0.35 + 0.5 * tone, 0.22 + 0.42 * tone, 0.15 + 0.37 * tone};
+    p.look.hat = Uniform01(rng) < 0.3;
+    p.look.hat_colour = RandomColour(rng);
+    p.look.height_m = U(rng, 1.5, 1.95);
+    p.look.build = U(rng, 0.8, 1.25);
+  }
+  return p;
+}
+
+Identity LookAlike(Rng& rng, const Identity& a, int id) {
+  Identity b = a;
+  b.id = id;
+  b.lookalike_of = a.id;
+  b.look.shirt = Nudge(rng, a.look.shirt);
+  b.look.trousers = Nudge(rng, a.look.trousers);
+  b.look.skin = Nudge(rng, a.look.skin);
+  b.look.hat_colour = Nudge(rng, a.look.hat_colour);
+  b.look.body = Nudge(rng, a.look.body);
+  b.look.height_m = std::clamp(a.look.height_m + U(rng, -0.04, 0.04), 1.0, 2.3);
+  b.look.build = std::clamp(a.look.build + U(rng, -0.04, 0.04), 0.6, 1.5);
+  return b;
+}
+
+template <typename T>
+void Shuffle(Rng& rng, std::vector<T>* v) {  // Fisher-Yates with Uniform01 (portable)
+  for (size_t i = v->size(); i > 1; --i) {
+    const size_t j = std::min(i - 1, static_cast<size_t>(Uniform01(rng) * double(i)));
+    std::swap((*v)[i - 1], (*v)[j]);
+  }
+}
+
+Camera DrawCamera(Rng& rng, int group, int camera, int width_px) {
+  Camera c;
+  c.group = group;
+  c.camera = camera;
+  c.scene_seed = rng();
+  c.person_height_px = std::exp(U(rng, std::log(10.0), std::log(60.0)));
+  c.slant_range_m = U(rng, 200, 600);
+  c.elevation_deg = U(rng, 20, 60);
+  c.phase_deg = U(rng, 0, 360);
+  c.clockwise = Uniform01(rng) < 0.5;
+  const double f_px = c.person_height_px * c.slant_range_m / kReferenceHeight_m;
+  c.hfov_deg = std::clamp(2 * std::atan(0.5 * width_px / f_px) * 180 / kPi, 0.6, 119.0);
+  c.lighting.sun_azimuth_deg = U(rng, 0, 360);
+  c.lighting.sun_elevation_deg = U(rng, 20, 80);
+  c.lighting.sun_intensity = U(rng, 0.6, 1.4);
+  c.lighting.ambient = U(rng, 0.2, 0.6);
+  if (Uniform01(rng) < 0.3) {
+    c.blur_px = U(rng, 1, 4);
+    c.blur_angle_deg = U(rng, 0, 180);
+  }
+  if (Uniform01(rng) < 0.5) c.noise_sigma = U(rng, 1, 8);
+  if (Uniform01(rng) < 0.5) {
+    c.gain = U(rng, 0.7, 1.3);
+    for (double& t : c.tint) t = U(rng, 0.9, 1.1);
+  }
+  static const char* kTextures[] = {"grass", "dirt", "asphalt"};
+  c.texture = kTextures[std::min(2, int(Uniform01(rng) * 3))];
+  c.ground = {U(rng, 0.2, 0.5), U(rng, 0.25, 0.5), U(rng, 0.15, 0.35)};
+  return c;
+}
+
+scenario::Scenario BuildScene(const ReidDatasetOptions& o, const Camera& cam,
+                              const std::vector<const Identity*>& members, Rng& rng) {
+  scenario::Scenario s;
+  s.name = "reid_g" + std::to_string(cam.group) + "_c" + std::to_string(cam.camera);
+  s.assets_dir = fs::absolute(o.assets_dir).lexically_normal().string();
+  s.origin = {51.0751, -1.7953, 120};
+  s.seed = cam.scene_seed;
+  s.frame_rate_hz = 1;
+  s.frame_count = o.frames;
+  s.image = {o.width_px, o.height_px};
+  s.terrain.size_m = {1600, 1600};
+  s.terrain.texture = cam.texture;
+  s.terrain.colour = cam.ground;
+  // Each identity loops through 4 waypoints within its wander radius of the centre.
+  for (const Identity* p : members) {
+    scenario::EntitySpec e;
+    e.id = "id" + std::to_string(p->id);
+    e.kind = p->kind;
+    e.mesh = p->mesh;
+    e.appearance = p->look;
+    const bool vehicle = p->kind == EntityKind::kVehicle;
+    const double r = vehicle ? 14 : 6;
+    if (vehicle) e.speed_mps = 3;
+    const double a0 = U(rng, 0, 2 * kPi);
+    for (int k = 0; k < 4; ++k) {
+      const double a = a0 + k * kPi / 2 + U(rng, -0.4, 0.4);
+      const double rr = r * U(rng, 0.4, 1.0);
+      scenario::Waypoint w;
+      w.position_m = {rr * std::cos(a), rr * std::sin(a)};
+      e.waypoints.push_back(w);
+    }
+    e.loop = true;
+    s.entities.push_back(e);
+  }
+  s.platform.pattern = scenario::FlightPattern::kOrbit;
+  s.platform.centre_m = {0, 0};
+  s.platform.radius_m = cam.slant_range_m * std::cos(cam.elevation_deg * kPi / 180);
+  s.platform.altitude_m = cam.slant_range_m * std::sin(cam.elevation_deg * kPi / 180);
+  s.platform.airspeed_mps = 20;
+  s.platform.direction = cam.clockwise ? scenario::TurnDirection::kClockwise
+                                       : scenario::TurnDirection::kCounterClockwise;
+  s.platform.initial_phase_deg = cam.phase_deg;
+  s.gimbal.mode = scenario::GimbalMode::kStare;
+  s.gimbal.stare_point_m = {0, 0, 0};
+  s.camera.hfov_deg = cam.hfov_deg;
+  s.detector.clutter_per_frame = 0;
+  s.lighting = cam.lighting;
+  auto event = [&](scenario::EventKind kind) {
+    scenario::EventSpec ev;
+    ev.kind = kind;
+    ev.first_frame = 1;
+    ev.last_frame = o.frames;
+    return ev;
+  };
+  if (cam.blur_px > 0) {
+    auto ev = event(scenario::EventKind::kMotionBlur);
+    ev.blur_px = cam.blur_px;
+    ev.blur_angle_deg = cam.blur_angle_deg;
+    s.events.push_back(ev);
+  }
+  if (cam.noise_sigma > 0) {
+    auto ev = event(scenario::EventKind::kSensorNoise);
+    ev.noise_sigma = cam.noise_sigma;
+    s.events.push_back(ev);
+  }
+  if (cam.gain != 1) {
+    auto ev = event(scenario::EventKind::kIllumination);
+    ev.gain = cam.gain;
+    ev.tint = cam.tint;
+    s.events.push_back(ev);
+  }
+  return s;
+}
+
+json ColourJson(const Colour& c) { return json::array({c[0], c[1], c[2]}); }
+
+json IdentityJson(const Identity& p) {
+  json j = {{"id", p.id}, {"kind", scenario::ToString(p.kind)}, {"split", p.test ? "test" : "train"},
+            {"group", p.group}, {"lookalike_of", p.lookalike_of}};
+  if (p.kind == EntityKind::kVehicle) {
+    j["mesh"] = p.mesh;
+    j["body"] = ColourJson(p.look.body);
+  } else {
+    j["shirt"] = ColourJson(p.look.shirt);
+    j["trousers"] = ColourJson(p.look.trousers);
+    j["skin"] = ColourJson(p.look.skin);
+    j["hat"] = p.look.hat;
+    if (p.look.hat) j["hat_colour"] = ColourJson(p.look.hat_colour);
+    j["height_m"] = p.look.height_m;
+    j["build"] = p.look.build;
+  }
+  return j;
+}
+
+json CameraJson(const Camera& c) {
+  return {{"group", c.group}, {"camera", c.camera}, {"scene_seed", c.scene_seed},
+          {"person_height_px", c.person_height_px}, {"slant_range_m", c.slant_range_m},
+          {"elevation_deg", c.elevation_deg}, {"orbit_phase_deg", c.phase_deg},
+          {"clockwise", c.clockwise}, {"hfov_deg", c.hfov_deg},
+          {"sun_azimuth_deg", c.lighting.sun_azimuth_deg},
+          {"sun_elevation_deg", c.lighting.sun_elevation_deg},
+          {"sun_intensity", c.lighting.sun_intensity}, {"ambient", c.lighting.ambient},
+          {"blur_px", c.blur_px}, {"blur_angle_deg", c.blur_angle_deg},
+          {"noise_sigma", c.noise_sigma}, {"gain", c.gain}, {"tint", ColourJson(c.tint)},
+          {"texture", c.texture}, {"ground", ColourJson(c.ground)}};
+}
+
+// One kept chip, before it is written.
+struct Chip {
+  int identity = 0, camera = 0, frame = 0;
+  cv::Mat pixels;
+  double box_height_px = 0;
+};
+
+void WriteFileOrThrow(const fs::path& path, const std::string& bytes) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << bytes;
+    out.flush();
+    if (!out) throw InputError(tmp.string(), "cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+void WriteChip(const fs::path& dir, const Chip& c) {
+  MarketName n;
+  n.identity = c.identity;
+  n.camera = c.camera;
+  n.sequence = 1;
+  n.frame = c.frame;
+  n.box = 1;
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".jpg", c.pixels, bytes, {cv::IMWRITE_JPEG_QUALITY, kChipJpegQuality}))
+    throw std::runtime_error("JPEG encoding failed");
+  WriteFileOrThrow(dir / FormatMarketName(n), std::string(bytes.begin(), bytes.end()));
+}
+
+}  // namespace
+
+bool ReidDatasetOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& field, const std::string& value, const std::string& rule) {
+    *error = field + ": " + value + ": " + rule;
+    return false;
+  };
+  auto num = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  if (out_dir.empty()) return fail("--out", "\"\"", "required");
+  if (identities < 4 || identities > 9999) return fail("--identities", num(identities), "must be in [4, 9999]");
+  if (cameras < 2 || cameras > 9) return fail("--cameras", num(cameras), "must be in [2, 9]");
+  if (group_size < 1 || group_size > 20) return fail("--group-size", num(group_size), "must be in [1, 20]");
+  if (frames < 2 || frames > 1000) return fail("--frames", num(frames), "must be in [2, 1000]");
+  if (chips_per_camera < 2 || chips_per_camera > 100)
+    return fail("--chips-per-camera", num(chips_per_camera), "must be in [2, 100]");
+  if (width_px < 64 || width_px > 4096) return fail("--width", num(width_px), "must be in [64, 4096]");
+  if (height_px < 64 || height_px > 4096) return fail("--height", num(height_px), "must be in [64, 4096]");
+  if (!(lookalike_fraction >= 0 && lookalike_fraction <= 1))
+    return fail("lookalike_fraction", num(lookalike_fraction), "must be in [0, 1]");
+  if (!(vehicle_fraction >= 0 && vehicle_fraction <= 1))
+    return fail("vehicle_fraction", num(vehicle_fraction), "must be in [0, 1]");
+  if (assets_dir.empty() || !fs::is_directory(assets_dir))
+    return fail("assets_dir", "\"" + assets_dir + "\"", "must be a folder with the meshes");
+  return true;
+}
+
+ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
+                                       const std::function<void(int, int)>& progress) {
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError("skytrack dataset reid", error);
+  std::seed_seq seq{o.seed, uint64_t{0x5e1d}};
+  Rng rng(seq);
+
+  // 1. Identities, look-alike pairs as consecutive ids among the people.
+  const int pairs = static_cast<int>(std::floor(o.identities * o.lookalike_fraction / 2));
+  std::vector<Identity> ids;
+  int made_pairs = 0;
+  while (static_cast<int>(ids.size()) < o.identities) {
+    const int id = static_cast<int>(ids.size()) + 1;
+    Identity p = DrawIdentity(rng, id, o.vehicle_fraction);
+    ids.push_back(p);
+    if (made_pairs < pairs && p.kind != EntityKind::kVehicle &&
+        static_cast<int>(ids.size()) < o.identities) {
+      ids.push_back(LookAlike(rng, p, id + 1));
+      ++made_pairs;
+    }
+  }
+  // 2. Units (single or pair) alternate train / test in shuffled order.
+  std::vector<std::vector<int>> units;  // indices into ids
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (ids[i].lookalike_of != 0) units.back().push_back(static_cast<int>(i));
+    else units.push_back({static_cast<int>(i)});
+  }
+  Shuffle(rng, &units);
+  for (size_t u = 0; u < units.size(); ++u)
+    for (int i : units[u]) ids[size_t(i)].test = (u % 2 == 1);
+  // 3. Groups per split.
+  std::vector<std::vector<int>> groups;
+  for (bool test : {false, true}) {
+    std::vector<int> current;
+    for (const auto& unit : units) {
+      if (ids[size_t(unit[0])].test != test) continue;
+      current.insert(current.end(), unit.begin(), unit.end());
+      if (static_cast<int>(current.size()) >= o.group_size) {
+        groups.push_back(current);
+        current.clear();
+      }
+    }
+    if (!current.empty()) groups.push_back(current);
+  }
+  for (size_t g = 0; g < groups.size(); ++g)
+    for (int i : groups[g]) ids[size_t(i)].group = static_cast<int>(g) + 1;
+
+  // Output folders, emptied of earlier images.
+  const fs::path out(o.out_dir);
+  std::error_code ec;
+  for (const char* split : {kTrainDir, kGalleryDir, kQueryDir}) {
+    fs::create_directories(out / split, ec);
+    if (!fs::is_directory(out / split))
+      throw InputError((out / split).string(), "cannot create the dataset folder");
+    for (const auto& e : fs::directory_iterator(out / split))
+      if (e.is_regular_file()) fs::remove(e.path(), ec);
+  }
+
+  // 4. Render every group with every camera; keep chips per identity and camera.
+  ReidDatasetSummary sum;
+  sum.chip_height_min_px = 1e9;
+  std::vector<Camera> cameras;
+  std::map<int, std::vector<Chip>> kept;  // identity -> chips (all cameras)
+  const int total = static_cast<int>(groups.size()) * o.cameras;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    std::vector<const Identity*> members;
+    for (int i : groups[g]) members.push_back(&ids[size_t(i)]);
+    for (int c = 1; c <= o.cameras; ++c) {
+      const Camera cam = DrawCamera(rng, static_cast<int>(g) + 1, c, o.width_px);
+      cameras.push_back(cam);
+      const scenario::Scenario sc = sim::ApplyOverrides(BuildScene(o, cam, members, rng), {});
+      sim::Simulator simulator(sc, /*render_colour=*/true);
+      std::map<int, std::vector<Chip>> candidates;  // entity index + 1 -> chips
+      for (int f = 1; f <= sc.frame_count; ++f) {
+        const sim::SimFrame frame = simulator.Next();
+        if (frame.rgb.empty()) continue;
+        // What the tracker reads: the frame as the simulator's JPEG.
+        cv::Mat bgr;
+        cv::cvtColor(frame.rgb, bgr, cv::COLOR_RGB2BGR);
+        std::vector<uchar> jpeg;
+        cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, sim::SimulateOptions{}.jpeg_quality});
+        const cv::Mat image = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+        for (const GroundTruthBox& b : frame.gt) {
+          if (!b.consider || b.visibility < kMinVisibility || b.box.h_px < kMinChipHeight_px) continue;
+          if (b.box.x_px < 1 || b.box.y_px < 1 || b.box.x_px + b.box.w_px > image.cols - 1 ||
+              b.box.y_px + b.box.h_px > image.rows - 1)
+            continue;  // cut by the border
+          Chip chip;
+          chip.identity = members[size_t(b.id - 1)]->id;
+          chip.camera = c;
+          chip.frame = f;
+          chip.box_height_px = b.box.h_px;
+          chip.pixels = tracker::CutChipPixels(image, b.box);
+          if (!chip.pixels.empty()) candidates[b.id].push_back(std::move(chip));
+        }
+      }
+      // Evenly spread in time.
+      for (auto& [entity, list] : candidates) {
+        const int n = static_cast<int>(list.size()), k = std::min(n, o.chips_per_camera);
+        for (int i = 0; i < k; ++i) {
+          const int at = k == 1 ? n / 2 : static_cast<int>(std::lround(double(i) * (n - 1) / (k - 1)));
+          Chip& chip = list[size_t(at)];
+          if (members[size_t(entity - 1)]->kind != EntityKind::kVehicle) {
+            sum.chip_height_min_px = std::min(sum.chip_height_min_px, chip.box_height_px);
+            sum.chip_height_max_px = std::max(sum.chip_height_max_px, chip.box_height_px);
+          }
+          kept[chip.identity].push_back(chip);
+        }
+      }
+      ++sum.sequences;
+      if (progress) progress(sum.sequences, total);
+    }
+  }
+  if (sum.chip_height_min_px > sum.chip_height_max_px) sum.chip_height_min_px = 0;
+
+  // 5. Write the splits.
+  json identities_json = json::array(), lookalikes = json::array();
+  for (const Identity& p : ids) {
+    const auto it = kept.find(p.id);
+    std::set<int> cams;
+    if (it != kept.end())
+      for (const Chip& c : it->second) cams.insert(c.camera);
+    json j = IdentityJson(p);
+    j["cameras_seen"] = static_cast<int>(cams.size());
+    j["chips"] = it == kept.end() ? 0 : static_cast<int>(it->second.size());
+    if (!p.test) {
+      if (it != kept.end() && !it->second.empty()) {
+        ++sum.train_identities;
+        for (const Chip& c : it->second) WriteChip(out / kTrainDir, c), ++sum.train_chips;
+      }
+    } else if (cams.size() < 2) {
+      ++sum.dropped_test_identities;
+      j["dropped"] = true;
+    } else {
+      ++sum.test_identities;
+      for (int cam : cams) {
+        std::vector<const Chip*> mine;
+        for (const Chip& c : it->second)
+          if (c.camera == cam) mine.push_back(&c);
+        for (size_t i = 0; i < mine.size(); ++i) {
+          const bool query = i == mine.size() / 2;
+          WriteChip(out / (query ? kQueryDir : kGalleryDir), *mine[i]);
+          ++(query ? sum.query_chips : sum.gallery_chips);
+        }
+      }
+    }
+    identities_json.push_back(j);
+  }
+  // A look-alike identity is either member of a pair (both are scored as look-alikes).
+  for (const Identity& p : ids)
+    if (p.lookalike_of != 0) lookalikes.push_back(json::array({p.lookalike_of, p.id}));
+  json cams_json = json::array();
+  for (const Camera& c : cameras) cams_json.push_back(CameraJson(c));
+  const json manifest = {
+      {"format", "skytrack-reid-dataset-1"},
+      {"layout", "Market-1501"},
+      {"options",
+       {{"identities", o.identities}, {"seed", o.seed}, {"cameras", o.cameras},
+        {"group_size", o.group_size}, {"frames", o.frames}, {"frame_rate_hz", 1},
+        {"chips_per_camera", o.chips_per_camera}, {"width_px", o.width_px},
+        {"height_px", o.height_px}, {"lookalike_fraction", o.lookalike_fraction},
+        {"vehicle_fraction", o.vehicle_fraction}, {"min_visibility", kMinVisibility},
+        {"min_chip_height_px", kMinChipHeight_px}, {"chip_jpeg_quality", kChipJpegQuality},
+        {"chip_size_px", tracker::kChipSizePx}, {"reference_height_m", kReferenceHeight_m}}},
+      {"summary",
+       {{"train_identities", sum.train_identities}, {"test_identities", sum.test_identities},
+        {"dropped_test_identities", sum.dropped_test_identities},
+        {"train_chips", sum.train_chips}, {"gallery_chips", sum.gallery_chips},
+        {"query_chips", sum.query_chips}, {"sequences", sum.sequences},
+        {"person_box_height_min_px", sum.chip_height_min_px},
+        {"person_box_height_max_px", sum.chip_height_max_px}}},
+      {"lookalike_pairs", lookalikes},
+      {"identities", identities_json},
+      {"cameras", cams_json}};
+  WriteFileOrThrow(out / "manifest.json", manifest.dump(2) + "\n");
+  return sum;
+}
+
+}  // namespace skytrack::learn
