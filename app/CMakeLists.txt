@@ -7,9 +7,11 @@ add_executable(skytrack
   cmd_eval.cc
   cmd_run.cc
   cmd_dataset.cc
+  cmd_train.cc
+  cmd_eval_reid.cc
 )
 target_compile_definitions(skytrack PRIVATE SKYTRACK_VERSION="${PROJECT_VERSION}"
   SKYTRACK_SCENES_DIR="${SKYTRACK_SCENES_DIR}" SKYTRACK_SCENARIOS_DIR="${SKYTRACK_SCENARIOS_DIR}")
 target_link_libraries(skytrack PRIVATE skytrack_core skytrack_scenario skytrack_sim skytrack_tracker
-  skytrack_eval skytrack_experiment skytrack_learn_data CLI11::CLI11 nlohmann_json::nlohmann_json skytrack_warnings)
+  skytrack_eval skytrack_experiment skytrack_learn CLI11::CLI11 nlohmann_json::nlohmann_json skytrack_warnings)
 set_target_properties(skytrack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -12,6 +12,8 @@ void AddTrackCommand(CLI::App& app);      // cmd_track.cc    (tracker)
 void AddEvalCommand(CLI::App& app);       // cmd_eval.cc     (eval)
 void AddRunCommand(CLI::App& app);        // cmd_run.cc      (end to end)
 void AddDatasetCommand(CLI::App& app);    // cmd_dataset.cc  (learn: training data)
+void AddTrainCommand(CLI::App& app);      // cmd_train.cc    (learn: training)
+void AddEvalReidCommand(CLI::App& app);   // cmd_eval_reid.cc (learn: re-identification scores)
 
 // True when standard error is a terminal: long work shows progress only then.
 bool ProgressWanted();

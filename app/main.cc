@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   app::AddEvalCommand(app);
   app::AddRunCommand(app);
   app::AddDatasetCommand(app);
+  app::AddTrainCommand(app);
+  app::AddEvalReidCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

@@ -1,7 +1,7 @@
 # learn: what the learned comparators are trained on and with.
 #   skytrack_learn_data  the simulated re-identification dataset, the Market-1501 layout, the
-#                        distance calibration (no torch)
-#   skytrack_learn       models' training (libtorch, in train.cc only; added with the models)
+#                        (no torch)
+#   skytrack_learn       training (libtorch in train.cc only), scoring and distance calibration
 add_library(skytrack_learn_data
   market.cc
   reid_dataset.cc
@@ -10,3 +10,14 @@ target_include_directories(skytrack_learn_data PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_learn_data
   PUBLIC skytrack_core skytrack_scenario skytrack_sim skytrack_tracker_base skytrack_opencv
   PRIVATE nlohmann_json::nlohmann_json skytrack_warnings)
+
+# Training (torch in train.cc only) and scoring / calibration through the torch-free embedder.
+find_package(Torch REQUIRED)
+add_library(skytrack_learn
+  train.cc
+  calibration.cc
+  reid_eval.cc
+)
+target_link_libraries(skytrack_learn
+  PUBLIC skytrack_learn_data skytrack_eval skytrack_tracker_learned nlohmann_json::nlohmann_json
+  PRIVATE ${TORCH_LIBRARIES} skytrack_warnings)

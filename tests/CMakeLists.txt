@@ -16,7 +16,7 @@ function(skytrack_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(component core geometry scenario sim tracker eval experiment app scenarios)
+foreach(component core geometry scenario sim tracker eval experiment app scenarios learn)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

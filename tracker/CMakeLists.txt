@@ -25,3 +25,8 @@ target_link_libraries(skytrack_tracker
   PUBLIC skytrack_tracker_base
   PRIVATE skytrack_warnings)
 target_link_libraries(skytrack_tracker PUBLIC skytrack_tracker_mht)
+
+# tracker/learned/: learned comparators' inference (the one place libtorch enters tracker/).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learned/CMakeLists.txt)
+  add_subdirectory(learned)
+endif()

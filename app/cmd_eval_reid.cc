@@ -1,0 +1,61 @@
+// skytrack eval-reid: a re-identification model scored under the Market-1501 protocol.
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "app/commands.h"
+#include "core/error.h"
+#include "learn/reid_eval.h"
+
+namespace skytrack::app {
+namespace {
+
+struct EvalReidArgs {
+  std::string model, data, json;
+  int threads = 1;
+};
+
+void Print(const char* label, const eval::ReidScores& s) {
+  std::cout << std::fixed << std::setprecision(4) << label << ": rank1 " << s.rank1 << "  rank5 "
+            << s.rank5 << "  rank10 " << s.rank10 << "  mAP " << s.mAP << "  (" << s.queries
+            << " queries)\n";
+}
+
+void RunEvalReid(const EvalReidArgs& a) {
+  const auto embedder = tracker::learned::ChipEmbedder::Load(a.model, a.threads);
+  const learn::ReidEvaluation e = learn::EvaluateReidModel(*embedder, a.data);
+  Print("all", e.all);
+  if (e.lookalike) Print("lookalike", *e.lookalike);
+  if (!a.json.empty()) {
+    nlohmann::json j = learn::ToJson(e);
+    j["model"] = a.model;
+    j["data"] = a.data;
+    std::ofstream out(a.json, std::ios::binary);
+    if (!out) throw InputError(a.json, "--json: cannot open file for writing");
+    out << j.dump(2) << '\n';
+    out.flush();
+    if (!out) throw InputError(a.json, "--json: write failed");
+  }
+}
+
+}  // namespace
+
+void AddEvalReidCommand(CLI::App& app) {
+  auto a = std::make_shared<EvalReidArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval-reid",
+      "Score a re-identification model on a Market-1501-layout folder (query/ against "
+      "bounding_box_test/, same identity and camera left out): CMC rank-1/5/10 and mAP, and the "
+      "same for the look-alike identities named in manifest.json.");
+  cmd->add_option("--model", a->model, "MODEL.pt")->required();
+  cmd->add_option("--data", a->data, "dataset folder (Market-1501 layout)")->required();
+  cmd->add_option("--json", a->json, "write the scores as JSON (fractions)");
+  cmd->add_option("--threads", a->threads, "libtorch threads")->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->callback([a] { RunEvalReid(*a); });
+}
+
+}  // namespace skytrack::app

@@ -1,0 +1,87 @@
+// Speed of the re-identification networks (Release, one thread unless --threads style args are
+// added): embedding time per chip at batch 1 and 16, and training chips/s, for plain and
+// attention. A small dataset is simulated once into the temp folder.
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+
+#include "learn/reid_dataset.h"
+#include "learn/train.h"
+#include "tracker/learned/embedder.h"
+#include "tracker/observation.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace skytrack;
+
+const std::string& Data() {
+  static const std::string dir = [] {
+    const std::string d = (fs::temp_directory_path() / ("skytrack_bench_learn_" + std::to_string(getpid()))).string();
+    learn::ReidDatasetOptions o;
+    o.out_dir = d;
+    o.assets_dir = SKYTRACK_SCENES_DIR;
+    o.identities = 40;
+    o.group_size = 5;
+    o.cameras = 2;
+    o.frames = 8;
+    o.chips_per_camera = 4;
+    o.width_px = 320;
+    o.height_px = 240;
+    learn::GenerateReidDataset(o);
+    return d;
+  }();
+  return dir;
+}
+
+learn::TrainOptions Options(const std::string& arch, int steps) {
+  learn::TrainOptions o;
+  o.arch = arch;
+  o.data_dir = Data();
+  o.out_path = Data() + "/" + arch + ".pt";
+  o.p = 8;
+  o.k = 4;
+  o.max_steps = steps;
+  o.epochs = 1000;
+  return o;
+}
+
+void BM_TrainChipsPerSecond(benchmark::State& state, const std::string& arch) {
+  double chips = 0;
+  for (auto _ : state) {
+    const learn::TrainResult r = learn::TrainReid(Options(arch, 10));
+    chips += r.steps * 32.0;
+  }
+  state.counters["chips_per_s"] = benchmark::Counter(chips, benchmark::Counter::kIsRate);
+}
+
+void BM_EmbedPerChip(benchmark::State& state, const std::string& arch) {
+  const std::string model = Data() + "/" + arch + "_embed.pt";
+  if (!fs::exists(model)) {
+    auto o = Options(arch, 1);
+    o.out_path = model;
+    learn::TrainReid(o);
+  }
+  const auto embedder = tracker::learned::ChipEmbedder::Load(model, 1);
+  const int batch = static_cast<int>(state.range(0));
+  std::vector<cv::Mat> chips;
+  cv::RNG rng(1);
+  for (int i = 0; i < batch; ++i) {
+    cv::Mat c(tracker::kChipSizePx, tracker::kChipSizePx, CV_32FC3);
+    rng.fill(c, cv::RNG::NORMAL, 0, 1);
+    chips.push_back(c);
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(embedder->Embed(chips));
+  state.counters["ms_per_chip"] = benchmark::Counter(
+      double(state.iterations()) * batch * 1e-3, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+BENCHMARK_CAPTURE(BM_EmbedPerChip, plain, std::string("plain"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_EmbedPerChip, attention, std::string("attention"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, plain, std::string("plain"))->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, attention, std::string("attention"))->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace

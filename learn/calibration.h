@@ -1,0 +1,28 @@
+#pragma once
+// Distance calibration of a re-identification model: the distributions of embedding distance for
+// same and different identities on validation chips, and a fitted map from distance to
+// log-likelihood ratio, llr(d) = a + b d, by logistic regression with each class weighted to half
+// the total (so the fitted logit is the log-likelihood ratio, free of the class prior). Newton's
+// method on the weighted log-loss.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace skytrack::learn {
+
+struct DistanceCalibration {
+  double a = 0, b = 0;         // llr(d) = a + b * d
+  int same_pairs = 0, different_pairs = 0;
+  double same_mean = 0, same_sd = 0, different_mean = 0, different_sd = 0;
+  double bin_width = 0;        // histograms over [0, bins * bin_width)
+  std::vector<int> same_histogram, different_histogram;
+  double Llr(double distance) const { return a + b * distance; }
+};
+
+// Needs at least one pair of each kind (std::invalid_argument otherwise).
+DistanceCalibration FitDistanceCalibration(const std::vector<double>& same,
+                                           const std::vector<double>& different, int bins = 20);
+nlohmann::json ToJson(const DistanceCalibration& c);
+
+}  // namespace skytrack::learn

@@ -1,0 +1,114 @@
+#include "learn/reid_eval.h"
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "learn/market.h"
+#include "tracker/sequence.h"
+
+namespace skytrack::learn {
+namespace {
+
+using tracker::learned::EuclideanDistance;
+
+nlohmann::json ScoresJson(const eval::ReidScores& s) {
+  return {{"rank1", s.rank1}, {"rank5", s.rank5}, {"rank10", s.rank10}, {"mAP", s.mAP},
+          {"queries", s.queries}, {"skipped_queries", s.skipped_queries}};
+}
+
+// Identities of the look-alike pairs of DIR/manifest.json; empty without one.
+std::optional<std::set<int>> LookAlikes(const std::string& data_dir) {
+  const std::string path = (std::filesystem::path(data_dir) / "manifest.json").string();
+  if (!std::filesystem::is_regular_file(path)) return std::nullopt;
+  std::ifstream in(path);
+  nlohmann::json m;
+  try {
+    in >> m;
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("not valid JSON: ") + e.what());
+  }
+  if (!m.contains("lookalike_pairs") || !m["lookalike_pairs"].is_array()) return std::nullopt;
+  std::set<int> ids;
+  for (const auto& pair : m["lookalike_pairs"]) {
+    if (!pair.is_array()) throw InputError(path, "lookalike_pairs: each entry must be [id, id]");
+    for (const auto& id : pair) {
+      if (!id.is_number_integer()) throw InputError(path, "lookalike_pairs: ids must be integers");
+      ids.insert(id.get<int>());
+    }
+  }
+  return ids;
+}
+
+}  // namespace
+
+tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& embedder,
+                                         const std::vector<std::string>& paths, int batch) {
+  tracker::learned::Embeddings out;
+  out.dim = embedder.dim();
+  for (size_t i = 0; i < paths.size(); i += size_t(batch)) {
+    std::vector<cv::Mat> chips;
+    for (size_t j = i; j < std::min(paths.size(), i + size_t(batch)); ++j) {
+      const cv::Mat img = cv::imread(paths[j], cv::IMREAD_COLOR);
+      if (img.empty()) throw InputError(paths[j], "cannot read the image");
+      chips.push_back(tracker::CutChip(img, {0, 0, double(img.cols), double(img.rows)}));
+    }
+    const tracker::learned::Embeddings e = embedder.Embed(chips);
+    out.data.insert(out.data.end(), e.data.begin(), e.data.end());
+    out.rows += e.rows;
+  }
+  return out;
+}
+
+ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
+                                 const std::string& data_dir) {
+  const std::vector<MarketImage> query = ReadMarketSplit(data_dir, kQueryDir);
+  const std::vector<MarketImage> gallery = ReadMarketSplit(data_dir, kGalleryDir);
+  if (query.empty()) throw InputError((std::filesystem::path(data_dir) / kQueryDir).string(), "no query images");
+  if (gallery.empty()) throw InputError((std::filesystem::path(data_dir) / kGalleryDir).string(), "no gallery images");
+  std::vector<std::string> qp, gp;
+  std::vector<eval::ReidEntry> qe, ge;
+  for (const auto& im : query) qp.push_back(im.path), qe.push_back({im.name.identity, im.name.camera});
+  for (const auto& im : gallery) gp.push_back(im.path), ge.push_back({im.name.identity, im.name.camera});
+  const auto qv = EmbedImages(embedder, qp), gv = EmbedImages(embedder, gp);
+  std::vector<float> d(qe.size() * ge.size());
+  for (int q = 0; q < qv.rows; ++q)
+    for (int g = 0; g < gv.rows; ++g)
+      d[size_t(q) * ge.size() + size_t(g)] = EuclideanDistance(qv.row(q), gv.row(g), qv.dim);
+  ReidEvaluation r;
+  r.query_images = static_cast<int>(qe.size());
+  r.gallery_images = static_cast<int>(ge.size());
+  r.all = eval::EvaluateReid(qe, ge, d);
+  if (const auto look = LookAlikes(data_dir); look && !look->empty()) {
+    std::vector<bool> use(qe.size());
+    for (size_t q = 0; q < qe.size(); ++q) use[q] = look->count(qe[q].identity) > 0;
+    r.lookalike = eval::EvaluateReid(qe, ge, d, use);
+  }
+  return r;
+}
+
+nlohmann::json ToJson(const ReidEvaluation& e) {
+  nlohmann::json j = ScoresJson(e.all);
+  j["query_images"] = e.query_images;
+  j["gallery_images"] = e.gallery_images;
+  j["lookalike"] = e.lookalike ? ScoresJson(*e.lookalike) : nlohmann::json(nullptr);
+  return j;
+}
+
+DistanceCalibration CalibrateDistances(const tracker::learned::ChipEmbedder& embedder,
+                                       const std::vector<LabelledImage>& images) {
+  std::vector<std::string> paths;
+  for (const auto& im : images) paths.push_back(im.path);
+  const auto e = EmbedImages(embedder, paths);
+  std::vector<double> same, different;
+  for (int i = 0; i < e.rows; ++i)
+    for (int j = i + 1; j < e.rows; ++j)
+      (images[size_t(i)].identity == images[size_t(j)].identity ? same : different)
+          .push_back(EuclideanDistance(e.row(i), e.row(j), e.dim));
+  return FitDistanceCalibration(same, different);
+}
+
+}  // namespace skytrack::learn

@@ -1,0 +1,39 @@
+#pragma once
+// A re-identification model scored on a folder in the Market-1501 layout (`skytrack eval-reid`,
+// and the model card of `skytrack train reid`), and its distance calibration; torch-free (the
+// model runs through tracker/learned/embedder.h).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "eval/reid.h"
+#include "learn/calibration.h"
+#include "learn/train.h"
+#include "tracker/learned/embedder.h"
+
+namespace skytrack::learn {
+
+struct ReidEvaluation {
+  eval::ReidScores all;
+  std::optional<eval::ReidScores> lookalike;  // when DIR/manifest.json names look-alike pairs
+  int query_images = 0, gallery_images = 0;
+};
+
+// Reads every image (InputError naming an unreadable one), cuts the whole image with
+// tracker::CutChip (resize to 100x100 + normalisation: the tracker's chip) and embeds in batches.
+tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& embedder,
+                                         const std::vector<std::string>& paths, int batch = 32);
+
+// query/ against bounding_box_test/ under the Market-1501 protocol (eval/reid.h), Euclidean
+// distance; and the same restricted to the queries of look-alike identities.
+ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
+                                 const std::string& data_dir);
+nlohmann::json ToJson(const ReidEvaluation& e);
+
+// Distances of every pair of the images: same identity vs different identity, then the fit.
+DistanceCalibration CalibrateDistances(const tracker::learned::ChipEmbedder& embedder,
+                                       const std::vector<LabelledImage>& images);
+
+}  // namespace skytrack::learn

@@ -1,0 +1,210 @@
+// The one torch translation unit of learn/: the training loop.
+#include "learn/train.h"
+
+#include <malloc.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "learn/market.h"
+#include "sim/pipeline/random.h"
+#include "tracker/learned/reid_net.h"
+#include "tracker/sequence.h"
+
+namespace skytrack::learn {
+namespace {
+
+using sim::Rng;
+using sim::Uniform01;
+using tracker::learned::ReidNet;
+
+double U(Rng& rng, double lo, double hi) { return lo + (hi - lo) * Uniform01(rng); }
+size_t Pick(Rng& rng, size_t n) { return std::min(n - 1, static_cast<size_t>(Uniform01(rng) * double(n))); }
+
+template <typename T>
+void Shuffle(Rng& rng, std::vector<T>* v) {
+  for (size_t i = v->size(); i > 1; --i) std::swap((*v)[i - 1], (*v)[Pick(rng, i)]);
+}
+
+// The augmented, normalised chip of an 8-bit 100x100 chip.
+cv::Mat Augment(const cv::Mat& chip, Rng& rng) {
+  cv::Mat img = chip;
+  if (Uniform01(rng) < 0.5) cv::flip(chip, img, 1);
+  const double sw = U(rng, 0.85, 1.0), sh = U(rng, 0.85, 1.0);
+  const double w = sw * img.cols, h = sh * img.rows;
+  const BoundingBox crop{U(rng, 0, img.cols - w), U(rng, 0, img.rows - h), w, h};
+  cv::Mat out = tracker::CutChipPixels(img, crop);
+  const double bright = U(rng, 0.8, 1.2);
+  const cv::Scalar gain(bright * U(rng, 0.8, 1.2), bright * U(rng, 0.8, 1.2), bright * U(rng, 0.8, 1.2));
+  cv::multiply(out, gain, out);  // saturating on 8 bits
+  if (Uniform01(rng) < 0.3) {
+    const double sigma = U(rng, 0.5, 1.5);
+    cv::GaussianBlur(out, out, cv::Size(0, 0), sigma);
+  }
+  return tracker::NormalizeChip(out);
+}
+
+// Batch-hard triplet loss over a batch of embeddings with labels.
+torch::Tensor BatchHardTriplet(const torch::Tensor& e, const torch::Tensor& labels, double margin) {
+  const torch::Tensor sq = (e * e).sum(1, true);
+  const torch::Tensor d2 = (sq + sq.t() - 2 * torch::matmul(e, e.t())).clamp_min(1e-12);
+  const torch::Tensor d = d2.sqrt();
+  const torch::Tensor same = labels.unsqueeze(0).eq(labels.unsqueeze(1));
+  const torch::Tensor hardest_pos = (d * same.to(torch::kFloat32)).amax(1);
+  const torch::Tensor hardest_neg = d.masked_fill(same, 1e9).amin(1);
+  return torch::relu(hardest_pos - hardest_neg + margin).mean();
+}
+
+}  // namespace
+
+bool TrainOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& f, const std::string& v, const std::string& rule) {
+    *error = f + ": " + v + ": " + rule;
+    return false;
+  };
+  if (arch != "plain" && arch != "attention") return fail("--arch", arch, "must be plain or attention");
+  if (data_dir.empty()) return fail("--data", "\"\"", "required");
+  if (out_path.empty()) return fail("--out", "\"\"", "required");
+  if (epochs < 1 || epochs > 10000) return fail("--epochs", std::to_string(epochs), "must be in [1, 10000]");
+  if (threads < 1 || threads > 256) return fail("--threads", std::to_string(threads), "must be in [1, 256]");
+  if (p < 2 || p > 1024) return fail("--p", std::to_string(p), "must be in [2, 1024]");
+  if (k < 2 || k > 64) return fail("--k", std::to_string(k), "must be in [2, 64]");
+  if (max_steps < 0) return fail("max_steps", std::to_string(max_steps), "must be >= 0");
+  if (!(learning_rate > 0 && learning_rate < 1))
+    return fail("learning_rate", std::to_string(learning_rate), "must be in (0, 1)");
+  if (!(validation_fraction >= 0 && validation_fraction <= 0.5))
+    return fail("validation_fraction", std::to_string(validation_fraction), "must be in [0, 0.5]");
+  if (embedding_dim < 1 || heads < 1 || embedding_dim % heads != 0)
+    return fail("embedding_dim", std::to_string(embedding_dim), "must be a positive multiple of heads");
+  return true;
+}
+
+TrainResult TrainReid(const TrainOptions& o, const std::function<void(const TrainProgress&)>& progress) {
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError("skytrack train reid", error);
+  // glibc would return every step's buffers to the OS and fault them back in (half the speed).
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
+  torch::set_num_threads(o.threads);
+  torch::manual_seed(o.seed);
+  std::seed_seq seq{o.seed, uint64_t{0x7a41}};
+  Rng rng(seq);
+
+  // Chips by identity; a seeded validation split of the identities.
+  std::map<int, std::vector<MarketImage>> by_id;
+  for (MarketImage& im : ReadMarketSplit(o.data_dir, kTrainDir))
+    if (im.name.identity > 0) by_id[im.name.identity].push_back(std::move(im));
+  std::vector<int> ids;
+  for (const auto& [id, list] : by_id) ids.push_back(id);
+  Shuffle(rng, &ids);
+  const size_t n_val = ids.size() >= 10 ? static_cast<size_t>(std::lround(o.validation_fraction * double(ids.size()))) : 0;
+  TrainResult result;
+  std::vector<int> train_ids(ids.begin() + static_cast<long>(n_val), ids.end());
+  std::sort(train_ids.begin(), train_ids.end());
+  for (size_t i = 0; i < n_val; ++i)
+    for (const MarketImage& im : by_id[ids[i]])
+      result.validation.push_back({im.path, im.name.identity, im.name.camera});
+  std::sort(result.validation.begin(), result.validation.end(),
+            [](const LabelledImage& a, const LabelledImage& b) { return a.path < b.path; });
+  if (static_cast<int>(train_ids.size()) < o.p)
+    throw InputError((std::string(o.data_dir) + "/" + kTrainDir),
+                     "has " + std::to_string(train_ids.size()) +
+                         " training identities, fewer than P = " + std::to_string(o.p));
+  std::vector<std::vector<cv::Mat>> chips(train_ids.size());
+  for (size_t c = 0; c < train_ids.size(); ++c)
+    for (const MarketImage& im : by_id[train_ids[c]]) {
+      cv::Mat img = cv::imread(im.path, cv::IMREAD_COLOR);
+      if (img.empty()) throw InputError(im.path, "cannot read the image");
+      const cv::Mat chip = tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)});
+      chips[c].push_back(chip);
+      ++result.training_chips;
+    }
+  result.training_identities = static_cast<int>(train_ids.size());
+
+  tracker::learned::ReidNetConfig config;
+  config.arch = o.arch;
+  config.embedding_dim = o.embedding_dim;
+  config.heads = o.heads;
+  config.num_classes = static_cast<int64_t>(train_ids.size());
+  ReidNet net(config);
+  net->train();
+  torch::optim::Adam optimizer(net->parameters(),
+                               torch::optim::AdamOptions(o.learning_rate).weight_decay(o.weight_decay));
+  const int steps_per_epoch = static_cast<int>(train_ids.size()) / o.p;
+  const int total_steps = o.max_steps > 0 ? std::min(o.max_steps, steps_per_epoch * o.epochs)
+                                          : steps_per_epoch * o.epochs;
+  const std::string config_text = at::show_config();
+  const size_t blas_at = config_text.find("BLAS_INFO=");
+  result.blas = blas_at == std::string::npos
+                    ? "unknown"
+                    : config_text.substr(blas_at + 10, config_text.find_first_of(", \n", blas_at + 10) - blas_at - 10);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int batch = o.p * o.k;
+  for (int epoch = 1; epoch <= o.epochs && result.steps < total_steps; ++epoch) {
+    // Step decay: x0.1 for the last 30 % of the epochs.
+    const double lr = o.learning_rate * (epoch > std::max(1, int(0.7 * o.epochs)) ? 0.1 : 1.0);
+    for (auto& group : optimizer.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    std::vector<int> order(train_ids.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    Shuffle(rng, &order);
+    double epoch_sum = 0;
+    int epoch_steps = 0;
+    for (int s = 0; s < steps_per_epoch && result.steps < total_steps; ++s) {
+      std::vector<cv::Mat> batch_chips;
+      std::vector<int64_t> labels;
+      for (int pi = 0; pi < o.p; ++pi) {
+        const int cls = order[size_t(s * o.p + pi)];
+        const auto& mine = chips[size_t(cls)];
+        std::vector<size_t> pick(mine.size());
+        for (size_t i = 0; i < pick.size(); ++i) pick[i] = i;
+        Shuffle(rng, &pick);
+        for (int ki = 0; ki < o.k; ++ki) {
+          const size_t at = ki < static_cast<int>(pick.size()) ? pick[size_t(ki)] : Pick(rng, mine.size());
+          batch_chips.push_back(Augment(mine[at], rng));
+          labels.push_back(cls);
+        }
+      }
+      const torch::Tensor x = tracker::learned::ChipsToTensor(batch_chips);
+      const torch::Tensor y = torch::tensor(labels, torch::kInt64);
+      optimizer.zero_grad();
+      const torch::Tensor e = net->Embed(x);
+      const torch::Tensor loss =
+          BatchHardTriplet(e, y, o.margin) + torch::nn::functional::cross_entropy(net->Classify(e), y);
+      loss.backward();
+      optimizer.step();
+      const double l = loss.item<double>();
+      result.step_loss.push_back(l);
+      epoch_sum += l;
+      ++epoch_steps;
+      ++result.steps;
+      if (progress) {
+        TrainProgress p;
+        p.epoch = epoch;
+        p.epochs = o.epochs;
+        p.step = s + 1;
+        p.steps_per_epoch = steps_per_epoch;
+        p.loss = l;
+        p.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        p.remaining_s = p.elapsed_s / result.steps * (total_steps - result.steps);
+        progress(p);
+      }
+    }
+    result.epoch_loss.push_back(epoch_sum / std::max(1, epoch_steps));
+    net->eval();
+    tracker::learned::SaveReidNet(net, o.out_path);  // the checkpoint of this epoch
+    net->train();
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.chips_per_s = result.seconds > 0 ? result.steps * double(batch) / result.seconds : 0;
+  return result;
+}
+
+}  // namespace skytrack::learn

@@ -1,0 +1,66 @@
+#pragma once
+// Training of the re-identification networks (`skytrack train reid`), torch-free interface;
+// libtorch is inside learn/train.cc only.
+//
+// Identity-balanced batches: P identities x K chips (an epoch takes every training identity once,
+// in a seeded shuffled order; K chips per identity drawn without replacement while it has enough).
+// Loss: batch-hard triplet (Hermans et al. 2017: hardest positive and hardest negative per anchor,
+// Euclidean distance, margin) plus identity cross-entropy through a linear classifier. Adam.
+// Augmentation on the 8-bit chip, then the tracker's normalisation (tracker::NormalizeChip):
+// horizontal flip (p 0.5), random crop (85-100 % of each side, resized back by the chip cutter),
+// colour jitter (brightness and per-channel gain 0.8-1.2), Gaussian blur (p 0.3, sigma 0.5-1.5).
+// Determinism: torch::manual_seed(seed), a std::mt19937_64 of our own (seeded from seed) for the
+// sampler and the augmentation, explicit thread count: the same seed, threads and BLAS give the
+// same weights.
+// A validation split of the training identities (never the test split) is held out of training:
+// its chips calibrate distances (learn/calibration.h).
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace skytrack::learn {
+
+struct TrainOptions {
+  std::string arch = "plain";   // "plain" or "attention"
+  std::string data_dir;         // Market-1501 layout (bounding_box_train/ is used)
+  std::string out_path;         // MODEL.pt, rewritten after each epoch
+  int epochs = 30;              // [1, 10000]
+  int max_steps = 0;            // > 0: stop after this many steps in all (tests)
+  uint64_t seed = 1;
+  int threads = 1;              // [1, 256]
+  int p = 16, k = 4;            // identities x chips per batch; p >= 2, k >= 2
+  double learning_rate = 3.5e-4;
+  double weight_decay = 5e-4;
+  double margin = 0.3;
+  double validation_fraction = 0.1;  // of the training identities, [0, 0.5]
+  int embedding_dim = 128;
+  int heads = 4;
+  bool IsValid(std::string* error) const;
+};
+
+struct TrainProgress {
+  int epoch = 0, epochs = 0, step = 0, steps_per_epoch = 0;
+  double loss = 0, elapsed_s = 0, remaining_s = 0;
+};
+
+struct LabelledImage {
+  std::string path;
+  int identity = 0, camera = 0;
+};
+
+struct TrainResult {
+  std::vector<double> step_loss;       // every step
+  std::vector<double> epoch_loss;      // mean per epoch
+  int steps = 0, training_identities = 0, training_chips = 0;
+  double seconds = 0, chips_per_s = 0;
+  std::vector<LabelledImage> validation;  // held-out chips of the validation identities
+  std::string blas;                    // torch's BLAS / build summary line
+};
+
+// Trains and writes options.out_path (after every epoch and at the end). Throws InputError for
+// bad options or data (naming the folder or file).
+TrainResult TrainReid(const TrainOptions& options,
+                      const std::function<void(const TrainProgress&)>& progress = {});
+
+}  // namespace skytrack::learn

@@ -1,0 +1,94 @@
+// The commands end to end: dataset reid, train reid (a few steps), eval-reid, and bad input.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/learn/test_data.h"
+
+namespace skytrack::learn {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+RunResult RunSkytrack(const std::string& dir, const std::string& args) {
+  const std::string out = dir + "/stdout.txt", err = dir + "/stderr.txt";
+  const std::string cmd = std::string("'") + SKYTRACK_BINARY + "' " + args + " >'" + out + "' 2>'" + err + "'";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  return r;
+}
+
+TEST(LearnCommands, DatasetTrainAndEvalReidWriteTheModelTheCardAndTheScores) {
+  const std::string dir = testing::FreshDir("cmd");
+  const std::string data = dir + "/data";
+  RunResult r = RunSkytrack(dir, "dataset reid --out '" + data +
+                             "' --identities 16 --group-size 4 --cameras 2 --frames 6 "
+                             "--chips-per-camera 3 --width 320 --height 240");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("train identities"), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::is_directory(data + "/bounding_box_train"));
+
+  r = RunSkytrack(dir, "train reid --arch plain --data '" + data + "' --out '" + dir +
+                   "/m.pt' --epochs 2 --p 2 --k 2 --seed 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "progress must stay quiet off a terminal: " << r.err;
+  const auto card = nlohmann::json::parse(Slurp(dir + "/m.json"));
+  EXPECT_EQ(card["arch"], "plain");
+  EXPECT_EQ(card["epochs"], 2);
+  EXPECT_EQ(card["seed"], 3);
+  EXPECT_EQ(card["threads"], 1);
+  EXPECT_TRUE(card["blas"].is_string());
+  EXPECT_EQ(card["loss"]["epoch_mean"].size(), 2u);
+  EXPECT_EQ(card["data"]["manifest"]["options"]["identities"], 16);
+  for (const char* key : {"rank1", "rank5", "rank10", "mAP"}) EXPECT_TRUE(card["eval"][key].is_number()) << key;
+
+  r = RunSkytrack(dir, "eval-reid --model '" + dir + "/m.pt' --data '" + data + "' --json '" + dir + "/s.json'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("rank1"), std::string::npos);
+  const auto scores = nlohmann::json::parse(Slurp(dir + "/s.json"));
+  for (const char* key : {"rank1", "rank5", "rank10", "mAP"}) {
+    ASSERT_TRUE(scores[key].is_number()) << key;
+    EXPECT_GE(scores[key].get<double>(), 0.0);
+    EXPECT_LE(scores[key].get<double>(), 1.0);
+    ASSERT_TRUE(scores["lookalike"][key].is_number()) << key;
+  }
+  EXPECT_EQ(scores["rank1"], card["eval"]["rank1"]);  // the card's score is reproduced
+}
+
+TEST(LearnCommands, AMissingOrCorruptModelExitsTwoNamingTheFile) {
+  const std::string dir = testing::FreshDir("cmdbad");
+  const std::string corrupt = dir + "/corrupt.pt";
+  std::ofstream(corrupt) << "PK\x03\x04 truncated";
+  for (const std::string& model : {dir + "/missing.pt", corrupt}) {
+    const RunResult r = RunSkytrack(dir, "eval-reid --model '" + model + "' --data '" + dir + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err.rfind(model, 0), 0u) << r.err;
+  }
+  const RunResult r = RunSkytrack(dir, "train reid --arch nope --data '" + dir + "' --out '" + dir + "/x.pt'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--arch: nope: must be plain or attention"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace skytrack::learn

@@ -1,0 +1,134 @@
+// The re-identification dataset: Market-1501 layout and names, splits, determinism.
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "learn/market.h"
+#include "tests/learn/test_data.h"
+
+namespace skytrack::learn {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(MarketName, FormatsAndParsesTheMarket1501Form) {
+  EXPECT_EQ(FormatMarketName({7, 2, 1, 123, 1}), "0007_c2s1_000123_01.jpg");
+  EXPECT_EQ(FormatMarketName({-1, 3, 2, 5, 0}), "-1_c3s2_000005_00.jpg");
+  MarketName n;
+  ASSERT_TRUE(ParseMarketName("1501_c6s4_001234_03.jpg", &n));
+  EXPECT_EQ(n.identity, 1501);
+  EXPECT_EQ(n.camera, 6);
+  EXPECT_EQ(n.sequence, 4);
+  EXPECT_EQ(n.frame, 1234);
+  EXPECT_EQ(n.box, 3);
+  ASSERT_TRUE(ParseMarketName("-1_c1s1_000001_00.jpg", &n));
+  EXPECT_EQ(n.identity, -1);
+  EXPECT_FALSE(ParseMarketName("0007_c0s1_000123_01.jpg", &n));  // cameras count from 1
+  EXPECT_FALSE(ParseMarketName("7_c1s1_000123_01.jpg", &n));
+  EXPECT_FALSE(ParseMarketName("0007_c1s1_000123_01.txt", &n));
+}
+
+TEST(MarketSplit, ANameOutsideTheLayoutIsAnErrorNamingTheFile) {
+  const std::string dir = testing::FreshDir("badname");
+  fs::create_directories(fs::path(dir) / kQueryDir);
+  std::ofstream(fs::path(dir) / kQueryDir / "person.jpg") << "x";
+  try {
+    ReadMarketSplit(dir, kQueryDir);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("person.jpg"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadMarketSplit(dir, kGalleryDir), InputError);  // missing folder
+}
+
+TEST(ReidDataset, WritesTheMarketLayoutWithDisjointSplitsAndTwoCamerasPerTestIdentity) {
+  const std::string dir = testing::FreshDir("layout");
+  const ReidDatasetSummary s = GenerateReidDataset(testing::TinyOptions(dir));
+  const auto train = ReadMarketSplit(dir, kTrainDir);
+  const auto gallery = ReadMarketSplit(dir, kGalleryDir);
+  const auto query = ReadMarketSplit(dir, kQueryDir);
+  EXPECT_EQ(int(train.size()), s.train_chips);
+  EXPECT_EQ(int(gallery.size()), s.gallery_chips);
+  EXPECT_EQ(int(query.size()), s.query_chips);
+  ASSERT_GT(s.train_identities, 2);
+  ASSERT_GT(s.test_identities, 2);
+  std::set<int> train_ids, test_ids;
+  std::map<int, std::set<int>> test_cameras;
+  for (const auto& im : train) train_ids.insert(im.name.identity);
+  for (const auto* split : {&gallery, &query})
+    for (const auto& im : *split) {
+      test_ids.insert(im.name.identity);
+      test_cameras[im.name.identity].insert(im.name.camera);
+    }
+  for (int id : test_ids) {
+    EXPECT_EQ(train_ids.count(id), 0u) << "identity " << id << " in both splits";
+    EXPECT_GE(test_cameras[id].size(), 2u) << "identity " << id;
+  }
+  // Every query has a gallery entry of its identity from another camera.
+  for (const auto& q : query) {
+    bool good = false;
+    for (const auto& g : gallery)
+      good |= g.name.identity == q.name.identity && g.name.camera != q.name.camera;
+    EXPECT_TRUE(good) << q.path;
+  }
+  // Chips are 100x100 8-bit colour.
+  const cv::Mat chip = cv::imread(train.front().path, cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(chip.rows, 100);
+  EXPECT_EQ(chip.cols, 100);
+  EXPECT_EQ(chip.type(), CV_8UC3);
+  // The manifest records the options, the identities and look-alike pairs.
+  const auto m = nlohmann::json::parse(Slurp(fs::path(dir) / "manifest.json"));
+  EXPECT_EQ(m["options"]["identities"], 16);
+  EXPECT_EQ(m["identities"].size(), 16u);
+  EXPECT_EQ(m["cameras"].size(), size_t(s.sequences));
+  ASSERT_EQ(m["lookalike_pairs"].size(), 2u);
+  EXPECT_GT(s.chip_height_max_px, s.chip_height_min_px);
+}
+
+TEST(ReidDataset, TheSameSeedGivesIdenticalFilesAndAnotherSeedDifferent) {
+  const std::string a = testing::FreshDir("det_a"), b = testing::FreshDir("det_b"),
+                    c = testing::FreshDir("det_c");
+  auto o = testing::TinyOptions(a);
+  o.identities = 8;
+  GenerateReidDataset(o);
+  o.out_dir = b;
+  GenerateReidDataset(o);
+  o.out_dir = c;
+  o.seed = 2;
+  GenerateReidDataset(o);
+  std::vector<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(a))
+    if (e.is_regular_file()) files.push_back(fs::relative(e.path(), a).string());
+  ASSERT_GT(files.size(), 10u);
+  for (const std::string& f : files) {
+    ASSERT_TRUE(fs::exists(fs::path(b) / f)) << f;
+    EXPECT_EQ(Slurp(fs::path(a) / f), Slurp(fs::path(b) / f)) << f;
+  }
+  EXPECT_NE(Slurp(fs::path(a) / "manifest.json"), Slurp(fs::path(c) / "manifest.json"));
+}
+
+TEST(ReidDataset, BadOptionsNameTheField) {
+  auto o = testing::TinyOptions(testing::FreshDir("bad"));
+  o.cameras = 1;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--cameras: 1: must be in [2, 9]");
+  EXPECT_THROW(GenerateReidDataset(o), InputError);
+}
+
+}  // namespace
+}  // namespace skytrack::learn

@@ -1,0 +1,171 @@
+// Training and inference of the re-identification networks on a tiny simulated dataset: the loss
+// falls, the same seed gives the same weights, batch and one-by-one embeddings agree, the
+// calibration fit, the scoring of a trained model.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "learn/calibration.h"
+#include "learn/market.h"
+#include "learn/reid_eval.h"
+#include "learn/train.h"
+#include "tests/learn/test_data.h"
+#include "tracker/learned/embedder.h"
+#include "tracker/sequence.h"
+
+namespace skytrack::learn {
+namespace {
+
+namespace fs = std::filesystem;
+using tracker::learned::ChipEmbedder;
+
+TrainOptions TinyTraining(const std::string& data, const std::string& out, const std::string& arch) {
+  TrainOptions o;
+  o.arch = arch;
+  o.data_dir = data;
+  o.out_path = out;
+  o.p = 4;
+  o.k = 3;
+  o.epochs = 100;
+  o.learning_rate = 1e-3;
+  o.embedding_dim = 32;
+  return o;
+}
+
+std::vector<cv::Mat> QueryChips(const std::string& dir) {
+  std::vector<cv::Mat> chips;
+  for (const auto& im : ReadMarketSplit(dir, kQueryDir)) {
+    const cv::Mat img = cv::imread(im.path, cv::IMREAD_COLOR);
+    chips.push_back(tracker::CutChip(img, {0, 0, double(img.cols), double(img.rows)}));
+  }
+  return chips;
+}
+
+TEST(TrainReid, AttentionLossFallsAndTheModelEmbedsBatchAsOneByOne) {
+  const std::string dir = testing::FreshDir("train");
+  GenerateReidDataset(testing::TinyOptions(dir));
+  auto o = TinyTraining(dir, dir + "/attn.pt", "attention");
+  o.max_steps = 40;
+  const TrainResult r = TrainReid(o);
+  ASSERT_EQ(r.steps, 40);
+  auto mean = [&](size_t from, size_t n) {
+    double s = 0;
+    for (size_t i = from; i < from + n; ++i) s += r.step_loss[i];
+    return s / double(n);
+  };
+  EXPECT_LT(mean(30, 10), 0.9 * mean(0, 10)) << "first " << mean(0, 10) << " last " << mean(30, 10);
+  const int steps_per_epoch = r.training_identities / o.p;
+  EXPECT_EQ(r.epoch_loss.size(), size_t((40 + steps_per_epoch - 1) / steps_per_epoch));
+  EXPECT_GT(r.chips_per_s, 0);
+
+  const auto embedder = ChipEmbedder::Load(o.out_path, 1);
+  EXPECT_EQ(embedder->arch(), "attention");
+  EXPECT_EQ(embedder->dim(), 32);
+  const std::vector<cv::Mat> chips = QueryChips(dir);
+  ASSERT_GE(chips.size(), 4u);
+  const auto batch = embedder->Embed(chips);
+  ASSERT_EQ(batch.rows, int(chips.size()));
+  for (size_t i = 0; i < chips.size(); ++i) {
+    const auto one = embedder->Embed({chips[i]});
+    for (int d = 0; d < one.dim; ++d)
+      ASSERT_NEAR(one.row(0)[d], batch.row(int(i))[d], 1e-5) << "chip " << i << " dim " << d;
+  }
+  EXPECT_THROW(embedder->Embed({cv::Mat(10, 10, CV_8UC3)}), std::invalid_argument);
+
+  // Scored under the Market-1501 protocol, with the look-alike subset of the manifest.
+  const ReidEvaluation e = EvaluateReidModel(*embedder, dir);
+  EXPECT_EQ(e.query_images, int(chips.size()));
+  EXPECT_GT(e.all.queries, 0);
+  EXPECT_GE(e.all.rank5, e.all.rank1);
+  ASSERT_TRUE(e.lookalike.has_value());
+  EXPECT_LT(e.lookalike->queries, e.all.queries);
+}
+
+TEST(TrainReid, TheSameSeedAndThreadsGiveTheSameWeights) {
+  const std::string dir = testing::FreshDir("seed");
+  auto data = testing::TinyOptions(dir);
+  data.identities = 12;
+  GenerateReidDataset(data);
+  auto o = TinyTraining(dir, dir + "/a.pt", "plain");
+  o.max_steps = 3;
+  TrainReid(o);
+  o.out_path = dir + "/b.pt";
+  TrainReid(o);
+  o.out_path = dir + "/c.pt";
+  o.seed = 2;
+  TrainReid(o);
+  const std::vector<cv::Mat> chips = QueryChips(dir);
+  const auto a = ChipEmbedder::Load(dir + "/a.pt")->Embed(chips);
+  const auto b = ChipEmbedder::Load(dir + "/b.pt")->Embed(chips);
+  const auto c = ChipEmbedder::Load(dir + "/c.pt")->Embed(chips);
+  EXPECT_EQ(a.data, b.data);
+  EXPECT_NE(a.data, c.data);
+}
+
+TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
+  const std::string dir = testing::FreshDir("few");
+  auto data = testing::TinyOptions(dir);
+  data.identities = 4;
+  GenerateReidDataset(data);
+  auto o = TinyTraining(dir, dir + "/m.pt", "plain");
+  o.p = 16;
+  try {
+    TrainReid(o);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fewer than P = 16"), std::string::npos) << e.what();
+  }
+  o.arch = "resnet";
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--arch: resnet: must be plain or attention");
+}
+
+TEST(ChipEmbedderLoad, MissingAndCorruptFilesAreInputErrorsNamingThem) {
+  const std::string dir = testing::FreshDir("corrupt");
+  const std::string missing = dir + "/none.pt", corrupt = dir + "/corrupt.pt";
+  std::ofstream(corrupt) << "not a model";
+  for (const std::string& path : {missing, corrupt}) {
+    try {
+      ChipEmbedder::Load(path);
+      FAIL() << "expected InputError for " << path;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << e.what();
+    }
+  }
+}
+
+TEST(DistanceCalibration, RecoversTheLogLikelihoodRatioOfTwoGaussians) {
+  // Same ~ N(1, 0.5), different ~ N(3, 0.5): llr(d) = ((d-3)^2 - (d-1)^2) / (2 * 0.25) = 16 - 8 d.
+  std::vector<double> same, different;
+  // Deterministic quantiles of the normal instead of random draws.
+  for (int i = 1; i < 2000; ++i) {
+    const double u = i / 2000.0;
+    // Inverse normal CDF by bisection on erf.
+    double lo = -10, hi = 10;
+    for (int it = 0; it < 80; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (0.5 * (1 + std::erf(mid / std::sqrt(2.0))) < u ? lo : hi) = mid;
+    }
+    same.push_back(1 + 0.5 * lo);
+    different.push_back(3 + 0.5 * lo);
+  }
+  const DistanceCalibration c = FitDistanceCalibration(same, different);
+  EXPECT_NEAR(c.b, -8.0, 0.25);  // the quantile grid's tails bend the fit a little
+  EXPECT_NEAR(c.a, 16.0, 0.5);
+  EXPECT_NEAR(c.Llr(2.0), 0.0, 0.05);
+  EXPECT_NEAR(c.same_mean, 1.0, 1e-3);
+  EXPECT_EQ(c.same_histogram.size(), 20u);
+  int total = 0;
+  for (int n : c.different_histogram) total += n;
+  EXPECT_EQ(total, int(different.size()));
+  EXPECT_THROW(FitDistanceCalibration({}, {1.0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace skytrack::learn

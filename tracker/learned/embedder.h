@@ -1,0 +1,49 @@
+#pragma once
+// Inference of a learned re-identification model (a Siamese embedding network trained by
+// `skytrack train reid`), torch-free: libtorch stays inside tracker/learned/reid_net.cc.
+//
+// A chip (tracker::CutChip: kChipSizePx square, CV_32FC3, per-channel normalised, BGR) becomes a
+// point in latent space; the same entity lands close in Euclidean distance (paper section
+// "Long-Term Tracking (Re-identification) with Siamese Networks").
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace skytrack::tracker::learned {
+
+// n x dim embeddings, row-major.
+struct Embeddings {
+  int rows = 0, dim = 0;
+  std::vector<float> data;
+  const float* row(int i) const { return data.data() + static_cast<size_t>(i) * size_t(dim); }
+};
+
+// Squared-free Euclidean distance between two rows of length dim.
+float EuclideanDistance(const float* a, const float* b, int dim);
+
+class ChipEmbedder final {
+ public:
+  // Loads MODEL.pt; `threads` >= 1 is the libtorch intra-op thread count (process wide).
+  // Throws InputError naming the file when it is missing or not a skytrack model.
+  static std::unique_ptr<ChipEmbedder> Load(const std::string& model_path, int threads = 1);
+  ~ChipEmbedder();
+  ChipEmbedder(const ChipEmbedder&) = delete;
+  ChipEmbedder& operator=(const ChipEmbedder&) = delete;
+
+  const std::string& arch() const;   // "plain" or "attention"
+  int dim() const;                   // embedding length
+  int parameters() const;            // number of weights
+
+  // One row per chip, in order, in one batch. Every chip must be what CutChip returns
+  // (std::invalid_argument otherwise). Deterministic: the same chips give the same rows.
+  Embeddings Embed(const std::vector<cv::Mat>& chips) const;
+
+ private:
+  struct Impl;
+  explicit ChipEmbedder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace skytrack::tracker::learned

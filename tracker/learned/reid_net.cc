@@ -1,0 +1,200 @@
+// The one torch translation unit of tracker/learned: the networks, their file format and the
+// chip embedder behind tracker/learned/embedder.h.
+#include "tracker/learned/reid_net.h"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/error.h"
+#include "tracker/learned/embedder.h"
+#include "tracker/observation.h"
+
+namespace skytrack::tracker::learned {
+namespace {
+
+namespace nn = torch::nn;
+constexpr int64_t kTokens = 12 * 12;  // backbone map of a 100x100 chip
+constexpr int64_t kNeckDim = 64;
+constexpr const char* kFormat = "skytrack-reid-1";
+
+// 3x3 conv (no bias), batch norm, ReLU, appended to `seq` (nn::Sequential cannot nest).
+void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out, int64_t stride) {
+  seq->push_back(nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
+  seq->push_back(nn::BatchNorm2d(out));
+  seq->push_back(nn::ReLU());
+}
+
+}  // namespace
+
+ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
+  if (c.arch != "plain" && c.arch != "attention")
+    throw std::invalid_argument("ReidNet: unknown arch " + c.arch);
+  if (c.embedding_dim < 1 || c.heads < 1 || c.embedding_dim % c.heads != 0)
+    throw std::invalid_argument("ReidNet: embedding_dim must be a positive multiple of heads");
+  nn::Sequential backbone;
+  AddConvBlock(backbone, 3, 32, 2);
+  backbone->push_back(nn::MaxPool2d(2));
+  AddConvBlock(backbone, 32, 64, 1);
+  backbone->push_back(nn::MaxPool2d(2));
+  AddConvBlock(backbone, 64, 128, 1);
+  AddConvBlock(backbone, 128, 128, 1);
+  backbone_ = register_module("backbone", backbone);
+  if (c.arch == "plain") {
+    mlp_ = register_module(
+        "mlp", nn::Sequential(nn::MaxPool2d(2), nn::Flatten(), nn::Linear(128 * 6 * 6, 256),
+                              nn::ReLU(), nn::Linear(256, c.embedding_dim)));
+  } else {
+    neck_ = register_module("neck", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(128, kNeckDim, 1)),
+                                                   nn::BatchNorm2d(kNeckDim), nn::ReLU()));
+    position_ = register_parameter("position", torch::randn({1, kTokens, kNeckDim}) * 0.02);
+    qkv_ = register_module("qkv", nn::Linear(kNeckDim, 3 * kNeckDim));
+    attn_out_ = register_module("attn_out", nn::Linear(kNeckDim, kNeckDim));
+    gate_ = register_module("gate", nn::Linear(kNeckDim, 1));
+    norm1_ = register_module("norm1", nn::LayerNorm(nn::LayerNormOptions({kNeckDim})));
+    ffn1_ = register_module("ffn1", nn::Linear(kNeckDim, 2 * kNeckDim));
+    ffn2_ = register_module("ffn2", nn::Linear(2 * kNeckDim, kNeckDim));
+    norm2_ = register_module("norm2", nn::LayerNorm(nn::LayerNormOptions({kNeckDim})));
+    head_queries_ = register_parameter("head_queries", torch::randn({c.heads, kNeckDim}) * 0.1);
+    head_proj_ = register_module("head_proj", nn::Linear(kNeckDim, c.embedding_dim / c.heads));
+  }
+  if (c.num_classes > 0)
+    classifier_ = register_module("classifier", nn::Linear(c.embedding_dim, c.num_classes));
+}
+
+torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
+  x = backbone_->forward(x);  // [B, 128, 12, 12]
+  if (config_.arch == "plain") return mlp_->forward(x);
+  const int64_t b = x.size(0), heads = config_.heads, d = kNeckDim, dh = kNeckDim / heads;
+  // Neck: project, tokens [B, L, d] with positions.
+  torch::Tensor t = neck_->forward(x).flatten(2).transpose(1, 2) + position_;
+  const int64_t l = t.size(1);
+  // Decoder: global multi-head self-attention over the spatial tokens.
+  const auto qkv = qkv_->forward(t).view({b, l, 3, heads, dh}).permute({2, 0, 3, 1, 4});
+  const torch::Tensor q = qkv[0], k = qkv[1], v = qkv[2];  // [B, h, L, dh]
+  const torch::Tensor att = torch::softmax(torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(double(dh)), -1);
+  const torch::Tensor mixed = torch::matmul(att, v).transpose(1, 2).reshape({b, l, d});
+  t = norm1_->forward(t + attn_out_->forward(mixed));
+  t = norm2_->forward(t + ffn2_->forward(torch::relu(ffn1_->forward(t))));
+  // Suppress irrelevant locations: a learned gate in [0, 1] per token.
+  t = t * torch::sigmoid(gate_->forward(t));
+  // Head: each query pools its own areas (softmax over locations) into its own embedding.
+  const torch::Tensor scores = torch::matmul(t, head_queries_.t()) / std::sqrt(double(d));  // [B, L, H]
+  const torch::Tensor weights = torch::softmax(scores, 1);
+  const torch::Tensor pooled = torch::matmul(weights.transpose(1, 2), t);  // [B, H, d]
+  return head_proj_->forward(pooled).reshape({b, config_.embedding_dim});
+}
+
+torch::Tensor ReidNetImpl::Classify(const torch::Tensor& embedding) {
+  if (!classifier_) throw std::logic_error("ReidNet: no classifier");
+  return classifier_->forward(embedding);
+}
+
+void SaveReidNet(ReidNet& net, const std::string& path) {
+  torch::serialize::OutputArchive archive;
+  const ReidNetConfig& c = net->config();
+  archive.write("skytrack_format", torch::IValue(std::string(kFormat)));
+  archive.write("skytrack_arch", torch::IValue(c.arch));
+  archive.write("skytrack_embedding_dim", torch::IValue(c.embedding_dim));
+  archive.write("skytrack_num_classes", torch::IValue(c.num_classes));
+  archive.write("skytrack_heads", torch::IValue(c.heads));
+  net->save(archive);
+  const std::string tmp = path + ".tmp";
+  archive.save_to(tmp);
+  std::filesystem::rename(tmp, path);
+}
+
+ReidNet LoadReidNet(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(path, "model file not found (expected a MODEL.pt written by skytrack train reid)");
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    torch::IValue v;
+    if (!archive.try_read("skytrack_format", v) || !v.isString() || v.toStringRef() != kFormat)
+      throw InputError(path, "not a skytrack re-identification model (no skytrack_format '" +
+                                 std::string(kFormat) + "')");
+    ReidNetConfig c;
+    archive.read("skytrack_arch", v);
+    c.arch = v.toStringRef();
+    archive.read("skytrack_embedding_dim", v);
+    c.embedding_dim = v.toInt();
+    archive.read("skytrack_num_classes", v);
+    c.num_classes = v.toInt();
+    archive.read("skytrack_heads", v);
+    c.heads = v.toInt();
+    ReidNet net(c);
+    net->load(archive);
+    return net;
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {  // c10::Error and friends: corrupt, truncated, wrong file
+    std::string what = e.what();
+    what = what.substr(0, what.find('\n'));
+    throw InputError(path, "cannot read the model: " + what);
+  }
+}
+
+torch::Tensor ChipsToTensor(const std::vector<cv::Mat>& chips) {
+  const int64_t n = static_cast<int64_t>(chips.size()), s = kChipSizePx;
+  torch::Tensor out = torch::empty({n, 3, s, s}, torch::kFloat32);
+  float* dst = out.data_ptr<float>();
+  for (int64_t i = 0; i < n; ++i) {
+    const cv::Mat& c = chips[size_t(i)];
+    if (c.type() != CV_32FC3 || c.rows != s || c.cols != s)
+      throw std::invalid_argument("ChipEmbedder: a chip is not CV_32FC3 kChipSizePx square (CutChip)");
+    for (int y = 0; y < s; ++y) {
+      const float* row = c.ptr<float>(y);
+      for (int x = 0; x < s; ++x)
+        for (int ch = 0; ch < 3; ++ch) dst[((i * 3 + ch) * s + y) * s + x] = row[x * 3 + ch];
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+float EuclideanDistance(const float* a, const float* b, int dim) {
+  double s = 0;
+  for (int i = 0; i < dim; ++i) {
+    const double d = double(a[i]) - double(b[i]);
+    s += d * d;
+  }
+  return static_cast<float>(std::sqrt(s));
+}
+
+struct ChipEmbedder::Impl {
+  ReidNet net{nullptr};
+  int parameters = 0;
+};
+
+ChipEmbedder::ChipEmbedder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ChipEmbedder::~ChipEmbedder() = default;
+
+std::unique_ptr<ChipEmbedder> ChipEmbedder::Load(const std::string& model_path, int threads) {
+  if (threads < 1) throw std::invalid_argument("ChipEmbedder: threads must be >= 1");
+  torch::set_num_threads(threads);
+  auto impl = std::make_unique<Impl>();
+  impl->net = LoadReidNet(model_path);
+  impl->net->eval();
+  for (const auto& p : impl->net->parameters()) impl->parameters += static_cast<int>(p.numel());
+  return std::unique_ptr<ChipEmbedder>(new ChipEmbedder(std::move(impl)));
+}
+
+const std::string& ChipEmbedder::arch() const { return impl_->net->config().arch; }
+int ChipEmbedder::dim() const { return static_cast<int>(impl_->net->config().embedding_dim); }
+int ChipEmbedder::parameters() const { return impl_->parameters; }
+
+Embeddings ChipEmbedder::Embed(const std::vector<cv::Mat>& chips) const {
+  Embeddings e;
+  e.dim = dim();
+  e.rows = static_cast<int>(chips.size());
+  if (chips.empty()) return e;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor out = impl_->net->Embed(ChipsToTensor(chips)).contiguous();
+  e.data.resize(size_t(e.rows) * size_t(e.dim));
+  std::memcpy(e.data.data(), out.data_ptr<float>(), e.data.size() * sizeof(float));
+  return e;
+}
+
+}  // namespace skytrack::tracker::learned

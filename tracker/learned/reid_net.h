@@ -1,0 +1,63 @@
+#pragma once
+// The re-identification networks as libtorch modules. INTERNAL: includes <torch/torch.h>; only
+// tracker/learned/reid_net.cc and learn/train.cc include it (each torch TU costs ~20 s and
+// 1.2 GB to compile). Everything else uses tracker/learned/embedder.h.
+//
+// Input: [B, 3, 100, 100] normalised chips (CutChip, BGR). Backbone (both): 4 conv blocks
+// (3x3 conv, batch norm, ReLU): 3->32 stride 2, max-pool, 32->64, max-pool, 64->128, 128->128,
+// giving a 128 x 12 x 12 feature map.
+//   plain:     backbone -> max-pool to 6x6 -> flatten -> MLP 4608 -> 256 -> embedding_dim.
+//   attention: backbone -> neck (1x1 conv projection to 64 channels + positional embedding)
+//              -> decoder (one layer of global multi-head self-attention over the 144 spatial
+//              tokens, a learned per-location gate that suppresses irrelevant locations, feed-
+//              forward) -> head (`heads` attention heads, each a learned query that pools its own
+//              spatial areas by softmax attention into embedding_dim / heads values; the head
+//              embeddings are concatenated). No global average pooling.
+// Training adds a linear identity classifier on the embedding (num_classes outputs).
+#include <string>
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <torch/torch.h>
+
+namespace skytrack::tracker::learned {
+
+struct ReidNetConfig {
+  std::string arch = "plain";   // "plain" or "attention"
+  int64_t embedding_dim = 128;
+  int64_t num_classes = 0;      // training identities (0: no classifier)
+  int64_t heads = 4;            // attention only; divides embedding_dim
+};
+
+class ReidNetImpl : public torch::nn::Module {
+ public:
+  explicit ReidNetImpl(const ReidNetConfig& config);
+  torch::Tensor Embed(torch::Tensor x);                 // [B, embedding_dim]
+  torch::Tensor Classify(const torch::Tensor& embedding);  // [B, num_classes]
+  const ReidNetConfig& config() const { return config_; }
+
+ private:
+  ReidNetConfig config_;
+  torch::nn::Sequential backbone_{nullptr};
+  // plain
+  torch::nn::Sequential mlp_{nullptr};
+  // attention
+  torch::nn::Sequential neck_{nullptr};
+  torch::Tensor position_, head_queries_;
+  torch::nn::Linear qkv_{nullptr}, attn_out_{nullptr}, gate_{nullptr}, ffn1_{nullptr},
+      ffn2_{nullptr}, head_proj_{nullptr};
+  torch::nn::LayerNorm norm1_{nullptr}, norm2_{nullptr};
+  torch::nn::Linear classifier_{nullptr};
+};
+TORCH_MODULE(ReidNet);
+
+// MODEL.pt: the module's parameters and buffers plus the config, in a torch::serialize archive.
+// Written to PATH.tmp and renamed. Load throws InputError naming the file.
+void SaveReidNet(ReidNet& net, const std::string& path);
+ReidNet LoadReidNet(const std::string& path);
+
+// [B, 3, H, W] float tensor from CutChip chips (checked).
+torch::Tensor ChipsToTensor(const std::vector<cv::Mat>& chips);
+
+}  // namespace skytrack::tracker::learned
