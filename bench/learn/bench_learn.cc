@@ -1,6 +1,7 @@
-// Speed of the re-identification networks (Release, one thread unless --threads style args are
-// added): embedding time per chip at batch 1 and 16, and training chips/s, for plain and
-// attention. A small dataset is simulated once into the temp folder.
+// Speed of the re-identification networks (Release, one libtorch thread): embedding time per chip
+// at batch 1 and 16, and training chips/s (rate over CPU time), for plain and attention. A small
+// dataset is simulated once into the temp folder.
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <unistd.h>
@@ -74,9 +75,11 @@ void BM_EmbedPerChip(benchmark::State& state, const std::string& arch) {
     rng.fill(c, cv::RNG::NORMAL, 0, 1);
     chips.push_back(c);
   }
+  // Process CPU time per chip (the machine may be shared; wall time is in the Time column).
+  const std::clock_t c0 = std::clock();
   for (auto _ : state) benchmark::DoNotOptimize(embedder->Embed(chips));
-  state.counters["ms_per_chip"] = benchmark::Counter(
-      double(state.iterations()) * batch * 1e-3, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  const double cpu_ms = 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC;
+  state.counters["cpu_ms_per_chip"] = cpu_ms / (double(state.iterations()) * batch);
 }
 
 BENCHMARK_CAPTURE(BM_EmbedPerChip, plain, std::string("plain"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);

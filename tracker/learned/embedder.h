@@ -20,7 +20,7 @@ struct Embeddings {
   const float* row(int i) const { return data.data() + static_cast<size_t>(i) * size_t(dim); }
 };
 
-// Squared-free Euclidean distance between two rows of length dim.
+// Euclidean (not squared) distance between two rows of length dim.
 float EuclideanDistance(const float* a, const float* b, int dim);
 
 class ChipEmbedder final {
