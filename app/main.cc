@@ -60,6 +60,9 @@ int main(int argc, char** argv) {
   app::AddTrackersCommand(app);
   app::AddEvalCommand(app);
   app::AddRunCommand(app);
+  app::AddDatasetCommand(app);
+  app::AddTrainCommand(app);
+  app::AddEvalReidCommand(app);
   try {
     app.parse(argc, argv);
     // A command's table or rows on stdout that could not be written are lost output.

@@ -38,7 +38,7 @@ function(skytrack_add_test name)
   endif()
 endfunction()
 
-foreach(component core geometry scenario sim tracker eval experiment app scenarios)
+foreach(component core geometry scenario sim tracker eval experiment app scenarios learn)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

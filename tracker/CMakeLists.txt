@@ -34,3 +34,8 @@ target_link_libraries(skytrack_tracker
 target_link_libraries(skytrack_tracker PUBLIC skytrack_tracker_mht)
 # Where learned parts find their weights by default (--models overrides).
 target_compile_definitions(skytrack_tracker PRIVATE SKYTRACK_MODELS_DIR="${SKYTRACK_ROOT}/models")
+
+# tracker/learned/: learned comparators' inference (the one place libtorch enters tracker/).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learned/CMakeLists.txt)
+  add_subdirectory(learned)
+endif()
