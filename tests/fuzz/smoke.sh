@@ -25,6 +25,6 @@ case $kind in
     ;;
   *) echo "smoke.sh: unknown kind $kind" >&2; exit 2 ;;
 esac
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$src/tests/fuzz/ubsan.supp"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 cd "$work"
 exec "$fuzzer" -max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 -print_final_stats=1 "$corpus"
