@@ -1,6 +1,6 @@
 // skytrack simulate SCENARIO --out SEQ [--seed N] [--frames N] [--no-images]
 //                    [--renderer osmesa|egl] [--width W --height H]
-// Writes a MOTChallenge sequence directory (DESIGN.md) from a scenario file.
+// Writes a MOTChallenge sequence directory (docs/sequence.md) from a scenario file.
 #include <cstdio>
 #include <iostream>
 #include <limits>

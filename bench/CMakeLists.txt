@@ -1,4 +1,5 @@
-# Benchmarks (Google Benchmark). Build Release; run e.g. ./build/bench/bench_tracker.
+# Benchmarks (Google Benchmark), see bench/README.md. Build Release; run e.g.
+# ./build/bench/tracker/bench_tracker.
 find_package(benchmark REQUIRED)
 function(skytrack_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})

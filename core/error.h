@@ -31,7 +31,7 @@ class InputError : public std::runtime_error {
   std::string field_, value_, rule_;
 };
 
-// Exit codes of the skytrack command (DESIGN.md).
+// Exit codes of the skytrack command (docs/cli.md "Exit codes").
 enum ExitCode : int { kExitOk = 0, kExitInternal = 1, kExitBadInput = 2 };
 
 }  // namespace skytrack

@@ -29,7 +29,7 @@ std::vector<GroundTruthBox> ParseGroundTruth(std::istream& in, const std::string
 std::vector<Detection> ParseDetections(std::istream& in, const std::string& name);
 std::vector<TrackBox> ParseTracks(std::istream& in, const std::string& name);
 
-// Writers emit the canonical column layouts of DESIGN.md with enough digits to round-trip.
+// Writers emit the canonical column layouts of docs/sequence.md with enough digits to round-trip.
 // The path writers write the file whole or not at all (core/file_io.h WriteFileAtomically) and
 // throw InputError naming the file when it cannot be written.
 void WriteGroundTruth(const std::string& path, const std::vector<GroundTruthBox>& rows);

@@ -47,7 +47,8 @@ struct TrackBox {
   double confidence = 1.0;
 };
 
-// Per-frame platform and sensor metadata, named after MISB ST 0601 (tag numbers in DESIGN.md).
+// Per-frame platform and sensor metadata, named after MISB ST 0601 (tag numbers in
+// docs/sequence.md).
 // Angles in degrees, MISB conventions:
 //   platform_heading_deg: true-north referenced, clockwise, [0,360)
 //   platform_pitch_deg:   nose up positive;  platform_roll_deg: right wing down positive

@@ -1,5 +1,5 @@
 #pragma once
-// Expected average overlap for multi-object tracking, original-UID and any-UID (DESIGN.md).
+// Expected average overlap for multi-object tracking, original-UID and any-UID (docs/metrics.md).
 #include <utility>
 #include <vector>
 

@@ -50,7 +50,7 @@ struct EaoCredits {
   std::vector<double> ouid, auid;
 };
 
-// Expected average overlap (DESIGN.md), both id rules. The interval [n_lo, n_hi] is shared.
+// Expected average overlap (docs/metrics.md), both id rules. The interval [n_lo, n_hi] is shared.
 // curve_*[N - 1] = Phi(N) for N = 1..max L.
 struct EaoResult {
   double eao_ouid = 0, eao_auid = 0;

@@ -1,7 +1,7 @@
 #pragma once
 // Pinhole camera model shared by the renderer, the truth extraction and the tracker.
 //
-// Frames (notes/conventions.md):
+// Frames (geometry/README.md "Conventions"):
 //   W: local East-North-Up at the scenario origin, metres, z up.
 //   C: x right, y down, z forward along the optical axis (OpenCV).
 //   X_WC = {R_WC, p_WC}: R_WC's columns are C's axes expressed in W, p_WC the camera centre in W.

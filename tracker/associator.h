@@ -19,7 +19,7 @@ class Associator {
   // End of sequence: every output row (MOTChallenge tracker rows), sorted by frame then id.
   // Delayed decisions (N-scan) are resolved here.
   virtual std::vector<TrackBox> Finish() = 0;
-  // Counters to report (e.g. "hypotheses", "mwis_fallbacks", "ekf_non_pd"), stable names.
+  // Counters to report (e.g. "hypotheses_mean", "mwis_fallbacks", "compare_calls"), stable names.
   virtual std::map<std::string, double> Stats() const = 0;
 };
 

@@ -7,7 +7,8 @@
 //   in_gate             = AND over the children marked `gates` (the kinematic ones); children
 //                         that do not gate (visual) are not evaluated for pairs outside the gate.
 // With no gating child every pair is in the gate. The state is the list of the children's states.
-// The paper's configurations weigh kinematic and visual 50/50 (DESIGN.md).
+// The paper's configurations weigh kinematic and visual 50/50 (docs/architecture.md
+// "Tracker configurations").
 #include <memory>
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Reading a MOTChallenge-layout sequence directory (DESIGN.md) into per-frame tracker input:
+// Reading a MOTChallenge-layout sequence directory (docs/sequence.md) into per-frame tracker input:
 //   SEQ/seqinfo.ini     required: frameRate, seqLength, imWidth > 0, imHeight > 0
 //   SEQ/det/det.txt     required (may be empty): frame,-1,x,y,w,h,score[,class,...]
 //   SEQ/metadata.csv    optional: when present, exactly one row per frame 1..seqLength

@@ -1,5 +1,6 @@
 // Time per frame of the greedy and MHT associators on deterministic synthetic scenes, against the
-// number of targets, the clutter per frame and the N-scan depth (issue 4 point 10).
+// number of targets, the clutter per frame and the N-scan depth (bench/README.md,
+// bench/tracker/README.md).
 //
 // Scene: 1920x1080 image, 30 frames/s; targets with random start, constant velocity (up to
 // 4 px/frame) plus 1 px position noise, bouncing off the borders; each target detected with

@@ -4,7 +4,7 @@
 // the run's generator, in a fixed order (entities in id order, 7 draws each whether detected or
 // not, then the clutter), so a run is reproducible from its seed.
 //
-// Model (issue 3 point 7; parameters in scenario::DetectorSpec):
+// Model (parameters in scenario::DetectorSpec, documented in docs/scenarios.md "detector"):
 //   pd = pd_max * A / (A + area_half_px2)   with A the VISIBLE pixel count (so pd rises with both
 //        the entity's size in the image and its visibility, which scales A), and pd = 0 when
 //        visibility < min_visibility, when the visible box is smaller than min_box_px on a side,

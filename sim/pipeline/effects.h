@@ -1,6 +1,7 @@
 #pragma once
-// Scripted image effects over frame ranges (scenario events; issue 3 point 5), applied to a
-// rendered 8-bit RGB frame in this order -- scene light, then optics/motion, then the sensor:
+// Scripted image effects over frame ranges (scenario events, docs/scenarios.md "events"),
+// applied to a rendered 8-bit RGB frame in this order -- scene light, then optics/motion, then
+// the sensor:
 //   illumination: I' = I * gain * tint[c]            (per channel, saturating)
 //   motion_blur:  I' = I (*) k, k a normalised line of blur_px pixels at blur_angle_deg
 //                 (image x right, angle counter-clockwise as seen on screen), cv::filter2D

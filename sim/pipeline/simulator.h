@@ -1,7 +1,7 @@
 #pragma once
 // The assembled simulator: scenario -> world (Bullet) + flight (platform, gimbal, zoom) ->
 // camera -> render scene -> colour and id images -> truth -> detector -> metadata, frame by
-// frame; and the writer of a MOTChallenge sequence directory (DESIGN.md).
+// frame; and the writer of a MOTChallenge sequence directory (docs/sequence.md).
 //
 // Time: frame k (1-based) is at t = (k - 1) / frame_rate_hz; the world, aircraft and gimbal are
 // stepped by one frame period between frames (each with its own fixed internal step). The

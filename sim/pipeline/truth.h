@@ -1,6 +1,6 @@
 #pragma once
 // Ground truth of one frame from the renderer's id buffer and the entities' unoccluded
-// silhouettes (issue 3 point 6; rule in sim/README.md):
+// silhouettes (the rule in sim/README.md "Truth rule"):
 //  - visible box: tight around the entity's pixels in the id buffer;
 //  - full box: tight around its silhouette drawn alone (unoccluded), in the image;
 //  - visibility = visible pixels / silhouette pixels (in [0, 1]);

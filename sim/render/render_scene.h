@@ -1,7 +1,7 @@
 #pragma once
 // What to draw in one frame, as plain values (STYLE.md 5: building the scene is separate from
 // drawing it). The simulator fills a RenderScene from its world state; a Renderer draws it.
-// Frames: world W is local East-North-Up, metres, z up (notes/conventions.md).
+// Frames: world W is local East-North-Up, metres, z up (geometry/README.md "Conventions").
 #include <array>
 #include <cstdint>
 #include <optional>

@@ -75,7 +75,7 @@ TEST(EaoCurve, IsTheMeanOverTracksLongEnough) {
 }
 
 // Interval and kernel variance values below were computed once with an independent plain-python
-// implementation of the DESIGN.md formula (/tmp script, `python3 interval.py`, double precision),
+// implementation of the formula in docs/metrics.md (a throw-away script, double precision),
 // and copied here.
 TEST(EaoInterval, MatchesAnIndependentComputation) {
   EXPECT_EQ(EaoInterval({2, 4, 4, 5, 9, 10}), std::make_pair(2, 5));

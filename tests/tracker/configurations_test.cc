@@ -22,7 +22,7 @@ using testing::Det;
 using testing::FreshDir;
 using testing::WriteSequence;
 
-TEST(Configurations, TheDesignNamesAreRegistered) {
+TEST(Configurations, TheDocumentedNamesAreRegistered) {
   const auto names = ListConfigurations();
   for (const char* n : {"greedy-ekf", "mht-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;

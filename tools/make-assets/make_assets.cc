@@ -1,7 +1,7 @@
 // make-assets: writes the project's procedural meshes as glTF 2.0 into a folder.
 //   make-assets --out scenes
 // Files: person.gltf, car.gltf, truck.gltf, tree.gltf, building.gltf, wall.gltf (see
-// scenes/README.md and notes/conventions.md for their frames, node and material names).
+// scenes/README.md for their frames, node and material names).
 // Output is deterministic: the same program writes byte-identical files.
 #include <cstdio>
 #include <cstring>

@@ -1,6 +1,6 @@
 // Frames per second of the assembled simulator on the default scenario
 // (scenarios/three_walkers_field.yaml, or the file in SKYTRACK_BENCH_SCENARIO) at 1280x720
-// (issue 3 point 11), through the same SimulateToDirectory call as `skytrack simulate`:
+// (bench/README.md), through the same SimulateToDirectory call as `skytrack simulate`:
 //   jpeg_images: colour + id passes, truth, detector, metadata, JPEG encode and write;
 //   no_images:   id pass, silhouettes, truth, detector, metadata (as --no-images).
 // Each iteration is a whole run (renderer start-up included). Wall-clock time:

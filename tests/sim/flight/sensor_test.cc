@@ -49,9 +49,9 @@ TEST(SensorTest, CameraSitsAtTheAircraftAndLooksAlongTheGimbal) {
   EXPECT_LT((offset.pose().p_WC - Eigen::Vector3d(11, 20, 299.5)).norm(), 1e-12);
 }
 
-// Issue 3 point 8: the frame-centre latitude/longitude projects to the image centre and the slant
-// range is the distance from the camera to the frame centre, through the camera the tracker
-// rebuilds from the row alone.
+// Metadata consistent with the view: the frame-centre latitude/longitude projects to the
+// image centre and the slant range is the distance from the camera to the frame centre,
+// through the camera the tracker rebuilds from the row alone.
 TEST(SensorTest, MetadataIsConsistentWithTheView) {
   const scenario::Scenario sc = OrbitScenario();
   const FlightModel model(sc);

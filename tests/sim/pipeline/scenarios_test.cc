@@ -1,4 +1,5 @@
-// The shipped scenarios do what issue 3 point 10 asks, checked on their simulated truth
+// The shipped scenarios show what they were written for (exits and re-entries, scale change,
+// occlusion; see each scenario file's header), checked on their simulated truth
 // (full resolution, --no-images: the id pass is what truth needs).
 #include <gtest/gtest.h>
 
