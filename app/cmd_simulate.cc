@@ -28,7 +28,7 @@ struct SimulateArgs {
 
 void RunSimulate(const SimulateArgs& a) {
   const scenario::Scenario sc = scenario::LoadScenario(a.scenario_path);
-  sim::SimulateOptions o;
+  sim::pipeline::SimulateOptions o;
   if (a.seed >= 0) o.seed = uint64_t(a.seed);
   if (a.frames != 0) o.frames = a.frames;
   if (a.width_px != 0) o.width_px = a.width_px;
@@ -44,7 +44,7 @@ void RunSimulate(const SimulateArgs& a) {
       if (k == n) std::fprintf(stderr, "\n");
       std::fflush(stderr);
     };
-  const sim::SimulateSummary s = sim::SimulateToDirectory(sc, o, a.out_dir);
+  const sim::pipeline::SimulateSummary s = sim::pipeline::SimulateToDirectory(sc, o, a.out_dir);
   std::cout << "wrote " << a.out_dir << ": " << s.frames << " frames, " << s.gt_rows
             << " gt rows, " << s.det_rows << " detections" << (a.no_images ? " (no images)" : "")
             << "\n";

@@ -93,7 +93,7 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   tracker::CheckTrackerSetup(trackers, setup);  // before anything runs
   const bool progress = !options.quiet && isatty(fileno(stderr));
 
-  sim::SimulateOptions sim_options;
+  sim::pipeline::SimulateOptions sim_options;
   sim_options.seed = options.seed;
   sim_options.frames = options.frames;
   sim_options.width_px = options.width_px;
@@ -103,7 +103,7 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
       std::fprintf(stderr, "\rsimulate: frame %d/%d", f, n);
       if (f == n) std::fprintf(stderr, "\n");
     };
-  const scenario::Scenario resolved = sim::ApplyOverrides(scenario, sim_options);
+  const scenario::Scenario resolved = sim::pipeline::ApplyOverrides(scenario, sim_options);
 
   const fs::path out(out_dir);
   std::error_code ec;
@@ -111,7 +111,8 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   if (ec) throw InputError(out_dir, "cannot create output folder: " + ec.message());
   RemovePreviousRun(out, trackers);
   const fs::path seq = out / "sequence";
-  const sim::SimulateSummary summary = sim::SimulateToDirectory(scenario, sim_options, seq.string());
+  const sim::pipeline::SimulateSummary summary =
+      sim::pipeline::SimulateToDirectory(scenario, sim_options, seq.string());
   WriteText(out / "scenario.resolved.yaml", scenario::EmitScenario(resolved));
 
   RunReport report;

@@ -12,6 +12,9 @@
 
 namespace skytrack::tracker {
 
+using mht::MakeMhtAssociator;
+using mht::MhtOptions;
+
 double GateChi2FromProbability(double p) {
   if (!(p > 0 && p < 1)) throw std::invalid_argument("GateChi2FromProbability: p must be in (0, 1)");
   // The CDF is increasing in q: bisection to double precision.

@@ -78,7 +78,7 @@ struct FuserWeights {
 
 // The typed options of the built-in parts from resolved values (what their factories build).
 GreedyOptions ReadGreedyOptions(const OptionValues& values);
-MhtOptions ReadMhtOptions(const OptionValues& values);
+mht::MhtOptions ReadMhtOptions(const OptionValues& values);
 PixelEkfOptions ReadPixelEkfOptions(const OptionValues& values);
 GeoEkfOptions ReadGeoEkfOptions(const OptionValues& values);
 SsdOptions ReadSsdOptions(const OptionValues& values);

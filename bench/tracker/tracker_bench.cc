@@ -203,10 +203,10 @@ void BM_Mht(benchmark::State& state) {
   const int targets = state.range(0), clutter = state.range(1), n_scan = state.range(2);
   const bool ssd = state.range(3) != 0;
   const Scene& scene = CachedScene(targets, clutter, ssd);
-  MhtOptions o;
+  mht::MhtOptions o;
   o.n_scan = n_scan;
   // Default solver budget (20 ms per frame): what users get; "fallbacks" says when it tripped.
-  RunAssociator(state, scene, [&] { return MakeMhtAssociator(o, MakeScorer(ssd)); });
+  RunAssociator(state, scene, [&] { return mht::MakeMhtAssociator(o, MakeScorer(ssd)); });
 }
 
 void BM_Greedy(benchmark::State& state) {

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 namespace {
 
 int FollowIndex(const scenario::Scenario& s) {
@@ -75,4 +75,4 @@ FrameView View(const FlightModel& model, const FlightState& state, int frame,
   return FrameView{std::move(camera), pointing, md};
 }
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

@@ -22,7 +22,7 @@
 #include "sim/flight/sensor.h"
 #include "sim/flight/zoom.h"
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 
 struct FlightModel {
   explicit FlightModel(const scenario::Scenario& scenario);  // throws std::invalid_argument
@@ -77,4 +77,4 @@ void StepToFrame(const FlightModel& model, const std::optional<Eigen::Vector3d>&
 FrameView View(const FlightModel& model, const FlightState& state, int frame,
                std::mt19937_64* rng, const GroundRayCaster& ground);
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

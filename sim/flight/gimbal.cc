@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -167,4 +167,4 @@ geometry::GimbalAngles PointingWithJitter(const GimbalModel& m, const GimbalStat
   return g;
 }
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

@@ -27,7 +27,7 @@
 #include "geometry/attitude.h"
 #include "scenario/scenario.h"
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 
 struct GimbalModel {
   scenario::GimbalSpec spec;
@@ -69,4 +69,4 @@ void Step(const GimbalModel& model, const GimbalInputs& in, GimbalState* state, 
 geometry::GimbalAngles PointingWithJitter(const GimbalModel& model, const GimbalState& state,
                                           std::mt19937_64* rng);
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

@@ -6,7 +6,7 @@
 
 #include "geometry/attitude.h"
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -295,4 +295,4 @@ double CourseDeg(const PlatformModel& m, const PlatformState& s) {
   return HeadingDegFromDir(GroundVelocity_W(m, s).head<2>());
 }
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

@@ -38,7 +38,7 @@
 #include "geometry/attitude.h"
 #include "scenario/scenario.h"
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 
 struct PlatformModel {
   scenario::PlatformSpec spec;
@@ -93,4 +93,4 @@ double CourseDeg(const PlatformModel& model, const PlatformState& state);
 double CrabHeadingDeg(const Eigen::Vector2d& course_dir_EN, double airspeed_mps,
                       const Eigen::Vector2d& wind_EN, double* ground_speed_mps = nullptr);
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

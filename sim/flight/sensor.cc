@@ -4,7 +4,7 @@
 #include <limits>
 #include <utility>
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 
 int64_t PrecisionTimeStampUs(double t_s) {
   return kScenarioEpochUs + static_cast<int64_t>(std::llround(t_s * 1e6));
@@ -74,4 +74,4 @@ FrameMetadata MakeFrameMetadata(int frame, double t_s, const PlatformState& plat
   return md;
 }
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

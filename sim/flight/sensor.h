@@ -23,7 +23,7 @@
 #include "geometry/ray.h"
 #include "sim/flight/platform.h"
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 
 // 2024-01-01T00:00:00Z in microseconds since the Unix epoch.
 constexpr int64_t kScenarioEpochUs = 1704067200LL * 1000000LL;
@@ -55,4 +55,4 @@ FrameMetadata MakeFrameMetadata(int frame, double t_s, const PlatformState& plat
                                 const geometry::LocalFrame& local_frame,
                                 const GroundRayCaster& ground);
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

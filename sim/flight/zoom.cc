@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 }  // namespace
@@ -40,4 +40,4 @@ double ZoomSchedule::HfovDeg(double t_s) const {
   return lo->hfov_deg + (hi->hfov_deg - lo->hfov_deg) * 0.5 * (1.0 - std::cos(kPi * s));
 }
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

@@ -12,7 +12,7 @@
 
 #include "scenario/scenario.h"
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 
 class ZoomSchedule final {
  public:
@@ -27,4 +27,4 @@ class ZoomSchedule final {
   scenario::ZoomInterpolation interpolation_;
 };
 
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

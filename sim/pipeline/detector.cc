@@ -4,7 +4,7 @@
 #include <cmath>
 #include <map>
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 namespace {
 
 // Clips a box to the image; empty boxes keep zero size.
@@ -100,4 +100,4 @@ std::vector<Detection> DetectorModel::Detect(int frame, const std::vector<Entity
   return out;
 }
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

@@ -27,7 +27,7 @@
 #include "sim/pipeline/random.h"
 #include "sim/pipeline/truth.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 class DetectorModel final {
  public:
@@ -52,4 +52,4 @@ class DetectorModel final {
   std::vector<Gap> gaps_;
 };
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

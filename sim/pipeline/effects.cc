@@ -3,7 +3,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 namespace {
 
 bool CoversFrame(const scenario::EventSpec& ev, int frame) {
@@ -158,4 +158,4 @@ void ImageEffects::Apply(int frame, cv::Mat* rgb, Rng& rng) const {
   }
 }
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

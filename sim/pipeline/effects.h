@@ -17,7 +17,7 @@
 #include "scenario/scenario.h"
 #include "sim/pipeline/random.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 class ImageEffects final {
  public:
@@ -44,4 +44,4 @@ double NormalQuantile(double p);
 // The normalised line kernel of a motion blur (CV_32F, odd square size >= 1).
 cv::Mat MotionBlurKernel(double blur_px, double angle_deg);
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 double Uniform01(Rng& rng) { return double(rng() >> 11) * (1.0 / 9007199254740992.0); }
 
@@ -26,4 +26,4 @@ int Poisson(Rng& rng, double lambda) {
   return k;
 }
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <random>
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 using Rng = std::mt19937_64;
 
@@ -16,4 +16,4 @@ double StandardNormal(Rng& rng);
 // approximation (never negative).
 int Poisson(Rng& rng, double lambda);
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

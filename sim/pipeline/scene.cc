@@ -8,7 +8,7 @@
 #include "sim/assets/gait.h"
 #include "sim/assets/pose.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 namespace {
 
 render::Rgb ToRgb(const scenario::Colour& c) { return {float(c[0]), float(c[1]), float(c[2])}; }
@@ -154,4 +154,4 @@ render::RenderScene BuildRenderScene(const SceneContent& c, const world::WorldMo
   return scene;
 }
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

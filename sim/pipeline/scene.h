@@ -11,7 +11,7 @@
 #include "sim/render/render_scene.h"
 #include "sim/world/world.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 struct EntityLook {
   assets::ModelHandle model;
@@ -43,4 +43,4 @@ render::RenderScene BuildRenderScene(const SceneContent& content, const world::W
 // Sun direction (unit, toward the sun) from azimuth clockwise from north and elevation.
 Eigen::Vector3d SunDirection_W(double azimuth_deg, double elevation_deg);
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

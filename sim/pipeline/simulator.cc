@@ -30,7 +30,7 @@
 #include "sim/pipeline/random.h"
 #include "sim/pipeline/scene.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
@@ -368,4 +368,4 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
   return s;
 }
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

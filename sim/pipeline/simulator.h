@@ -26,7 +26,7 @@
 #include "sim/render/renderer.h"
 #include "sim/world/world.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 struct SimulateOptions {
   std::optional<uint64_t> seed;          // replaces the scenario's seed
@@ -106,4 +106,4 @@ struct SimulateSummary {
 SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario,
                                     const SimulateOptions& options, const std::string& out_dir);
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

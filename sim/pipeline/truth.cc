@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 std::vector<EntityTruth> CombineTruth(const std::map<uint32_t, PixelRegion>& visible,
                                       const std::map<uint32_t, PixelRegion>& silhouettes,
@@ -48,4 +48,4 @@ std::vector<GroundTruthBox> GroundTruthRows(int frame, const std::vector<EntityT
   return rows;
 }
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

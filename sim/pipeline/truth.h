@@ -13,7 +13,7 @@
 
 #include "core/types.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 // Pixels of one entity in one image (id buffer or silhouette).
 struct PixelRegion {
@@ -49,4 +49,4 @@ std::vector<EntityTruth> CombineTruth(const std::map<uint32_t, PixelRegion>& vis
 // gt.txt rows of one frame: full box, consider = target, class, visibility.
 std::vector<GroundTruthBox> GroundTruthRows(int frame, const std::vector<EntityTruth>& truth);
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

@@ -51,17 +51,17 @@ TEST(Options, SettingsReachThePartsTypedOptions) {
                                               "ssd.gallery_size=2", "mht.n_scan=6",
                                               "pixel-ekf.gate_probability=0.999",
                                               "mht.output_missed_frames=true"}));
-  const MhtOptions mht = ReadMhtOptions(r.options.at("mht"));
+  const mht::MhtOptions mht = ReadMhtOptions(r.options.at("mht"));
   EXPECT_EQ(mht.n_scan, 6);  // a later setting wins
   EXPECT_TRUE(mht.output_missed_frames);
-  EXPECT_EQ(mht.max_leaves_per_tree, MhtOptions{}.max_leaves_per_tree);  // untouched: default
+  EXPECT_EQ(mht.max_leaves_per_tree, mht::MhtOptions{}.max_leaves_per_tree);  // untouched: default
   EXPECT_EQ(ReadFuserWeights(r.options.at("fuser")).visual_weight, 0.3);
   EXPECT_EQ(ReadFuserWeights(r.options.at("fuser")).kinematic_weight, 0.5);
   EXPECT_EQ(ReadSsdOptions(r.options.at("ssd")).gallery_size, 2);
   EXPECT_EQ(ReadPixelEkfOptions(r.options.at("pixel-ekf")).gate_chi2, kChi2Dof4P999);
   // Without settings every part has its struct's defaults, the gate included.
   const ResolvedTracker d = ResolveTracker("mht-geoekf-ssd");
-  EXPECT_EQ(ReadMhtOptions(d.options.at("mht")).n_scan, MhtOptions{}.n_scan);
+  EXPECT_EQ(ReadMhtOptions(d.options.at("mht")).n_scan, mht::MhtOptions{}.n_scan);
   EXPECT_EQ(ReadGeoEkfOptions(d.options.at("geo-ekf")).gate_chi2, kChi2Dof4P99);
   EXPECT_EQ(ReadGeoEkfOptions(d.options.at("geo-ekf")).accel_std_m_s2, GeoEkfOptions{}.accel_std_m_s2);
   EXPECT_EQ(ReadPixelEkfOptions(ResolveTracker("greedy-ekf").options.at("pixel-ekf")).gate_chi2,
@@ -227,7 +227,7 @@ TEST(Options, ARunChecksThatEverySettingHasAPartInSomeConfiguration) {
 TEST(Options, RegistriesRefuseDuplicatesAndPartsWithoutAFactory) {
   EXPECT_THROW(RegisterPart({"mht", PartRole::kAssociator, "", {}, nullptr,
                              [](const OptionValues&, std::unique_ptr<SignatureComparator> c) {
-                               return MakeMhtAssociator({}, std::move(c));
+                               return mht::MakeMhtAssociator({}, std::move(c));
                              }}),
                std::invalid_argument);
   EXPECT_THROW(RegisterPart({"no-factory", PartRole::kVisual, "", {}, nullptr, nullptr}),

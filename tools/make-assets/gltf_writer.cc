@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace skytrack::tools {
+namespace skytrack::tools::make_assets {
 namespace {
 
 using nlohmann::json;
@@ -149,4 +149,4 @@ std::string WriteGltf(const GltfAsset& asset) {
   return doc.dump(1) + "\n";
 }
 
-}  // namespace skytrack::tools
+}  // namespace skytrack::tools::make_assets

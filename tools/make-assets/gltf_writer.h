@@ -8,7 +8,7 @@
 
 #include "tools/make-assets/primitives.h"
 
-namespace skytrack::tools {
+namespace skytrack::tools::make_assets {
 
 struct GltfMaterial {
   std::string name;
@@ -33,4 +33,4 @@ struct GltfAsset {
 // upright; sim/assets' loader applies the inverse (glTF y up -> z up) to every file it loads.
 std::string WriteGltf(const GltfAsset& asset);
 
-}  // namespace skytrack::tools
+}  // namespace skytrack::tools::make_assets

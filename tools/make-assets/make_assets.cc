@@ -12,7 +12,7 @@
 #include "tools/make-assets/gltf_writer.h"
 #include "tools/make-assets/primitives.h"
 
-namespace skytrack::tools {
+namespace skytrack::tools::make_assets {
 namespace {
 
 // Adds a node with the given parent and returns its index.
@@ -236,6 +236,6 @@ int Main(int argc, char** argv) {
 }
 
 }  // namespace
-}  // namespace skytrack::tools
+}  // namespace skytrack::tools::make_assets
 
-int main(int argc, char** argv) { return skytrack::tools::Main(argc, argv); }
+int main(int argc, char** argv) { return skytrack::tools::make_assets::Main(argc, argv); }

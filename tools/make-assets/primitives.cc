@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace skytrack::tools {
+namespace skytrack::tools::make_assets {
 namespace {
 
 V3 Sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -114,4 +114,4 @@ void AddEllipsoid(Primitive* p, const V3& c, const V3& r, int slices, int stacks
   }
 }
 
-}  // namespace skytrack::tools
+}  // namespace skytrack::tools::make_assets

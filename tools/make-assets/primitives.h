@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace skytrack::tools {
+namespace skytrack::tools::make_assets {
 
 using V3 = std::array<double, 3>;
 
@@ -35,4 +35,4 @@ void AddCylinder(Primitive* p, const V3& base, const V3& axis, double length, do
 void AddEllipsoid(Primitive* p, const V3& c, const V3& r, int slices, int stacks,
                   double bumps = 0.0);
 
-}  // namespace skytrack::tools
+}  // namespace skytrack::tools::make_assets

@@ -15,7 +15,7 @@
 #include "tracker/hypothesiser.h"
 #include "tracker/mht/mwis.h"
 
-namespace skytrack::tracker {
+namespace skytrack::tracker::mht {
 
 namespace {
 
@@ -680,4 +680,4 @@ std::unique_ptr<Associator> MakeMhtAssociator(const MhtOptions& options,
   return std::make_unique<MhtAssociator>(options, std::move(scorer));
 }
 
-}  // namespace skytrack::tracker
+}  // namespace skytrack::tracker::mht

@@ -26,7 +26,7 @@
 #include "tracker/associator.h"
 #include "tracker/comparator.h"
 
-namespace skytrack::tracker {
+namespace skytrack::tracker::mht {
 
 struct MhtOptions {
   // N-scan pruning depth in frames (Kim and Rehg 2015 section 2.4). After the global hypothesis of
@@ -102,4 +102,4 @@ struct MhtOptions {
 std::unique_ptr<Associator> MakeMhtAssociator(const MhtOptions& options,
                                               std::unique_ptr<SignatureComparator> scorer);
 
-}  // namespace skytrack::tracker
+}  // namespace skytrack::tracker::mht

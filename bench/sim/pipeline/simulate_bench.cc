@@ -24,13 +24,15 @@ skytrack::scenario::Scenario DefaultScenario() {
 
 void BM_SimulateToDirectory(benchmark::State& state, bool images) {
   const auto sc = DefaultScenario();
-  skytrack::sim::SimulateOptions o;
+  skytrack::sim::pipeline::SimulateOptions o;
   o.width_px = 1280;
   o.height_px = 720;
   o.write_images = images;
   const auto out = std::filesystem::temp_directory_path() / "skytrack_bench_sim_pipeline";
   int64_t frames = 0;
-  for (auto _ : state) frames += skytrack::sim::SimulateToDirectory(sc, o, out.string()).frames;
+  for (auto _ : state) {
+    frames += skytrack::sim::pipeline::SimulateToDirectory(sc, o, out.string()).frames;
+  }
   state.SetItemsProcessed(frames);
   std::filesystem::remove_all(out);
 }
@@ -40,12 +42,12 @@ void BM_SimulateToDirectory(benchmark::State& state, bool images) {
 void BM_FrameLoop(benchmark::State& state, bool colour) {
   auto sc = DefaultScenario();
   sc.image = {1280, 720};
-  auto sim = std::make_unique<skytrack::sim::Simulator>(sc, colour);
+  auto sim = std::make_unique<skytrack::sim::pipeline::Simulator>(sc, colour);
   int64_t frames = 0;
   for (auto _ : state) {
     if (sim->frames_done() == sim->frame_count()) {
       state.PauseTiming();
-      sim = std::make_unique<skytrack::sim::Simulator>(sc, colour);
+      sim = std::make_unique<skytrack::sim::pipeline::Simulator>(sc, colour);
       state.ResumeTiming();
     }
     benchmark::DoNotOptimize(sim->Next().gt.size());

@@ -8,7 +8,7 @@
 #include "sim/flight/platform.h"
 #include "sim/flight/sensor.h"
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 namespace {
 
 GimbalInputs LevelNorthAt(double t_s, const Eigen::Vector3d& p_WC) {
@@ -218,4 +218,4 @@ TEST(GimbalTest, FromSpecRejectsBadLimits) {
 }
 
 }  // namespace
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 namespace {
 
 constexpr double kG = 9.80665;
@@ -248,4 +248,4 @@ TEST(PlatformTest, FromSpecRejectsImpossibleValues) {
 }
 
 }  // namespace
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

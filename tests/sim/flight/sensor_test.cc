@@ -8,7 +8,7 @@
 #include "geometry/metadata.h"
 #include "sim/flight/flight.h"
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 namespace {
 
 scenario::Scenario OrbitScenario() {
@@ -173,4 +173,4 @@ TEST(SensorTest, SameSeedSameMetadata) {
 }
 
 }  // namespace
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

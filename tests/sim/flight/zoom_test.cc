@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-namespace skytrack::flight {
+namespace skytrack::sim::flight {
 namespace {
 
 scenario::CameraSpec ZoomIn(scenario::ZoomInterpolation interp) {
@@ -60,4 +60,4 @@ TEST(ZoomTest, RejectsBadSchedules) {
 }
 
 }  // namespace
-}  // namespace skytrack::flight
+}  // namespace skytrack::sim::flight

@@ -10,7 +10,7 @@
 #include "sim/pipeline/random.h"
 #include "sim/pipeline/truth.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 namespace {
 
 scenario::Scenario TwoPeople() {
@@ -242,4 +242,4 @@ TEST(RandomTest, PoissonMeanAndVariance) {
 }
 
 }  // namespace
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

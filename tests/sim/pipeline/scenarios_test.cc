@@ -12,7 +12,7 @@
 #include "scenario/load.h"
 #include "sim/pipeline/simulator.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 namespace {
 namespace fs = std::filesystem;
 
@@ -109,4 +109,4 @@ TEST(ScenarioTest, TwoRunnersRoad) {
 }
 
 }  // namespace
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

@@ -17,7 +17,7 @@
 #include "scenario/load.h"
 #include "sim/flight/flight.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 namespace {
 namespace fs = std::filesystem;
 
@@ -476,4 +476,4 @@ TEST(SimulateCommandTest, AKilledSimulationNeverLeavesACutFileOrAMixedSequence) 
 }
 
 }  // namespace
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

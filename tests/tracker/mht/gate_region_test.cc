@@ -18,7 +18,7 @@
 #include "tracker/pixel_ekf.h"
 #include "tracker/ssd.h"
 
-namespace skytrack::tracker {
+namespace skytrack::tracker::mht {
 namespace {
 
 // Forwards everything to `inner` except GateRegion (none), so associators compare every pair.
@@ -212,4 +212,4 @@ TEST(GateRegion, BenchmarkLikeSceneGivesIdenticalMhtAndGreedyOutputs) {
 }
 
 }  // namespace
-}  // namespace skytrack::tracker
+}  // namespace skytrack::tracker::mht

@@ -14,7 +14,7 @@
 #include "tracker/greedy.h"
 #include "tracker/pixel_ekf.h"
 
-namespace skytrack::tracker {
+namespace skytrack::tracker::mht {
 namespace {
 
 constexpr double kFps = 30.0;
@@ -345,9 +345,9 @@ TEST(Mht, NScanDepthZeroAndFiveBothTrackTheCrossing) {
 }
 
 }  // namespace
-}  // namespace skytrack::tracker
+}  // namespace skytrack::tracker::mht
 
-namespace skytrack::tracker {
+namespace skytrack::tracker::mht {
 namespace {
 
 // Occluded crossing: A moves right, B moves left, their lines `sep_px` apart at the crossing;
@@ -427,9 +427,9 @@ TEST(Mht, KeepsTheIdThatGreedyHandsToANewcomerDuringAGap) {
 }
 
 }  // namespace
-}  // namespace skytrack::tracker
+}  // namespace skytrack::tracker::mht
 
-namespace skytrack::tracker {
+namespace skytrack::tracker::mht {
 namespace {
 
 // Rows of `truth` that carry an id other than the one the truth has on most of its rows.
@@ -507,4 +507,4 @@ TEST(Mht, TrackOutOfMissesEndsInsteadOfTakingAnotherTargetsDetection) {
 }
 
 }  // namespace
-}  // namespace skytrack::tracker
+}  // namespace skytrack::tracker::mht
