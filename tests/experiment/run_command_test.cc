@@ -1,11 +1,13 @@
 // `skytrack run` and `skytrack regress` as a user runs them: bad options and a bad baseline
 // are exit 2 naming the option or the file and key.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -18,7 +20,11 @@ struct Result {
 };
 
 Result RunSkytrack(const std::string& args) {
-  const fs::path log = fs::path(::testing::TempDir()) / "skytrack_run_command.log";
+  // One log per test and process: ctest runs these tests in parallel, other checkouts too.
+  const fs::path log = fs::path(::testing::TempDir()) /
+                       ("skytrack_run_command_" +
+                        std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                        "_" + std::to_string(::getpid()) + ".log");
   const std::string cmd = std::string(SKYTRACK_BINARY) + " " + args + " >" + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   std::stringstream s;
