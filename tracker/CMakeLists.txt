@@ -1,10 +1,11 @@
 # tracker: sequence input, signature comparators, similarity fuser, associators, configurations.
 # Never links sim/: it runs on any MOTChallenge-format sequence, simulated or real.
-#   skytrack_tracker_hypothesiser  the gate-and-score step every associator calls
+#   skytrack_tracker_hypothesiser  the gate-and-score step every associator calls, and the
+#                                 counters merge rule (counters.h)
 #   skytrack_tracker_base  comparators (pixel EKF, geo EKF, SSD), fuser, greedy, sequence input
 #   skytrack_tracker_mht   tracker/mht/: the MHT associator (its own library)
 #   skytrack_tracker       options, parts, configurations and RunTracker (links both; what app/ links)
-add_library(skytrack_tracker_hypothesiser hypothesiser.cc)
+add_library(skytrack_tracker_hypothesiser hypothesiser.cc counters.cc)
 target_include_directories(skytrack_tracker_hypothesiser PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_hypothesiser
   PUBLIC skytrack_core skytrack_opencv

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "tracker/counters.h"
 #include "tracker/fuser.h"
 #include "tracker/sequence.h"
 
@@ -26,7 +27,7 @@ class WithExtraStats final : public Associator {
   std::vector<TrackBox> Finish() override { return inner_->Finish(); }
   std::map<std::string, double> Stats() const override {
     auto s = inner_->Stats();
-    for (const auto& [k, v] : extra_) s[k] = v;
+    MergeCounters(extra_, &s);
     return s;
   }
 
@@ -293,7 +294,8 @@ TrackerRun RunTracker(const std::string& name, const std::string& sequence_dir,
   run.tracks = tracker->Finish();
   track += Clock::now() - t3;
   run.stats = tracker->Stats();
-  run.stats["frames_unreadable_image"] = reader.frames_unreadable_image();
+  MergeCounters({{"frames_unreadable_image", static_cast<double>(reader.frames_unreadable_image())}},
+                &run.stats);
   run.frames = reader.num_frames();
   run.read_s = Seconds(read);
   run.track_s = Seconds(track);

@@ -5,6 +5,7 @@
 #include <tuple>
 #include <vector>
 
+#include "tracker/counters.h"
 #include "tracker/hypothesiser.h"
 
 namespace skytrack::tracker {
@@ -119,8 +120,7 @@ class GreedyAssociator final : public Associator {
   }
 
   std::map<std::string, double> Stats() const override {
-    std::map<std::string, double> s = scorer_->Counters();
-    const NumericalHealth h = scorer_->health();
+    std::map<std::string, double> s;
     s["frames"] = static_cast<double>(frames_);
     s["tracks_started"] = static_cast<double>(next_serial_);
     s["tracks_output"] = static_cast<double>(tracks_output_);
@@ -128,14 +128,7 @@ class GreedyAssociator final : public Associator {
     s["detections"] = static_cast<double>(detections_);
     s["assignments"] = static_cast<double>(assignments_);
     s["gated_pairs"] = static_cast<double>(gated_pairs_);
-    const HypothesiserCounters& c = hypothesiser_.counters();
-    s["compare_calls"] = static_cast<double>(c.compare_calls);
-    // Track-detection pairs outside the track's gate region, not compared.
-    s["compare_skipped"] = static_cast<double>(c.compare_skipped);
-    // Pairs in the gate with a non-finite llr (dropped, never assigned).
-    s["non_finite_scores"] = static_cast<double>(c.non_finite_scores);
-    s["ekf_non_pd"] = static_cast<double>(h.non_positive_definite);
-    s["ekf_non_finite"] = static_cast<double>(h.non_finite);
+    MergeCounters(ScoringCounters(hypothesiser_.counters(), *scorer_), &s);
     return s;
   }
 

@@ -31,9 +31,9 @@ struct GreedyOptions {
 
 // Throws std::invalid_argument when the options are invalid or scorer is null.
 // Stats(): "frames", "tracks_started", "tracks_output", "tracks_alive", "detections",
-// "assignments", "gated_pairs", "compare_calls" (made), "compare_skipped"
-// (outside the scorer's GateRegion), "non_finite_scores" (gated pairs with a non-finite llr,
-// dropped), "ekf_non_pd", "ekf_non_finite" and the comparator's Counters().
+// "assignments", "gated_pairs" and the ScoringCounters of counters.h (the shared step's
+// "compare_calls", "compare_skipped", "non_finite_scores", the scorer's health
+// "non_positive_definite", "non_finite" and its Counters()); tracker/README.md "Counters".
 std::unique_ptr<Associator> MakeGreedyAssociator(const GreedyOptions& options,
                                                  std::unique_ptr<SignatureComparator> scorer);
 

@@ -193,7 +193,7 @@ void RunAssociator(benchmark::State& state, const Scene& scene,
     state.counters["hyp_mean"] = stats.at("hypotheses_mean");
     state.counters["fallbacks"] = stats.at("mwis_fallbacks");
     state.counters["solver_nodes_per_frame"] = stats.at("solver_nodes") / std::max(1.0, stats.at("frames"));
-    state.counters["solver_ms_max"] = stats.at("solver_ms_max");
+    state.counters["solver_time_max_ms"] = stats.at("solver_time_max_ms");
   }
   IdentityCounters(scene, rows, state);
 }

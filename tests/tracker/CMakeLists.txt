@@ -5,6 +5,7 @@ skytrack_add_test(test_tracker
     ssd_fuser_test.cc
     fuser_test.cc
     greedy_test.cc
+    counters_test.cc
     sequence_test.cc
     configurations_test.cc
     golden_tracks_test.cc

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "tracker/counters.h"
 #include "tracker/hypothesiser.h"
 #include "tracker/mht/mwis.h"
 
@@ -169,7 +170,7 @@ class MhtAssociator final : public Associator {
   double cluster_leaves_max_ = 0;
   int64_t solver_nodes_ = 0;
   long mwis_exact_ = 0, mwis_fallbacks_ = 0;
-  double solver_ms_total_ = 0, solver_ms_max_ = 0;
+  double solver_time_total_ms_ = 0, solver_time_max_ms_ = 0;
 };
 
 // Union-find with path halving over tree indices.
@@ -557,8 +558,8 @@ void MhtAssociator::SolveGlobalHypothesis() {
     }
   }
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-  solver_ms_total_ += ms;
-  solver_ms_max_ = std::max(solver_ms_max_, ms);
+  solver_time_total_ms_ += ms;
+  solver_time_max_ms_ = std::max(solver_time_max_ms_, ms);
   clusters_sum_ += n_clusters;
   clusters_max_ = std::max(clusters_max_, static_cast<double>(n_clusters));
 
@@ -660,16 +661,9 @@ std::map<std::string, double> MhtAssociator::Stats() const {
   s["mwis_exact"] = static_cast<double>(mwis_exact_);
   s["mwis_fallbacks"] = static_cast<double>(mwis_fallbacks_);
   s["solver_nodes"] = static_cast<double>(solver_nodes_);
-  s["solver_ms_total"] = solver_ms_total_;
-  s["solver_ms_max"] = solver_ms_max_;
-  const HypothesiserCounters& c = hypothesiser_.counters();
-  s["compare_calls"] = static_cast<double>(c.compare_calls);
-  s["compare_skipped"] = static_cast<double>(c.compare_skipped);
-  s["non_finite_scores"] = static_cast<double>(c.non_finite_scores);
-  const NumericalHealth h = scorer_->health();
-  s["non_positive_definite"] = static_cast<double>(h.non_positive_definite);
-  s["non_finite"] = static_cast<double>(h.non_finite);
-  for (const auto& [name, value] : scorer_->Counters()) s[name] = value;
+  s["solver_time_total_ms"] = solver_time_total_ms_;
+  s["solver_time_max_ms"] = solver_time_max_ms_;
+  MergeCounters(ScoringCounters(hypothesiser_.counters(), *scorer_), &s);
   return s;
 }
 

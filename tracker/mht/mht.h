@@ -96,9 +96,10 @@ struct MhtOptions {
 // output_missed_frames). Stats(): "frames", "trees" (alive now), "trees_created",
 // "trees_confirmed", "hypotheses_mean" / "hypotheses_max" (leaves per frame), "clusters_mean",
 // "clusters_max", "cluster_leaves_max", "mwis_exact", "mwis_fallbacks" (clusters solved exactly
-// / approximately), "solver_ms_total", "solver_ms_max", "compare_calls" (Compare calls made),
-// "compare_skipped" (leaf-detection pairs outside the gate region, not compared), "non_finite_scores",
-// the comparator's health ("non_positive_definite", "non_finite") and its Counters().
+// / approximately), "solver_time_total_ms", "solver_time_max_ms" and the ScoringCounters of
+// tracker/counters.h (the shared step's "compare_calls", "compare_skipped", "non_finite_scores",
+// the scorer's health "non_positive_definite", "non_finite" and its Counters());
+// tracker/README.md "Counters".
 std::unique_ptr<Associator> MakeMhtAssociator(const MhtOptions& options,
                                               std::unique_ptr<SignatureComparator> scorer);
 

@@ -171,8 +171,8 @@ void ExpectSame(const Run& with, const Run& without) {
     EXPECT_EQ(a.confidence, b.confidence) << i;
   }
   for (const auto& [k, v] : without.stats) {
-    if (k == "compare_calls" || k == "compare_skipped" || k == "solver_ms_total" ||
-        k == "solver_ms_max") {
+    if (k == "compare_calls" || k == "compare_skipped" || k == "solver_time_total_ms" ||
+        k == "solver_time_max_ms") {
       continue;
     }
     ASSERT_TRUE(with.stats.count(k)) << k;
