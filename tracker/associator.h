@@ -13,6 +13,10 @@ namespace skytrack::tracker {
 class Associator {
  public:
   virtual ~Associator() = default;
+  // The associator and its comparator, joined with '-': "greedy-" or "mht-" + the comparator's
+  // name (a fuser's: its children's, "ekf-ssd"), so that it equals the name of the configuration
+  // that built it (e.g. "mht-geoekf-ssd"; without metadata that configuration runs, and names,
+  // "mht-ekf-ssd").
   virtual std::string name() const = 0;
   // Consume one frame (frames arrive in increasing order; frames without detections too).
   virtual void ProcessFrame(const FrameInput& frame) = 0;

@@ -26,7 +26,7 @@ SimilarityFuser::SimilarityFuser(std::vector<Child> children) : children_(std::m
 
 std::string SimilarityFuser::name() const {
   std::string n;
-  for (const auto& c : children_) n += (n.empty() ? "" : "+") + c.comparator->name();
+  for (const auto& c : children_) n += (n.empty() ? "" : "-") + c.comparator->name();
   return n;
 }
 

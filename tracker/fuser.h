@@ -35,7 +35,7 @@ class SimilarityFuser final : public SignatureComparator {
   // negative or not finite.
   explicit SimilarityFuser(std::vector<Child> children);
 
-  // name: children's names joined by '+', e.g. "ekf+ssd".
+  // name: children's names joined by '-', e.g. "ekf-ssd" (as in the configuration names).
   std::string name() const override;
   std::unique_ptr<SignatureState> Initiate(const Observation& obs,
                                            const FrameContext& frame) const override;

@@ -25,7 +25,7 @@ class GreedyAssociator final : public Associator {
   GreedyAssociator(const GreedyOptions& options, std::unique_ptr<SignatureComparator> scorer)
       : options_(options), scorer_(std::move(scorer)), hypothesiser_(scorer_.get()) {}
 
-  std::string name() const override { return "greedy(" + scorer_->name() + ")"; }
+  std::string name() const override { return "greedy-" + scorer_->name(); }
 
   void ProcessFrame(const FrameInput& frame) override {
     ++frames_;

@@ -34,6 +34,22 @@ TEST(Configurations, TheDocumentedNamesAreRegistered) {
   }
 }
 
+TEST(Configurations, TheAssociatorsNameIsTheConfigurationsName) {
+  SequenceInfo info;
+  info.image_width_px = 640;
+  info.image_height_px = 480;
+  const auto names = ListConfigurations();
+  ASSERT_GE(names.size(), 4u);
+  for (const std::string& n : names) {
+    if (n.rfind("test-", 0) == 0) continue;  // test-only parts other tests of this binary register
+    const auto tracker = MakeTracker(n, info, /*has_metadata=*/true);
+    ASSERT_NE(tracker, nullptr) << n;
+    EXPECT_EQ(tracker->name(), n);
+  }
+  // Without metadata mht-geoekf-ssd runs, and says it runs, the pixel EKF.
+  EXPECT_EQ(MakeTracker("mht-geoekf-ssd", info, /*has_metadata=*/false)->name(), "mht-ekf-ssd");
+}
+
 TEST(Configurations, AnUnknownNameIsAnInputErrorListingTheValidNames) {
   try {
     MakeTracker("mht-ekf-sdd", SequenceInfo{}, false);

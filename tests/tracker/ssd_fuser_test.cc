@@ -166,7 +166,7 @@ TEST(Fuser, FusedScoreIsTheWeightedSumOfTheChildren) {
   EXPECT_DOUBLE_EQ(s.log_likelihood_null, 0.7 * -30 + 0.3 * -6);
   EXPECT_DOUBLE_EQ(s.llr(), 0.7 * 20 + 0.3 * 4);
   EXPECT_TRUE(s.in_gate);
-  EXPECT_EQ(fuser->name(), "kin+vis");
+  EXPECT_EQ(fuser->name(), "kin-vis");
   EXPECT_EQ(fuser->Counters().at("fixed_calls"), 2);
   // Default weights are 50/50.
   auto half = MakeKinematicVisualFuser(

@@ -186,7 +186,7 @@ void ExpectSame(const Run& with, const Run& without) {
 
 void CheckScene(const Frames& frames, size_t min_rows) {
   for (bool ssd : {false, true}) {
-    SCOPED_TRACE(ssd ? "ekf+ssd" : "ekf");
+    SCOPED_TRACE(ssd ? "ekf-ssd" : "ekf");
     for (int n_scan : {0, 3}) {
       MhtOptions o;
       o.n_scan = n_scan;
