@@ -29,6 +29,7 @@ Result RunSkytrack(const std::string& args) {
   const int status = std::system(cmd.c_str());
   std::stringstream s;
   s << std::ifstream(log).rdbuf();
+  fs::remove(log);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
 }
 

@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 #include "core/error.h"
 #include "core/mot_io.h"
@@ -299,10 +302,16 @@ TEST(SimulatorTest, MissingMeshIsAnErrorNamingTheFile) {
 
 // Runs the skytrack binary; returns its exit code and captures stdout+stderr.
 int RunSkytrack(const std::string& args, std::string* output) {
-  const fs::path log = fs::temp_directory_path() / "skytrack_sim_test_cli.log";
+  // One log per test and process: ctest runs these tests in parallel, other checkouts too.
+  const fs::path log =
+      fs::temp_directory_path() /
+      ("skytrack_sim_test_cli_" +
+       std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+       std::to_string(::getpid()) + ".log");
   const std::string cmd = std::string(SKYTRACK_BINARY) + " " + args + " > " + log.string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
   *output = ReadFile(log);
+  fs::remove(log);
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
