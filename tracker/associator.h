@@ -13,13 +13,17 @@ namespace skytrack::tracker {
 class Associator {
  public:
   virtual ~Associator() = default;
+  // The associator and its comparator, joined with '-': "greedy-" or "mht-" + the comparator's
+  // name (a fuser's: its children's, "ekf-ssd"), so that it equals the name of the configuration
+  // that built it (e.g. "mht-geoekf-ssd"; without metadata that configuration runs, and names,
+  // "mht-ekf-ssd").
   virtual std::string name() const = 0;
   // Consume one frame (frames arrive in increasing order; frames without detections too).
   virtual void ProcessFrame(const FrameInput& frame) = 0;
   // End of sequence: every output row (MOTChallenge tracker rows), sorted by frame then id.
   // Delayed decisions (N-scan) are resolved here.
   virtual std::vector<TrackBox> Finish() = 0;
-  // Counters to report (e.g. "hypotheses", "mwis_fallbacks", "ekf_non_pd"), stable names.
+  // Counters to report (e.g. "hypotheses_mean", "mwis_fallbacks", "compare_calls"), stable names.
   virtual std::map<std::string, double> Stats() const = 0;
 };
 

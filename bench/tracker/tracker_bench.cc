@@ -1,5 +1,6 @@
 // Time per frame of the greedy and MHT associators on deterministic synthetic scenes, against the
-// number of targets, the clutter per frame and the N-scan depth (issue 4 point 10).
+// number of targets, the clutter per frame and the N-scan depth (bench/README.md,
+// bench/tracker/README.md).
 //
 // Scene: 1920x1080 image, 30 frames/s; targets with random start, constant velocity (up to
 // 4 px/frame) plus 1 px position noise, bouncing off the borders; each target detected with
@@ -192,7 +193,7 @@ void RunAssociator(benchmark::State& state, const Scene& scene,
     state.counters["hyp_mean"] = stats.at("hypotheses_mean");
     state.counters["fallbacks"] = stats.at("mwis_fallbacks");
     state.counters["solver_nodes_per_frame"] = stats.at("solver_nodes") / std::max(1.0, stats.at("frames"));
-    state.counters["solver_ms_max"] = stats.at("solver_ms_max");
+    state.counters["solver_time_max_ms"] = stats.at("solver_time_max_ms");
   }
   IdentityCounters(scene, rows, state);
 }
@@ -202,10 +203,10 @@ void BM_Mht(benchmark::State& state) {
   const int targets = state.range(0), clutter = state.range(1), n_scan = state.range(2);
   const bool ssd = state.range(3) != 0;
   const Scene& scene = CachedScene(targets, clutter, ssd);
-  MhtOptions o;
+  mht::MhtOptions o;
   o.n_scan = n_scan;
   // Default solver budget (20 ms per frame): what users get; "fallbacks" says when it tripped.
-  RunAssociator(state, scene, [&] { return MakeMhtAssociator(o, MakeScorer(ssd)); });
+  RunAssociator(state, scene, [&] { return mht::MakeMhtAssociator(o, MakeScorer(ssd)); });
 }
 
 void BM_Greedy(benchmark::State& state) {

@@ -1,6 +1,6 @@
 #pragma once
 // Ground truth of one frame from the renderer's id buffer and the entities' unoccluded
-// silhouettes (issue 3 point 6; rule in sim/README.md):
+// silhouettes (the rule in sim/README.md "Truth rule"):
 //  - visible box: tight around the entity's pixels in the id buffer;
 //  - full box: tight around its silhouette drawn alone (unoccluded), in the image;
 //  - visibility = visible pixels / silhouette pixels (in [0, 1]);
@@ -13,7 +13,7 @@
 
 #include "core/types.h"
 
-namespace skytrack::sim {
+namespace skytrack::sim::pipeline {
 
 // Pixels of one entity in one image (id buffer or silhouette).
 struct PixelRegion {
@@ -49,4 +49,4 @@ std::vector<EntityTruth> CombineTruth(const std::map<uint32_t, PixelRegion>& vis
 // gt.txt rows of one frame: full box, consider = target, class, visibility.
 std::vector<GroundTruthBox> GroundTruthRows(int frame, const std::vector<EntityTruth>& truth);
 
-}  // namespace skytrack::sim
+}  // namespace skytrack::sim::pipeline

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -32,6 +33,7 @@ Result RunSkytrack(const std::string& args) {
   const int status = std::system(cmd.c_str());
   std::stringstream s;
   s << std::ifstream(log).rdbuf();
+  fs::remove(log);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
 }
 

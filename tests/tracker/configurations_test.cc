@@ -22,7 +22,7 @@ using testing::Det;
 using testing::FreshDir;
 using testing::WriteSequence;
 
-TEST(Configurations, TheDesignNamesAreRegistered) {
+TEST(Configurations, TheDocumentedNamesAreRegistered) {
   const auto names = ListConfigurations();
   for (const char* n : {"greedy-ekf", "mht-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
@@ -32,6 +32,22 @@ TEST(Configurations, TheDesignNamesAreRegistered) {
     info.image_height_px = 480;
     EXPECT_NE(MakeTracker(n, info, false), nullptr) << n;
   }
+}
+
+TEST(Configurations, TheAssociatorsNameIsTheConfigurationsName) {
+  SequenceInfo info;
+  info.image_width_px = 640;
+  info.image_height_px = 480;
+  const auto names = ListConfigurations();
+  ASSERT_GE(names.size(), 4u);
+  for (const std::string& n : names) {
+    if (n.rfind("test-", 0) == 0) continue;  // test-only parts other tests of this binary register
+    const auto tracker = MakeTracker(n, info, /*has_metadata=*/true);
+    ASSERT_NE(tracker, nullptr) << n;
+    EXPECT_EQ(tracker->name(), n);
+  }
+  // Without metadata mht-geoekf-ssd runs, and says it runs, the pixel EKF.
+  EXPECT_EQ(MakeTracker("mht-geoekf-ssd", info, /*has_metadata=*/false)->name(), "mht-ekf-ssd");
 }
 
 TEST(Configurations, AnUnknownNameIsAnInputErrorListingTheValidNames) {

@@ -1,7 +1,7 @@
 // make-assets: writes the project's procedural meshes as glTF 2.0 into a folder.
 //   make-assets --out scenes
 // Files: person.gltf, car.gltf, truck.gltf, tree.gltf, building.gltf, wall.gltf (see
-// scenes/README.md and notes/conventions.md for their frames, node and material names).
+// scenes/README.md for their frames, node and material names).
 // Output is deterministic: the same program writes byte-identical files.
 #include <cstdio>
 #include <cstring>
@@ -12,7 +12,7 @@
 #include "tools/make-assets/gltf_writer.h"
 #include "tools/make-assets/primitives.h"
 
-namespace skytrack::tools {
+namespace skytrack::tools::make_assets {
 namespace {
 
 // Adds a node with the given parent and returns its index.
@@ -236,6 +236,6 @@ int Main(int argc, char** argv) {
 }
 
 }  // namespace
-}  // namespace skytrack::tools
+}  // namespace skytrack::tools::make_assets
 
-int main(int argc, char** argv) { return skytrack::tools::Main(argc, argv); }
+int main(int argc, char** argv) { return skytrack::tools::make_assets::Main(argc, argv); }

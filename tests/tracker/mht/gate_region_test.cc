@@ -18,7 +18,7 @@
 #include "tracker/pixel_ekf.h"
 #include "tracker/ssd.h"
 
-namespace skytrack::tracker {
+namespace skytrack::tracker::mht {
 namespace {
 
 // Forwards everything to `inner` except GateRegion (none), so associators compare every pair.
@@ -171,8 +171,8 @@ void ExpectSame(const Run& with, const Run& without) {
     EXPECT_EQ(a.confidence, b.confidence) << i;
   }
   for (const auto& [k, v] : without.stats) {
-    if (k == "compare_calls" || k == "compare_skipped" || k == "solver_ms_total" ||
-        k == "solver_ms_max") {
+    if (k == "compare_calls" || k == "compare_skipped" || k == "solver_time_total_ms" ||
+        k == "solver_time_max_ms") {
       continue;
     }
     ASSERT_TRUE(with.stats.count(k)) << k;
@@ -186,7 +186,7 @@ void ExpectSame(const Run& with, const Run& without) {
 
 void CheckScene(const Frames& frames, size_t min_rows) {
   for (bool ssd : {false, true}) {
-    SCOPED_TRACE(ssd ? "ekf+ssd" : "ekf");
+    SCOPED_TRACE(ssd ? "ekf-ssd" : "ekf");
     for (int n_scan : {0, 3}) {
       MhtOptions o;
       o.n_scan = n_scan;
@@ -212,4 +212,4 @@ TEST(GateRegion, BenchmarkLikeSceneGivesIdenticalMhtAndGreedyOutputs) {
 }
 
 }  // namespace
-}  // namespace skytrack::tracker
+}  // namespace skytrack::tracker::mht
