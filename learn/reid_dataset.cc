@@ -26,8 +26,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using scenario::Colour;
 using scenario::EntityKind;
-using sim::Rng;
-using sim::Uniform01;
+using sim::pipeline::Rng;
+using sim::pipeline::Uniform01;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kReferenceHeight_m = 1.75;  // the height the camera zoom is drawn for
@@ -387,17 +387,17 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
     for (int c = 1; c <= o.cameras; ++c) {
       const Camera cam = DrawCamera(rng, static_cast<int>(g) + 1, c, o.width_px);
       cameras.push_back(cam);
-      const scenario::Scenario sc = sim::ApplyOverrides(BuildScene(o, cam, members, rng), {});
-      sim::Simulator simulator(sc, /*render_colour=*/true);
+      const scenario::Scenario sc = sim::pipeline::ApplyOverrides(BuildScene(o, cam, members, rng), {});
+      sim::pipeline::Simulator simulator(sc, /*render_colour=*/true);
       std::map<int, std::vector<Chip>> candidates;  // entity index + 1 -> chips
       for (int f = 1; f <= sc.frame_count; ++f) {
-        const sim::SimFrame frame = simulator.Next();
+        const sim::pipeline::SimFrame frame = simulator.Next();
         if (frame.rgb.empty()) continue;
         // What the tracker reads: the frame as the simulator's JPEG.
         cv::Mat bgr;
         cv::cvtColor(frame.rgb, bgr, cv::COLOR_RGB2BGR);
         std::vector<uchar> jpeg;
-        cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, sim::SimulateOptions{}.jpeg_quality});
+        cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, sim::pipeline::SimulateOptions{}.jpeg_quality});
         const cv::Mat image = cv::imdecode(jpeg, cv::IMREAD_COLOR);
         for (const GroundTruthBox& b : frame.gt) {
           if (!b.consider || b.visibility < kMinVisibility || b.box.h_px < kMinChipHeight_px) continue;

@@ -21,8 +21,8 @@
 namespace skytrack::learn {
 namespace {
 
-using sim::Rng;
-using sim::Uniform01;
+using sim::pipeline::Rng;
+using sim::pipeline::Uniform01;
 using tracker::learned::ReidNet;
 
 double U(Rng& rng, double lo, double hi) { return lo + (hi - lo) * Uniform01(rng); }
