@@ -140,7 +140,10 @@ TEST(Yaml, SizeIsBounded) {
 
 // Inputs of the largest accepted size parse in well under a second (processor time: the machine
 // running the tests may be busy).
-TEST(Yaml, OneMebibyteParsesQuickly) {
+// A guard against hangs and quadratic behaviour on the largest input (a linear parse takes well
+// under a second in Release, a few seconds under ASan; a quadratic one would take minutes), not a
+// speed figure: speed belongs in benchmarks.
+TEST(Yaml, OneMebibyteParsesInBoundedTime) {
   std::string wide = "a: [";
   while (wide.size() < (size_t{1} << 20) - 8) wide += "1, ";
   wide += "1]\n";
@@ -152,7 +155,7 @@ TEST(Yaml, OneMebibyteParsesQuickly) {
     ErrorOf(*text);
     const double s = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC;
     std::printf("%.3f s for %s...\n", s, text->substr(0, 12).c_str());
-    EXPECT_LT(s, 1.0) << text->substr(0, 20);
+    EXPECT_LT(s, 20.0) << text->substr(0, 20);
   }
   EXPECT_NE(ErrorOf(dup).find("duplicate key (first given on line 1)"), std::string::npos);
 }
