@@ -77,7 +77,7 @@ void RunTrain(const learn::TrainOptions& o) {
       {"embedding_dim", o.embedding_dim},
       {"heads", o.arch == "attention" ? nlohmann::json(o.heads) : nlohmann::json(nullptr)},
       {"distance", "euclidean"},
-      {"input", "100x100 BGR chip, tracker::CutChip (per-channel zero mean, unit variance)"},
+      {"input", "100x100 8-bit BGR chip, tracker::CutChipPixels, scaled (pixel / 255 - 0.45) / 0.25"},
       {"data", {{"dir", o.data_dir}, {"manifest", ReadManifest(o.data_dir)}}},
       {"epochs", o.epochs},
       {"seed", o.seed},

@@ -54,7 +54,7 @@ tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& e
     for (size_t j = i; j < std::min(paths.size(), i + size_t(batch)); ++j) {
       const cv::Mat img = cv::imread(paths[j], cv::IMREAD_COLOR);
       if (img.empty()) throw InputError(paths[j], "cannot read the image");
-      chips.push_back(tracker::CutChip(img, {0, 0, double(img.cols), double(img.rows)}));
+      chips.push_back(tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)}));
     }
     const tracker::learned::Embeddings e = embedder.Embed(chips);
     out.data.insert(out.data.end(), e.data.begin(), e.data.end());

@@ -22,7 +22,8 @@ struct ReidEvaluation {
 };
 
 // Reads every image (InputError naming an unreadable one), cuts the whole image with
-// tracker::CutChip (resize to 100x100 + normalisation: the tracker's chip) and embeds in batches.
+// tracker::CutChipPixels (resize to 100x100, 8-bit: the tracker's Observation::chip_pixels) and
+// embeds in batches.
 tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& embedder,
                                          const std::vector<std::string>& paths, int batch = 32);
 

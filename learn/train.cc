@@ -33,7 +33,7 @@ void Shuffle(Rng& rng, std::vector<T>* v) {
   for (size_t i = v->size(); i > 1; --i) std::swap((*v)[i - 1], (*v)[Pick(rng, i)]);
 }
 
-// The augmented, normalised chip of an 8-bit 100x100 chip.
+// The augmented 8-bit chip of an 8-bit 100x100 chip.
 cv::Mat Augment(const cv::Mat& chip, Rng& rng) {
   cv::Mat img = chip;
   if (Uniform01(rng) < 0.5) cv::flip(chip, img, 1);
@@ -41,14 +41,22 @@ cv::Mat Augment(const cv::Mat& chip, Rng& rng) {
   const double w = sw * img.cols, h = sh * img.rows;
   const BoundingBox crop{U(rng, 0, img.cols - w), U(rng, 0, img.rows - h), w, h};
   cv::Mat out = tracker::CutChipPixels(img, crop);
-  const double bright = U(rng, 0.8, 1.2);
-  const cv::Scalar gain(bright * U(rng, 0.8, 1.2), bright * U(rng, 0.8, 1.2), bright * U(rng, 0.8, 1.2));
+  // Lighting: overall brightness (sun, ambient, gain of the scenes) and a small per-channel tint.
+  const double bright = U(rng, 0.6, 1.4);
+  const cv::Scalar gain(bright * U(rng, 0.92, 1.08), bright * U(rng, 0.92, 1.08),
+                        bright * U(rng, 0.92, 1.08));
   cv::multiply(out, gain, out);  // saturating on 8 bits
   if (Uniform01(rng) < 0.3) {
     const double sigma = U(rng, 0.5, 1.5);
     cv::GaussianBlur(out, out, cv::Size(0, 0), sigma);
   }
-  return tracker::NormalizeChip(out);
+  if (Uniform01(rng) < 0.2) {  // a farther target: down to 12-40 px and back
+    const int side = static_cast<int>(U(rng, 12, 40));
+    cv::Mat small;
+    cv::resize(out, small, cv::Size(side, side), 0, 0, cv::INTER_AREA);
+    cv::resize(small, out, out.size(), 0, 0, cv::INTER_LINEAR);
+  }
+  return out;
 }
 
 // Batch-hard triplet loss over a batch of embeddings with labels.
@@ -137,7 +145,8 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
   net->train();
   torch::optim::Adam optimizer(net->parameters(),
                                torch::optim::AdamOptions(o.learning_rate).weight_decay(o.weight_decay));
-  const int steps_per_epoch = static_cast<int>(train_ids.size()) / o.p;
+  // An epoch: as many chips as the training split holds.
+  const int steps_per_epoch = std::max(1, result.training_chips / (o.p * o.k));
   const int total_steps = o.max_steps > 0 ? std::min(o.max_steps, steps_per_epoch * o.epochs)
                                           : steps_per_epoch * o.epochs;
   const std::string config_text = at::show_config();
@@ -152,9 +161,14 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
     const double lr = o.learning_rate * (epoch > std::max(1, int(0.7 * o.epochs)) ? 0.1 : 1.0);
     for (auto& group : optimizer.param_groups())
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    std::vector<int> order(train_ids.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    Shuffle(rng, &order);
+    // Identities in shuffled passes, as many passes as the epoch needs.
+    std::vector<int> order;
+    while (static_cast<int>(order.size()) < steps_per_epoch * o.p) {
+      std::vector<int> pass(train_ids.size());
+      for (size_t i = 0; i < pass.size(); ++i) pass[i] = static_cast<int>(i);
+      Shuffle(rng, &pass);
+      order.insert(order.end(), pass.begin(), pass.end());
+    }
     double epoch_sum = 0;
     int epoch_steps = 0;
     for (int s = 0; s < steps_per_epoch && result.steps < total_steps; ++s) {
@@ -174,6 +188,10 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
       }
       const torch::Tensor x = tracker::learned::ChipsToTensor(batch_chips);
       const torch::Tensor y = torch::tensor(labels, torch::kInt64);
+      if (epoch == 1) {  // linear warm-up over the first epoch
+        for (auto& group : optimizer.param_groups())
+          static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr * (s + 1) / steps_per_epoch);
+      }
       optimizer.zero_grad();
       const torch::Tensor e = net->Embed(x);
       const torch::Tensor loss =

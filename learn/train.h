@@ -2,13 +2,16 @@
 // Training of the re-identification networks (`skytrack train reid`), torch-free interface;
 // libtorch is inside learn/train.cc only.
 //
-// Identity-balanced batches: P identities x K chips (an epoch takes every training identity once,
-// in a seeded shuffled order; K chips per identity drawn without replacement while it has enough).
+// Identity-balanced batches: P identities x K chips (an epoch is as many chips as the training
+// split holds: the identities in seeded shuffled passes, K chips per identity drawn without
+// replacement while it has enough). Learning rate: linear warm-up over the first epoch, x0.1 for
+// the last 30 % of the epochs.
 // Loss: batch-hard triplet (Hermans et al. 2017: hardest positive and hardest negative per anchor,
-// Euclidean distance, margin) plus identity cross-entropy through a linear classifier. Adam.
-// Augmentation on the 8-bit chip, then the tracker's normalisation (tracker::NormalizeChip):
-// horizontal flip (p 0.5), random crop (85-100 % of each side, resized back by the chip cutter),
-// colour jitter (brightness and per-channel gain 0.8-1.2), Gaussian blur (p 0.3, sigma 0.5-1.5).
+// Euclidean distance, margin) on the embedding plus identity cross-entropy through a BNNeck and a
+// linear classifier. Adam. Augmentation on the 8-bit chip (CutChipPixels): horizontal flip
+// (p 0.5), random crop (85-100 % of each side, resized back by the chip cutter), lighting
+// (brightness 0.6-1.4 times a per-channel tint 0.92-1.08), Gaussian blur (p 0.3, sigma 0.5-1.5),
+// a farther target (p 0.2: down to 12-40 px and back up).
 // Determinism: torch::manual_seed(seed), a std::mt19937_64 of our own (seeded from seed) for the
 // sampler and the augmentation, explicit thread count: the same seed, threads and BLAS give the
 // same weights.

@@ -19,6 +19,9 @@ struct Observation {
   // kChipSizePx x kChipSizePx, CV_32FC3, each channel normalised to zero mean and unit variance
   // over the chip. Empty when the sequence has no images.
   cv::Mat chip;
+  // The same chip before normalisation: kChipSizePx square, CV_8UC3, BGR (CutChipPixels), what
+  // the learned re-identification models read (absolute colour kept). Empty when `chip` is.
+  cv::Mat chip_pixels;
   // Position of this observation in its FrameInput::observations (0-based), so comparators can
   // look up what they computed for it in SignatureComparator::BeginFrame (e.g. a CNN embedding
   // cached per detection). Set by SequenceReader; -1 when unknown (hand-made frames), in which

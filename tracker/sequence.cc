@@ -212,7 +212,10 @@ FrameInput SequenceReader::ReadFrame(int frame) const {
   for (int i : idx) {
     Observation o;
     o.detection = detections_[i];
-    if (!image.empty()) o.chip = CutChip(image, o.detection.box);
+    if (!image.empty()) {
+      o.chip_pixels = CutChipPixels(image, o.detection.box);
+      if (!o.chip_pixels.empty()) o.chip = NormalizeChip(o.chip_pixels);
+    }
     o.index = static_cast<int>(in.observations.size());
     in.observations.push_back(std::move(o));
   }

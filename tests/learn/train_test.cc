@@ -41,7 +41,7 @@ std::vector<cv::Mat> QueryChips(const std::string& dir) {
   std::vector<cv::Mat> chips;
   for (const auto& im : ReadMarketSplit(dir, kQueryDir)) {
     const cv::Mat img = cv::imread(im.path, cv::IMREAD_COLOR);
-    chips.push_back(tracker::CutChip(img, {0, 0, double(img.cols), double(img.rows)}));
+    chips.push_back(tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)}));
   }
   return chips;
 }

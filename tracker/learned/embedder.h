@@ -2,7 +2,8 @@
 // Inference of a learned re-identification model (a Siamese embedding network trained by
 // `skytrack train reid`), torch-free: libtorch stays inside tracker/learned/reid_net.cc.
 //
-// A chip (tracker::CutChip: kChipSizePx square, CV_32FC3, per-channel normalised, BGR) becomes a
+// A chip (tracker::CutChipPixels, Observation::chip_pixels: kChipSizePx square, CV_8UC3, BGR,
+// not normalised) becomes a
 // point in latent space; the same entity lands close in Euclidean distance (paper section
 // "Long-Term Tracking (Re-identification) with Siamese Networks").
 #include <memory>
@@ -36,7 +37,7 @@ class ChipEmbedder final {
   int dim() const;                   // embedding length
   int parameters() const;            // number of weights
 
-  // One row per chip, in order, in one batch. Every chip must be what CutChip returns
+  // One row per chip, in order, in one batch. Every chip must be what CutChipPixels returns
   // (std::invalid_argument otherwise). Deterministic: the same chips give the same rows.
   Embeddings Embed(const std::vector<cv::Mat>& chips) const;
 

@@ -18,6 +18,7 @@ namespace nn = torch::nn;
 constexpr int64_t kTokens = 12 * 12;  // backbone map of a 100x100 chip
 constexpr int64_t kNeckDim = 64;
 constexpr const char* kFormat = "skytrack-reid-1";
+constexpr float kInputMean = 0.45f, kInputSd = 0.25f;  // of pixel / 255, every channel
 
 // 3x3 conv (no bias), batch norm, ReLU, appended to `seq` (nn::Sequential cannot nest).
 void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out, int64_t stride) {
@@ -59,8 +60,13 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
     head_queries_ = register_parameter("head_queries", torch::randn({c.heads, kNeckDim}) * 0.1);
     head_proj_ = register_module("head_proj", nn::Linear(kNeckDim, c.embedding_dim / c.heads));
   }
-  if (c.num_classes > 0)
-    classifier_ = register_module("classifier", nn::Linear(c.embedding_dim, c.num_classes));
+  if (c.num_classes > 0) {
+    // BNNeck (Luo et al. 2019): the classifier sees the batch-normalised embedding, the triplet
+    // loss and inference the embedding itself.
+    bnneck_ = register_module("bnneck", nn::BatchNorm1d(nn::BatchNormOptions(c.embedding_dim)));
+    classifier_ = register_module(
+        "classifier", nn::Linear(nn::LinearOptions(c.embedding_dim, c.num_classes).bias(false)));
+  }
 }
 
 torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
@@ -88,7 +94,7 @@ torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
 
 torch::Tensor ReidNetImpl::Classify(const torch::Tensor& embedding) {
   if (!classifier_) throw std::logic_error("ReidNet: no classifier");
-  return classifier_->forward(embedding);
+  return classifier_->forward(bnneck_->forward(embedding));
 }
 
 void SaveReidNet(ReidNet& net, const std::string& path) {
@@ -140,14 +146,18 @@ torch::Tensor ChipsToTensor(const std::vector<cv::Mat>& chips) {
   const int64_t n = static_cast<int64_t>(chips.size()), s = kChipSizePx;
   torch::Tensor out = torch::empty({n, 3, s, s}, torch::kFloat32);
   float* dst = out.data_ptr<float>();
+  // Fixed scaling, the same for every chip (absolute colour is what tells people apart).
+  constexpr float kScale = 1.0f / (255.0f * kInputSd), kShift = -kInputMean / kInputSd;
   for (int64_t i = 0; i < n; ++i) {
     const cv::Mat& c = chips[size_t(i)];
-    if (c.type() != CV_32FC3 || c.rows != s || c.cols != s)
-      throw std::invalid_argument("ChipEmbedder: a chip is not CV_32FC3 kChipSizePx square (CutChip)");
+    if (c.type() != CV_8UC3 || c.rows != s || c.cols != s)
+      throw std::invalid_argument(
+          "ChipEmbedder: a chip is not CV_8UC3 kChipSizePx square (CutChipPixels)");
     for (int y = 0; y < s; ++y) {
-      const float* row = c.ptr<float>(y);
+      const uchar* row = c.ptr<uchar>(y);
       for (int x = 0; x < s; ++x)
-        for (int ch = 0; ch < 3; ++ch) dst[((i * 3 + ch) * s + y) * s + x] = row[x * 3 + ch];
+        for (int ch = 0; ch < 3; ++ch)
+          dst[((i * 3 + ch) * s + y) * s + x] = float(row[x * 3 + ch]) * kScale + kShift;
     }
   }
   return out;

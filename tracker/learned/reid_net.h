@@ -3,7 +3,8 @@
 // tracker/learned/reid_net.cc and learn/train.cc include it (each torch TU costs ~20 s and
 // 1.2 GB to compile). Everything else uses tracker/learned/embedder.h.
 //
-// Input: [B, 3, 100, 100] normalised chips (CutChip, BGR). Backbone (both): 4 conv blocks
+// Input: [B, 3, 100, 100] chips (CutChipPixels, 8-bit BGR) scaled by fixed constants,
+// (pixel / 255 - 0.45) / 0.25, so absolute colour survives. Backbone (both): 4 conv blocks
 // (3x3 conv, batch norm, ReLU): 3->32 stride 2, max-pool, 32->64, max-pool, 64->128, 128->128,
 // giving a 128 x 12 x 12 feature map.
 //   plain:     backbone -> max-pool to 6x6 -> flatten -> MLP 4608 -> 256 -> embedding_dim.
@@ -13,7 +14,7 @@
 //              forward) -> head (`heads` attention heads, each a learned query that pools its own
 //              spatial areas by softmax attention into embedding_dim / heads values; the head
 //              embeddings are concatenated). No global average pooling.
-// Training adds a linear identity classifier on the embedding (num_classes outputs).
+// Training adds a BNNeck and a linear identity classifier on the embedding (num_classes outputs).
 #include <string>
 
 #include <vector>
@@ -48,6 +49,7 @@ class ReidNetImpl : public torch::nn::Module {
   torch::nn::Linear qkv_{nullptr}, attn_out_{nullptr}, gate_{nullptr}, ffn1_{nullptr},
       ffn2_{nullptr}, head_proj_{nullptr};
   torch::nn::LayerNorm norm1_{nullptr}, norm2_{nullptr};
+  torch::nn::BatchNorm1d bnneck_{nullptr};
   torch::nn::Linear classifier_{nullptr};
 };
 TORCH_MODULE(ReidNet);
@@ -57,7 +59,7 @@ TORCH_MODULE(ReidNet);
 void SaveReidNet(ReidNet& net, const std::string& path);
 ReidNet LoadReidNet(const std::string& path);
 
-// [B, 3, H, W] float tensor from CutChip chips (checked).
+// [B, 3, H, W] float tensor from CutChipPixels chips (CV_8UC3, checked).
 torch::Tensor ChipsToTensor(const std::vector<cv::Mat>& chips);
 
 }  // namespace skytrack::tracker::learned

@@ -1,0 +1,212 @@
+// The Siamese comparators (tracker/learned/siamese.h) on a tiny trained model: the comparator
+// contract (branch clones, per-frame batch = one by one, no-chip case), the model card's
+// calibration, bad model files, and the configurations built through the registry.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "learn/market.h"
+#include "learn/train.h"
+#include "tests/learn/test_data.h"
+#include "tracker/configurations.h"
+#include "tracker/learned/siamese.h"
+#include "tracker/sequence.h"
+
+namespace skytrack::tracker::learned {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One tiny model for every test of this file: 3 steps on the tiny dataset, and its card.
+struct TinyModel {
+  std::string dir, model, card;
+  std::vector<cv::Mat> chips;  // query chips of the tiny dataset (8-bit)
+  std::vector<int> identity;
+};
+
+const TinyModel& Model() {
+  static const TinyModel m = [] {
+    TinyModel t;
+    t.dir = learn::testing::FreshDir("siamese");
+    learn::GenerateReidDataset(learn::testing::TinyOptions(t.dir));
+    learn::TrainOptions o;
+    o.data_dir = t.dir;
+    o.out_path = t.dir + "/tiny.pt";
+    o.p = 4;
+    o.k = 2;
+    o.embedding_dim = 16;
+    o.max_steps = 3;
+    learn::TrainReid(o);
+    t.model = o.out_path;
+    t.card = t.dir + "/tiny.json";
+    std::ofstream(t.card) << R"({"calibration": {"llr": {"a": 4.0, "b": -10.0}}})";
+    for (const auto& im : learn::ReadMarketSplit(t.dir, learn::kQueryDir)) {
+      const cv::Mat img = cv::imread(im.path, cv::IMREAD_COLOR);
+      t.chips.push_back(CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)}));
+      t.identity.push_back(im.name.identity);
+    }
+    return t;
+  }();
+  return m;
+}
+
+Observation Obs(const cv::Mat& chip, int index) {
+  Observation o;
+  o.detection.box = {10, 10, 10, 20};
+  o.chip_pixels = chip;
+  if (!chip.empty()) o.chip = NormalizeChip(chip);
+  o.index = index;
+  return o;
+}
+
+SiameseOptions Options(const std::string& model) {
+  SiameseOptions o;
+  o.model = model;
+  o.gallery_size = 2;
+  return o;
+}
+
+TEST(SiameseComparator, LoadsTheModelAndItsCardsCalibration) {
+  const SiameseComparator c("siamese", Options(Model().model));
+  EXPECT_DOUBLE_EQ(c.llr_map().a, 4.0);
+  EXPECT_DOUBLE_EQ(c.llr_map().b, -10.0);
+  EXPECT_DOUBLE_EQ(c.Llr(0.1), 3.0);
+  EXPECT_DOUBLE_EQ(c.Llr(100), -10.0);  // clamped at max_abs_llr
+  EXPECT_EQ(CardPathOf("/a/b/reid-plain.pt"), "/a/b/reid-plain.json");
+}
+
+TEST(SiameseComparator, SameChipScoresItsCalibratedMaximumAndNeverGates) {
+  const SiameseComparator c("siamese", Options(Model().model));
+  FrameContext f;
+  f.frame = 1;
+  const auto s = c.Initiate(Obs(Model().chips[0], -1), f);
+  const Score same = c.Compare(*s, Obs(Model().chips[0], -1), f);
+  EXPECT_TRUE(same.in_gate);
+  EXPECT_NEAR(same.llr(), 4.0, 1e-4);  // distance 0
+  const Score other = c.Compare(*s, Obs(Model().chips[1], -1), f);
+  EXPECT_TRUE(other.in_gate);
+  EXPECT_LT(other.llr(), same.llr());
+}
+
+TEST(SiameseComparator, BranchClonesAreIndependent) {
+  const SiameseComparator c("siamese", Options(Model().model));
+  FrameContext f;
+  f.frame = 1;
+  const auto root = c.Initiate(Obs(Model().chips[0], -1), f);
+  auto clone = root->Clone();
+  const auto child = c.Update(*clone, Obs(Model().chips[1], -1), f);
+  const auto grandchild = c.Update(*child, Obs(Model().chips[2], -1), f);
+  EXPECT_EQ(static_cast<const SiameseState&>(*root).gallery.size(), 1u);
+  EXPECT_EQ(static_cast<const SiameseState&>(*clone).gallery.size(), 1u);
+  EXPECT_EQ(static_cast<const SiameseState&>(*child).gallery.size(), 2u);
+  EXPECT_EQ(static_cast<const SiameseState&>(*grandchild).gallery.size(), 2u);  // gallery_size
+  // The root still scores chip 0 as itself; the grandchild has forgotten it.
+  EXPECT_NEAR(c.Compare(*root, Obs(Model().chips[0], -1), f).llr(), 4.0, 1e-4);
+}
+
+TEST(SiameseComparator, FrameBatchGivesTheScoresOfOneByOneAndEmbedsEachDetectionOnce) {
+  SiameseComparator batched("siamese", Options(Model().model));
+  const SiameseComparator single("siamese", Options(Model().model));
+  FrameContext f1, f2;
+  f1.frame = 1;
+  f2.frame = 2;
+  const auto s_b = batched.Initiate(Obs(Model().chips[0], -1), f1);
+  const auto s_s = single.Initiate(Obs(Model().chips[0], -1), f1);
+  FrameInput frame;
+  frame.context = f2;
+  const size_t n = std::min<size_t>(6, Model().chips.size());
+  for (size_t i = 0; i < n; ++i) frame.observations.push_back(Obs(Model().chips[i], int(i)));
+  frame.observations.push_back(Obs(cv::Mat(), int(n)));  // no image
+  batched.BeginFrame(frame);
+  for (int pass = 0; pass < 3; ++pass)  // several hypotheses see the same detections
+    for (const Observation& o : frame.observations)
+      EXPECT_NEAR(batched.Compare(*s_b, o, f2).llr(), single.Compare(*s_s, o, f2).llr(), 1e-4);
+  const auto cb = batched.Counters();
+  EXPECT_EQ(cb.at("siamese_embedded"), double(n) + 1);  // the frame's chips once + the initiation
+  EXPECT_EQ(cb.at("siamese_embedded_outside_frame"), 1);
+  EXPECT_EQ(cb.at("siamese_no_chip"), 3);  // the chip-less detection, once per pass
+  EXPECT_EQ(single.Counters().at("siamese_embedded"), 1 + 3.0 * double(n));
+}
+
+TEST(SiameseComparator, NoChipIsNeutralAndCounted) {
+  const SiameseComparator c("siamese", Options(Model().model));
+  FrameContext f;
+  f.frame = 1;
+  const auto empty = c.Initiate(Obs(cv::Mat(), -1), f);
+  EXPECT_TRUE(static_cast<const SiameseState&>(*empty).gallery.empty());
+  const Score a = c.Compare(*empty, Obs(Model().chips[0], -1), f);
+  EXPECT_EQ(a.llr(), 0.0);
+  const auto s = c.Initiate(Obs(Model().chips[0], -1), f);
+  const Score b = c.Compare(*s, Obs(cv::Mat(), -1), f);
+  EXPECT_EQ(b.llr(), 0.0);
+  EXPECT_TRUE(b.in_gate);
+  EXPECT_EQ(c.Counters().at("siamese_no_chip"), 2);
+  // A missed detection's update keeps the gallery.
+  const auto u = c.Update(*s, Obs(cv::Mat(), -1), f);
+  EXPECT_EQ(static_cast<const SiameseState&>(*u).gallery.size(), 1u);
+}
+
+TEST(SiameseComparator, BadModelOrCardIsInputErrorNamingTheFile) {
+  const std::string dir = learn::testing::FreshDir("siamese_bad");
+  const std::string corrupt = dir + "/corrupt.pt";
+  std::ofstream(corrupt) << "not a model";
+  std::ofstream(dir + "/corrupt.json") << R"({"calibration": {"llr": {"a": 1, "b": -1}}})";
+  try {
+    SiameseComparator("siamese", Options(corrupt));
+    FAIL() << "a corrupt model loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(corrupt), std::string::npos) << e.what();
+  }
+  // A good model without its card, and with a card without a calibration.
+  const std::string nocard = dir + "/nocard.pt";
+  fs::copy_file(Model().model, nocard);
+  try {
+    SiameseComparator("siamese", Options(nocard));
+    FAIL() << "a model without a card loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/nocard.json"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/nocard.json") << R"({"calibration": {"llr": {"a": 1, "b": 2}}})";
+  EXPECT_THROW(SiameseComparator("siamese", Options(nocard)), InputError);  // b must be < 0
+}
+
+TEST(SiameseConfigurations, AreRegisteredAndBuildFromAModelsFolder) {
+  RegisterLearnedParts();
+  RegisterLearnedParts();  // idempotent
+  for (const char* name : {"mht-ekf-siamese", "mht-ekf-siamese-attn"}) {
+    const TrackerSpec* spec = FindConfiguration(name);
+    ASSERT_NE(spec, nullptr) << name;
+    EXPECT_EQ(spec->associator, "mht");
+    EXPECT_EQ(spec->kinematic, "pixel-ekf");
+  }
+  EXPECT_EQ(FindConfiguration("mht-ekf-siamese")->visual, "siamese");
+  EXPECT_EQ(FindConfiguration("mht-ekf-siamese-attn")->visual, "siamese-attn");
+  // A models folder holding the tiny model under the shipped name.
+  const std::string models = learn::testing::FreshDir("siamese_models");
+  fs::copy_file(Model().model, models + "/reid-plain.pt");
+  fs::copy_file(Model().card, models + "/reid-plain.json");
+  TrackerSetup setup;
+  setup.models_dir = models;
+  SequenceInfo info;
+  info.image_width_px = 320;
+  info.image_height_px = 240;
+  TrackerContext ctx;
+  ctx.info = info;
+  auto tracker = MakeTracker("mht-ekf-siamese", ctx, setup);
+  ASSERT_NE(tracker, nullptr);
+  EXPECT_EQ(tracker->name(), "mht-ekf-siamese");
+  // Without the attention model in that folder: InputError naming the missing file.
+  try {
+    MakeTracker("mht-ekf-siamese-attn", ctx, setup);
+    FAIL() << "built without its model";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("reid-attn.pt"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace skytrack::tracker::learned

@@ -1,0 +1,211 @@
+#include "tracker/learned/siamese.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "tracker/configurations.h"
+#include "tracker/parts.h"
+
+namespace skytrack::tracker::learned {
+namespace {
+
+void CheckOptions(const SiameseOptions& o) {
+  if (o.gallery_size < 1 || o.gallery_size > 100)
+    throw std::invalid_argument("SiameseOptions: gallery_size must be in [1, 100]");
+  if (!(o.max_abs_llr > 0) || !std::isfinite(o.max_abs_llr))
+    throw std::invalid_argument("SiameseOptions: max_abs_llr must be finite and > 0");
+  if (o.threads < 1 || o.threads > 64)
+    throw std::invalid_argument("SiameseOptions: threads must be in [1, 64]");
+}
+
+// Option structs whose default model differs (the table reads defaults from T{}).
+struct PlainOptions : SiameseOptions {
+  PlainOptions() { model = "reid-plain.pt"; }
+};
+struct AttentionOptions : SiameseOptions {
+  AttentionOptions() { model = "reid-attn.pt"; }
+};
+
+template <class T>
+const OptionTable<T>& SiameseTable() {
+  static const auto t = OptionTable<T>()
+      .File("model", &T::model, "the network (MODEL.pt; its card MODEL.json beside it holds the "
+                                "distance calibration)")
+      .Int("gallery_size", &T::gallery_size, OptionRange::Closed(1, 100),
+           "most recent embeddings kept per hypothesis")
+      .Real("max_abs_llr", &T::max_abs_llr, OptionRange::Above(0),
+            "clamp of the calibrated log-likelihood ratio")
+      .Int("threads", &T::threads, OptionRange::Closed(1, 64), "libtorch threads for the embedding");
+  return t;
+}
+
+template <class T>
+PartDefinition SiamesePart(const std::string& name, const std::string& description) {
+  PartDefinition p{name, PartRole::kVisual, description, SiameseTable<T>().specs(), nullptr, nullptr};
+  p.make_comparator = [name](const OptionValues& v, const PartContext&) {
+    const T o = SiameseTable<T>().Read(v);
+    return std::make_unique<SiameseComparator>(name, o);
+  };
+  return p;
+}
+
+}  // namespace
+
+std::string CardPathOf(const std::string& model_path) {
+  const size_t dot = model_path.rfind('.');
+  const size_t slash = model_path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return model_path + ".json";
+  return model_path.substr(0, dot) + ".json";
+}
+
+LlrMap ReadLlrMap(const std::string& card_path) {
+  std::ifstream in(card_path);
+  if (!in) throw InputError(card_path, "model card not found (MODEL.json beside MODEL.pt, written by skytrack train reid)");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    throw InputError(card_path, "not a JSON model card: " + what.substr(0, what.find('\n')));
+  }
+  const nlohmann::json* llr = nullptr;
+  if (j.is_object() && j.contains("calibration") && j["calibration"].is_object() &&
+      j["calibration"].contains("llr"))
+    llr = &j["calibration"]["llr"];
+  if (!llr || !llr->is_object() || !llr->contains("a") || !llr->contains("b") ||
+      !(*llr)["a"].is_number() || !(*llr)["b"].is_number())
+    throw InputError(card_path, "calibration.llr: must hold numbers a and b (llr = a + b * distance)");
+  LlrMap m{(*llr)["a"].get<double>(), (*llr)["b"].get<double>()};
+  if (!std::isfinite(m.a) || !std::isfinite(m.b) || !(m.b < 0))
+    throw InputError(card_path, "calibration.llr: a must be finite and b finite and < 0 (a larger "
+                                "distance must be less likely the same identity)");
+  return m;
+}
+
+SiameseComparator::SiameseComparator(std::string name, SiameseOptions options)
+    : name_(std::move(name)), options_(std::move(options)) {
+  CheckOptions(options_);
+  if (options_.model.empty()) throw InputError(name_ + ".model", "a model file is required");
+  llr_ = ReadLlrMap(CardPathOf(options_.model));
+  embedder_ = ChipEmbedder::Load(options_.model, options_.threads);
+}
+
+SiameseComparator::SiameseComparator(std::string name, SiameseOptions options,
+                                     std::shared_ptr<const ChipEmbedder> embedder, LlrMap llr)
+    : name_(std::move(name)), options_(std::move(options)), embedder_(std::move(embedder)), llr_(llr) {
+  CheckOptions(options_);
+  if (!embedder_) throw std::invalid_argument("SiameseComparator: no embedder");
+}
+
+double SiameseComparator::Llr(double distance) const {
+  const double v = llr_.a + llr_.b * distance;
+  if (!std::isfinite(v)) return 0;
+  return std::clamp(v, -options_.max_abs_llr, options_.max_abs_llr);
+}
+
+void SiameseComparator::BeginFrame(const FrameInput& frame) {
+  frame_begun_ = true;
+  frame_number_ = frame.context.frame;
+  frame_chips_.assign(frame.observations.size(), nullptr);
+  frame_embeddings_.assign(frame.observations.size(), nullptr);
+  std::vector<cv::Mat> chips;
+  std::vector<size_t> at;
+  for (size_t i = 0; i < frame.observations.size(); ++i) {
+    const cv::Mat& c = frame.observations[i].chip_pixels;
+    if (c.empty()) continue;
+    frame_chips_[i] = c.data;
+    chips.push_back(c);
+    at.push_back(i);
+  }
+  if (chips.empty()) return;
+  const Embeddings e = embedder_->Embed(chips);
+  embedded_ += e.rows;
+  for (size_t k = 0; k < at.size(); ++k)
+    frame_embeddings_[at[k]] = std::make_shared<const std::vector<float>>(
+        e.row(static_cast<int>(k)), e.row(static_cast<int>(k)) + e.dim);
+}
+
+std::shared_ptr<const std::vector<float>> SiameseComparator::EmbeddingOf(
+    const Observation& obs, const FrameContext& frame) const {
+  if (obs.chip_pixels.empty()) return nullptr;
+  if (frame_begun_ && frame.frame == frame_number_ && obs.index >= 0 &&
+      obs.index < static_cast<int>(frame_chips_.size()) &&
+      frame_chips_[size_t(obs.index)] == obs.chip_pixels.data && frame_embeddings_[size_t(obs.index)])
+    return frame_embeddings_[size_t(obs.index)];
+  const Embeddings e = embedder_->Embed({obs.chip_pixels});
+  ++embedded_outside_;
+  return std::make_shared<const std::vector<float>>(e.row(0), e.row(0) + e.dim);
+}
+
+std::unique_ptr<SignatureState> SiameseComparator::Initiate(const Observation& obs,
+                                                            const FrameContext& frame) const {
+  auto s = std::make_unique<SiameseState>();
+  if (auto e = EmbeddingOf(obs, frame)) s->gallery.push_back(std::move(e));
+  return s;
+}
+
+void SiameseComparator::Predict(SignatureState&, const FrameContext&) const {}
+
+Score SiameseComparator::Compare(const SignatureState& state, const Observation& obs,
+                                 const FrameContext& frame) const {
+  const auto& s = static_cast<const SiameseState&>(state);
+  Score score;  // neutral: llr 0
+  const auto e = s.gallery.empty() ? nullptr : EmbeddingOf(obs, frame);
+  if (!e) {
+    ++no_chip_;
+    return score;
+  }
+  ++compared_;
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& g : s.gallery)
+    best = std::min(best, double(EuclideanDistance(g->data(), e->data(), static_cast<int>(e->size()))));
+  score.log_likelihood = Llr(best);
+  return score;
+}
+
+std::unique_ptr<SignatureState> SiameseComparator::Update(const SignatureState& predicted,
+                                                          const Observation& obs,
+                                                          const FrameContext& frame) const {
+  auto s = std::make_unique<SiameseState>(static_cast<const SiameseState&>(predicted));
+  if (auto e = EmbeddingOf(obs, frame)) {
+    s->gallery.push_back(std::move(e));
+    while (static_cast<int>(s->gallery.size()) > options_.gallery_size) s->gallery.pop_front();
+  }
+  return s;
+}
+
+std::map<std::string, double> SiameseComparator::Counters() const {
+  return {{"siamese_embedded", static_cast<double>(embedded_ + embedded_outside_)},
+          {"siamese_embedded_outside_frame", static_cast<double>(embedded_outside_)},
+          {"siamese_compared", static_cast<double>(compared_)},
+          {"siamese_no_chip", static_cast<double>(no_chip_)}};
+}
+
+void RegisterLearnedParts() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    RegisterPart(SiamesePart<PlainOptions>(
+        "siamese", "Siamese CNN re-identification (plain network), calibrated llr of the embedding "
+                   "distance to the hypothesis's recent embeddings"));
+    RegisterPart(SiamesePart<AttentionOptions>(
+        "siamese-attn", "Siamese re-identification with multi-head attention pooling, calibrated "
+                        "llr of the embedding distance to the hypothesis's recent embeddings"));
+    RegisterConfiguration({"mht-ekf-siamese",
+                           "track-oriented MHT, 50/50 fusion of pixel EKF and Siamese CNN "
+                           "re-identification (models/reid-plain.pt)",
+                           "mht", "pixel-ekf", "siamese", {}});
+    RegisterConfiguration({"mht-ekf-siamese-attn",
+                           "track-oriented MHT, 50/50 fusion of pixel EKF and Siamese "
+                           "re-identification with attention heads (models/reid-attn.pt)",
+                           "mht", "pixel-ekf", "siamese-attn", {}});
+  });
+}
+
+}  // namespace skytrack::tracker::learned

@@ -1,0 +1,103 @@
+#pragma once
+// Siamese re-identification comparators `siamese` (plain network) and `siamese-attn` (attention
+// network): the paper's long-term appearance signature (section "Long-Term Tracking
+// (Re-identification) with Siamese Networks"). Torch-free: inference is behind ChipEmbedder.
+//
+// Each hypothesis keeps a gallery of the embeddings of its last `gallery_size` detections. A
+// detection's score is the calibrated log-likelihood ratio of its Euclidean distance d to the
+// nearest gallery embedding:
+//   llr(d) = clamp(a + b d, -max_abs_llr, +max_abs_llr)
+// with (a, b) the model card's fitted map (MODEL.json next to MODEL.pt, "calibration"."llr",
+// fitted by `skytrack train reid` on validation identities; learn/calibration.h):
+//   log_likelihood = llr(d), log_likelihood_null = 0.
+// Every detection of a frame is embedded once, in one batch, in BeginFrame (comparator.h) and
+// shared by every hypothesis through Observation::index; a detection of a frame that was not
+// begun is embedded alone (same numbers, counted in siamese_embedded_outside_frame).
+// A detection without a chip (no images, or a box outside the image), or a hypothesis whose
+// gallery is empty, is scored neutral (llr 0) and counted in siamese_no_chip. The comparator
+// never gates (the kinematic part gates).
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tracker/comparator.h"
+#include "tracker/learned/embedder.h"
+
+namespace skytrack::tracker::learned {
+
+struct SiameseOptions {
+  std::string model;         // MODEL.pt (its card MODEL.json beside it), required
+  int gallery_size = 5;      // most recent embeddings kept per hypothesis, [1, 100]
+  double max_abs_llr = 10;   // clamp of the calibrated llr, > 0
+  int threads = 1;           // libtorch threads for the embedding, [1, 64]
+};
+
+// The distance calibration read from a model card.
+struct LlrMap {
+  double a = 0, b = 0;
+};
+// Reads "calibration"."llr" {"a", "b"} of the card CARD_PATH; throws InputError naming the file
+// (missing, not JSON, or without a finite a and a negative b).
+LlrMap ReadLlrMap(const std::string& card_path);
+// MODEL.pt -> MODEL.json.
+std::string CardPathOf(const std::string& model_path);
+
+class SiameseState final : public SignatureState {
+ public:
+  std::unique_ptr<SignatureState> Clone() const override {
+    return std::make_unique<SiameseState>(*this);
+  }
+  // Most recent last; shared (immutable) between the branches of a hypothesis.
+  std::deque<std::shared_ptr<const std::vector<float>>> gallery;
+};
+
+class SiameseComparator final : public SignatureComparator {
+ public:
+  // `name` is the part's name ("siamese", "siamese-attn"); counters carry the "siamese_" prefix.
+  // Loads the model and its card (InputError naming the file).
+  SiameseComparator(std::string name, SiameseOptions options);
+  // For tests: a loaded embedder and a calibration.
+  SiameseComparator(std::string name, SiameseOptions options,
+                    std::shared_ptr<const ChipEmbedder> embedder, LlrMap llr);
+
+  std::string name() const override { return name_; }
+  std::unique_ptr<SignatureState> Initiate(const Observation& obs,
+                                           const FrameContext& frame) const override;
+  void Predict(SignatureState& state, const FrameContext& frame) const override;
+  Score Compare(const SignatureState& state, const Observation& obs,
+                const FrameContext& frame) const override;
+  std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
+                                         const FrameContext& frame) const override;
+  // Embeds every chip of the frame in one batch.
+  void BeginFrame(const FrameInput& frame) override;
+  std::map<std::string, double> Counters() const override;
+
+  const SiameseOptions& options() const { return options_; }
+  const LlrMap& llr_map() const { return llr_; }
+  double Llr(double distance) const;
+
+ private:
+  // The embedding of obs (from the frame's batch when obs is one of its observations), null
+  // without a chip.
+  std::shared_ptr<const std::vector<float>> EmbeddingOf(const Observation& obs,
+                                                        const FrameContext& frame) const;
+
+  std::string name_;
+  SiameseOptions options_;
+  std::shared_ptr<const ChipEmbedder> embedder_;
+  LlrMap llr_;
+  bool frame_begun_ = false;
+  int frame_number_ = 0;
+  std::vector<const unsigned char*> frame_chips_;  // identity check of an observation
+  std::vector<std::shared_ptr<const std::vector<float>>> frame_embeddings_;
+  mutable long embedded_ = 0, embedded_outside_ = 0, no_chip_ = 0, compared_ = 0;
+};
+
+// Registers the parts `siamese` (model reid-plain.pt) and `siamese-attn` (reid-attn.pt) and the
+// configurations mht-ekf-siamese and mht-ekf-siamese-attn (mht, pixel-ekf + the part, fuser
+// 0.5 / 0.5). Idempotent; called by the command line before it lists or builds configurations.
+void RegisterLearnedParts();
+
+}  // namespace skytrack::tracker::learned
