@@ -34,6 +34,11 @@ void AddDatasetCommand(CLI::App& app) {
                    "chips kept per identity and camera")->capture_default_str();
   reid->add_option("--width", o->width_px, "rendered frame width")->capture_default_str();
   reid->add_option("--height", o->height_px, "rendered frame height")->capture_default_str();
+  reid->add_option("--lookalike-fraction", o->lookalike_fraction,
+                   "share of identities in look-alike pairs (near-identical clothing)")
+      ->capture_default_str();
+  reid->add_option("--vehicle-fraction", o->vehicle_fraction, "share of cars and trucks")
+      ->capture_default_str();
   reid->add_option("--assets", o->assets_dir, "folder of the meshes")->capture_default_str();
   reid->callback([o] {
     std::function<void(int, int)> progress;

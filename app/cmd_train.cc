@@ -6,13 +6,21 @@
 #include <iostream>
 #include <memory>
 #include <set>
+#include <sstream>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "learn/reid_dataset.h"
 #include "learn/reid_eval.h"
 #include "learn/train.h"
+
+#ifndef SKYTRACK_SCENES_DIR
+#define SKYTRACK_SCENES_DIR "scenes"
+#endif
 
 namespace skytrack::app {
 namespace {
@@ -56,16 +64,53 @@ std::string BlasDescription(const std::string& torch_blas) {
   return torch_blas;
 }
 
+// The command that made the dataset, from its manifest's options ("" without a manifest).
+std::string DatasetCommand(const std::string& data_dir) {
+  const nlohmann::json m = ReadManifest(data_dir);
+  if (m.is_null() || !m.contains("options")) return "";
+  const auto& op = m["options"];
+  std::string cmd = "skytrack dataset reid --out " + data_dir;
+  for (const auto& [flag, key] : std::vector<std::pair<std::string, std::string>>{
+           {"--identities", "identities"}, {"--seed", "seed"}, {"--cameras", "cameras"},
+           {"--group-size", "group_size"}, {"--frames", "frames"},
+           {"--chips-per-camera", "chips_per_camera"}, {"--width", "width_px"},
+           {"--height", "height_px"}, {"--lookalike-fraction", "lookalike_fraction"},
+           {"--vehicle-fraction", "vehicle_fraction"}})
+    if (op.contains(key)) cmd += " " + flag + " " + op[key].dump();
+  return cmd;
+}
+
+std::string TrainCommand(const learn::TrainOptions& o) {
+  std::ostringstream lr;
+  lr << o.learning_rate;
+  return "skytrack train reid --arch " + o.arch + " --data " + o.data_dir + " --out " + o.out_path +
+         " --epochs " + std::to_string(o.epochs) + " --seed " + std::to_string(o.seed) +
+         " --threads " + std::to_string(o.threads) + " --p " + std::to_string(o.p) + " --k " +
+         std::to_string(o.k) + " --lr " + lr.str() +
+         (o.max_steps > 0 ? " --max-steps " + std::to_string(o.max_steps) : "");
+}
+
 void RunTrain(const learn::TrainOptions& o) {
-  std::function<void(const learn::TrainProgress&)> progress;
-  if (ProgressWanted())
-    progress = [](const learn::TrainProgress& p) {
+  // On a terminal a line that rewrites itself each step; otherwise (a log file) one line per
+  // epoch with the epoch's mean loss.
+  const bool tty = ProgressWanted();
+  double epoch_sum = 0;
+  int epoch_n = 0;
+  std::function<void(const learn::TrainProgress&)> progress = [&](const learn::TrainProgress& p) {
+    epoch_sum += p.loss;
+    ++epoch_n;
+    if (tty) {
       std::fprintf(stderr, "\rtrain: epoch %d/%d step %d/%d loss %.4f  %.0f s left   ", p.epoch,
                    p.epochs, p.step, p.steps_per_epoch, p.loss, p.remaining_s);
-      std::fflush(stderr);
-    };
+    } else if (p.step == p.steps_per_epoch) {
+      std::fprintf(stderr, "train: epoch %d/%d loss %.4f (mean of %d steps)  %.0f s elapsed, %.0f s left\n",
+                   p.epoch, p.epochs, epoch_sum / epoch_n, epoch_n, p.elapsed_s, p.remaining_s);
+    }
+    if (p.step == p.steps_per_epoch) epoch_sum = 0, epoch_n = 0;
+    std::fflush(stderr);
+  };
   const learn::TrainResult r = learn::TrainReid(o, progress);
-  if (progress) std::fprintf(stderr, "\n");
+  if (tty) std::fprintf(stderr, "\n");
 
   // The card: what was trained, on what, how it scores and how its distances calibrate.
   const auto embedder = tracker::learned::ChipEmbedder::Load(o.out_path, o.threads);
@@ -92,7 +137,20 @@ void RunTrain(const learn::TrainOptions& o) {
       {"training", {{"steps", r.steps}, {"identities", r.training_identities},
                     {"chips", r.training_chips}, {"seconds", r.seconds},
                     {"chips_per_s", r.chips_per_s}}}};
+  card["commands"] = {{"dataset", DatasetCommand(o.data_dir)}, {"train", TrainCommand(o)}};
   card["eval"] = learn::ToJson(learn::EvaluateReidModel(*embedder, o.data_dir));
+  {
+    // The small fixed dataset a test re-scores the shipped model on (learn::CheckDatasetOptions).
+    const std::string check_dir = o.out_path + ".check";
+    const learn::ReidDatasetOptions check = learn::CheckDatasetOptions(check_dir, SKYTRACK_SCENES_DIR);
+    learn::GenerateReidDataset(check);
+    const learn::ReidEvaluation e = learn::EvaluateReidModel(*embedder, check_dir);
+    card["check"] = {{"dataset", {{"identities", check.identities}, {"seed", check.seed},
+                                  {"cameras", check.cameras}}},
+                     {"rank1", e.all.rank1}, {"mAP", e.all.mAP}};
+    std::error_code ec;
+    fs::remove_all(check_dir, ec);
+  }
   if (r.validation.size() >= 2) {
     std::set<int> ids;
     for (const auto& v : r.validation) ids.insert(v.identity);

@@ -317,6 +317,16 @@ bool ReidDatasetOptions::IsValid(std::string* error) const {
   return true;
 }
 
+ReidDatasetOptions CheckDatasetOptions(const std::string& out_dir, const std::string& assets_dir) {
+  ReidDatasetOptions o;
+  o.out_dir = out_dir;
+  o.assets_dir = assets_dir;
+  o.identities = 40;
+  o.seed = 4242;
+  o.cameras = 3;
+  return o;
+}
+
 ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
                                        const std::function<void(int, int)>& progress) {
   std::string error;

@@ -56,6 +56,11 @@ struct ReidDatasetSummary {
   double chip_height_min_px = 0, chip_height_max_px = 0;  // people's source boxes
 };
 
+// The small fixed dataset on which `skytrack train reid` records a model card's "check" figures
+// and a test re-scores the shipped models: 40 identities, seed 4242, 3 cameras, the defaults
+// otherwise (about 10 s to render).
+ReidDatasetOptions CheckDatasetOptions(const std::string& out_dir, const std::string& assets_dir);
+
 // Writes the dataset (the three split folders are emptied of images first). Throws InputError
 // for invalid options or an unwritable folder. progress(done, total) after each sequence.
 ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& options,

@@ -1,3 +1,3 @@
 skytrack_add_benchmark(bench_learn
   SOURCES bench_learn.cc
-  LIBS skytrack_learn skytrack_learn_data skytrack_tracker_learned)
+  LIBS skytrack_learn skytrack_learn_data skytrack_tracker_learned skytrack_experiment skytrack_scenario)

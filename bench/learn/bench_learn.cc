@@ -1,5 +1,6 @@
 // Speed of the re-identification networks (Release, one libtorch thread): embedding time per chip
-// at batch 1 and 16, and training chips/s (rate over CPU time), for plain and attention. A small
+// at batch 1 and 16, training chips/s (rate over CPU time), for plain and attention; tracker
+// frames/s of mht-ekf-siamese and mht-ekf-siamese-attn at 10 targets against mht-ekf-ssd. A small
 // dataset is simulated once into the temp folder.
 #include <ctime>
 #include <filesystem>
@@ -9,7 +10,10 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include "experiment/experiment.h"
 #include "learn/reid_dataset.h"
+#include "scenario/load.h"
+#include "tracker/learned/siamese.h"
 #include "learn/train.h"
 #include "tracker/learned/embedder.h"
 #include "tracker/observation.h"
@@ -71,8 +75,8 @@ void BM_EmbedPerChip(benchmark::State& state, const std::string& arch) {
   std::vector<cv::Mat> chips;
   cv::RNG rng(1);
   for (int i = 0; i < batch; ++i) {
-    cv::Mat c(tracker::kChipSizePx, tracker::kChipSizePx, CV_32FC3);
-    rng.fill(c, cv::RNG::NORMAL, 0, 1);
+    cv::Mat c(tracker::kChipSizePx, tracker::kChipSizePx, CV_8UC3);
+    rng.fill(c, cv::RNG::UNIFORM, 0, 256);
     chips.push_back(c);
   }
   // Process CPU time per chip (the machine may be shared; wall time is in the Time column).
@@ -82,9 +86,32 @@ void BM_EmbedPerChip(benchmark::State& state, const std::string& arch) {
   state.counters["cpu_ms_per_chip"] = cpu_ms / (double(state.iterations()) * batch);
 }
 
+// Tracker frames/s (associator and comparators, chips already cut) of the learned configurations
+// with the shipped models at 10 targets (bench/learn/ten_walkers.yaml, 60 frames at 1280x720),
+// beside mht-ekf-ssd in the same run; ratio_* = configuration fps / mht-ekf-ssd fps.
+void BM_TrackerFramesPerSecond(benchmark::State& state) {
+  tracker::learned::RegisterLearnedParts();
+  const std::string out = Data() + "/run";
+  const scenario::Scenario sc =
+      scenario::LoadScenario(std::string(SKYTRACK_SOURCE_DIR) + "/bench/learn/ten_walkers.yaml");
+  experiment::RunOptions o;
+  o.trackers = {"mht-ekf-ssd", "mht-ekf-siamese", "mht-ekf-siamese-attn"};
+  o.quiet = true;
+  experiment::RunReport report;
+  for (auto _ : state) report = experiment::RunScenario(sc, o, out);
+  double ssd = 0;
+  for (const auto& r : report.results)
+    if (r.configuration == "mht-ekf-ssd") ssd = r.tracking_fps;
+  for (const auto& r : report.results) {
+    state.counters["fps_" + r.configuration] = r.tracking_fps;
+    if (ssd > 0) state.counters["ratio_" + r.configuration] = r.tracking_fps / ssd;
+  }
+}
+
 BENCHMARK_CAPTURE(BM_EmbedPerChip, plain, std::string("plain"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EmbedPerChip, attention, std::string("attention"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, plain, std::string("plain"))->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, attention, std::string("attention"))->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_TrackerFramesPerSecond)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace

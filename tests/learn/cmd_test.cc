@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -52,7 +53,10 @@ TEST(LearnCommands, DatasetTrainAndEvalReidWriteTheModelTheCardAndTheScores) {
   r = RunSkytrack(dir, "train reid --arch plain --data '" + data + "' --out '" + dir +
                    "/m.pt' --epochs 2 --p 2 --k 2 --seed 3");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(r.err.empty()) << "progress must stay quiet off a terminal: " << r.err;
+  // Off a terminal: one progress line per epoch (for logs), nothing else.
+  EXPECT_NE(r.err.find("train: epoch 1/2 loss "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("train: epoch 2/2 loss "), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
   const auto card = nlohmann::json::parse(Slurp(dir + "/m.json"));
   EXPECT_EQ(card["arch"], "plain");
   EXPECT_EQ(card["epochs"], 2);
@@ -62,6 +66,14 @@ TEST(LearnCommands, DatasetTrainAndEvalReidWriteTheModelTheCardAndTheScores) {
   EXPECT_EQ(card["loss"]["epoch_mean"].size(), 2u);
   EXPECT_EQ(card["data"]["manifest"]["options"]["identities"], 16);
   for (const char* key : {"rank1", "rank5", "rank10", "mAP"}) EXPECT_TRUE(card["eval"][key].is_number()) << key;
+  // The exact commands that made the data and the model, and the fixed check dataset's scores.
+  EXPECT_NE(card["commands"]["dataset"].get<std::string>().find("--identities 16 --seed 1 --cameras 2"),
+            std::string::npos) << card["commands"];
+  EXPECT_NE(card["commands"]["train"].get<std::string>().find("--arch plain"), std::string::npos);
+  EXPECT_NE(card["commands"]["train"].get<std::string>().find("--seed 3"), std::string::npos);
+  EXPECT_TRUE(card["check"]["rank1"].is_number());
+  EXPECT_EQ(card["check"]["dataset"]["identities"], 40);
+  EXPECT_FALSE(fs::exists(dir + "/m.pt.check")) << "the check dataset is removed";
 
   r = RunSkytrack(dir, "eval-reid --model '" + dir + "/m.pt' --data '" + data + "' --json '" + dir + "/s.json'");
   ASSERT_EQ(r.exit_code, 0) << r.err;

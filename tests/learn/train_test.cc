@@ -59,7 +59,7 @@ TEST(TrainReid, AttentionLossFallsAndTheModelEmbedsBatchAsOneByOne) {
     return s / double(n);
   };
   EXPECT_LT(mean(30, 10), 0.9 * mean(0, 10)) << "first " << mean(0, 10) << " last " << mean(30, 10);
-  const int steps_per_epoch = r.training_identities / o.p;
+  const int steps_per_epoch = r.training_chips / (o.p * o.k);  // an epoch: the split's chips
   EXPECT_EQ(r.epoch_loss.size(), size_t((40 + steps_per_epoch - 1) / steps_per_epoch));
   EXPECT_GT(r.chips_per_s, 0);
 
