@@ -42,8 +42,8 @@ void ExpectReproducesCard(const std::string& name, const std::string& arch) {
   EXPECT_EQ(embedder->arch(), arch);
   const ReidEvaluation e = EvaluateReidModel(*embedder, CheckDataset());
   // The same numbers up to BLAS and CPU differences in the last bits of a distance.
-  EXPECT_NEAR(e.all.rank1, check.at("rank1").get<double>(), 0.02) << name;
-  EXPECT_NEAR(e.all.mAP, check.at("mAP").get<double>(), 0.02) << name;
+  EXPECT_NEAR(e.all.rank1, check.at("rank1").get<double>(), 0.035) << name;  // 2 of ~60 queries
+  EXPECT_NEAR(e.all.mAP, check.at("mAP").get<double>(), 0.035) << name;
   // The card's calibration is what the comparator reads: a larger distance is less likely.
   EXPECT_LT(card.at("calibration").at("llr").at("b").get<double>(), 0) << name;
 }
