@@ -135,7 +135,8 @@ void RunTrain(const learn::TrainOptions& o) {
                 {"first_step", r.step_loss.empty() ? 0.0 : r.step_loss.front()},
                 {"last_step", r.step_loss.empty() ? 0.0 : r.step_loss.back()}}},
       {"training", {{"steps", r.steps}, {"identities", r.training_identities},
-                    {"chips", r.training_chips}, {"seconds", r.seconds},
+                    {"chips", r.training_chips}, {"chips_with_mask", r.training_masks},
+                    {"seconds", r.seconds},
                     {"chips_per_s", r.chips_per_s}}}};
   card["commands"] = {{"dataset", DatasetCommand(o.data_dir)}, {"train", TrainCommand(o)}};
   card["eval"] = learn::ToJson(learn::EvaluateReidModel(*embedder, o.data_dir));

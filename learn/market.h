@@ -15,6 +15,10 @@ namespace skytrack::learn {
 inline constexpr const char* kTrainDir = "bounding_box_train";
 inline constexpr const char* kGalleryDir = "bounding_box_test";
 inline constexpr const char* kQueryDir = "query";
+// Beside the layout (other tools ignore it): masks/NAME.png, the person's or vehicle's pixels of
+// each training chip (8-bit, 255 = the target, cut and resized as the chip), from the
+// simulator's id pass; training uses them to swap the background (learn/train.h).
+inline constexpr const char* kMaskDir = "masks";
 
 struct MarketName {
   int identity = 0;   // -1 junk, 0 distractor

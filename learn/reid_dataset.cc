@@ -260,6 +260,7 @@ json CameraJson(const Camera& c) {
 struct Chip {
   int identity = 0, camera = 0, frame = 0;
   cv::Mat pixels;
+  cv::Mat mask;  // CV_8U, 255 = the target's pixels
   double box_height_px = 0;
 };
 
@@ -274,7 +275,8 @@ void WriteFileOrThrow(const fs::path& path, const std::string& bytes) {
   fs::rename(tmp, path);
 }
 
-void WriteChip(const fs::path& dir, const Chip& c) {
+// Writes the chip into dir and, when mask_dir is not empty, its mask as mask_dir/NAME.png.
+void WriteChip(const fs::path& dir, const Chip& c, const fs::path& mask_dir = {}) {
   MarketName n;
   n.identity = c.identity;
   n.camera = c.camera;
@@ -284,7 +286,13 @@ void WriteChip(const fs::path& dir, const Chip& c) {
   std::vector<uchar> bytes;
   if (!cv::imencode(".jpg", c.pixels, bytes, {cv::IMWRITE_JPEG_QUALITY, kChipJpegQuality}))
     throw std::runtime_error("JPEG encoding failed");
-  WriteFileOrThrow(dir / FormatMarketName(n), std::string(bytes.begin(), bytes.end()));
+  const std::string name = FormatMarketName(n);
+  WriteFileOrThrow(dir / name, std::string(bytes.begin(), bytes.end()));
+  if (mask_dir.empty() || c.mask.empty()) return;
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", c.mask, png)) throw std::runtime_error("PNG encoding failed");
+  WriteFileOrThrow(mask_dir / (fs::path(name).stem().string() + ".png"),
+                   std::string(png.begin(), png.end()));
 }
 
 }  // namespace
@@ -377,7 +385,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
   // Output folders, emptied of earlier images.
   const fs::path out(o.out_dir);
   std::error_code ec;
-  for (const char* split : {kTrainDir, kGalleryDir, kQueryDir}) {
+  for (const char* split : {kTrainDir, kGalleryDir, kQueryDir, kMaskDir}) {
     fs::create_directories(out / split, ec);
     if (!fs::is_directory(out / split))
       throw InputError((out / split).string(), "cannot create the dataset folder");
@@ -409,6 +417,9 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
         std::vector<uchar> jpeg;
         cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, sim::pipeline::SimulateOptions{}.jpeg_quality});
         const cv::Mat image = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+        // The id pass as an image (entity index + 1 per pixel, 0 = none), for the masks.
+        const cv::Mat ids(image.rows, image.cols, CV_32S, const_cast<uint32_t*>(frame.ids.data()));
+        const bool have_ids = frame.ids.size() == size_t(image.rows) * size_t(image.cols);
         for (const GroundTruthBox& b : frame.gt) {
           if (!b.consider || b.visibility < kMinVisibility || b.box.h_px < kMinChipHeight_px) continue;
           if (b.box.x_px < 1 || b.box.y_px < 1 || b.box.x_px + b.box.w_px > image.cols - 1 ||
@@ -420,6 +431,11 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
           chip.frame = f;
           chip.box_height_px = b.box.h_px;
           chip.pixels = tracker::CutChipPixels(image, b.box);
+          if (have_ids && !members[size_t(b.id - 1)]->test) {
+            cv::Mat mine = ids == b.id;  // CV_8U 0 / 255
+            const cv::Mat cut = tracker::CutChipPixels(mine, b.box);  // BGR, INTER_AREA
+            if (!cut.empty()) cv::extractChannel(cut, chip.mask, 0);
+          }
           if (!chip.pixels.empty()) candidates[b.id].push_back(std::move(chip));
         }
       }
@@ -455,7 +471,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
     if (!p.test) {
       if (it != kept.end() && !it->second.empty()) {
         ++sum.train_identities;
-        for (const Chip& c : it->second) WriteChip(out / kTrainDir, c), ++sum.train_chips;
+        for (const Chip& c : it->second) WriteChip(out / kTrainDir, c, out / kMaskDir), ++sum.train_chips;
       }
     } else if (cams.size() < 2) {
       ++sum.dropped_test_identities;
@@ -490,7 +506,8 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
         {"height_px", o.height_px}, {"lookalike_fraction", o.lookalike_fraction},
         {"vehicle_fraction", o.vehicle_fraction}, {"min_visibility", kMinVisibility},
         {"min_chip_height_px", kMinChipHeight_px}, {"chip_jpeg_quality", kChipJpegQuality},
-        {"chip_size_px", tracker::kChipSizePx}, {"reference_height_m", kReferenceHeight_m}}},
+        {"chip_size_px", tracker::kChipSizePx}, {"reference_height_m", kReferenceHeight_m},
+        {"train_masks_dir", kMaskDir}}},
       {"summary",
        {{"train_identities", sum.train_identities}, {"test_identities", sum.test_identities},
         {"dropped_test_identities", sum.dropped_test_identities},

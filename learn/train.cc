@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 #include <opencv2/imgcodecs.hpp>
@@ -25,6 +26,8 @@ using sim::pipeline::Rng;
 using sim::pipeline::Uniform01;
 using tracker::learned::ReidNet;
 
+constexpr double kBackgroundSwap = 0.5;  // share of training chips given a random ground
+
 double U(Rng& rng, double lo, double hi) { return lo + (hi - lo) * Uniform01(rng); }
 size_t Pick(Rng& rng, size_t n) { return std::min(n - 1, static_cast<size_t>(Uniform01(rng) * double(n))); }
 
@@ -33,8 +36,34 @@ void Shuffle(Rng& rng, std::vector<T>* v) {
   for (size_t i = v->size(); i > 1; --i) std::swap((*v)[i - 1], (*v)[Pick(rng, i)]);
 }
 
-// The augmented 8-bit chip of an 8-bit 100x100 chip.
-cv::Mat Augment(const cv::Mat& chip, Rng& rng) {
+// A random ground behind the target: a colour (a value level times per-channel factors) with a
+// blurred noise texture.
+cv::Mat RandomBackground(Rng& rng, cv::Size size) {
+  const double v = U(rng, 40, 200);
+  cv::Mat bg(size, CV_32FC3, cv::Scalar(v * U(rng, 0.6, 1.2), v * U(rng, 0.6, 1.2), v * U(rng, 0.6, 1.2)));
+  cv::Mat noise(size, CV_32FC3);
+  cv::RNG cvrng(rng());  // seeded from the run's generator
+  cvrng.fill(noise, cv::RNG::NORMAL, 0, U(rng, 5, 30));
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), U(rng, 0.7, 4));
+  bg += noise;
+  return bg;
+}
+
+// The chip with its background (outside the target's mask) replaced by a random ground.
+cv::Mat SwapBackground(const cv::Mat& chip, const cv::Mat& mask, Rng& rng) {
+  cv::Mat c, m, m3;
+  chip.convertTo(c, CV_32FC3);
+  mask.convertTo(m, CV_32F, 1.0 / 255);
+  cv::merge(std::vector<cv::Mat>{m, m, m}, m3);
+  const cv::Mat bg = RandomBackground(rng, chip.size());
+  cv::Mat out32 = c.mul(m3) + bg.mul(cv::Scalar::all(1) - m3), out;
+  out32.convertTo(out, CV_8UC3);  // saturating
+  return out;
+}
+
+// The augmented 8-bit chip of an 8-bit 100x100 chip (mask: its target's pixels, may be empty).
+cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, Rng& rng) {
+  const cv::Mat chip = !mask.empty() && Uniform01(rng) < kBackgroundSwap ? SwapBackground(chip_in, mask, rng) : chip_in;
   cv::Mat img = chip;
   if (Uniform01(rng) < 0.5) cv::flip(chip, img, 1);
   const double sw = U(rng, 0.85, 1.0), sh = U(rng, 0.85, 1.0);
@@ -125,13 +154,24 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
     throw InputError((std::string(o.data_dir) + "/" + kTrainDir),
                      "has " + std::to_string(train_ids.size()) +
                          " training identities, fewer than P = " + std::to_string(o.p));
-  std::vector<std::vector<cv::Mat>> chips(train_ids.size());
+  std::vector<std::vector<cv::Mat>> chips(train_ids.size()), masks(train_ids.size());
+  const std::filesystem::path mask_dir = std::filesystem::path(o.data_dir) / kMaskDir;
   for (size_t c = 0; c < train_ids.size(); ++c)
     for (const MarketImage& im : by_id[train_ids[c]]) {
       cv::Mat img = cv::imread(im.path, cv::IMREAD_COLOR);
       if (img.empty()) throw InputError(im.path, "cannot read the image");
       const cv::Mat chip = tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)});
       chips[c].push_back(chip);
+      // Its mask, when the dataset has one (a bad one is bad input, named).
+      cv::Mat mask;
+      const std::filesystem::path mp = mask_dir / (std::filesystem::path(im.path).stem().string() + ".png");
+      if (std::filesystem::is_regular_file(mp)) {
+        mask = cv::imread(mp.string(), cv::IMREAD_GRAYSCALE);
+        if (mask.empty()) throw InputError(mp.string(), "cannot read the mask");
+        if (mask.size() != chip.size()) cv::resize(mask, mask, chip.size(), 0, 0, cv::INTER_AREA);
+        ++result.training_masks;
+      }
+      masks[c].push_back(mask);
       ++result.training_chips;
     }
   result.training_identities = static_cast<int>(train_ids.size());
@@ -182,7 +222,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
         Shuffle(rng, &pick);
         for (int ki = 0; ki < o.k; ++ki) {
           const size_t at = ki < static_cast<int>(pick.size()) ? pick[size_t(ki)] : Pick(rng, mine.size());
-          batch_chips.push_back(Augment(mine[at], rng));
+          batch_chips.push_back(Augment(mine[at], masks[size_t(cls)][at], rng));
           labels.push_back(cls);
         }
       }

@@ -8,7 +8,10 @@
 // the last 30 % of the epochs.
 // Loss: batch-hard triplet (Hermans et al. 2017: hardest positive and hardest negative per anchor,
 // Euclidean distance, margin) on the embedding plus identity cross-entropy through a BNNeck and a
-// linear classifier. Adam. Augmentation on the 8-bit chip (CutChipPixels): horizontal flip
+// linear classifier. Adam. Augmentation on the 8-bit chip (CutChipPixels): background swap (p 0.5
+// for a chip with a mask in DATA/masks/: the pixels outside the target become a random ground
+// of a random colour and blurred noise texture, so no identity can be told by the ground its
+// scenes were shot on), horizontal flip
 // (p 0.5), random crop (85-100 % of each side, resized back by the chip cutter), lighting
 // (brightness 0.6-1.4 times a per-channel tint 0.92-1.08), Gaussian blur (p 0.3, sigma 0.5-1.5),
 // a farther target (p 0.2: down to 12-40 px and back up).
@@ -56,6 +59,7 @@ struct TrainResult {
   std::vector<double> step_loss;       // every step
   std::vector<double> epoch_loss;      // mean per epoch
   int steps = 0, training_identities = 0, training_chips = 0;
+  int training_masks = 0;              // chips with a mask (DATA/masks/), eligible for the swap
   double seconds = 0, chips_per_s = 0;
   std::vector<LabelledImage> validation;  // held-out chips of the validation identities
   std::string blas;                    // torch's BLAS / build summary line
