@@ -1,6 +1,7 @@
 // The re-identification dataset: Market-1501 layout and names, splits, determinism.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -90,6 +91,20 @@ TEST(ReidDataset, WritesTheMarketLayoutWithDisjointSplitsAndTwoCamerasPerTestIde
   EXPECT_EQ(chip.rows, 100);
   EXPECT_EQ(chip.cols, 100);
   EXPECT_EQ(chip.type(), CV_8UC3);
+  // Every training chip has its target's mask (masks/NAME.png, 100x100, 8-bit): the target covers
+  // some of the chip (all of it for the smallest); the test splits have none.
+  int masks = 0;
+  for (const auto& im : train) {
+    const fs::path mp = fs::path(dir) / kMaskDir / (fs::path(im.path).stem().string() + ".png");
+    const cv::Mat mask = cv::imread(mp.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(mask.empty()) << mp;
+    EXPECT_EQ(mask.type(), CV_8UC1);
+    EXPECT_EQ(mask.size(), cv::Size(100, 100));
+    const double covered = cv::countNonZero(mask) / 1e4;
+    EXPECT_GT(covered, 0.02) << mp;
+    ++masks;
+  }
+  EXPECT_EQ(int(std::distance(fs::directory_iterator(fs::path(dir) / kMaskDir), fs::directory_iterator())), masks);
   // The manifest records the options, the identities and look-alike pairs.
   const auto m = nlohmann::json::parse(Slurp(fs::path(dir) / "manifest.json"));
   EXPECT_EQ(m["options"]["identities"], 16);

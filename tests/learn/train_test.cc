@@ -62,6 +62,7 @@ TEST(TrainReid, AttentionLossFallsAndTheModelEmbedsBatchAsOneByOne) {
   const int steps_per_epoch = r.training_chips / (o.p * o.k);  // an epoch: the split's chips
   EXPECT_EQ(r.epoch_loss.size(), size_t((40 + steps_per_epoch - 1) / steps_per_epoch));
   EXPECT_GT(r.chips_per_s, 0);
+  EXPECT_EQ(r.training_masks, r.training_chips) << "every training chip has its mask";
 
   const auto embedder = ChipEmbedder::Load(o.out_path, 1);
   EXPECT_EQ(embedder->arch(), "attention");
