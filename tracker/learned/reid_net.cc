@@ -45,7 +45,7 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
   if (c.arch == "plain") {
     mlp_ = register_module(
         "mlp", nn::Sequential(nn::MaxPool2d(2), nn::Flatten(), nn::Linear(128 * 6 * 6, 256),
-                              nn::ReLU(), nn::Linear(256, c.embedding_dim)));
+                              nn::BatchNorm1d(256), nn::ReLU(), nn::Linear(256, c.embedding_dim)));
   } else {
     neck_ = register_module("neck", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(128, kNeckDim, 1)),
                                                    nn::BatchNorm2d(kNeckDim), nn::ReLU()));

@@ -7,7 +7,9 @@
 // (pixel / 255 - 0.45) / 0.25, so absolute colour survives. Backbone (both): 4 conv blocks
 // (3x3 conv, batch norm, ReLU): 3->32 stride 2, max-pool, 32->64, max-pool, 64->128, 128->128,
 // giving a 128 x 12 x 12 feature map.
-//   plain:     backbone -> max-pool to 6x6 -> flatten -> MLP 4608 -> 256 -> embedding_dim.
+//   plain:     backbone -> max-pool to 6x6 -> flatten -> MLP 4608 -> 256 (batch norm, ReLU)
+//              -> embedding_dim. (Without the batch norm the ReLU layer died on 720 identities:
+//              every embedding alike, loss stuck at ln(classes) + margin.)
 //   attention: backbone -> neck (1x1 conv projection to 64 channels + positional embedding)
 //              -> decoder (one layer of global multi-head self-attention over the 144 spatial
 //              tokens, a learned per-location gate that suppresses irrelevant locations, feed-
