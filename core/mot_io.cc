@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -400,6 +401,115 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
     rows.push_back(m);
   }
   return rows;
+}
+
+namespace {
+
+bool IsParamKey(const std::string& k) {
+  if (k.empty()) return false;
+  for (char c : k)
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  return true;
+}
+
+bool IsParamValue(const std::string& v) {
+  if (v.empty()) return false;
+  for (char c : v)
+    if (c == ',' || c == ';' || c == '=' || c == ' ' || c == '\t' || c == '\r' || c == '\n')
+      return false;
+  return true;
+}
+
+}  // namespace
+
+std::string EventsHeader() { return "kind,first_frame,last_frame,entities,params"; }
+
+void WriteEvents(std::ostream& out, const std::vector<EventRecord>& rows) {
+  out << EventsHeader() << '\n';
+  for (const auto& r : rows) {
+    if (r.first_frame < 1 || r.last_frame < r.first_frame)
+      throw std::invalid_argument("WriteEvents: bad frame range " + std::to_string(r.first_frame) +
+                                  ".." + std::to_string(r.last_frame));
+    out << ToString(r.kind) << ',' << r.first_frame << ',' << r.last_frame << ',';
+    for (size_t i = 0; i < r.entities.size(); ++i) {
+      if (r.entities[i] < 1 || (i > 0 && r.entities[i] <= r.entities[i - 1]))
+        throw std::invalid_argument("WriteEvents: entity ids must be >= 1 and increasing");
+      out << (i ? ";" : "") << r.entities[i];
+    }
+    out << ',';
+    for (size_t i = 0; i < r.params.size(); ++i) {
+      const auto& [key, value] = r.params[i];
+      if (!IsParamKey(key) || !IsParamValue(value))
+        throw std::invalid_argument("WriteEvents: bad parameter '" + key + "=" + value + "'");
+      out << (i ? ";" : "") << key << '=' << value;
+    }
+    out << '\n';
+  }
+}
+
+void WriteEvents(const std::string& path, const std::vector<EventRecord>& rows) {
+  std::ostringstream out;
+  WriteEvents(out, rows);
+  WriteFileAtomically(path, out.str());
+}
+
+std::vector<EventRecord> ParseEvents(std::istream& in, const std::string& name) {
+  std::string line;
+  if (!std::getline(in, line))
+    throw InputError({name, 1, 0}, "header", "", "file is empty; expected a header row");
+  CheckLineEnded(in, line, name, 1);
+  if (Trim(line) != EventsHeader())
+    throw InputError({name, 1, 0}, "header", Trim(line), "expected columns " + EventsHeader());
+  std::vector<EventRecord> rows;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (Trim(line).empty()) continue;
+    CheckLineEnded(in, line, name, line_no);
+    const auto f = SplitFields(line, ',');
+    const LineContext ctx{name, line_no};
+    const SourceLocation at{name, line_no, 0};
+    if (f.size() != 5)
+      throw InputError(at, "columns", std::to_string(f.size()), "expected 5 comma-separated columns");
+    EventRecord r;
+    if (!FromString(f[0], &r.kind))
+      throw InputError(at, "kind", f[0],
+                       "must be one of detection_gap, illumination, motion_blur, sensor_noise, "
+                       "zoom, gimbal_slew, occlusion, out_of_view, overlap, stop, platform_turn");
+    r.first_frame = ParseInt(ctx, "first_frame", f[1]);
+    if (r.first_frame < 1) throw InputError(at, "first_frame", f[1], "must be >= 1");
+    r.last_frame = ParseInt(ctx, "last_frame", f[2]);
+    if (r.last_frame < r.first_frame)
+      throw InputError(at, "last_frame", f[2], "must be >= first_frame (" + f[1] + ")");
+    if (!f[3].empty())
+      for (const std::string& id : SplitFields(f[3], ';')) {
+        const int v = ParseInt(ctx, "entities", id);
+        if (v < 1) throw InputError(at, "entities", id, "gt ids are >= 1");
+        if (!r.entities.empty() && v <= r.entities.back())
+          throw InputError(at, "entities", f[3], "ids must be increasing, each once");
+        r.entities.push_back(v);
+      }
+    if (!f[4].empty())
+      for (const std::string& kv : SplitFields(f[4], ';')) {
+        const size_t eq = kv.find('=');
+        const std::string key = eq == std::string::npos ? kv : kv.substr(0, eq);
+        const std::string value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+        if (eq == std::string::npos || !IsParamKey(key) || !IsParamValue(value))
+          throw InputError(at, "params", kv,
+                           "must be key=value (key of a-z, 0-9, '_'; value non-empty, without "
+                           "',', ';', '=' or spaces)");
+        for (const auto& p : r.params)
+          if (p.first == key) throw InputError(at, "params", kv, "key given twice");
+        r.params.emplace_back(key, value);
+      }
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+std::vector<EventRecord> ReadEvents(const std::string& path) {
+  auto in = OpenIn(path);
+  return ParseEvents(in, path);
 }
 
 }  // namespace skytrack

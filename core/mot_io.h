@@ -1,5 +1,6 @@
 #pragma once
-// MOTChallenge text formats: gt/gt.txt, det/det.txt, tracker output, seqinfo.ini, metadata.csv.
+// MOTChallenge text formats: gt/gt.txt, det/det.txt, tracker output, seqinfo.ini, metadata.csv,
+// and the sequence's event truth events.csv.
 // Readers are strict: a malformed line throws InputError naming the file and the line.
 #include <iosfwd>
 #include <string>
@@ -58,6 +59,20 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path);
 void WriteMetadata(const std::string& path, const std::vector<FrameMetadata>& rows);
 // The header line of metadata.csv, without newline.
 std::string MetadataHeader();
+
+// events.csv (docs/sequence.md "events.csv"): the header row EventsHeader(), then one row per
+// event: kind,first_frame,last_frame,entities,params with `entities` the gt ids joined by ';'
+// (empty: all) and `params` key=value pairs joined by ';' (empty: none). Keys are lowercase
+// letters, digits and '_'; values are non-empty and hold no ',', ';', '=' or white space.
+// The writer emits the rows in the given order (sort them with EventRecordLess first) and checks
+// the rows (a violation is a programming error: std::invalid_argument). The reader is strict
+// like the others: header, column count, kind name, frames >= 1 with first <= last, ids >= 1
+// increasing, params well-formed and each key once; every row must end with a newline.
+std::string EventsHeader();
+void WriteEvents(const std::string& path, const std::vector<EventRecord>& rows);
+void WriteEvents(std::ostream& out, const std::vector<EventRecord>& rows);
+std::vector<EventRecord> ReadEvents(const std::string& path);
+std::vector<EventRecord> ParseEvents(std::istream& in, const std::string& name);
 
 // Formats a double with the shortest representation that parses back to the same value.
 std::string FormatNumber(double v);

@@ -3,6 +3,7 @@
 // Boxes are in pixels, top-left corner x,y plus width and height (MOTChallenge convention).
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace skytrack {
@@ -80,5 +81,27 @@ struct SequenceInfo {
   std::string image_dir = "img1";
   std::string image_ext = ".jpg";
 };
+
+// What kind of thing happens in an event (SEQ/events.csv, docs/sequence.md "events.csv"). The
+// first four are scripted in the scenario (its `events:`), the rest are found from the truth.
+enum class EventKind {
+  kDetectionGap, kIllumination, kMotionBlur, kSensorNoise,
+  kZoom, kGimbalSlew, kOcclusion, kOutOfView, kOverlap, kStop, kPlatformTurn,
+};
+// The file's names: "detection_gap", ..., "platform_turn". FromString returns false (and leaves
+// *out alone) for an unknown name.
+const char* ToString(EventKind kind);
+bool FromString(const std::string& name, EventKind* out);
+
+// One event instance (a row of events.csv): frames first_frame..last_frame inclusive.
+struct EventRecord {
+  EventKind kind = EventKind::kDetectionGap;
+  int first_frame = 1;
+  int last_frame = 1;
+  std::vector<int> entities;  // gt ids, ascending, each once; empty: all entities
+  std::vector<std::pair<std::string, std::string>> params;  // key=value, in the writer's order
+};
+// The file's row order: first_frame, then kind name, entities (as numbers), last_frame, params.
+bool EventRecordLess(const EventRecord& a, const EventRecord& b);
 
 }  // namespace skytrack

@@ -1,1 +1,2 @@
-skytrack_add_test(test_core SOURCES mot_io_test.cc yaml_test.cc file_io_test.cc LIBS skytrack_core)
+skytrack_add_test(test_core SOURCES mot_io_test.cc events_io_test.cc yaml_test.cc file_io_test.cc
+  LIBS skytrack_core)
