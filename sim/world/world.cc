@@ -155,7 +155,7 @@ WorldModel::WorldModel(const scenario::Scenario& sc, const WorldOptions& options
       X.setOrigin(btVector3(btScalar(e), btScalar(n), btScalar(ground)));
       b.shapes.push_back(std::move(trunk));
       b.shapes.push_back(std::move(crown));
-      b.Add(std::move(compound), X, kOccluderGroup, kAllGroups, -1, false);
+      b.Add(std::move(compound), X, kOccluderGroup, kAllGroups, int(occluders_.size()), false);
     } else {
       double lowest = ground;
       for (int sx = -1; sx <= 1; sx += 2)
@@ -170,7 +170,7 @@ WorldModel::WorldModel(const scenario::Scenario& sc, const WorldOptions& options
                                                         btScalar(0.5 * spec.size_m[1]),
                                                         btScalar(0.5 * om.height_m)));
       X.setOrigin(btVector3(btScalar(e), btScalar(n), btScalar(lowest + 0.5 * om.height_m)));
-      b.Add(std::move(box), X, kOccluderGroup, kAllGroups, -1, false);
+      b.Add(std::move(box), X, kOccluderGroup, kAllGroups, int(occluders_.size()), false);
     }
     occluders_.push_back(om);
   }
@@ -279,6 +279,59 @@ bool WorldModel::RayCast(const Eigen::Vector3d& from_W, const Eigen::Vector3d& d
   if (!cb.hasHit()) return false;
   if (hit_W) *hit_W = {cb.m_hitPointWorld.x(), cb.m_hitPointWorld.y(), cb.m_hitPointWorld.z()};
   return true;
+}
+
+namespace {
+
+// Closest hit along a ray, skipping inactive entities and one given entity.
+struct SightLineCallback final : btCollisionWorld::ClosestRayResultCallback {
+  SightLineCallback(const btVector3& from, const btVector3& to) : ClosestRayResultCallback(from, to) {}
+  const std::vector<EntityState>* states = nullptr;
+  int skip = -1;
+  bool needsCollision(btBroadphaseProxy* proxy) const override {
+    if (proxy->m_collisionFilterGroup & kEntityGroup) {
+      const auto* obj = static_cast<const btCollisionObject*>(proxy->m_clientObject);
+      const int k = obj->getUserIndex();
+      if (k == skip || k < 0 || size_t(k) >= states->size() || !(*states)[size_t(k)].active)
+        return false;
+    }
+    return ClosestRayResultCallback::needsCollision(proxy);
+  }
+};
+
+}  // namespace
+
+std::vector<std::optional<RayHit>> WorldModel::FirstHits(const WorldState& state,
+                                                         const Eigen::Vector3d& from_W,
+                                                         const std::vector<Eigen::Vector3d>& to_W,
+                                                         int skip_entity) const {
+  for (size_t k = 0; k < entities_.size(); ++k)
+    SetEntityPose(int(k), state.entities[k].p_W, state.entities[k].yaw_rad);
+  std::vector<std::optional<RayHit>> out;
+  out.reserve(to_W.size());
+  const btVector3 from = Bt(from_W);
+  for (const Eigen::Vector3d& p : to_W) {
+    const btVector3 to = Bt(p);
+    SightLineCallback cb(from, to);
+    cb.states = &state.entities;
+    cb.skip = skip_entity;
+    cb.m_collisionFilterGroup = kAllGroups;
+    cb.m_collisionFilterMask = kTerrainGroup | kOccluderGroup | kEntityGroup;
+    bullet_->world.rayTest(from, to, cb);
+    if (!cb.hasHit()) {
+      out.emplace_back();
+      continue;
+    }
+    RayHit hit;
+    const int group = cb.m_collisionObject->getBroadphaseHandle()->m_collisionFilterGroup;
+    hit.kind = (group & kEntityGroup)     ? RayHit::Kind::kEntity
+               : (group & kOccluderGroup) ? RayHit::Kind::kOccluder
+                                          : RayHit::Kind::kTerrain;
+    hit.index = hit.kind == RayHit::Kind::kTerrain ? -1 : cb.m_collisionObject->getUserIndex();
+    hit.distance_m = double(cb.m_closestHitFraction) * (p - from_W).norm();
+    out.push_back(hit);
+  }
+  return out;
 }
 
 void WorldModel::SetEntityPose(int index, const Eigen::Vector3d& p_W, double yaw_rad) const {

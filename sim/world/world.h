@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -114,6 +115,14 @@ struct WorldState {
   int64_t holds = 0;                       // moves refused (entity held for a step)
 };
 
+// What a sight line meets first (WorldModel::FirstHits).
+struct RayHit {
+  enum class Kind { kTerrain, kOccluder, kEntity };
+  Kind kind = Kind::kTerrain;
+  int index = -1;                          // occluder index (occluders()) or entity index
+  double distance_m = 0;                   // from the ray's start
+};
+
 class WorldModel final {
  public:
   // Builds terrain, occluders and entity bodies. Throws std::invalid_argument on a scenario the
@@ -138,6 +147,15 @@ class WorldModel final {
   // uses the terrain alone (a DEM intersection, as an aircraft would compute it).
   bool RayCast(const Eigen::Vector3d& from_W, const Eigen::Vector3d& dir_W, double max_m,
                Eigen::Vector3d* hit_W, bool with_occluders = true) const;
+  // For each end point in to_W: the first collision shape the segment from_W -> to_W meets
+  // (terrain, an occluder, or an entity active in `state` other than skip_entity), or nullopt
+  // when it meets none. The entity bodies are placed at their `state` poses first. This is how
+  // the truth says *what* hides an entity (sim/pipeline/occlusion.h): the same shapes the world
+  // collides with, not the drawn meshes.
+  std::vector<std::optional<RayHit>> FirstHits(const WorldState& state,
+                                               const Eigen::Vector3d& from_W,
+                                               const std::vector<Eigen::Vector3d>& to_W,
+                                               int skip_entity = -1) const;
   // Deepest penetration (m, >= 0) of entity `index` at its state pose into occluders and the
   // other active entities of `state` (used by Step and by tests).
   double Penetration_m(const WorldState& state, int index) const;

@@ -243,6 +243,52 @@ TEST(WorldTest, HeadingAndGaitFollowMotion) {
   EXPECT_LT(e.gait_phase_rad, 2 * M_PI);
 }
 
+// Sight lines name what they meet first: an occluder by index, an active entity by index, the
+// terrain; inactive entities and the skipped one are not there.
+TEST(WorldTest, FirstHitsNamesTheOccluderOrEntityASightLineMeetsFirst) {
+  Scenario s = Base();
+  scenario::OccluderSpec tree;
+  tree.id = "tree";
+  tree.kind = scenario::OccluderKind::kTree;
+  tree.position_m = {-30, 30};
+  s.occluders.push_back(tree);
+  scenario::OccluderSpec wall;
+  wall.id = "wall";
+  wall.kind = scenario::OccluderKind::kWall;
+  wall.position_m = {10, 0};
+  wall.size_m = {0.4, 6, 3};
+  s.occluders.push_back(wall);
+  s.entities.push_back(Entity("a", EntityKind::kWalker, {Wp(0, 0)}));
+  s.entities.push_back(Entity("b", EntityKind::kWalker, {Wp(0, 10)}));
+  EntitySpec late = Entity("late", EntityKind::kWalker, {Wp(5, 10)});
+  late.start_s = 100;  // not there yet
+  s.entities.push_back(late);
+  const WorldModel m(s);
+  const WorldState st = InitialState(m);
+  ASSERT_FALSE(st.entities[2].active);
+  const Eigen::Vector3d camera(20, 0, 1);
+  const auto hits = m.FirstHits(st, camera,
+                                {{0, 0, 1},       // behind the wall: the wall (index 1)
+                                 {0, 10, 1},      // b, seen past the wall's end
+                                 {-10, 20, 1},    // past b's side, through the late walker's place
+                                 {0, -20, -5}},   // below the ground
+                                0);
+  ASSERT_EQ(hits.size(), 4u);
+  ASSERT_TRUE(hits[0]);
+  EXPECT_EQ(hits[0]->kind, RayHit::Kind::kOccluder);
+  EXPECT_EQ(hits[0]->index, 1);
+  EXPECT_NEAR(hits[0]->distance_m, 9.8, 0.05);
+  ASSERT_TRUE(hits[1]);
+  EXPECT_EQ(hits[1]->kind, RayHit::Kind::kEntity);
+  EXPECT_EQ(hits[1]->index, 1);
+  EXPECT_FALSE(hits[2]) << "the inactive walker is not in the way";
+  ASSERT_TRUE(hits[3]);
+  EXPECT_EQ(hits[3]->kind, RayHit::Kind::kTerrain);
+  // Skipping b leaves the sight line to b's middle free.
+  const auto past = m.FirstHits(st, camera, {{0, 10, 1}}, 1);
+  EXPECT_FALSE(past[0]);
+}
+
 TEST(WorldTest, UnknownLeaderIsRejected) {
   Scenario s = Base();
   EntitySpec f;
