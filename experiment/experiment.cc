@@ -164,7 +164,7 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   manifest["configurations"] = trackers;
   std::vector<std::string> files = {"sequence/seqinfo.ini", "sequence/gt/gt.txt",
                                     "sequence/det/det.txt", "sequence/metadata.csv",
-                                    "sequence/scenario.resolved.yaml"};
+                                    "sequence/events.csv", "sequence/scenario.resolved.yaml"};
   for (const std::string& name : trackers) files.push_back("tracks/" + name + ".txt");
   for (const char* f : {"scores.json", "timings.json", "scenario.resolved.yaml"}) files.push_back(f);
   manifest["files"] = files;

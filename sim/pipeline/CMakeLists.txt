@@ -1,5 +1,6 @@
 # sim/pipeline: the assembled simulator (skytrack_sim): scene building, truth, detector model,
-# image effects, the frame loop and the sequence-directory writer.
+# image effects, occlusion causes, the event finder, the frame loop and the sequence-directory
+# writer.
 # Depends on every other sim/ library, geometry, scenario, core and OpenCV.
 add_library(skytrack_sim
   random.cc
@@ -7,6 +8,8 @@ add_library(skytrack_sim
   detector.cc
   effects.cc
   scene.cc
+  occlusion.cc
+  events.cc
   simulator.cc
 )
 target_include_directories(skytrack_sim PUBLIC ${SKYTRACK_ROOT})

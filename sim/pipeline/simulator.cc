@@ -27,6 +27,8 @@
 #include "sim/flight/flight.h"
 #include "sim/pipeline/detector.h"
 #include "sim/pipeline/effects.h"
+#include "sim/pipeline/events.h"
+#include "sim/pipeline/occlusion.h"
 #include "sim/pipeline/random.h"
 #include "sim/pipeline/scene.h"
 
@@ -233,6 +235,38 @@ struct Simulator::Impl {
     return ws.entities[size_t(i)].p_W + Eigen::Vector3d(0, 0, centre_height_m[size_t(i)]);
   }
 
+  // Every entity's state for the event truth: the silhouettes of the active entities that do
+  // not show (fully hidden or out of view; an out-of-view one costs no drawing, the renderer
+  // skips an entity whose mesh bounds miss the image), and what hides those partly or wholly
+  // hidden (occlusion.h).
+  void FillEventState(const render::RenderScene& scene, const geometry::PinholeCamera& camera,
+                      const std::vector<EntityTruth>& truth, SimFrame* f) const {
+    f->entities.assign(sc.entities.size(), EntityFrameState{});
+    std::vector<uint32_t> unseen;
+    for (size_t i = 0; i < sc.entities.size(); ++i) {
+      EntityFrameState& e = f->entities[i];
+      e.active = ws.entities[i].active;
+      e.east_m = ws.entities[i].p_W.x();
+      e.north_m = ws.entities[i].p_W.y();
+      if (e.active) unseen.push_back(uint32_t(i + 1));
+    }
+    for (const EntityTruth& t : truth) {
+      EntityFrameState& e = f->entities[size_t(t.id - 1)];
+      e.silhouette_px = t.silhouette_px;
+      e.visible_px = t.visible_px;
+      e.visibility = t.visibility;
+      unseen.erase(std::remove(unseen.begin(), unseen.end(), uint32_t(t.id)), unseen.end());
+    }
+    if (!unseen.empty())
+      for (const auto& px : renderer->RenderSilhouettes(scene, unseen))
+        f->entities[px.entity_id - 1].silhouette_px = px.pixel_count;
+    for (size_t i = 0; i < f->entities.size(); ++i) {
+      EntityFrameState& e = f->entities[i];
+      if (e.active && e.visible_px < e.silhouette_px)
+        e.occluded_by = FindOcclusionCauses(*world, ws, camera, int(i));
+    }
+  }
+
   SimFrame Next() {
     if (done >= sc.frame_count) throw std::logic_error("Simulator::Next: past the last frame");
     const int k = done + 1;
@@ -266,6 +300,12 @@ struct Simulator::Impl {
     f.frame = k;
     f.t_s = t;
     f.truth = CombineTruth(visible, silhouettes, truth_info);
+    FillEventState(scene, camera, f.truth, &f);
+    f.sensor.hfov_deg = view.metadata.sensor_hfov_deg;
+    f.sensor.gimbal_pan_deg = flight_state.gimbal.angles.azimuth_deg;
+    f.sensor.gimbal_tilt_deg = flight_state.gimbal.angles.elevation_deg;
+    f.sensor.gimbal_roll_deg = flight_state.gimbal.angles.roll_deg;
+    f.sensor.platform_heading_deg = flight_state.platform.heading_deg;
     f.gt = GroundTruthRows(k, f.truth);
     f.detections = detector->Detect(k, f.truth, sc.image.width_px, sc.image.height_px, det_rng);
     f.metadata = view.metadata;
@@ -308,7 +348,8 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
   // seqinfo.ini is an incomplete sequence (docs/outputs.md), so an interrupted or failed
   // run never leaves new files beside old ones that look like one sequence.
   for (const fs::path& p : {out / "seqinfo.ini", out / "gt" / "gt.txt", out / "det" / "det.txt",
-                            out / "metadata.csv", out / "scenario.resolved.yaml"})
+                            out / "metadata.csv", out / "events.csv",
+                            out / "scenario.resolved.yaml"})
     RemoveFileIfPresent(p.string());
   if (fs::is_directory(img, ec))
     for (const auto& entry : fs::directory_iterator(img)) {
@@ -328,8 +369,10 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
   std::vector<FrameMetadata> md;
   std::unique_ptr<JpegWriter> writer;
   if (options.write_images) writer = std::make_unique<JpegWriter>(options.jpeg_quality, 3);
+  EventFinder events(sc);
   for (int k = 1; k <= sc.frame_count; ++k) {
     SimFrame f = sim.Next();
+    events.Add(f);
     gt.insert(gt.end(), f.gt.begin(), f.gt.end());
     det.insert(det.end(), f.detections.begin(), f.detections.end());
     md.push_back(f.metadata);
@@ -357,6 +400,7 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
   WriteGroundTruth((out / "gt" / "gt.txt").string(), gt);
   WriteDetections((out / "det" / "det.txt").string(), det);
   WriteMetadata((out / "metadata.csv").string(), md);
+  WriteEvents((out / "events.csv").string(), events.Finish());
   WriteFileAtomically((out / "scenario.resolved.yaml").string(), scenario::EmitScenario(sc));
   WriteSequenceInfo((out / "seqinfo.ini").string(), info);
 

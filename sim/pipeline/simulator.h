@@ -56,6 +56,10 @@ struct SimFrame {
   FrameMetadata metadata;
   cv::Mat rgb;                           // CV_8UC3 RGB after image effects; empty without images
   std::vector<uint32_t> ids;             // id buffer, top row first
+  // For the event truth (sim/pipeline/events.h): every entity, shown or not (index = gt id - 1),
+  // and the sensor without jitter.
+  std::vector<EntityFrameState> entities;
+  SensorState sensor;
 };
 
 class Simulator final {
@@ -97,7 +101,7 @@ struct SimulateSummary {
 
 // Simulates the scenario (with overrides) into `out_dir` (created if needed):
 //   seqinfo.ini, img1/000001.jpg... (unless !write_images), gt/gt.txt, det/det.txt,
-//   metadata.csv, scenario.resolved.yaml.
+//   metadata.csv, events.csv (sim/pipeline/events.h), scenario.resolved.yaml.
 // The files of an earlier sequence there (seqinfo.ini first) and its frame images in img1/ are
 // removed before simulating; every file is written whole (core/file_io.h) and seqinfo.ini last,
 // so a directory with seqinfo.ini holds one complete sequence (docs/outputs.md). A path of

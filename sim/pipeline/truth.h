@@ -39,6 +39,38 @@ struct TruthEntityInfo {
   int class_id = 1;
 };
 
+// What hides part or all of an entity in one frame: one blocker and the share of the blocked
+// sight lines it stops (sim/pipeline/occlusion.h).
+struct OcclusionCause {
+  enum class By { kTerrain, kOccluder, kEntity };
+  By by = By::kOccluder;
+  int index = -1;             // kOccluder: index in Scenario::occluders; kEntity: entity index
+                              // (gt id - 1); kTerrain: -1
+  double share = 0;           // its blocked sight lines / all blocked sight lines, in (0, 1]
+};
+
+// What the simulator knows of one entity in one frame, whether it shows or not (the event
+// truth, sim/pipeline/events.h, is found from these).
+struct EntityFrameState {
+  bool active = false;        // exists now (start_s..end_s, leader active)
+  double east_m = 0, north_m = 0;  // ground point, ENU
+  int64_t silhouette_px = 0;  // unoccluded silhouette pixels in the image; 0: out of view
+  int64_t visible_px = 0;
+  double visibility = 0;      // as in gt (0 when it does not show)
+  // Filled when some of its in-image silhouette is hidden (visible_px < silhouette_px); empty
+  // when no sight line to its body is blocked (the drawn mesh is hidden where the collision
+  // shapes do not reach), largest share first.
+  std::vector<OcclusionCause> occluded_by;
+};
+
+// The sensor in one frame without the jitter: the zoom, the gimbal's servo angles (MISB
+// relative angles, geometry/attitude.h) and the aircraft's heading (clockwise from north).
+struct SensorState {
+  double hfov_deg = 0;
+  double gimbal_pan_deg = 0, gimbal_tilt_deg = 0, gimbal_roll_deg = 0;
+  double platform_heading_deg = 0;
+};
+
 // Combines visible regions (by id) and silhouettes (by id) into truth rows, in id order, for
 // every entity with at least one visible pixel. A silhouette smaller than the visible region
 // (cannot happen with one projection, but guards rounding) counts as the visible region.

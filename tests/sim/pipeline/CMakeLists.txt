@@ -2,3 +2,4 @@ skytrack_add_test(test_sim_pipeline_units SOURCES detector_test.cc LIBS skytrack
 skytrack_add_test(test_sim_pipeline SOURCES simulator_test.cc LIBS skytrack_sim)
 add_dependencies(test_sim_pipeline skytrack)
 skytrack_add_test(test_sim_scenarios SOURCES scenarios_test.cc LIBS skytrack_sim)
+skytrack_add_test(test_sim_pipeline_events SOURCES events_test.cc LIBS skytrack_sim)

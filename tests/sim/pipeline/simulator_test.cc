@@ -148,7 +148,7 @@ TEST(SimulatorTest, SameSeedGivesByteIdenticalFilesOtherSeedOtherDetections) {
   other.seed = 77;
   SimulateToDirectory(sn, other, c.string());
   std::vector<std::string> files = {"seqinfo.ini", "gt/gt.txt", "det/det.txt", "metadata.csv",
-                                    "scenario.resolved.yaml"};
+                                    "events.csv", "scenario.resolved.yaml"};
   for (int k = 1; k <= 6; ++k) {
     char name[32];
     std::snprintf(name, sizeof name, "img1/%06d.jpg", k);
@@ -188,6 +188,7 @@ TEST(SimulatorTest, NoImagesKeepsTruthAndDetections) {
   EXPECT_EQ(ReadFile(a / "gt/gt.txt"), ReadFile(b / "gt/gt.txt"));
   EXPECT_EQ(ReadFile(a / "det/det.txt"), ReadFile(b / "det/det.txt"));
   EXPECT_EQ(ReadFile(a / "metadata.csv"), ReadFile(b / "metadata.csv"));
+  EXPECT_EQ(ReadFile(a / "events.csv"), ReadFile(b / "events.csv"));
   EXPECT_FALSE(fs::exists(b / "img1" / "000009.jpg")) << "stale frames removed";
   EXPECT_FALSE(fs::exists(b / "img1" / "000001.jpg"));
 }
@@ -340,6 +341,7 @@ TEST(SimulateCommandTest, EndToEndLowResolution) {
   EXPECT_FALSE(fs::exists(seq / "img1" / "000005.jpg"));
   EXPECT_EQ(ReadMetadata((seq / "metadata.csv").string()).size(), 4u);
   EXPECT_FALSE(ReadGroundTruth((seq / "gt/gt.txt").string()).empty());
+  EXPECT_NO_THROW(ReadEvents((seq / "events.csv").string()));
   // The resolved scenario records the overrides and loads again.
   const scenario::Scenario resolved = scenario::LoadScenario((seq / "scenario.resolved.yaml").string());
   EXPECT_EQ(resolved.frame_count, 4);
@@ -406,6 +408,7 @@ TEST(SimulateToDirectoryTest, AFailedRewriteLeavesNoSeqinfoBesideOldFiles) {
   EXPECT_THROW(SimulateToDirectory(Small(), o, dir.string()), InputError);
   EXPECT_FALSE(fs::exists(dir / "seqinfo.ini"));
   EXPECT_FALSE(fs::exists(dir / "gt" / "gt.txt"));
+  EXPECT_FALSE(fs::exists(dir / "events.csv"));
 }
 
 TEST(SimulateCommandTest, BadOptionsAndPathsAreExitTwoWithReadableMessages) {
@@ -463,6 +466,7 @@ TEST(SimulateCommandTest, AKilledSimulationNeverLeavesACutFileOrAMixedSequence) 
       const auto gt = ReadGroundTruth((seq / "gt" / "gt.txt").string());
       for (const auto& g : gt) EXPECT_LE(g.frame, n);
       EXPECT_NO_THROW(ReadDetections((seq / "det" / "det.txt").string()));
+      for (const auto& e : ReadEvents((seq / "events.csv").string())) EXPECT_LE(e.last_frame, n);
     }
     // Whatever text file is there is whole (it would fail to parse if cut inside a row).
     if (fs::exists(seq / "gt" / "gt.txt")) {
@@ -473,6 +477,9 @@ TEST(SimulateCommandTest, AKilledSimulationNeverLeavesACutFileOrAMixedSequence) 
     }
     if (fs::exists(seq / "metadata.csv")) {
       EXPECT_NO_THROW(ReadMetadata((seq / "metadata.csv").string()));
+    }
+    if (fs::exists(seq / "events.csv")) {
+      EXPECT_NO_THROW(ReadEvents((seq / "events.csv").string()));
     }
     if (fs::is_directory(seq / "img1"))
       for (const auto& e : fs::directory_iterator(seq / "img1")) {
