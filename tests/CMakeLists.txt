@@ -19,6 +19,7 @@ function(skytrack_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main skytrack_warnings)
+  target_include_directories(${name} PRIVATE ${SKYTRACK_ROOT})  # tests/common/*.h
   target_compile_definitions(${name} PRIVATE
     SKYTRACK_SOURCE_DIR="${SKYTRACK_ROOT}"
     SKYTRACK_SCENES_DIR="${SKYTRACK_SCENES_DIR}"

@@ -12,33 +12,15 @@
 #include <string>
 #include <vector>
 
+#include "tests/common/command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-Result RunSkytrack(const std::string& args, const fs::path& dir, const std::string& prefix = "") {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = prefix + "'" + SKYTRACK_BINARY + "' " + args + " >'" +
-                          out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
-}
+using Result = skytrack::testing::CommandResult;
+using skytrack::testing::RunSkytrack;
+using skytrack::testing::Slurp;
 
 class ValidateCommand : public ::testing::Test {
  protected:

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/mot_io.h"
+#include "tests/common/command.h"
 #include "test_sequence_util.h"
 
 namespace skytrack::tracker {
@@ -21,24 +22,10 @@ using testing::WriteSequence;
 using testing::WriteText;
 namespace fs = std::filesystem;
 
-struct Result {
-  int rc = -1;
-  std::string out, err;
-};
+using Result = skytrack::testing::CommandResult;
 
 Result RunSkytrack(const std::string& args, const fs::path& scratch) {
-  const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
-  const std::string cmd = std::string(SKYTRACK_BINARY) + " " + args + " >" + out.string() +
-                          " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::stringstream so, se;
-  so << std::ifstream(out).rdbuf();
-  se << std::ifstream(err).rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  return r;
+  return skytrack::testing::RunSkytrack(args, scratch);
 }
 
 fs::path TwoTargetSequence(const fs::path& dir) {
@@ -54,7 +41,7 @@ TEST(TrackCommand, WritesTracksToTheDefaultFileAndCountersToStderr) {
   const fs::path root = FreshDir();
   const fs::path seq = TwoTargetSequence(root);
   const Result r = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf", root);
-  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   const fs::path out = seq / "tracks" / "greedy-ekf.txt";
   ASSERT_TRUE(fs::exists(out)) << r.err;
   const auto rows = ReadTracks(out.string());
@@ -71,13 +58,13 @@ TEST(TrackCommand, OutDashWritesToStdoutAndOutFileIsHonoured) {
   const fs::path root = FreshDir();
   const fs::path seq = TwoTargetSequence(root);
   const Result r = RunSkytrack("track " + seq.string() + " --tracker mht-ekf-ssd --out -", root);
-  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream in(r.out);
   EXPECT_GE(ParseTracks(in, "stdout").size(), 50u);
   EXPECT_NE(r.err.find("ssd_no_chip"), std::string::npos) << r.err;  // comparator counters
   const fs::path file = root / "sub" / "t.txt";
   const Result r2 = RunSkytrack("track " + seq.string() + " --tracker mht-ekf --out " + file.string(), root);
-  ASSERT_EQ(r2.rc, 0) << r2.err;
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
   EXPECT_GE(ReadTracks(file.string()).size(), 50u);
 }
 
@@ -85,7 +72,7 @@ TEST(TrackCommand, GeoEkfWithoutMetadataWarnsOnceAndFallsBack) {
   const fs::path root = FreshDir();
   const fs::path seq = TwoTargetSequence(root);
   const Result r = RunSkytrack("track " + seq.string() + " --tracker mht-geoekf-ssd --out -", root);
-  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string warning = "warning: mht-geoekf-ssd";
   const size_t at = r.err.find(warning);
   ASSERT_NE(at, std::string::npos) << r.err;
@@ -97,17 +84,17 @@ TEST(TrackCommand, BadInputExitsTwoWithAMessage) {
   const fs::path root = FreshDir();
   const fs::path seq = TwoTargetSequence(root);
   const Result unknown = RunSkytrack("track " + seq.string() + " --tracker mht-fancy", root);
-  EXPECT_EQ(unknown.rc, 2);
+  EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.err.find("mht-fancy"), std::string::npos) << unknown.err;
   EXPECT_NE(unknown.err.find("greedy-ekf, mht-ekf, mht-ekf-ssd, mht-geoekf-ssd"),
             std::string::npos)
       << unknown.err;
   fs::remove(seq / "det" / "det.txt");
   const Result missing = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf", root);
-  EXPECT_EQ(missing.rc, 2);
+  EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("det.txt"), std::string::npos) << missing.err;
   const Result no_tracker = RunSkytrack("track " + seq.string(), root);
-  EXPECT_EQ(no_tracker.rc, 2);
+  EXPECT_EQ(no_tracker.exit_code, 2);
 }
 
 
@@ -116,7 +103,7 @@ TEST(TrackCommand, AFailedWriteOfTheTracksIsAnErrorNamingTheFile) {
   const fs::path root = FreshDir();
   const fs::path seq = TwoTargetSequence(root);
   const Result file = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf --out /dev/full", root);
-  EXPECT_EQ(file.rc, 2);
+  EXPECT_EQ(file.exit_code, 2);
   EXPECT_NE(file.err.find("/dev/full: error: cannot write: No space left on device"), std::string::npos)
       << file.err;
   // Standard output on a full device: the rows are lost, so it is a failure too.
@@ -136,7 +123,7 @@ TEST(TrackCommand, AnImpossibleSeqLengthIsExitTwoNamingFileKeyValueAndRule) {
   WriteText(seq / "seqinfo.ini",
             "[Sequence]\nname=t\nframeRate=30\nseqLength=2000000000\nimWidth=640\nimHeight=480\n");
   const Result r = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf", root);
-  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find((seq / "seqinfo.ini").string() +
                        ":4: error: seqLength: 2000000000: must be an integer in [0, 1000000]"),
             std::string::npos)
@@ -148,7 +135,7 @@ TEST(TrackCommand, FoldersAndFilesInTheWrongPlaceAreExitTwo) {
   const fs::path seq = TwoTargetSequence(root);
   WriteText(seq / "img1", "not a folder\n");
   const Result img = RunSkytrack("track " + seq.string() + " --tracker mht-ekf-ssd", root);
-  EXPECT_EQ(img.rc, 2);
+  EXPECT_EQ(img.exit_code, 2);
   EXPECT_NE(img.err.find((seq / "img1").string() + ": error: imDir of seqinfo.ini names a file"),
             std::string::npos)
       << img.err;
@@ -156,7 +143,7 @@ TEST(TrackCommand, FoldersAndFilesInTheWrongPlaceAreExitTwo) {
   fs::remove(seq / "det" / "det.txt");
   fs::create_directories(seq / "det" / "det.txt");
   const Result det = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf", root);
-  EXPECT_EQ(det.rc, 2);
+  EXPECT_EQ(det.exit_code, 2);
   EXPECT_NE(det.err.find("det.txt: error: cannot read: is a directory"), std::string::npos) << det.err;
 }
 
@@ -176,7 +163,7 @@ TEST(TrackCommand, ACutFrameImageIsAWarningAndACounter) {
   }
   fs::resize_file(seq / "img1" / "000007.jpg", fs::file_size(seq / "img1" / "000007.jpg") / 3);
   const Result r = RunSkytrack("track " + seq.string() + " --tracker mht-ekf-ssd --out -", root);
-  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: " + (seq / "img1" / "000007.jpg").string() +
                        ": JPEG has no end marker"),
             std::string::npos)
@@ -190,30 +177,30 @@ TEST(TrackCommand, ATrackerFileSetsWhatSetWouldAndSetOverridesIt) {
   WriteText(root / "opts.yaml", "mht:\n  n_scan: 5\nfuser:\n  visual_weight: 0.3\n");
   const Result file = RunSkytrack("track " + seq.string() + " --tracker mht-ekf-ssd --tracker-file " +
                                       (root / "opts.yaml").string() + " --out -", root);
-  ASSERT_EQ(file.rc, 0) << file.err;
+  ASSERT_EQ(file.exit_code, 0) << file.err;
   const Result set = RunSkytrack("track " + seq.string() +
                                      " --tracker mht-ekf-ssd --set mht.n_scan=5 --set fuser.visual_weight=0.3 --out -",
                                  root);
-  ASSERT_EQ(set.rc, 0) << set.err;
+  ASSERT_EQ(set.exit_code, 0) << set.err;
   EXPECT_FALSE(file.out.empty());
   EXPECT_EQ(file.out, set.out);
   // greedy.min_hits=31 in the file (nothing confirmed in 30 frames), overridden by --set.
   WriteText(root / "greedy.yaml", "greedy:\n  min_hits: 31\n");
   const Result none = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf --tracker-file " +
                                       (root / "greedy.yaml").string() + " --out -", root);
-  ASSERT_EQ(none.rc, 0) << none.err;
+  ASSERT_EQ(none.exit_code, 0) << none.err;
   EXPECT_TRUE(none.out.empty());
   const Result back = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf --tracker-file " +
                                       (root / "greedy.yaml").string() + " --set greedy.min_hits=3 --out -",
                                   root);
-  ASSERT_EQ(back.rc, 0) << back.err;
+  ASSERT_EQ(back.exit_code, 0) << back.err;
   EXPECT_FALSE(back.out.empty());
   // A bad value is exit 2 at its place in the file, and nothing is written.
   WriteText(root / "bad.yaml", "# options\nmht:\n  n_scan: 99\n");
   const Result bad = RunSkytrack("track " + seq.string() + " --tracker mht-ekf --tracker-file " +
                                      (root / "bad.yaml").string() + " --out " + (root / "never.txt").string(),
                                  root);
-  EXPECT_EQ(bad.rc, 2);
+  EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find((root / "bad.yaml").string() + ":3:11: error: mht.n_scan: 99: must be in [0, 15]"),
             std::string::npos)
       << bad.err;
@@ -221,7 +208,7 @@ TEST(TrackCommand, ATrackerFileSetsWhatSetWouldAndSetOverridesIt) {
   WriteText(root / "comma.yaml", ",\n");
   const Result comma = RunSkytrack("track " + seq.string() + " --tracker mht-ekf --tracker-file " +
                                        (root / "comma.yaml").string() + " --out -", root);
-  EXPECT_EQ(comma.rc, 2);
+  EXPECT_EQ(comma.exit_code, 2);
   EXPECT_NE(comma.err.find((root / "comma.yaml").string() + ":1:1: error: invalid YAML"), std::string::npos)
       << comma.err;
 }
@@ -232,12 +219,12 @@ TEST(TrackCommand, SetOptionsChangeTheTrackerAndBadOnesExitTwo) {
   // A track needs more detections than the 30 frames hold: nothing is output.
   const Result none = RunSkytrack("track " + seq.string() +
                                       " --tracker greedy-ekf --set greedy.min_hits=31 --out -", root);
-  ASSERT_EQ(none.rc, 0) << none.err;
+  ASSERT_EQ(none.exit_code, 0) << none.err;
   EXPECT_TRUE(none.out.empty()) << none.out;
   const Result two = RunSkytrack("track " + seq.string() +
                                      " --tracker mht-ekf-ssd --set mht.n_scan=5 --set fuser.visual_weight=0.3 --out -",
                                  root);
-  ASSERT_EQ(two.rc, 0) << two.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
   std::istringstream in(two.out);
   std::set<int> ids;
   for (const auto& t : ParseTracks(in, "stdout")) ids.insert(t.id);
@@ -257,7 +244,7 @@ TEST(TrackCommand, SetOptionsChangeTheTrackerAndBadOnesExitTwo) {
   for (const auto& b : bad) {
     const Result r = RunSkytrack("track " + seq.string() + " " + b.args + " --out " +
                                      (root / "never.txt").string(), root);
-    EXPECT_EQ(r.rc, 2) << b.args;
+    EXPECT_EQ(r.exit_code, 2) << b.args;
     EXPECT_NE(r.err.find(b.message), std::string::npos) << b.args << "\n" << r.err;
     EXPECT_FALSE(fs::exists(root / "never.txt")) << b.args;
   }
@@ -268,11 +255,11 @@ TEST(TrackCommand, RunRefusesABadSetBeforeSimulating) {
   const std::string scenario = std::string(SKYTRACK_SCENARIOS_DIR) + "/three_walkers_field.yaml";
   const Result r = RunSkytrack("run " + scenario + " --trackers greedy-ekf,mht-ekf --set mht.n_scan=16 --out " +
                                    (root / "run").string(), root);
-  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--set: error: mht.n_scan: 16: must be in [0, 15]"), std::string::npos) << r.err;
   const Result unused = RunSkytrack("run " + scenario + " --trackers greedy-ekf --set mht.n_scan=2 --out " +
                                         (root / "run").string(), root);
-  EXPECT_EQ(unused.rc, 2);
+  EXPECT_EQ(unused.exit_code, 2);
   EXPECT_NE(unused.err.find("no configuration of this run has part mht"), std::string::npos) << unused.err;
   EXPECT_FALSE(fs::exists(root / "run" / "sequence"));
 }
@@ -282,7 +269,7 @@ TEST(TrackCommand, RunRefusesABadSetBeforeSimulating) {
 TEST(TrackCommand, TrackersListsEveryOptionAsDocumented) {
   const fs::path root = FreshDir();
   const Result r = RunSkytrack("trackers", root);
-  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* s : {"`mht-geoekf-ssd` | mht | geo-ekf | ssd", "`mht.n_scan` | integer | 3 | [0, 15]",
                         "`pixel-ekf.gate_probability` | number | 0.99 | [0.5, 0.999999]",
                         "`fuser.visual_weight` | number | 0.5 | [0, 1]"})
