@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "app/commands.h"
+#include "core/progress.h"
 #include "learn/reid_dataset.h"
 
 #ifndef SKYTRACK_SCENES_DIR
@@ -40,15 +41,13 @@ void AddDatasetCommand(CLI::App& app) {
   reid->add_option("--vehicle-fraction", o->vehicle_fraction, "share of cars and trucks")
       ->capture_default_str();
   reid->add_option("--assets", o->assets_dir, "folder of the meshes")->capture_default_str();
-  reid->callback([o] {
-    std::function<void(int, int)> progress;
-    if (ProgressWanted())
-      progress = [](int k, int n) {
-        std::fprintf(stderr, "\rdataset: sequence %d/%d", k, n);
-        if (k == n) std::fprintf(stderr, "\n");
-        std::fflush(stderr);
-      };
-    const learn::ReidDatasetSummary s = learn::GenerateReidDataset(*o, progress);
+  auto quiet = std::make_shared<bool>(false);
+  reid->add_flag("--quiet", *quiet, "No progress on stderr (default: a bar on a terminal, a line "
+                                    "per tenth otherwise)");
+  reid->callback([o, quiet] {
+    Progress bar("dataset", "sequences", ProgressStyleFor(*quiet));
+    const learn::ReidDatasetSummary s =
+        learn::GenerateReidDataset(*o, [&bar](int k, int n) { bar.Update(k, n); });
     std::cout << "wrote " << o->out_dir << ": " << s.train_identities << " train identities ("
               << s.train_chips << " chips), " << s.test_identities << " test identities ("
               << s.query_chips << " query, " << s.gallery_chips << " gallery chips), "

@@ -24,6 +24,7 @@ struct RunArgs {
   std::string out;
   int width = 0, height = 0, frames = 0;
   long long seed = -1;
+  bool quiet = false;
   TrackerSetupArgs setup;
 };
 
@@ -34,6 +35,7 @@ experiment::RunOptions ToOptions(const RunArgs& a) {
   if (a.height > 0) o.height_px = a.height;
   if (a.frames > 0) o.frames = a.frames;
   if (a.seed >= 0) o.seed = static_cast<uint64_t>(a.seed);
+  o.quiet = a.quiet;
   ToTrackerSetup(a.setup);  // checks --set and --models
   o.tracker_settings = a.setup.set;
   o.models_dir = a.setup.models;
@@ -107,6 +109,8 @@ void AddRunCommand(CLI::App& app) {
                                       "timings.json, scenario.resolved.yaml, and run.json last: "
                                       "a folder without it is incomplete; docs/outputs.md)")
       ->required();
+  run->add_flag("--quiet", args->quiet, "No progress on stderr (default: a bar on a terminal, a "
+                                       "line per tenth otherwise)");
   run->add_option("--width", args->width, "Override the image width (px)")->check(IntegerIn(16, 8192));
   run->add_option("--height", args->height, "Override the image height (px)")->check(IntegerIn(16, 8192));
   run->add_option("--frames", args->frames, "Simulate only the first N frames")

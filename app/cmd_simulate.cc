@@ -10,6 +10,7 @@
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/mot_io.h"
+#include "core/progress.h"
 #include "scenario/load.h"
 #include "sim/pipeline/simulator.h"
 
@@ -22,6 +23,7 @@ struct SimulateArgs {
   int64_t seed = -1;
   int frames = 0;
   bool no_images = false;
+  bool quiet = false;
   std::string renderer = "osmesa";
   int width_px = 0, height_px = 0;
 };
@@ -38,12 +40,8 @@ void RunSimulate(const SimulateArgs& a) {
   if (!backend)
     throw InputError({"--renderer", 0, 0}, "--renderer", a.renderer, "must be osmesa or egl");
   o.backend = *backend;
-  if (ProgressWanted())
-    o.progress = [](int k, int n) {
-      std::fprintf(stderr, "\rsimulate: frame %d/%d", k, n);
-      if (k == n) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    };
+  auto progress = std::make_shared<Progress>("simulate", "frames", ProgressStyleFor(a.quiet));
+  o.progress = [progress](int k, int n) { progress->Update(k, n); };
   const sim::pipeline::SimulateSummary s = sim::pipeline::SimulateToDirectory(sc, o, a.out_dir);
   std::cout << "wrote " << a.out_dir << ": " << s.frames << " frames, " << s.gt_rows
             << " gt rows, " << s.det_rows << " detections" << (a.no_images ? " (no images)" : "")
@@ -66,6 +64,8 @@ void AddSimulateCommand(CLI::App& app) {
       ->check(IntegerIn(0, std::numeric_limits<int64_t>::max()));
   cmd->add_option("--frames", args->frames, "number of frames (replaces frame_count)")
       ->check(IntegerIn(1, kMaxSequenceFrames));
+  cmd->add_flag("--quiet", args->quiet, "No progress on stderr (default: a bar on a terminal, "
+                                        "a line per tenth otherwise)");
   cmd->add_flag("--no-images", args->no_images,
                 "skip the colour pass and the JPEGs (truth, detections and metadata still written)");
   cmd->add_option("--renderer", args->renderer, "rendering backend: osmesa (default) or egl")

@@ -14,6 +14,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/progress.h"
 #include "learn/reid_dataset.h"
 #include "learn/reid_eval.h"
 #include "learn/train.h"
@@ -90,27 +91,30 @@ std::string TrainCommand(const learn::TrainOptions& o) {
          (o.max_steps > 0 ? " --max-steps " + std::to_string(o.max_steps) : "");
 }
 
-void RunTrain(const learn::TrainOptions& o) {
-  // On a terminal a line that rewrites itself each step; otherwise (a log file) one line per
-  // epoch with the epoch's mean loss.
-  const bool tty = ProgressWanted();
+void RunTrain(const learn::TrainOptions& o, bool quiet) {
+  // On a terminal a bar over all steps with the epoch and loss; otherwise (a log file) one line
+  // per epoch with the epoch's mean loss; nothing with --quiet.
+  Progress bar("train", "steps", ProgressStyleFor(quiet));
   double epoch_sum = 0;
   int epoch_n = 0;
   std::function<void(const learn::TrainProgress&)> progress = [&](const learn::TrainProgress& p) {
     epoch_sum += p.loss;
     ++epoch_n;
-    if (tty) {
-      std::fprintf(stderr, "\rtrain: epoch %d/%d step %d/%d loss %.4f  %.0f s left   ", p.epoch,
-                   p.epochs, p.step, p.steps_per_epoch, p.loss, p.remaining_s);
-    } else if (p.step == p.steps_per_epoch) {
-      std::fprintf(stderr, "train: epoch %d/%d loss %.4f (mean of %d steps)  %.0f s elapsed, %.0f s left\n",
-                   p.epoch, p.epochs, epoch_sum / epoch_n, epoch_n, p.elapsed_s, p.remaining_s);
+    if (bar.style() == ProgressStyle::kTerminal) {
+      char extra[96];
+      std::snprintf(extra, sizeof extra, "epoch %d/%d loss %.4f", p.epoch, p.epochs, p.loss);
+      const long total = long(p.steps_per_epoch) * p.epochs;
+      const long done = long(p.steps_per_epoch) * (p.epoch - 1) + p.step;
+      bar.Update(done, total, extra);
+    } else if (bar.style() == ProgressStyle::kLines && p.step == p.steps_per_epoch) {
+      std::fprintf(stderr, "train: epoch %d/%d loss %.4f (mean of %d steps)  %s elapsed, %s left\n",
+                   p.epoch, p.epochs, epoch_sum / epoch_n, epoch_n,
+                   FormatDuration(p.elapsed_s).c_str(), FormatDuration(p.remaining_s).c_str());
+      std::fflush(stderr);
     }
     if (p.step == p.steps_per_epoch) epoch_sum = 0, epoch_n = 0;
-    std::fflush(stderr);
   };
   const learn::TrainResult r = learn::TrainReid(o, progress);
-  if (tty) std::fprintf(stderr, "\n");
 
   // The card: what was trained, on what, how it scores and how its distances calibrate.
   const auto embedder = tracker::learned::ChipEmbedder::Load(o.out_path, o.threads);
@@ -200,7 +204,10 @@ void AddTrainCommand(CLI::App& app) {
   reid->add_option("--lr", o->learning_rate, "Adam learning rate")->capture_default_str();
   reid->add_option("--max-steps", o->max_steps, "stop after this many steps (0: no limit)")
       ->capture_default_str();
-  reid->callback([o] { RunTrain(*o); });
+  auto quiet = std::make_shared<bool>(false);
+  reid->add_flag("--quiet", *quiet, "No progress on stderr (default: a bar on a terminal, a line "
+                                    "per epoch otherwise)");
+  reid->callback([o, quiet] { RunTrain(*o, *quiet); });
 }
 
 }  // namespace skytrack::app

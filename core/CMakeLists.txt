@@ -6,6 +6,7 @@ add_library(skytrack_core
   mot_io.cc
   yaml.cc
   file_io.cc
+  progress.cc
 )
 target_include_directories(skytrack_core PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_core PRIVATE skytrack_libyaml skytrack_warnings)

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "core/file_io.h"
 #include "core/mot_io.h"
 #include "eval/evaluate.h"
@@ -91,18 +92,15 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   setup.models_dir = options.models_dir;
   setup.skip_absent_parts = true;
   tracker::CheckTrackerSetup(trackers, setup);  // before anything runs
-  const bool progress = !options.quiet && isatty(fileno(stderr));
+  const ProgressStyle style = ProgressStyleFor(options.quiet);
 
   sim::pipeline::SimulateOptions sim_options;
   sim_options.seed = options.seed;
   sim_options.frames = options.frames;
   sim_options.width_px = options.width_px;
   sim_options.height_px = options.height_px;
-  if (progress)
-    sim_options.progress = [](int f, int n) {
-      std::fprintf(stderr, "\rsimulate: frame %d/%d", f, n);
-      if (f == n) std::fprintf(stderr, "\n");
-    };
+  auto sim_progress = std::make_shared<Progress>("simulate", "frames", style);
+  sim_options.progress = [sim_progress](int f, int n) { sim_progress->Update(f, n); };
   const scenario::Scenario resolved = sim::pipeline::ApplyOverrides(scenario, sim_options);
 
   const fs::path out(out_dir);
@@ -124,12 +122,8 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
 
   const std::vector<GroundTruthBox> gt = ReadGroundTruth((seq / "gt" / "gt.txt").string());
   for (const std::string& name : trackers) {
-    std::function<void(int, int)> tick;
-    if (progress)
-      tick = [&name](int f, int n) {
-        if (f == n || f % 10 == 0) std::fprintf(stderr, "\rtrack %s: frame %d/%d", name.c_str(), f, n);
-        if (f == n) std::fprintf(stderr, "\n");
-      };
+    Progress track_progress("track " + name, "frames", style);
+    std::function<void(int, int)> tick = [&track_progress](int f, int n) { track_progress.Update(f, n); };
     const tracker::TrackerRun run = tracker::RunTracker(name, seq.string(), tick, setup);
     ConfigurationResult r;
     r.configuration = name;
