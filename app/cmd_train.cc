@@ -18,6 +18,7 @@
 #include "learn/reid_dataset.h"
 #include "learn/reid_eval.h"
 #include "learn/train.h"
+#include "tracker/learned/siamese.h"
 
 #ifndef SKYTRACK_SCENES_DIR
 #define SKYTRACK_SCENES_DIR "scenes"
@@ -27,11 +28,6 @@ namespace skytrack::app {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string CardPath(const std::string& model_path) {
-  fs::path p(model_path);
-  return p.replace_extension(".json").string();
-}
 
 nlohmann::json ReadManifest(const std::string& data_dir) {
   const fs::path path = fs::path(data_dir) / "manifest.json";
@@ -167,7 +163,7 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
     }
   }
   if (!card.contains("calibration")) card["calibration"] = nullptr;
-  const std::string card_path = CardPath(o.out_path);
+  const std::string card_path = tracker::learned::CardPathOf(o.out_path);  // where the comparator reads it
   {
     std::ofstream out(card_path + ".tmp", std::ios::binary);
     out << card.dump(2) << '\n';

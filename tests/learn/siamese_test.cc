@@ -77,6 +77,7 @@ TEST(SiameseComparator, LoadsTheModelAndItsCardsCalibration) {
   EXPECT_DOUBLE_EQ(c.Llr(0.1), 3.0);
   EXPECT_DOUBLE_EQ(c.Llr(100), -10.0);  // clamped at max_abs_llr
   EXPECT_EQ(CardPathOf("/a/b/reid-plain.pt"), "/a/b/reid-plain.json");
+  EXPECT_EQ(CardPathOf("a.b/model"), "a.b/model.json");  // what train reid writes, one rule
 }
 
 TEST(SiameseComparator, SameChipScoresItsCalibratedMaximumAndNeverGates) {

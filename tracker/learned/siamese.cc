@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <mutex>
@@ -59,10 +60,7 @@ PartDefinition SiamesePart(const std::string& name, const std::string& descripti
 }  // namespace
 
 std::string CardPathOf(const std::string& model_path) {
-  const size_t dot = model_path.rfind('.');
-  const size_t slash = model_path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return model_path + ".json";
-  return model_path.substr(0, dot) + ".json";
+  return std::filesystem::path(model_path).replace_extension(".json").string();
 }
 
 LlrMap ReadLlrMap(const std::string& card_path) {
