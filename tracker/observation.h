@@ -12,6 +12,9 @@ namespace skytrack::tracker {
 
 // Side length of the square chip cut around each detection (the paper resizes to 100x100).
 inline constexpr int kChipSizePx = 100;
+// Side length of the square context crop around each detection (what DeepEKF's context
+// attention reads, tracker/sequence.h CutContextPixels).
+inline constexpr int kContextSizePx = 64;
 
 // One detection as the comparators see it.
 struct Observation {
@@ -22,6 +25,9 @@ struct Observation {
   // The same chip before normalisation: kChipSizePx square, CV_8UC3, BGR (CutChipPixels), what
   // the learned re-identification models read (absolute colour kept). Empty when `chip` is.
   cv::Mat chip_pixels;
+  // The scene around the detection: kContextSizePx square, CV_8UC3, BGR (CutContextPixels).
+  // Empty when `chip` is.
+  cv::Mat context_pixels;
   // Position of this observation in its FrameInput::observations (0-based), so comparators can
   // look up what they computed for it in SignatureComparator::BeginFrame (e.g. a CNN embedding
   // cached per detection). Set by SequenceReader; -1 when unknown (hand-made frames), in which

@@ -48,6 +48,36 @@ cv::Mat CutChipPixels(const cv::Mat& image, const BoundingBox& box) {
   return resized;
 }
 
+cv::Mat CutContextPixels(const cv::Mat& image, const BoundingBox& box) {
+  if (image.empty() || !std::isfinite(box.x_px) || !std::isfinite(box.y_px) ||
+      !std::isfinite(box.w_px) || !std::isfinite(box.h_px))
+    return {};
+  const double cx = box.x_px + 0.5 * box.w_px, cy = box.y_px + 0.5 * box.h_px;
+  if (!(cx >= 0 && cy >= 0 && cx < image.cols && cy < image.rows)) return {};
+  const double side = std::min(
+      std::max(kContextScale * std::max(box.w_px, box.h_px), kContextMinSide_px),
+      4.0 * std::max(image.cols, image.rows));
+  const int s = std::max(1, static_cast<int>(std::lround(side)));
+  const int x0 = static_cast<int>(std::floor(cx - 0.5 * s)), y0 = static_cast<int>(std::floor(cy - 0.5 * s));
+  cv::Mat colour;
+  if (image.channels() == 1) {
+    cv::cvtColor(image, colour, cv::COLOR_GRAY2BGR);
+  } else if (image.channels() == 4) {
+    cv::cvtColor(image, colour, cv::COLOR_BGRA2BGR);
+  } else {
+    colour = image;
+  }
+  // The square's part inside the image, then the border replicated around it.
+  const int ix0 = std::clamp(x0, 0, colour.cols), iy0 = std::clamp(y0, 0, colour.rows);
+  const int ix1 = std::clamp(x0 + s, 0, colour.cols), iy1 = std::clamp(y0 + s, 0, colour.rows);
+  cv::Mat square;
+  cv::copyMakeBorder(colour(cv::Rect(ix0, iy0, ix1 - ix0, iy1 - iy0)), square, iy0 - y0,
+                     y0 + s - iy1, ix0 - x0, x0 + s - ix1, cv::BORDER_REPLICATE);
+  cv::Mat resized;
+  cv::resize(square, resized, cv::Size(kContextSizePx, kContextSizePx), 0, 0, cv::INTER_AREA);
+  return resized;
+}
+
 cv::Mat NormalizeChip(const cv::Mat& chip_8u) {
   cv::Mat chip;
   chip_8u.convertTo(chip, CV_32FC3);
@@ -214,7 +244,10 @@ FrameInput SequenceReader::ReadFrame(int frame) const {
     o.detection = detections_[i];
     if (!image.empty()) {
       o.chip_pixels = CutChipPixels(image, o.detection.box);
-      if (!o.chip_pixels.empty()) o.chip = NormalizeChip(o.chip_pixels);
+      if (!o.chip_pixels.empty()) {
+        o.chip = NormalizeChip(o.chip_pixels);
+        o.context_pixels = CutContextPixels(image, o.detection.box);
+      }
     }
     o.index = static_cast<int>(in.observations.size());
     in.observations.push_back(std::move(o));

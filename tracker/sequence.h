@@ -31,6 +31,13 @@ cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box);
 // resized CV_8UC3 chip (empty as CutChip); NormalizeChip turns it into what CutChip returns.
 cv::Mat CutChipPixels(const cv::Mat& image, const BoundingBox& box);
 cv::Mat NormalizeChip(const cv::Mat& chip_8u);
+// The context crop: a square of side max(kContextScale * max(w, h), kContextMinSide_px) pixels
+// centred on the box centre, the part outside the image filled by replicating the border,
+// resized to kContextSizePx square with cv::INTER_AREA, CV_8UC3 BGR. Empty when the box is not
+// finite or its centre lies outside the image. What DeepEKF reads of a target's surroundings.
+inline constexpr double kContextScale = 3.0;
+inline constexpr double kContextMinSide_px = 32.0;
+cv::Mat CutContextPixels(const cv::Mat& image, const BoundingBox& box);
 
 class SequenceReader final {
  public:
