@@ -11,6 +11,7 @@ add_executable(skytrack
   cmd_dataset.cc
   cmd_train.cc
   cmd_eval_reid.cc
+  cmd_deepekf.cc
 )
 target_compile_definitions(skytrack PRIVATE SKYTRACK_VERSION="${PROJECT_VERSION}"
   SKYTRACK_SCENES_DIR="${SKYTRACK_SCENES_DIR}" SKYTRACK_SCENARIOS_DIR="${SKYTRACK_SCENARIOS_DIR}")

@@ -204,6 +204,7 @@ void AddTrainCommand(CLI::App& app) {
   reid->add_flag("--quiet", *quiet, "No progress on stderr (default: a bar on a terminal, a line "
                                     "per epoch otherwise)");
   reid->callback([o, quiet] { RunTrain(*o, *quiet); });
+  AddTrainDeepEkfSubcommand(*train);
 }
 
 }  // namespace skytrack::app

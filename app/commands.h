@@ -15,6 +15,8 @@ void AddRunCommand(CLI::App& app);        // cmd_run.cc      (end to end)
 void AddDatasetCommand(CLI::App& app);    // cmd_dataset.cc  (learn: training data)
 void AddTrainCommand(CLI::App& app);      // cmd_train.cc    (learn: training)
 void AddEvalReidCommand(CLI::App& app);   // cmd_eval_reid.cc (learn: re-identification scores)
+void AddTrainDeepEkfSubcommand(CLI::App& train);  // cmd_deepekf.cc (learn: train deepekf)
+void AddEvalDeepEkfCommand(CLI::App& app);         // cmd_deepekf.cc (learn: eval-deepekf)
 
 // True when standard error is a terminal: long work shows progress only then.
 bool ProgressWanted();

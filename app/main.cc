@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
   app::AddDatasetCommand(app);
   app::AddTrainCommand(app);
   app::AddEvalReidCommand(app);
+  app::AddEvalDeepEkfCommand(app);
   try {
     app.parse(argc, argv);
     // A command's table or rows on stdout that could not be written are lost output.

@@ -17,6 +17,9 @@ add_library(skytrack_learn
   train.cc
   calibration.cc
   reid_eval.cc
+  deepekf_data.cc
+  deepekf_train.cc
+  deepekf_eval.cc
 )
 target_link_libraries(skytrack_learn
   PUBLIC skytrack_learn_data skytrack_eval skytrack_tracker_learned nlohmann_json::nlohmann_json

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "tracker/configurations.h"
+#include "tracker/learned/deepekf.h"
 #include "tracker/parts.h"
 
 namespace skytrack::tracker::learned {
@@ -203,6 +204,7 @@ void RegisterLearnedParts() {
                            "track-oriented MHT, 50/50 fusion of pixel EKF and Siamese "
                            "re-identification with attention heads (models/reid-attn.pt)",
                            "mht", "pixel-ekf", "siamese-attn", {}});
+    RegisterDeepEkfParts();
   });
 }
 

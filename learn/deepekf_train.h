@@ -1,0 +1,71 @@
+#pragma once
+// Training of DeepEKF (`skytrack train deepekf`), torch-free interface; libtorch is inside
+// learn/deepekf_train.cc only.
+//
+// Data: the training split of a tracklet dataset (learn/tracklets.h), prepared with the chip
+// embedding of `reid_model` (learn/deepekf_data.h). Each step draws `batch` samples
+// (learn::DrawSamples: input 1-16 frames, horizon 1-15 frames) from one seeded stream.
+// Loss per sample:
+//   association  -log softmax over the target frame's candidates of their latent
+//                log-likelihoods LL_k = log N(mu_k - mu_track; 0, S_track + S_k), at the true one
+//                (the true detection must be the most likely among the frame's other detections
+//                and clutter)
+//   calibration  box_weight * the Gaussian negative log-likelihood of the truth box (against the
+//                anchor) under the box head's mean and variance (keeps the covariance calibrated)
+// Adam, gradient norm clipped at 5, learning rate x0.1 for the last 30 % of the epochs.
+// After each epoch: the validation split's association accuracy and mean loss; MODEL.pt is
+// rewritten. At the end: the likelihood calibration llr = a + b LL (logistic regression, classes
+// weighted to half each, true vs other candidates of the validation samples; learn/calibration.h).
+// Determinism: torch::manual_seed(seed), the sampler's seed derived from seed, explicit threads.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tracker/learned/deepekf_model.h"
+
+namespace skytrack::learn {
+
+struct DeepEkfTrainOptions {
+  std::string data_dir;         // tracklet dataset
+  std::string out_path;         // MODEL.pt
+  std::string reid_model;       // the Siamese backbone for the chip embeddings (MODEL.pt)
+  int epochs = 12;              // [1, 10000]
+  int steps_per_epoch = 250;    // [1, 1000000]
+  int batch = 32;               // samples per step, [1, 4096]
+  int max_steps = 0;            // > 0: stop after this many steps in all (tests)
+  double learning_rate = 1e-3;
+  double box_weight = 0.5;
+  int max_candidates = 16;      // [2, 256]
+  int validation_samples = 1500;
+  uint64_t seed = 1;
+  int threads = 1;              // [1, 256]
+  tracker::learned::DeepEkfConfig config;
+  bool IsValid(std::string* error) const;
+};
+
+struct DeepEkfTrainProgress {
+  int epoch = 0, epochs = 0, step = 0, steps_per_epoch = 0;
+  double loss = 0, elapsed_s = 0, remaining_s = 0;
+  bool epoch_done = false;
+  double validation_accuracy = 0, validation_loss = 0;
+};
+
+struct DeepEkfTrainResult {
+  std::vector<double> epoch_loss, epoch_association_loss, epoch_box_loss;
+  std::vector<double> validation_accuracy, validation_loss;
+  std::vector<double> first_steps_loss;  // the first 10 steps (does the loss fall?)
+  int steps = 0, parameters = 0;
+  int train_sequences = 0, validation_sequences = 0;
+  double prepare_seconds = 0, train_seconds = 0;
+  double llr_a = 0, llr_b = 1;           // calibration
+  int calibration_true = 0, calibration_other = 0;
+  std::string blas;
+};
+
+// Trains and writes options.out_path (after every epoch). Throws InputError for bad options or
+// data.
+DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& options,
+                                const std::function<void(const DeepEkfTrainProgress&)>& progress = {});
+
+}  // namespace skytrack::learn

@@ -1,0 +1,405 @@
+#include "tracker/learned/deepekf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "tracker/configurations.h"
+#include "tracker/learned/siamese.h"
+#include "tracker/parts.h"
+
+namespace skytrack::tracker::learned {
+namespace {
+
+void CheckOptions(const DeepEkfOptions& o) {
+  if (!(o.gate_chi2 > 0) || !std::isfinite(o.gate_chi2))
+    throw std::invalid_argument("DeepEkfOptions: gate_chi2 must be finite and > 0");
+  if (!(o.gate_floor >= 0) || !std::isfinite(o.gate_floor))
+    throw std::invalid_argument("DeepEkfOptions: gate_floor must be finite and >= 0");
+  if (!(o.max_abs_llr > 0) || !std::isfinite(o.max_abs_llr))
+    throw std::invalid_argument("DeepEkfOptions: max_abs_llr must be finite and > 0");
+  if (o.threads < 1 || o.threads > 64)
+    throw std::invalid_argument("DeepEkfOptions: threads must be in [1, 64]");
+}
+
+const OptionTable<DeepEkfOptions>& DeepEkfTable() {
+  using T = DeepEkfOptions;
+  static const auto t = OptionTable<T>()
+      .File("model", &T::model, "the DeepEKF network (MODEL.pt; its card MODEL.json beside it "
+                                "holds the likelihood calibration)")
+      .File("reid_model", &T::reid_model, "the chip embedding network the model was trained with")
+      .Real("gate_chi2", &T::gate_chi2, OptionRange::Above(0),
+            "gate on the predicted box centre (chi-square, 2 dof)")
+      .Real("gate_floor", &T::gate_floor, OptionRange::AtLeast(0),
+            "box heights added to the gate's standard deviation (in quadrature)")
+      .Real("max_abs_llr", &T::max_abs_llr, OptionRange::Above(0),
+            "clamp of the calibrated log-likelihood ratio")
+      .Int("threads", &T::threads, OptionRange::Closed(1, 64), "libtorch threads");
+  return t;
+}
+
+DeepEkfFrameView WithoutCamera(const DeepEkfFrameView& v) {
+  DeepEkfFrameView out = v;
+  out.camera.reset();
+  return out;
+}
+
+}  // namespace
+
+DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path) {
+  std::ifstream in(card_path);
+  if (!in)
+    throw InputError(card_path, "model card not found (MODEL.json beside MODEL.pt, written by skytrack train deepekf)");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    throw InputError(card_path, "not a JSON model card: " + what.substr(0, what.find('\n')));
+  }
+  const nlohmann::json* llr = nullptr;
+  if (j.is_object() && j.contains("calibration") && j["calibration"].is_object() &&
+      j["calibration"].contains("llr"))
+    llr = &j["calibration"]["llr"];
+  if (!llr || !llr->is_object() || !llr->contains("a") || !llr->contains("b") ||
+      !(*llr)["a"].is_number() || !(*llr)["b"].is_number())
+    throw InputError(card_path, "calibration.llr: must hold numbers a and b (llr = a + b * log-likelihood)");
+  DeepEkfLlrMap m{(*llr)["a"].get<double>(), (*llr)["b"].get<double>()};
+  if (!std::isfinite(m.a) || !std::isfinite(m.b) || !(m.b > 0))
+    throw InputError(card_path, "calibration.llr: a must be finite and b finite and > 0 (a higher "
+                                "likelihood must be more likely the same target)");
+  return m;
+}
+
+DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options) : options_(std::move(options)) {
+  CheckOptions(options_);
+  if (options_.model.empty()) throw InputError("deepekf.model", "a model file is required");
+  llr_ = ReadDeepEkfLlrMap(CardPathOf(options_.model));
+  model_ = DeepEkfModel::Load(options_.model, options_.threads);
+  embedder_ = ChipEmbedder::Load(options_.reid_model, options_.threads);
+  if (embedder_->dim() != model_->config().embedding_dim)
+    throw InputError(options_.reid_model, "its embedding has " + std::to_string(embedder_->dim()) +
+                                              " values, the DeepEKF model " + options_.model +
+                                              " reads " +
+                                              std::to_string(model_->config().embedding_dim));
+}
+
+DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options, std::shared_ptr<const DeepEkfModel> model,
+                                     std::shared_ptr<const ChipEmbedder> embedder, DeepEkfLlrMap llr)
+    : options_(std::move(options)), model_(std::move(model)), embedder_(std::move(embedder)), llr_(llr) {
+  CheckOptions(options_);
+  if (!model_ || !embedder_) throw std::invalid_argument("DeepEkfComparator: no model");
+}
+
+double DeepEkfComparator::Llr(double ll) const {
+  const double v = llr_.a + llr_.b * ll;
+  if (!std::isfinite(v)) return -options_.max_abs_llr;
+  return std::clamp(v, -options_.max_abs_llr, options_.max_abs_llr);
+}
+
+const DeepEkfFrameView& DeepEkfComparator::ViewFor(const FrameContext& frame) const {
+  if (view_frame_ != frame.frame) {
+    view_ = views_.View(frame.frame, frame.t_s, frame.image_width_px, frame.image_height_px,
+                        frame.metadata);
+    view_frame_ = frame.frame;
+    if (!frame.metadata) ++no_metadata_frames_;
+  }
+  return view_;
+}
+
+void DeepEkfComparator::BeginFrame(const FrameInput& frame) {
+  ViewFor(frame.context);
+  frame_begun_ = true;
+  frame_number_ = frame.context.frame;
+  frame_chips_.assign(frame.observations.size(), nullptr);
+  frame_features_.assign(frame.observations.size(), Features{});
+  std::vector<cv::Mat> chips, contexts;
+  std::vector<size_t> at;
+  for (size_t i = 0; i < frame.observations.size(); ++i) {
+    const Observation& o = frame.observations[i];
+    if (o.chip_pixels.empty()) continue;
+    frame_chips_[i] = o.chip_pixels.data;
+    chips.push_back(o.chip_pixels);
+    contexts.push_back(o.context_pixels);
+    at.push_back(i);
+  }
+  if (chips.empty()) return;
+  const Embeddings e = embedder_->Embed(chips);
+  const auto ctx = model_->ContextFeatures(contexts);
+  for (size_t k = 0; k < at.size(); ++k) {
+    frame_features_[at[k]].embedding = std::make_shared<const std::vector<float>>(
+        e.row(static_cast<int>(k)), e.row(static_cast<int>(k)) + e.dim);
+    frame_features_[at[k]].context = ctx[k];
+  }
+}
+
+DeepEkfComparator::Features DeepEkfComparator::FeaturesOf(const Observation& obs,
+                                                          const FrameContext& frame) const {
+  if (obs.chip_pixels.empty()) {
+    ++no_chip_;
+    return {};
+  }
+  if (frame_begun_ && frame.frame == frame_number_ && obs.index >= 0 &&
+      obs.index < static_cast<int>(frame_chips_.size()) &&
+      frame_chips_[size_t(obs.index)] == obs.chip_pixels.data)
+    return frame_features_[size_t(obs.index)];
+  ++outside_frame_;
+  Features f;
+  const Embeddings e = embedder_->Embed({obs.chip_pixels});
+  f.embedding = std::make_shared<const std::vector<float>>(e.row(0), e.row(0) + e.dim);
+  f.context = model_->ContextFeatures({obs.context_pixels}).at(0);
+  return f;
+}
+
+std::shared_ptr<const DeepEkfStep> DeepEkfComparator::StepOf(const Observation& obs,
+                                                             const FrameContext& frame) const {
+  auto step = std::make_shared<DeepEkfStep>(MakeStep(obs.detection, ViewFor(frame)));
+  const Features f = FeaturesOf(obs, frame);
+  step->embedding = f.embedding;
+  step->context = f.context;
+  return step;
+}
+
+std::unique_ptr<SignatureState> DeepEkfComparator::Initiate(const Observation& obs,
+                                                            const FrameContext& frame) const {
+  auto s = std::make_unique<DeepEkfState>();
+  s->steps.push_back(StepOf(obs, frame));
+  s->frame = frame.frame;
+  s->last_view = WithoutCamera(ViewFor(frame));
+  return s;
+}
+
+std::unique_ptr<SignatureState> DeepEkfComparator::Update(const SignatureState& predicted,
+                                                          const Observation& obs,
+                                                          const FrameContext& frame) const {
+  auto s = std::make_unique<DeepEkfState>(static_cast<const DeepEkfState&>(predicted));
+  s->steps.push_back(StepOf(obs, frame));
+  while (static_cast<int>(s->steps.size()) > model_->config().max_steps) s->steps.pop_front();
+  s->horizon.clear();
+  s->encoding.reset();
+  s->projection.reset();
+  s->frame = frame.frame;
+  s->last_view = WithoutCamera(ViewFor(frame));
+  return s;
+}
+
+void DeepEkfComparator::Predict(SignatureState& state, const FrameContext& frame) const {
+  PredictBatch({&state}, frame);
+}
+
+void DeepEkfComparator::PredictBatch(const std::vector<SignatureState*>& states,
+                                     const FrameContext& frame) const {
+  const DeepEkfFrameView& view = ViewFor(frame);
+  const DeepEkfConfig& cfg = model_->config();
+  std::vector<DeepEkfState*> to_encode, to_project;
+  for (SignatureState* base : states) {
+    auto& s = static_cast<DeepEkfState&>(*base);
+    if (s.frame != frame.frame) {
+      s.horizon.push_back(DecoderFeatures(s.anchor(), view, &s.last_view,
+                                          static_cast<int>(s.horizon.size()) + 1, &trouble_));
+      s.last_view = WithoutCamera(view);
+      s.frame = frame.frame;
+    }
+    s.projection.reset();
+    if (s.horizon.empty()) continue;  // updated on this very frame: nothing to predict
+    if (static_cast<int>(s.horizon.size()) > cfg.max_horizon) {
+      ++beyond_horizon_;
+      continue;
+    }
+    if (!s.encoding) to_encode.push_back(&s);
+    to_project.push_back(&s);
+  }
+  if (!to_encode.empty()) {
+    std::vector<TrackletInput> in(to_encode.size());
+    for (size_t i = 0; i < to_encode.size(); ++i) {
+      const DeepEkfState& s = *to_encode[i];
+      const DeepEkfStep* previous = nullptr;
+      for (const auto& step : s.steps) {
+        in[i].steps.push_back(StepFeatures(s.anchor(), *step, previous, ViewOfStep(*step), &trouble_));
+        in[i].embeddings.push_back(step->embedding);
+        previous = step.get();
+      }
+    }
+    const auto enc = model_->Encode(in);
+    for (size_t i = 0; i < to_encode.size(); ++i) to_encode[i]->encoding = enc[i];
+    encoded_ += static_cast<long>(enc.size());
+  }
+  if (!to_project.empty()) {
+    std::vector<ProjectionInput> in(to_project.size());
+    for (size_t i = 0; i < to_project.size(); ++i) {
+      in[i].encoding = to_project[i]->encoding.get();
+      in[i].anchor_context = to_project[i]->anchor().context.get();
+      in[i].horizon = to_project[i]->horizon;
+    }
+    const auto out = model_->Project(in);
+    for (size_t i = 0; i < to_project.size(); ++i) to_project[i]->projection = out[i];
+    projected_ += static_cast<long>(out.size());
+  }
+}
+
+bool DeepEkfComparator::InGate(const DeepEkfState& s, const Observation& obs,
+                               const FrameContext& frame, CandidateInput* input,
+                               Features* keep) const {
+  if (!s.projection || s.frame != frame.frame) return false;
+  const DeepEkfStep& anchor = s.anchor();
+  const std::array<float, 4> t = BoxTarget(anchor, obs.detection.box);
+  const LatentGaussian& p = *s.projection;
+  double d2 = 0;
+  for (int i = 0; i < 2; ++i) {
+    const double var = std::exp(double(p.box_log_var[size_t(i)])) + options_.gate_floor * options_.gate_floor;
+    const double r = double(t[size_t(i)]) - double(p.box_mean[size_t(i)]);
+    d2 += r * r / var;
+  }
+  if (!std::isfinite(d2)) {
+    ++non_finite_scores_;
+    return false;
+  }
+  if (d2 > options_.gate_chi2) return false;
+  const DeepEkfFrameView& view = ViewFor(frame);
+  DeepEkfStep det = MakeStep(obs.detection, view);
+  *keep = FeaturesOf(obs, frame);
+  input->encoding = s.encoding.get();
+  input->step = StepFeatures(anchor, det, &anchor, view, &trouble_);
+  input->embedding = keep->embedding.get();
+  input->context = keep->context.get();
+  input->decoder = DecoderFeatures(anchor, view, nullptr, 0, &trouble_);
+  return true;
+}
+
+Score DeepEkfComparator::Compare(const SignatureState& state, const Observation& obs,
+                                 const FrameContext& frame) const {
+  std::vector<Score> scores;
+  CompareBatch({&state}, {obs}, {ComparePair{0, 0}}, frame, &scores);
+  return scores[0];
+}
+
+void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& states,
+                                     const std::vector<Observation>& observations,
+                                     const std::vector<ComparePair>& pairs,
+                                     const FrameContext& frame, std::vector<Score>* scores) const {
+  scores->assign(pairs.size(), Score{});
+  std::vector<CandidateInput> in;
+  std::vector<Features> keep;
+  std::vector<size_t> at;
+  in.reserve(pairs.size());
+  keep.reserve(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const auto& s = static_cast<const DeepEkfState&>(*states[size_t(pairs[k].state)]);
+    CandidateInput c;
+    Features f;
+    if (!InGate(s, observations[size_t(pairs[k].observation)], frame, &c, &f)) {
+      (*scores)[k].in_gate = false;
+      continue;
+    }
+    in.push_back(c);
+    keep.push_back(std::move(f));
+    // The input points into keep's vectors: re-point after a possible reallocation.
+    in.back().embedding = keep.back().embedding.get();
+    in.back().context = keep.back().context.get();
+    at.push_back(k);
+  }
+  if (in.empty()) return;
+  const auto latent = model_->EncodeCandidates(in);
+  compared_ += static_cast<long>(in.size());
+  for (size_t i = 0; i < at.size(); ++i) {
+    const auto& s = static_cast<const DeepEkfState&>(*states[size_t(pairs[at[i]].state)]);
+    const double ll = LatentLogLikelihood(latent[i], *s.projection);
+    Score& sc = (*scores)[at[i]];
+    if (!std::isfinite(ll)) {
+      ++non_finite_scores_;
+      sc.in_gate = false;
+      continue;
+    }
+    sc.log_likelihood = Llr(ll);
+    sc.log_likelihood_null = 0;
+  }
+}
+
+bool DeepEkfComparator::PredictedBox(const SignatureState& state, BoundingBox* box) const {
+  const auto& s = static_cast<const DeepEkfState&>(state);
+  if (!s.projection) return false;
+  *box = BoxFromTarget(s.anchor(), s.projection->box_mean);
+  return std::isfinite(box->x_px) && std::isfinite(box->y_px) && std::isfinite(box->w_px) &&
+         std::isfinite(box->h_px);
+}
+
+bool DeepEkfComparator::GateRegion(const SignatureState& state, const FrameContext& frame,
+                                   BoundingBox* region) const {
+  const auto& s = static_cast<const DeepEkfState&>(state);
+  if (!s.projection || s.frame != frame.frame) {
+    // Every pair is out of the gate: an empty region far from the image.
+    region->x_px = -1e9;
+    region->y_px = -1e9;
+    region->w_px = 0;
+    region->h_px = 0;
+    return true;
+  }
+  const DeepEkfStep& a = s.anchor();
+  const double h0 = std::max(1.0, a.box.h_px);
+  double half[2], mean[2];
+  for (int i = 0; i < 2; ++i) {
+    const double var = std::exp(double(s.projection->box_log_var[size_t(i)])) +
+                       options_.gate_floor * options_.gate_floor;
+    half[i] = std::sqrt(options_.gate_chi2 * var);
+    mean[i] = double(s.projection->box_mean[size_t(i)]);
+    // BoxTarget clamps: near the clamp a centre could be mapped inside; give no region then.
+    if (!std::isfinite(half[i]) || std::abs(mean[i]) + half[i] >= double(kFeatureClamp) - 1e-3)
+      return false;
+  }
+  const double cx0 = a.box.x_px + 0.5 * a.box.w_px, cy0 = a.box.y_px + 0.5 * a.box.h_px;
+  // Slightly enlarged so float rounding of BoxTarget never puts an in-gate centre outside.
+  region->x_px = cx0 + (mean[0] - half[0]) * h0 - 1e-3 * h0 - 1e-6;
+  region->y_px = cy0 + (mean[1] - half[1]) * h0 - 1e-3 * h0 - 1e-6;
+  region->w_px = 2 * half[0] * h0 + 2e-3 * h0 + 2e-6;
+  region->h_px = 2 * half[1] * h0 + 2e-3 * h0 + 2e-6;
+  return true;
+}
+
+NumericalHealth DeepEkfComparator::health() const {
+  NumericalHealth h;
+  h.non_finite = trouble_.non_finite + non_finite_scores_;
+  return h;
+}
+
+std::map<std::string, double> DeepEkfComparator::Counters() const {
+  return {{"deepekf_encoded", double(encoded_)},
+          {"deepekf_projected", double(projected_)},
+          {"deepekf_compared", double(compared_)},
+          {"deepekf_no_metadata_frames", double(no_metadata_frames_)},
+          {"deepekf_beyond_horizon", double(beyond_horizon_)},
+          {"deepekf_no_chip", double(no_chip_)},
+          {"deepekf_outside_frame", double(outside_frame_)},
+          {"deepekf_non_finite", double(trouble_.non_finite + non_finite_scores_)}};
+}
+
+void RegisterDeepEkfParts() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    PartDefinition p{"deepekf", PartRole::kKinematic,
+                     "DeepEKF: LSTM encoder-decoder with attention over the chip embedding and "
+                     "the scene context, platform and sensor metadata; likelihood in latent space",
+                     DeepEkfTable().specs(), nullptr, nullptr};
+    p.make_comparator = [](const OptionValues& v, const PartContext&) {
+      return std::make_unique<DeepEkfComparator>(DeepEkfTable().Read(v));
+    };
+    RegisterPart(std::move(p));
+    RegisterConfiguration({"mht-deepekf-ssd",
+                           "track-oriented MHT, 50/50 fusion of DeepEKF (gates) and SSD",
+                           "mht", "deepekf", "ssd", {}});
+    RegisterConfiguration({"mht-deepekf-siamese",
+                           "track-oriented MHT, 50/50 fusion of DeepEKF (gates) and Siamese CNN "
+                           "re-identification (models/reid-plain.pt)",
+                           "mht", "deepekf", "siamese", {}});
+    RegisterConfiguration({"mht-deepekf-siamese-attn",
+                           "track-oriented MHT, 50/50 fusion of DeepEKF (gates) and Siamese "
+                           "re-identification with attention heads (models/reid-attn.pt)",
+                           "mht", "deepekf", "siamese-attn", {}});
+  });
+}
+
+}  // namespace skytrack::tracker::learned

@@ -1,0 +1,135 @@
+#pragma once
+// DeepEKF comparator `deepekf` (paper sections "Short-Term Tracking" and "Long-Term Tracking"):
+// a recurrent encoder-decoder that models the aircraft's motion, the sensor's pointing, the zoom
+// and the target's motion together, sees the target through the Siamese chip embedding and its
+// surroundings through an attention over the context crop's feature map, and scores a detection
+// by the likelihood of its own encoding under the tracklet's projection in latent space
+// (tracker/learned/README.md "DeepEKF"; the network: deepekf_net.h; the features:
+// deepekf_features.h). Torch-free: inference is behind DeepEkfModel and ChipEmbedder.
+//
+// Per hypothesis (DeepEkfState): a ring buffer of its last max_steps detected steps (the newest
+// is the anchor), the decoder features of every frame since the anchor, its cached encoding and
+// this frame's projection. Per frame:
+//   BeginFrame     the frame's camera view; every detection's chip embedded (Siamese backbone)
+//                  and its context crop's feature map, in one batch each
+//   PredictBatch   appends the frame to every hypothesis's horizon (misses advance dt), encodes
+//                  the hypotheses whose steps changed (one batch) and projects all of them dt
+//                  frames ahead (one batch)
+//   CompareBatch   the gate: the detection's centre against the box head's predicted centre,
+//                  d^2 = sum over x, y of (t - mu)^2 / (var + gate_floor^2) <= gate_chi2 (box
+//                  heights of the anchor); the pairs in the gate go through the candidate
+//                  encoder in one batch; log-likelihood LL = log N(mu_det - mu_track; 0,
+//                  S_track + S_det), and the score's llr is the card's calibration
+//                  clamp(a + b LL, +-max_abs_llr) (log_likelihood = llr, null 0)
+// A hypothesis further than the model's max_horizon frames from its anchor is not projected: its
+// pairs are out of the gate (counted in deepekf_beyond_horizon). Frames without metadata give
+// zero ego-motion features (counted in deepekf_no_metadata_frames); a detection without a chip
+// has a zero embedding and context (deepekf_no_chip). Non-finite features or scores are set to
+// 0 / out of gate and counted (health().non_finite).
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tracker/comparator.h"
+#include "tracker/learned/deepekf_model.h"
+#include "tracker/learned/embedder.h"
+
+namespace skytrack::tracker::learned {
+
+struct DeepEkfOptions {
+  std::string model = "deepekf.pt";        // its card MODEL.json beside it (calibration)
+  std::string reid_model = "reid-attn.pt";  // the chip embedding the model was trained with
+  double gate_chi2 = 13.82;                 // 2 dof, p = 0.999
+  double gate_floor = 0.25;                 // box heights added (squared) to the gate's variance
+  double max_abs_llr = 15;
+  int threads = 1;
+};
+
+// llr = a + b LL from a DeepEKF card ("calibration"."llr"); InputError naming the file unless
+// a and b are finite and b > 0.
+struct DeepEkfLlrMap {
+  double a = 0, b = 1;
+};
+DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path);
+
+class DeepEkfState final : public SignatureState {
+ public:
+  std::unique_ptr<SignatureState> Clone() const override {
+    return std::make_unique<DeepEkfState>(*this);
+  }
+  std::deque<std::shared_ptr<const DeepEkfStep>> steps;  // oldest first; back() is the anchor
+  std::vector<DecoderFeatureVector> horizon;             // frames after the anchor so far
+  DeepEkfFrameView last_view;                            // of the last frame predicted (no camera)
+  int frame = 0;                                         // last frame predicted or updated
+  std::shared_ptr<const TrackletEncoding> encoding;      // of `steps` (null: not yet)
+  std::optional<LatentGaussian> projection;              // for `frame` (null: none)
+  const DeepEkfStep& anchor() const { return *steps.back(); }
+};
+
+class DeepEkfComparator final : public SignatureComparator {
+ public:
+  // Loads both models and the card (InputError naming the file).
+  explicit DeepEkfComparator(DeepEkfOptions options);
+  // For tests: loaded models and a calibration.
+  DeepEkfComparator(DeepEkfOptions options, std::shared_ptr<const DeepEkfModel> model,
+                    std::shared_ptr<const ChipEmbedder> embedder, DeepEkfLlrMap llr);
+
+  std::string name() const override { return "deepekf"; }
+  std::unique_ptr<SignatureState> Initiate(const Observation& obs,
+                                           const FrameContext& frame) const override;
+  void Predict(SignatureState& state, const FrameContext& frame) const override;
+  void PredictBatch(const std::vector<SignatureState*>& states,
+                    const FrameContext& frame) const override;
+  Score Compare(const SignatureState& state, const Observation& obs,
+                const FrameContext& frame) const override;
+  void CompareBatch(const std::vector<const SignatureState*>& states,
+                    const std::vector<Observation>& observations,
+                    const std::vector<ComparePair>& pairs, const FrameContext& frame,
+                    std::vector<Score>* scores) const override;
+  std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
+                                         const FrameContext& frame) const override;
+  bool PredictedBox(const SignatureState& state, BoundingBox* box) const override;
+  bool GateRegion(const SignatureState& predicted, const FrameContext& frame,
+                  BoundingBox* region) const override;
+  void BeginFrame(const FrameInput& frame) override;
+  NumericalHealth health() const override;
+  std::map<std::string, double> Counters() const override;
+
+  const DeepEkfOptions& options() const { return options_; }
+  double Llr(double log_likelihood) const;
+
+ private:
+  struct Features {  // what a detection brings
+    std::shared_ptr<const std::vector<float>> embedding, context;
+  };
+  const DeepEkfFrameView& ViewFor(const FrameContext& frame) const;
+  Features FeaturesOf(const Observation& obs, const FrameContext& frame) const;
+  std::shared_ptr<const DeepEkfStep> StepOf(const Observation& obs, const FrameContext& frame) const;
+  // The gate test of a detection against a projected state; fills the candidate input.
+  bool InGate(const DeepEkfState& s, const Observation& obs, const FrameContext& frame,
+              CandidateInput* input, Features* keep) const;
+
+  DeepEkfOptions options_;
+  std::shared_ptr<const DeepEkfModel> model_;
+  std::shared_ptr<const ChipEmbedder> embedder_;
+  DeepEkfLlrMap llr_;
+  mutable DeepEkfViewBuilder views_;
+  mutable DeepEkfFrameView view_;
+  mutable int view_frame_ = -1;
+  bool frame_begun_ = false;
+  int frame_number_ = 0;
+  std::vector<const unsigned char*> frame_chips_;
+  std::vector<Features> frame_features_;
+  mutable FeatureTrouble trouble_;
+  mutable long encoded_ = 0, projected_ = 0, compared_ = 0, no_metadata_frames_ = 0,
+               beyond_horizon_ = 0, no_chip_ = 0, outside_frame_ = 0, non_finite_scores_ = 0;
+};
+
+// Registers the part `deepekf` and the configurations mht-deepekf-ssd, mht-deepekf-siamese and
+// mht-deepekf-siamese-attn (MHT, DeepEKF gates, fuser 0.5 / 0.5). Called by RegisterLearnedParts.
+void RegisterDeepEkfParts();
+
+}  // namespace skytrack::tracker::learned

@@ -1,0 +1,101 @@
+#pragma once
+// Inference of a DeepEKF model (`skytrack train deepekf`), torch-free: libtorch stays inside
+// tracker/learned/deepekf_net.cc. The network is documented in tracker/learned/README.md
+// ("DeepEKF") and deepekf_net.h.
+//
+// Three batched calls per frame:
+//   Encode(tracklets)            the LSTM encoder over each tracklet's steps -> its encoding
+//   Project(encodings, horizons) the LSTM decoder run dt frames ahead, with attention over the
+//                                encoder states and over the anchor's context feature map ->
+//                                a latent Gaussian (mean, diagonal covariance) and the box head's
+//                                predicted box (against the anchor) with its variance
+//   EncodeCandidates(pairs)      a detection: one more encoder step from the tracklet's encoding,
+//                                one decoder step (same weights) -> its latent Gaussian
+// and LatentLogLikelihood: log N(mu_det - mu_track; 0, S_track + S_det).
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "tracker/learned/deepekf_features.h"
+
+namespace skytrack::tracker::learned {
+
+struct DeepEkfConfig {
+  int hidden = 64;            // LSTM width
+  int latent = 8;             // n: the latent projection's dimension
+  int embedding_dim = 128;    // chip embedding length (the Siamese backbone's)
+  int embedding_proj = 32;    // the embedding's projection inside the encoder input
+  int context_channels = 32;  // context feature map channels (8 x 8 tokens)
+  int max_steps = 16;         // encoder steps kept per tracklet
+  int max_horizon = 30;       // decoder frames at most (a prediction further ahead is not made)
+};
+
+// The context crop's feature map (kContextTokens x context_channels floats).
+inline constexpr int kContextTokens = 64;
+
+// A tracklet's encoding: the encoder's final state and its per-step outputs.
+struct TrackletEncoding {
+  int steps = 0;
+  std::vector<float> h, c;        // hidden
+  std::vector<float> outputs;     // steps x hidden
+};
+
+// A latent Gaussian; for a tracklet's projection also the predicted box against the anchor
+// (BoxTarget's units) and its log variances.
+struct LatentGaussian {
+  std::vector<float> mean, log_var;  // latent
+  std::array<float, 4> box_mean{}, box_log_var{};
+};
+
+struct TrackletInput {
+  std::vector<StepFeatureVector> steps;                        // oldest first, <= max_steps
+  std::vector<std::shared_ptr<const std::vector<float>>> embeddings;  // per step, null: zeros
+};
+
+struct ProjectionInput {
+  const TrackletEncoding* encoding = nullptr;
+  const std::vector<float>* anchor_context = nullptr;     // null: zeros
+  std::vector<DecoderFeatureVector> horizon;             // frames 1..dt, 1 <= dt <= max_horizon
+};
+
+struct CandidateInput {
+  const TrackletEncoding* encoding = nullptr;
+  StepFeatureVector step{};                               // the detection against the anchor
+  const std::vector<float>* embedding = nullptr;          // null: zeros
+  const std::vector<float>* context = nullptr;            // null: zeros
+  DecoderFeatureVector decoder{};                         // j = 0 features of its frame
+};
+
+// log N(a.mean - b.mean; 0, diag(exp(a.log_var) + exp(b.log_var))).
+double LatentLogLikelihood(const LatentGaussian& a, const LatentGaussian& b);
+
+class DeepEkfModel final {
+ public:
+  // Loads MODEL.pt (InputError naming the file when missing, corrupt or not a DeepEKF model);
+  // `threads` >= 1 libtorch intra-op threads.
+  static std::unique_ptr<DeepEkfModel> Load(const std::string& model_path, int threads = 1);
+  ~DeepEkfModel();
+  DeepEkfModel(const DeepEkfModel&) = delete;
+  DeepEkfModel& operator=(const DeepEkfModel&) = delete;
+
+  const DeepEkfConfig& config() const;
+  int parameters() const;
+
+  // Context feature maps of context crops (CutContextPixels, 64x64 CV_8UC3), one per crop.
+  std::vector<std::shared_ptr<const std::vector<float>>> ContextFeatures(
+      const std::vector<cv::Mat>& crops) const;
+  std::vector<std::shared_ptr<const TrackletEncoding>> Encode(
+      const std::vector<TrackletInput>& tracklets) const;
+  std::vector<LatentGaussian> Project(const std::vector<ProjectionInput>& inputs) const;
+  std::vector<LatentGaussian> EncodeCandidates(const std::vector<CandidateInput>& inputs) const;
+
+ private:
+  struct Impl;
+  explicit DeepEkfModel(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace skytrack::tracker::learned

@@ -1,0 +1,413 @@
+// The DeepEKF torch translation unit: the network, its file format and the torch-free front of
+// tracker/learned/deepekf_model.h.
+#include "tracker/learned/deepekf_net.h"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/error.h"
+#include "tracker/observation.h"
+
+namespace skytrack::tracker::learned {
+namespace {
+
+namespace nn = torch::nn;
+constexpr const char* kFormat = "skytrack-deepekf-1";
+constexpr float kInputMean = 0.45f, kInputSd = 0.25f;
+constexpr double kLog2Pi = 1.8378770664093453;
+
+void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out) {
+  seq->push_back(nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(2).padding(1).bias(false)));
+  seq->push_back(nn::BatchNorm2d(out));
+  seq->push_back(nn::ReLU());
+}
+
+// Scaled dot-product attention of q [B, A] over keys [B, L, A] with values [B, L, V]; mask
+// [B, L] (1 keep) or undefined.
+torch::Tensor Attend(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& values,
+                     const torch::Tensor& mask) {
+  torch::Tensor scores = torch::bmm(keys, q.unsqueeze(2)).squeeze(2) / std::sqrt(double(q.size(1)));
+  if (mask.defined()) scores = scores.masked_fill(mask <= 0.5, -1e9);
+  const torch::Tensor w = torch::softmax(scores, 1);
+  return torch::bmm(w.unsqueeze(1), values).squeeze(1);
+}
+
+}  // namespace
+
+DeepEkfNetImpl::DeepEkfNetImpl(const DeepEkfConfig& c) : config_(c) {
+  if (c.hidden < 1 || c.latent < 1 || c.embedding_dim < 1 || c.embedding_proj < 1 ||
+      c.context_channels < 1 || c.max_steps < 1 || c.max_horizon < 1)
+    throw std::invalid_argument("DeepEkfNet: every size must be positive");
+  const int64_t H = c.hidden, A = c.hidden, C = c.context_channels;
+  nn::Sequential cnn;
+  AddConvBlock(cnn, 3, 16);
+  AddConvBlock(cnn, 16, 32);
+  AddConvBlock(cnn, 32, C);
+  context_cnn_ = register_module("context_cnn", cnn);
+  embedding_proj_ = register_module("embedding_proj", nn::Linear(c.embedding_dim, c.embedding_proj));
+  encoder_ = register_module("encoder", nn::LSTMCell(kStepFeatures + c.embedding_proj, H));
+  decoder_ = register_module("decoder", nn::LSTMCell(kDecoderFeatures + H, H));
+  query_enc_ = register_module("query_enc", nn::Linear(H, A));
+  key_enc_ = register_module("key_enc", nn::Linear(H, A));
+  query_ctx_ = register_module("query_ctx", nn::Linear(H, A));
+  key_ctx_ = register_module("key_ctx", nn::Linear(C, A));
+  combine_ = register_module("combine", nn::Linear(H + H + C, H));
+  latent_mean_ = register_module("latent_mean", nn::Linear(H, c.latent));
+  latent_log_var_ = register_module("latent_log_var", nn::Linear(H, c.latent));
+  box_mean_ = register_module("box_mean", nn::Linear(H, 4));
+  box_log_var_ = register_module("box_log_var", nn::Linear(H, 4));
+}
+
+torch::Tensor DeepEkfNetImpl::ContextTokens(const torch::Tensor& crops) {
+  const torch::Tensor map = context_cnn_->forward(crops);  // [B, C, 8, 8]
+  return map.flatten(2).transpose(1, 2).contiguous();     // [B, 64, C]
+}
+
+torch::Tensor DeepEkfNetImpl::EncoderInput(const torch::Tensor& steps,
+                                           const torch::Tensor& embeddings) {
+  return torch::cat({steps, torch::tanh(embedding_proj_->forward(embeddings))}, -1);
+}
+
+DeepEkfNetImpl::Encoded DeepEkfNetImpl::Encode(const torch::Tensor& steps,
+                                               const torch::Tensor& embeddings,
+                                               const torch::Tensor& mask) {
+  const int64_t B = steps.size(0), T = steps.size(1), H = config_.hidden;
+  const torch::Tensor x = EncoderInput(steps, embeddings);
+  torch::Tensor h = torch::zeros({B, H}), c = torch::zeros({B, H});
+  std::vector<torch::Tensor> outs;
+  outs.reserve(size_t(T));
+  for (int64_t t = 0; t < T; ++t) {
+    auto [h1, c1] = encoder_->forward(x.select(1, t), std::make_tuple(h, c));
+    const torch::Tensor m = mask.select(1, t).unsqueeze(1);
+    h = m * h1 + (1 - m) * h;
+    c = m * c1 + (1 - m) * c;
+    outs.push_back(h1 * m);
+  }
+  return {torch::stack(outs, 1), mask, h, c};
+}
+
+torch::Tensor DeepEkfNetImpl::DecoderStep(const torch::Tensor& input, torch::Tensor& h,
+                                          torch::Tensor& c, const Encoded& e,
+                                          const torch::Tensor& context) {
+  auto [h1, c1] = decoder_->forward(input, std::make_tuple(h, c));
+  h = h1;
+  c = c1;
+  const torch::Tensor a_enc =
+      Attend(query_enc_->forward(h), key_enc_->forward(e.outputs), e.outputs, e.mask);
+  const torch::Tensor a_ctx =
+      Attend(query_ctx_->forward(h), key_ctx_->forward(context), context, torch::Tensor());
+  return torch::tanh(combine_->forward(torch::cat({h, a_enc, a_ctx}, 1)));
+}
+
+DeepEkfNetImpl::Latent DeepEkfNetImpl::Heads(const torch::Tensor& out) {
+  return {latent_mean_->forward(out), torch::clamp(latent_log_var_->forward(out), -8.0, 6.0),
+          box_mean_->forward(out), torch::clamp(box_log_var_->forward(out), -10.0, 6.0)};
+}
+
+DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Tensor& context,
+                                              const torch::Tensor& horizon,
+                                              const torch::Tensor& lengths) {
+  const int64_t B = horizon.size(0), D = horizon.size(1), H = config_.hidden;
+  torch::Tensor h = e.h, c = e.c;
+  torch::Tensor out = torch::zeros({B, H}), result = torch::zeros({B, H});
+  for (int64_t j = 0; j < D; ++j) {
+    out = DecoderStep(torch::cat({horizon.select(1, j), out}, 1), h, c, e, context);
+    const torch::Tensor pick = (lengths == (j + 1)).to(torch::kFloat32).unsqueeze(1);
+    result = result + pick * out;
+  }
+  return Heads(result);
+}
+
+DeepEkfNetImpl::Latent DeepEkfNetImpl::EncodeCandidate(const Encoded& e, const torch::Tensor& step,
+                                                       const torch::Tensor& embedding,
+                                                       const torch::Tensor& context,
+                                                       const torch::Tensor& decoder) {
+  const int64_t B = step.size(0), H = config_.hidden;
+  auto [h1, c1] = encoder_->forward(EncoderInput(step, embedding), std::make_tuple(e.h, e.c));
+  torch::Tensor h = h1, c = c1;
+  const torch::Tensor out =
+      DecoderStep(torch::cat({decoder, torch::zeros({B, H})}, 1), h, c, e, context);
+  return Heads(out);
+}
+
+torch::Tensor LatentLogLikelihood(const DeepEkfNetImpl::Latent& a, const DeepEkfNetImpl::Latent& b) {
+  const torch::Tensor var = torch::exp(a.log_var) + torch::exp(b.log_var);
+  const torch::Tensor r = a.mean - b.mean;
+  return -0.5 * (r * r / var + torch::log(var) + kLog2Pi).sum(1);
+}
+
+void SaveDeepEkfNet(DeepEkfNet& net, const std::string& path) {
+  torch::serialize::OutputArchive archive;
+  const DeepEkfConfig& c = net->config();
+  archive.write("skytrack_format", torch::IValue(std::string(kFormat)));
+  archive.write("hidden", torch::IValue(int64_t{c.hidden}));
+  archive.write("latent", torch::IValue(int64_t{c.latent}));
+  archive.write("embedding_dim", torch::IValue(int64_t{c.embedding_dim}));
+  archive.write("embedding_proj", torch::IValue(int64_t{c.embedding_proj}));
+  archive.write("context_channels", torch::IValue(int64_t{c.context_channels}));
+  archive.write("max_steps", torch::IValue(int64_t{c.max_steps}));
+  archive.write("max_horizon", torch::IValue(int64_t{c.max_horizon}));
+  net->save(archive);
+  const std::string tmp = path + ".tmp";
+  archive.save_to(tmp);
+  std::filesystem::rename(tmp, path);
+}
+
+DeepEkfNet LoadDeepEkfNet(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(path, "model file not found (expected a MODEL.pt written by skytrack train deepekf)");
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    torch::IValue v;
+    if (!archive.try_read("skytrack_format", v) || !v.isString() || v.toStringRef() != kFormat)
+      throw InputError(path, "not a skytrack DeepEKF model (no skytrack_format '" +
+                                 std::string(kFormat) + "')");
+    DeepEkfConfig c;
+    auto read_int = [&](const char* key, int* out) {
+      archive.read(key, v);
+      *out = static_cast<int>(v.toInt());
+    };
+    read_int("hidden", &c.hidden);
+    read_int("latent", &c.latent);
+    read_int("embedding_dim", &c.embedding_dim);
+    read_int("embedding_proj", &c.embedding_proj);
+    read_int("context_channels", &c.context_channels);
+    read_int("max_steps", &c.max_steps);
+    read_int("max_horizon", &c.max_horizon);
+    DeepEkfNet net(c);
+    net->load(archive);
+    return net;
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    what = what.substr(0, what.find('\n'));
+    throw InputError(path, "cannot read the model: " + what);
+  }
+}
+
+torch::Tensor ContextsToTensor(const std::vector<cv::Mat>& crops) {
+  const int64_t n = static_cast<int64_t>(crops.size()), s = kContextSizePx;
+  torch::Tensor out = torch::empty({n, 3, s, s}, torch::kFloat32);
+  float* dst = out.data_ptr<float>();
+  constexpr float kScale = 1.0f / (255.0f * kInputSd), kShift = -kInputMean / kInputSd;
+  for (int64_t i = 0; i < n; ++i) {
+    const cv::Mat& m = crops[size_t(i)];
+    if (m.empty()) {  // no crop: the mean grey (zeros after scaling)
+      std::memset(dst + i * 3 * s * s, 0, sizeof(float) * size_t(3 * s * s));
+      continue;
+    }
+    if (m.type() != CV_8UC3 || m.rows != s || m.cols != s)
+      throw std::invalid_argument("DeepEKF: a context crop is not CV_8UC3 kContextSizePx square");
+    for (int y = 0; y < s; ++y) {
+      const uchar* row = m.ptr<uchar>(y);
+      for (int x = 0; x < s; ++x)
+        for (int ch = 0; ch < 3; ++ch)
+          dst[((i * 3 + ch) * s + y) * s + x] = float(row[x * 3 + ch]) * kScale + kShift;
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The torch-free front.
+
+double LatentLogLikelihood(const LatentGaussian& a, const LatentGaussian& b) {
+  double ll = 0;
+  const size_t n = std::min(a.mean.size(), b.mean.size());
+  for (size_t i = 0; i < n; ++i) {
+    const double var = std::exp(double(a.log_var[i])) + std::exp(double(b.log_var[i]));
+    const double r = double(a.mean[i]) - double(b.mean[i]);
+    ll += -0.5 * (r * r / var + std::log(var) + kLog2Pi);
+  }
+  return ll;
+}
+
+struct DeepEkfModel::Impl {
+  DeepEkfNet net{nullptr};
+  int parameters = 0;
+};
+
+DeepEkfModel::DeepEkfModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+DeepEkfModel::~DeepEkfModel() = default;
+
+std::unique_ptr<DeepEkfModel> DeepEkfModel::Load(const std::string& model_path, int threads) {
+  if (threads < 1) throw std::invalid_argument("DeepEkfModel: threads must be >= 1");
+  torch::set_num_threads(threads);
+  auto impl = std::make_unique<Impl>();
+  impl->net = LoadDeepEkfNet(model_path);
+  impl->net->eval();
+  for (const auto& p : impl->net->parameters()) impl->parameters += static_cast<int>(p.numel());
+  return std::unique_ptr<DeepEkfModel>(new DeepEkfModel(std::move(impl)));
+}
+
+const DeepEkfConfig& DeepEkfModel::config() const { return impl_->net->config(); }
+int DeepEkfModel::parameters() const { return impl_->parameters; }
+
+namespace {
+
+std::vector<float> ToVector(const torch::Tensor& row) {
+  const torch::Tensor r = row.contiguous();
+  return std::vector<float>(r.data_ptr<float>(), r.data_ptr<float>() + r.numel());
+}
+
+// [B, len] tensor of rows (null rows: zeros).
+torch::Tensor RowsTensor(const std::vector<const std::vector<float>*>& rows, int64_t len) {
+  torch::Tensor t = torch::zeros({int64_t(rows.size()), len});
+  float* d = t.data_ptr<float>();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (!rows[i]) continue;
+    if (int64_t(rows[i]->size()) != len)
+      throw std::invalid_argument("DeepEKF: a feature row has the wrong length");
+    std::memcpy(d + int64_t(i) * len, rows[i]->data(), sizeof(float) * size_t(len));
+  }
+  return t;
+}
+
+// Encoded rows from encodings (padded to the longest).
+DeepEkfNetImpl::Encoded Gather(const std::vector<const TrackletEncoding*>& enc, int64_t H) {
+  const int64_t B = int64_t(enc.size());
+  int64_t T = 1;
+  for (const TrackletEncoding* e : enc) T = std::max<int64_t>(T, e->steps);
+  torch::Tensor outputs = torch::zeros({B, T, H}), mask = torch::zeros({B, T});
+  torch::Tensor h = torch::zeros({B, H}), c = torch::zeros({B, H});
+  for (int64_t b = 0; b < B; ++b) {
+    const TrackletEncoding& e = *enc[size_t(b)];
+    std::memcpy(h[b].data_ptr<float>(), e.h.data(), sizeof(float) * size_t(H));
+    std::memcpy(c[b].data_ptr<float>(), e.c.data(), sizeof(float) * size_t(H));
+    std::memcpy(outputs[b].data_ptr<float>(), e.outputs.data(), sizeof(float) * e.outputs.size());
+    mask[b].narrow(0, 0, e.steps).fill_(1.0);
+  }
+  return {outputs, mask, h, c};
+}
+
+LatentGaussian RowOf(const DeepEkfNetImpl::Latent& l, int64_t b) {
+  LatentGaussian g;
+  g.mean = ToVector(l.mean[b]);
+  g.log_var = ToVector(l.log_var[b]);
+  const std::vector<float> bm = ToVector(l.box_mean[b]), bv = ToVector(l.box_log_var[b]);
+  for (int i = 0; i < 4; ++i) {
+    g.box_mean[size_t(i)] = bm[size_t(i)];
+    g.box_log_var[size_t(i)] = bv[size_t(i)];
+  }
+  return g;
+}
+
+}  // namespace
+
+std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeatures(
+    const std::vector<cv::Mat>& crops) const {
+  std::vector<std::shared_ptr<const std::vector<float>>> out;
+  if (crops.empty()) return out;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor t = impl_->net->ContextTokens(ContextsToTensor(crops));
+  for (int64_t i = 0; i < t.size(0); ++i)
+    out.push_back(std::make_shared<const std::vector<float>>(ToVector(t[i])));
+  return out;
+}
+
+std::vector<std::shared_ptr<const TrackletEncoding>> DeepEkfModel::Encode(
+    const std::vector<TrackletInput>& tracklets) const {
+  std::vector<std::shared_ptr<const TrackletEncoding>> out;
+  if (tracklets.empty()) return out;
+  torch::NoGradGuard no_grad;
+  const DeepEkfConfig& cfg = config();
+  const int64_t B = int64_t(tracklets.size()), E = cfg.embedding_dim, H = cfg.hidden;
+  int64_t T = 1;
+  for (const TrackletInput& t : tracklets) {
+    if (t.steps.empty() || t.embeddings.size() != t.steps.size())
+      throw std::invalid_argument("DeepEkfModel::Encode: a tracklet without steps or embeddings");
+    T = std::max<int64_t>(T, int64_t(t.steps.size()));
+  }
+  torch::Tensor steps = torch::zeros({B, T, kStepFeatures}), emb = torch::zeros({B, T, E}),
+                mask = torch::zeros({B, T});
+  for (int64_t b = 0; b < B; ++b) {
+    const TrackletInput& t = tracklets[size_t(b)];
+    for (size_t k = 0; k < t.steps.size(); ++k) {
+      std::memcpy(steps[b][int64_t(k)].data_ptr<float>(), t.steps[k].data(),
+                  sizeof(float) * kStepFeatures);
+      if (t.embeddings[k]) {
+        if (int64_t(t.embeddings[k]->size()) != E)
+          throw std::invalid_argument("DeepEkfModel::Encode: embedding length differs from the model's");
+        std::memcpy(emb[b][int64_t(k)].data_ptr<float>(), t.embeddings[k]->data(),
+                    sizeof(float) * size_t(E));
+      }
+      mask[b][int64_t(k)] = 1.0;
+    }
+  }
+  const DeepEkfNetImpl::Encoded e = impl_->net->Encode(steps, emb, mask);
+  for (int64_t b = 0; b < B; ++b) {
+    auto enc = std::make_shared<TrackletEncoding>();
+    enc->steps = int(tracklets[size_t(b)].steps.size());
+    enc->h = ToVector(e.h[b]);
+    enc->c = ToVector(e.c[b]);
+    enc->outputs = ToVector(e.outputs[b].narrow(0, 0, enc->steps));
+    (void)H;
+    out.push_back(std::move(enc));
+  }
+  return out;
+}
+
+std::vector<LatentGaussian> DeepEkfModel::Project(const std::vector<ProjectionInput>& inputs) const {
+  std::vector<LatentGaussian> out;
+  if (inputs.empty()) return out;
+  torch::NoGradGuard no_grad;
+  const DeepEkfConfig& cfg = config();
+  const int64_t B = int64_t(inputs.size()), H = cfg.hidden,
+                L = int64_t(kContextTokens) * cfg.context_channels;
+  int64_t D = 1;
+  std::vector<const TrackletEncoding*> enc;
+  std::vector<const std::vector<float>*> ctx;
+  for (const ProjectionInput& p : inputs) {
+    if (!p.encoding || p.horizon.empty() || int(p.horizon.size()) > cfg.max_horizon)
+      throw std::invalid_argument("DeepEkfModel::Project: horizon must be in [1, max_horizon]");
+    D = std::max<int64_t>(D, int64_t(p.horizon.size()));
+    enc.push_back(p.encoding);
+    ctx.push_back(p.anchor_context);
+  }
+  torch::Tensor horizon = torch::zeros({B, D, kDecoderFeatures});
+  torch::Tensor lengths = torch::zeros({B}, torch::kInt64);
+  for (int64_t b = 0; b < B; ++b) {
+    const ProjectionInput& p = inputs[size_t(b)];
+    for (size_t j = 0; j < p.horizon.size(); ++j)
+      std::memcpy(horizon[b][int64_t(j)].data_ptr<float>(), p.horizon[j].data(),
+                  sizeof(float) * kDecoderFeatures);
+    lengths[b] = int64_t(p.horizon.size());
+  }
+  const torch::Tensor context = RowsTensor(ctx, L).view({B, kContextTokens, cfg.context_channels});
+  const DeepEkfNetImpl::Latent l = impl_->net->Decode(Gather(enc, H), context, horizon, lengths);
+  for (int64_t b = 0; b < B; ++b) out.push_back(RowOf(l, b));
+  return out;
+}
+
+std::vector<LatentGaussian> DeepEkfModel::EncodeCandidates(
+    const std::vector<CandidateInput>& inputs) const {
+  std::vector<LatentGaussian> out;
+  if (inputs.empty()) return out;
+  torch::NoGradGuard no_grad;
+  const DeepEkfConfig& cfg = config();
+  const int64_t B = int64_t(inputs.size()), H = cfg.hidden, E = cfg.embedding_dim,
+                L = int64_t(kContextTokens) * cfg.context_channels;
+  std::vector<const TrackletEncoding*> enc;
+  std::vector<const std::vector<float>*> emb, ctx;
+  torch::Tensor step = torch::zeros({B, kStepFeatures}), dec = torch::zeros({B, kDecoderFeatures});
+  for (int64_t b = 0; b < B; ++b) {
+    const CandidateInput& c = inputs[size_t(b)];
+    if (!c.encoding) throw std::invalid_argument("DeepEkfModel::EncodeCandidates: no encoding");
+    enc.push_back(c.encoding);
+    emb.push_back(c.embedding);
+    ctx.push_back(c.context);
+    std::memcpy(step[b].data_ptr<float>(), c.step.data(), sizeof(float) * kStepFeatures);
+    std::memcpy(dec[b].data_ptr<float>(), c.decoder.data(), sizeof(float) * kDecoderFeatures);
+  }
+  const torch::Tensor context = RowsTensor(ctx, L).view({B, kContextTokens, cfg.context_channels});
+  const DeepEkfNetImpl::Latent l =
+      impl_->net->EncodeCandidate(Gather(enc, H), step, RowsTensor(emb, E), context, dec);
+  for (int64_t b = 0; b < B; ++b) out.push_back(RowOf(l, b));
+  return out;
+}
+
+}  // namespace skytrack::tracker::learned

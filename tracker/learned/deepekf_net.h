@@ -1,0 +1,93 @@
+#pragma once
+// The DeepEKF network as a libtorch module. INTERNAL: includes <torch/torch.h>; only
+// tracker/learned/deepekf_net.cc and learn/deepekf_train.cc include it. Everything else uses
+// tracker/learned/deepekf_model.h.
+//
+//   context CNN    a 64x64 context crop (pixel / 255 - 0.45) / 0.25 -> 3 conv blocks (3x3,
+//                  stride 2, batch norm, ReLU: 3->16->32->C) -> 8 x 8 = 64 tokens of C channels
+//   encoder        LSTMCell over the tracklet's steps; input: the step features (deepekf_features.h)
+//                  and tanh(Linear(embedding_dim -> embedding_proj)) of the chip's embedding.
+//                  Padded steps (right of a shorter tracklet) leave the state unchanged.
+//   decoder        LSTMCell started from the encoder's final state; per frame j of the horizon
+//                  its input is the decoder features and the previous step's output (input
+//                  feeding). After each step: scaled dot-product attention of the decoder state
+//                  over the encoder's outputs (masked) and over the context tokens, and
+//                  out = tanh(Linear([h, a_enc, a_ctx])).
+//   heads          from the output at frame dt: latent mean and log variance (n each, log variance
+//                  clamped to [-8, 6]) and the box head's mean and log variance (4 each, BoxTarget
+//                  units, log variance clamped to [-10, 6]).
+//   candidate      one encoder step over the detection's step features from the tracklet's final
+//                  state, then one decoder step (j = 0 features, zero input feeding) with
+//                  attention over the tracklet's encoder outputs and the detection's own context
+//                  tokens -> latent mean and log variance (the same heads).
+#include <string>
+
+#include <torch/torch.h>
+
+#include "tracker/learned/deepekf_model.h"
+
+namespace skytrack::tracker::learned {
+
+class DeepEkfNetImpl : public torch::nn::Module {
+ public:
+  explicit DeepEkfNetImpl(const DeepEkfConfig& config);
+  const DeepEkfConfig& config() const { return config_; }
+
+  // [B, 3, 64, 64] (already scaled) -> [B, kContextTokens, C].
+  torch::Tensor ContextTokens(const torch::Tensor& crops);
+
+  struct Encoded {
+    torch::Tensor outputs;  // [B, T, H]
+    torch::Tensor mask;     // [B, T] float, 1 for a real step
+    torch::Tensor h, c;     // [B, H]
+  };
+  // steps [B, T, kStepFeatures], embeddings [B, T, E], mask [B, T] (1 real, 0 padding, real
+  // steps first).
+  Encoded Encode(const torch::Tensor& steps, const torch::Tensor& embeddings,
+                 const torch::Tensor& mask);
+
+  struct Latent {
+    torch::Tensor mean, log_var;          // [B, n]
+    torch::Tensor box_mean, box_log_var;  // [B, 4]
+  };
+  // Decoder over horizon [B, D, kDecoderFeatures]; lengths [B] int64 in [1, D]: the output at
+  // frame lengths[b] is the projection. encoded.* and context [B, 64, C] row b belong to row b.
+  Latent Decode(const Encoded& encoded, const torch::Tensor& context, const torch::Tensor& horizon,
+                const torch::Tensor& lengths);
+  // Candidates: encoded rows already gathered per candidate; step [B, kStepFeatures],
+  // embedding [B, E], context [B, 64, C], decoder [B, kDecoderFeatures].
+  Latent EncodeCandidate(const Encoded& encoded, const torch::Tensor& step,
+                         const torch::Tensor& embedding, const torch::Tensor& context,
+                         const torch::Tensor& decoder);
+
+ private:
+  torch::Tensor EncoderInput(const torch::Tensor& steps, const torch::Tensor& embeddings);
+  // One decoder step: returns the new output; updates h, c.
+  torch::Tensor DecoderStep(const torch::Tensor& input, torch::Tensor& h, torch::Tensor& c,
+                            const Encoded& encoded, const torch::Tensor& context);
+  Latent Heads(const torch::Tensor& out);
+
+  DeepEkfConfig config_;
+  torch::nn::Sequential context_cnn_{nullptr};
+  torch::nn::Linear embedding_proj_{nullptr};
+  torch::nn::LSTMCell encoder_{nullptr}, decoder_{nullptr};
+  torch::nn::Linear query_enc_{nullptr}, key_enc_{nullptr}, query_ctx_{nullptr},
+      key_ctx_{nullptr}, combine_{nullptr};
+  torch::nn::Linear latent_mean_{nullptr}, latent_log_var_{nullptr}, box_mean_{nullptr},
+      box_log_var_{nullptr};
+};
+TORCH_MODULE(DeepEkfNet);
+
+// MODEL.pt: parameters, buffers and the config in a torch::serialize archive (format
+// "skytrack-deepekf-1"), written to PATH.tmp and renamed. Load throws InputError naming the file.
+void SaveDeepEkfNet(DeepEkfNet& net, const std::string& path);
+DeepEkfNet LoadDeepEkfNet(const std::string& path);
+
+// [B, 3, 64, 64] float from context crops (CV_8UC3 kContextSizePx square, checked), scaled
+// (pixel / 255 - 0.45) / 0.25.
+torch::Tensor ContextsToTensor(const std::vector<cv::Mat>& crops);
+
+// Gaussian log-likelihood of the residual of two latent Gaussians, per row: [B].
+torch::Tensor LatentLogLikelihood(const DeepEkfNetImpl::Latent& a, const DeepEkfNetImpl::Latent& b);
+
+}  // namespace skytrack::tracker::learned
