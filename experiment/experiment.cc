@@ -62,7 +62,7 @@ void RemovePreviousRun(const fs::path& out, const std::vector<std::string>& trac
 
 std::vector<std::string> RequestedTrackers(const RunOptions& options) {
   const std::vector<std::string> known = tracker::ListConfigurations();
-  if (options.trackers.empty()) return known;
+  if (options.trackers.empty()) return tracker::InPaperOrder(known);  // the paper's rows first
   for (const std::string& name : options.trackers) {
     bool found = false;
     for (const std::string& k : known) found = found || k == name;

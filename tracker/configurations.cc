@@ -134,6 +134,23 @@ std::vector<std::string> ListConfigurations() {
   return names;
 }
 
+const std::vector<std::string>& PaperConfigurations() {
+  static const std::vector<std::string> rows = {
+      "greedy-ekf",      "mht-ekf-ssd",         "mht-ekf-siamese",         "mht-ekf-siamese-attn",
+      "mht-deepekf-ssd", "mht-deepekf-siamese", "mht-deepekf-siamese-attn"};
+  return rows;
+}
+
+std::vector<std::string> InPaperOrder(const std::vector<std::string>& names) {
+  std::vector<std::string> out;
+  const auto& paper = PaperConfigurations();
+  for (const std::string& p : paper)
+    if (std::find(names.begin(), names.end(), p) != names.end()) out.push_back(p);
+  for (const std::string& n : names)
+    if (std::find(paper.begin(), paper.end(), n) == paper.end()) out.push_back(n);
+  return out;
+}
+
 const TrackerSpec* FindConfiguration(const std::string& name) {
   for (const TrackerSpec& s : Registry())
     if (s.name == name) return &s;

@@ -46,6 +46,12 @@ struct TrackerSpec {
 void RegisterConfiguration(TrackerSpec spec);
 // Registered names, in registration order (built-ins first).
 std::vector<std::string> ListConfigurations();
+// The paper's seven rows, in its table's order: greedy-ekf, mht-ekf-ssd, mht-ekf-siamese,
+// mht-ekf-siamese-attn, mht-deepekf-ssd, mht-deepekf-siamese, mht-deepekf-siamese-attn.
+const std::vector<std::string>& PaperConfigurations();
+// `names` reordered: the paper's rows present in it first, in the paper's order, then the others
+// in their given order.
+std::vector<std::string> InPaperOrder(const std::vector<std::string>& names);
 // Null for an unknown name.
 const TrackerSpec* FindConfiguration(const std::string& name);
 // One-line description of a configuration ("" for an unknown name).

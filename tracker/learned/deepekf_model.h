@@ -13,6 +13,7 @@
 //                                one decoder step (same weights) -> its latent Gaussian
 // and LatentLogLikelihood: log N(mu_det - mu_track; 0, S_track + S_det).
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -77,6 +78,10 @@ class DeepEkfModel final {
   // Loads MODEL.pt (InputError naming the file when missing, corrupt or not a DeepEKF model);
   // `threads` >= 1 libtorch intra-op threads.
   static std::unique_ptr<DeepEkfModel> Load(const std::string& model_path, int threads = 1);
+  // Writes an untrained model (weights drawn with torch::manual_seed(seed)) to MODEL.pt, for
+  // tests and as the start of training.
+  static void WriteUntrained(const std::string& model_path, const DeepEkfConfig& config,
+                             uint64_t seed);
   ~DeepEkfModel();
   DeepEkfModel(const DeepEkfModel&) = delete;
   DeepEkfModel& operator=(const DeepEkfModel&) = delete;

@@ -244,6 +244,13 @@ std::unique_ptr<DeepEkfModel> DeepEkfModel::Load(const std::string& model_path, 
   return std::unique_ptr<DeepEkfModel>(new DeepEkfModel(std::move(impl)));
 }
 
+void DeepEkfModel::WriteUntrained(const std::string& model_path, const DeepEkfConfig& config,
+                                  uint64_t seed) {
+  torch::manual_seed(seed);
+  DeepEkfNet net(config);
+  SaveDeepEkfNet(net, model_path);
+}
+
 const DeepEkfConfig& DeepEkfModel::config() const { return impl_->net->config(); }
 int DeepEkfModel::parameters() const { return impl_->parameters; }
 

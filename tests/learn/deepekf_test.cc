@@ -1,0 +1,364 @@
+// DeepEKF (tracker/learned/deepekf*.h, learn/deepekf_*.h): the features, the latent likelihood,
+// the comparator contract on an untrained model, a tiny training run, and the commands' bad input.
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "geometry/geodesy.h"
+#include "learn/deepekf_eval.h"
+#include "learn/deepekf_train.h"
+#include "learn/tracklets.h"
+#include "tests/common/command.h"
+#include "tests/learn/test_data.h"
+#include "tracker/configurations.h"
+#include "tracker/learned/deepekf.h"
+#include "tracker/learned/deepekf_features.h"
+#include "tracker/learned/deepekf_model.h"
+#include "tracker/learned/embedder.h"
+
+namespace skytrack::tracker::learned {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kReidModel = std::string(SKYTRACK_SOURCE_DIR) + "/models/reid-attn.pt";
+
+LatentGaussian Gaussian(std::vector<float> mean, std::vector<float> log_var) {
+  LatentGaussian g;
+  g.mean = std::move(mean);
+  g.log_var = std::move(log_var);
+  return g;
+}
+
+TEST(DeepEkfLikelihood, SymmetricInItsTwoGaussiansAndDependsOnTheResidualOnly) {
+  const LatentGaussian a = Gaussian({0.5f, -1.0f, 2.0f}, {0.1f, -0.5f, 0.0f});
+  const LatentGaussian b = Gaussian({0.0f, 0.3f, 1.0f}, {-1.0f, 0.2f, 0.4f});
+  EXPECT_DOUBLE_EQ(LatentLogLikelihood(a, b), LatentLogLikelihood(b, a));
+  LatentGaussian a2 = a, b2 = b;
+  for (int i = 0; i < 3; ++i) {
+    a2.mean[size_t(i)] += 7.0f;
+    b2.mean[size_t(i)] += 7.0f;
+  }
+  EXPECT_NEAR(LatentLogLikelihood(a2, b2), LatentLogLikelihood(a, b), 1e-5);
+  // Highest where the means agree, falling with the residual.
+  const LatentGaussian same = Gaussian(a.mean, b.log_var);
+  EXPECT_GT(LatentLogLikelihood(a, same), LatentLogLikelihood(a, b));
+  // The sum of the covariances: exactly log N(r; 0, S_a + S_b).
+  const LatentGaussian u = Gaussian({1.0f}, {0.0f}), v = Gaussian({0.0f}, {0.0f});
+  EXPECT_NEAR(LatentLogLikelihood(u, v), -0.5 * (1.0 / 2.0 + std::log(2.0) + std::log(2 * M_PI)), 1e-9);
+}
+
+// A frame view of a camera 300 m south of the ground point (0, 0, 0), 200 m up, looking at it.
+FrameMetadata Metadata(double hfov_deg) {
+  const geometry::LocalFrame local(51.0, -1.8, 100.0);
+  const geometry::Geodetic cam = local.ToGeodetic(Eigen::Vector3d(0, -300, 200));
+  FrameMetadata md;
+  md.sensor_latitude_deg = cam.latitude_deg;
+  md.sensor_longitude_deg = cam.longitude_deg;
+  md.sensor_true_altitude_m = cam.altitude_m;
+  md.platform_heading_deg = 0;
+  md.sensor_relative_azimuth_deg = 0;
+  md.sensor_relative_elevation_deg = -std::atan2(200.0, 300.0) * 180 / M_PI;
+  md.sensor_hfov_deg = hfov_deg;
+  md.sensor_vfov_deg = hfov_deg * 0.75;
+  md.slant_range_m = std::hypot(200.0, 300.0);
+  md.frame_center_latitude_deg = 51.0;
+  md.frame_center_longitude_deg = -1.8;
+  md.frame_center_elevation_m = 100.0;
+  return md;
+}
+
+Detection Det(double cx, double cy, double h, int frame = 1) {
+  Detection d;
+  d.frame = frame;
+  d.box = {cx - 0.2 * h, cy - 0.5 * h, 0.4 * h, h};
+  return d;
+}
+
+TEST(DeepEkfFeatures, AnchorAgainstItselfIsZeroAndAStaticCameraHasNoEgoMotion) {
+  DeepEkfViewBuilder views;
+  const FrameMetadata md = Metadata(10);
+  const DeepEkfFrameView v1 = views.View(1, 0.0, 640, 480, &md);
+  ASSERT_TRUE(v1.camera.has_value());
+  const DeepEkfStep anchor = MakeStep(Det(320, 240, 30), v1);
+  ASSERT_TRUE(anchor.geo_ok);
+  FeatureTrouble trouble;
+  const StepFeatureVector f = StepFeatures(anchor, anchor, nullptr, v1, &trouble);
+  for (int i : {0, 1, 2, 3, 4, 5, 6, 8, 9}) EXPECT_FLOAT_EQ(f[size_t(i)], 0.0f) << i;
+  EXPECT_FLOAT_EQ(f[7], 1.0f);  // the ego-motion is known
+  const DeepEkfFrameView v2 = views.View(2, 0.5, 640, 480, &md);
+  const std::array<float, 4> ego = EgoMotion(anchor, v2);
+  EXPECT_NEAR(ego[0], 0, 1e-6);
+  EXPECT_NEAR(ego[1], 0, 1e-6);
+  EXPECT_NEAR(ego[2], 0, 1e-6);
+  EXPECT_EQ(trouble.non_finite, 0);
+}
+
+TEST(DeepEkfFeatures, AZoomInScalesTheAnchorAndMovesItsFootAwayFromTheCentre) {
+  DeepEkfViewBuilder views;
+  const FrameMetadata wide = Metadata(10), narrow = Metadata(5);
+  const DeepEkfFrameView v1 = views.View(1, 0.0, 640, 480, &wide);
+  const DeepEkfStep anchor = MakeStep(Det(400, 300, 20), v1);
+  const DeepEkfFrameView v2 = views.View(2, 0.5, 640, 480, &narrow);
+  const std::array<float, 4> ego = EgoMotion(anchor, v2);
+  EXPECT_EQ(ego[3], 1.0f);
+  // fy roughly doubles: log scale ~ log(tan(5 deg) / tan(2.5 deg)).
+  EXPECT_NEAR(ego[2], std::log(std::tan(5 * M_PI / 180) / std::tan(2.5 * M_PI / 180)), 1e-3);
+  EXPECT_GT(ego[0], 0.0f);  // the foot (right of centre) moves further right
+  EXPECT_GT(ego[1], 0.0f);  // and further down
+}
+
+TEST(DeepEkfFeatures, BoxTargetRoundTrips) {
+  DeepEkfFrameView v;
+  v.width_px = 640;
+  v.height_px = 480;
+  const DeepEkfStep anchor = MakeStep(Det(100, 100, 20), v);
+  const BoundingBox b{130, 90, 12, 25};
+  const BoundingBox back = BoxFromTarget(anchor, BoxTarget(anchor, b));
+  EXPECT_NEAR(back.x_px, b.x_px, 1e-4);
+  EXPECT_NEAR(back.y_px, b.y_px, 1e-4);
+  EXPECT_NEAR(back.w_px, b.w_px, 1e-4);
+  EXPECT_NEAR(back.h_px, b.h_px, 1e-4);
+  EXPECT_FALSE(anchor.geo_ok);  // no camera, no ground point
+}
+
+// An untrained model and the shipped embedding backbone.
+struct Untrained {
+  std::string dir, model;
+  std::shared_ptr<const DeepEkfModel> net;
+  std::shared_ptr<const ChipEmbedder> embedder;
+};
+
+const Untrained& Net() {
+  static const Untrained u = [] {
+    Untrained t;
+    t.dir = learn::testing::FreshDir("deepekf_untrained");
+    t.model = t.dir + "/untrained.pt";
+    DeepEkfConfig c;
+    c.hidden = 16;
+    c.latent = 4;
+    c.max_horizon = 5;
+    DeepEkfModel::WriteUntrained(t.model, c, 7);
+    t.net = DeepEkfModel::Load(t.model);
+    t.embedder = ChipEmbedder::Load(kReidModel);
+    return t;
+  }();
+  return u;
+}
+
+cv::Mat Chip(int seed) {
+  cv::Mat m(kChipSizePx, kChipSizePx, CV_8UC3);
+  cv::randu(m, cv::Scalar::all(seed), cv::Scalar::all(seed + 100));
+  return m;
+}
+
+Observation Obs(double cx, double cy, double h, int index, int seed) {
+  Observation o;
+  o.detection = Det(cx, cy, h);
+  o.chip_pixels = Chip(seed);
+  o.context_pixels = cv::Mat(kContextSizePx, kContextSizePx, CV_8UC3, cv::Scalar(40, 90, 60));
+  o.index = index;
+  return o;
+}
+
+FrameContext Frame(int f, const FrameMetadata* md) {
+  FrameContext c;
+  c.frame = f;
+  c.t_s = (f - 1) * 0.5;
+  c.dt_s = 0.5;
+  c.image_width_px = 640;
+  c.image_height_px = 480;
+  c.metadata = md;
+  return c;
+}
+
+DeepEkfComparator MakeComparator(double gate_chi2 = 1e6) {
+  DeepEkfOptions o;
+  o.gate_chi2 = gate_chi2;
+  return DeepEkfComparator(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5});
+}
+
+TEST(DeepEkfComparator, MissesAdvanceTheHorizonAndAClonedBranchIsIndependent) {
+  const FrameMetadata md = Metadata(10);
+  DeepEkfComparator c = MakeComparator();
+  auto s = c.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
+  auto& st = static_cast<DeepEkfState&>(*s);
+  EXPECT_EQ(st.steps.size(), 1u);
+  c.Predict(st, Frame(2, &md));
+  EXPECT_EQ(st.horizon.size(), 1u);
+  ASSERT_TRUE(st.projection.has_value());
+  c.Miss(st, Frame(2, &md));
+  c.Predict(st, Frame(3, &md));
+  EXPECT_EQ(st.horizon.size(), 2u);  // the miss of frame 2 is bridged, dt = 2 frames
+  EXPECT_FLOAT_EQ(st.horizon[1][7], 2.0f / 15.0f);
+  const std::unique_ptr<SignatureState> clone = st.Clone();
+  auto child = c.Update(*clone, Obs(325, 240, 30, -1, 2), Frame(3, &md));
+  const auto& ch = static_cast<const DeepEkfState&>(*child);
+  EXPECT_EQ(ch.steps.size(), 2u);
+  EXPECT_TRUE(ch.horizon.empty());
+  EXPECT_EQ(st.steps.size(), 1u);  // the parent is unchanged
+  EXPECT_EQ(st.horizon.size(), 2u);
+  // Beyond the model's horizon (5 frames) the hypothesis is not projected and gates nothing.
+  for (int f = 4; f <= 9; ++f) c.Predict(st, Frame(f, &md));
+  EXPECT_FALSE(st.projection.has_value());
+  EXPECT_FALSE(c.Compare(st, Obs(320, 240, 30, -1, 1), Frame(9, &md)).in_gate);
+  EXPECT_GE(c.Counters().at("deepekf_beyond_horizon"), 1);
+}
+
+TEST(DeepEkfComparator, FrameBatchEqualsOneByOne) {
+  const FrameMetadata md = Metadata(10);
+  DeepEkfComparator c = MakeComparator();
+  std::vector<std::unique_ptr<SignatureState>> states;
+  states.push_back(c.Initiate(Obs(300, 240, 30, -1, 1), Frame(1, &md)));
+  states.push_back(c.Initiate(Obs(360, 200, 25, -1, 2), Frame(1, &md)));
+  states[1] = c.Update(*states[1], Obs(362, 201, 25, -1, 2), Frame(1, &md));
+  FrameInput in;
+  in.context = Frame(2, &md);
+  for (int i = 0; i < 3; ++i) in.observations.push_back(Obs(300 + 30 * i, 230 + 5 * i, 28, i, 10 * i));
+  std::vector<std::unique_ptr<SignatureState>> one;
+  for (const auto& s : states) one.push_back(s->Clone());
+  // One by one, without the frame hook.
+  std::vector<Score> single;
+  for (auto& s : one) {
+    c.Predict(*s, in.context);
+    for (const Observation& o : in.observations) single.push_back(c.Compare(*s, o, in.context));
+  }
+  // The frame's batch.
+  DeepEkfComparator b = MakeComparator();
+  b.Initiate(Obs(300, 240, 30, -1, 1), Frame(1, &md));  // same view history as `c`
+  b.BeginFrame(in);
+  std::vector<SignatureState*> ptrs;
+  for (auto& s : states) ptrs.push_back(s.get());
+  b.PredictBatch(ptrs, in.context);
+  std::vector<const SignatureState*> cptrs(ptrs.begin(), ptrs.end());
+  std::vector<ComparePair> pairs;
+  for (int s = 0; s < 2; ++s)
+    for (int o = 0; o < 3; ++o) pairs.push_back({s, o});
+  std::vector<Score> batch;
+  b.CompareBatch(cptrs, in.observations, pairs, in.context, &batch);
+  ASSERT_EQ(batch.size(), single.size());
+  for (size_t k = 0; k < batch.size(); ++k) {
+    EXPECT_EQ(batch[k].in_gate, single[k].in_gate) << k;
+    EXPECT_NEAR(batch[k].llr(), single[k].llr(), 1e-4) << k;
+  }
+  EXPECT_EQ(b.Counters().at("deepekf_outside_frame"), 0);
+  EXPECT_GT(c.Counters().at("deepekf_outside_frame"), 0);  // embedded one by one
+}
+
+TEST(DeepEkfComparator, WithoutMetadataItCountsTheFramesAndStillScores) {
+  DeepEkfComparator c = MakeComparator();
+  auto s = c.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, nullptr));
+  c.Predict(*s, Frame(2, nullptr));
+  const Score sc = c.Compare(*s, Obs(322, 241, 30, -1, 1), Frame(2, nullptr));
+  EXPECT_TRUE(sc.in_gate);
+  EXPECT_TRUE(std::isfinite(sc.llr()));
+  EXPECT_EQ(c.Counters().at("deepekf_no_metadata_frames"), 2);
+  EXPECT_EQ(static_cast<const DeepEkfState&>(*s).anchor().geo_ok, false);
+}
+
+TEST(DeepEkfComparator, GateRegionHoldsEveryDetectionInTheGate) {
+  const FrameMetadata md = Metadata(10);
+  DeepEkfComparator c = MakeComparator(/*gate_chi2=*/9.0);
+  auto s = c.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
+  c.Predict(*s, Frame(2, &md));
+  BoundingBox region;
+  ASSERT_TRUE(c.GateRegion(*s, Frame(2, &md), &region));
+  int in = 0, out = 0;
+  for (int dx = -200; dx <= 200; dx += 10)
+    for (int dy = -200; dy <= 200; dy += 10) {
+      const Observation o = Obs(320 + dx, 240 + dy, 30, -1, 1);
+      const double cx = o.detection.box.x_px + 0.5 * o.detection.box.w_px;
+      const double cy = o.detection.box.y_px + 0.5 * o.detection.box.h_px;
+      const bool inside = cx >= region.x_px && cx <= region.x_px + region.w_px &&
+                          cy >= region.y_px && cy <= region.y_px + region.h_px;
+      const bool gated = c.Compare(*s, o, Frame(2, &md)).in_gate;
+      if (gated) EXPECT_TRUE(inside) << dx << "," << dy;
+      (gated ? in : out)++;
+    }
+  EXPECT_GT(in, 0);
+  EXPECT_GT(out, 0);
+}
+
+TEST(DeepEkfComparator, ConfigurationsAreRegisteredInThePapersOrder) {
+  RegisterLearnedParts();
+  const auto& paper = PaperConfigurations();
+  ASSERT_EQ(paper.size(), 7u);
+  for (const std::string& n : paper) EXPECT_NE(FindConfiguration(n), nullptr) << n;
+  const std::vector<std::string> ordered = InPaperOrder(ListConfigurations());
+  for (size_t i = 0; i < paper.size(); ++i) EXPECT_EQ(ordered[i], paper[i]);
+  EXPECT_EQ(FindConfiguration("mht-deepekf-siamese-attn")->kinematic, "deepekf");
+}
+
+TEST(DeepEkfCard, ABadCalibrationIsAnInputErrorNamingTheFile) {
+  const std::string dir = learn::testing::FreshDir("deepekf_card");
+  std::ofstream(dir + "/m.json") << R"({"calibration": {"llr": {"a": 1, "b": -2}}})";
+  try {
+    ReadDeepEkfLlrMap(dir + "/m.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.json"), std::string::npos);
+  }
+}
+
+// A tiny tracklet dataset and a few training steps.
+const std::string& TinyTracklets() {
+  static const std::string dir = [] {
+    const std::string d = learn::testing::FreshDir("tracklets_tiny");
+    learn::TrackletDatasetOptions o;
+    o.out_dir = d;
+    o.assets_dir = SKYTRACK_SCENES_DIR;
+    o.sequences = 4;
+    o.seed = 3;
+    o.frames = 30;
+    o.width_px = 320;
+    o.height_px = 240;
+    o.validation_fraction = 0.25;
+    o.test_fraction = 0.25;
+    learn::GenerateTrackletDataset(o);
+    return d;
+  }();
+  return dir;
+}
+
+TEST(DeepEkfTraining, ATinyModelsLossFallsAndTheModelLoads) {
+  learn::DeepEkfTrainOptions o;
+  o.data_dir = TinyTracklets();
+  o.out_path = learn::testing::FreshDir("deepekf_train") + "/tiny.pt";
+  o.reid_model = kReidModel;
+  o.epochs = 2;
+  o.steps_per_epoch = 10;
+  o.batch = 16;
+  o.learning_rate = 3e-3;
+  o.validation_samples = 50;
+  o.config.hidden = 16;
+  o.config.latent = 4;
+  const learn::DeepEkfTrainResult r = learn::TrainDeepEkf(o);
+  EXPECT_EQ(r.steps, 20);
+  ASSERT_EQ(r.epoch_loss.size(), 2u);
+  EXPECT_LT(r.epoch_loss[1], r.epoch_loss[0]);
+  ASSERT_GE(r.first_steps_loss.size(), 2u);
+  EXPECT_TRUE(std::isfinite(r.llr_a));
+  EXPECT_GT(r.llr_b, 0);
+  const auto m = DeepEkfModel::Load(o.out_path);
+  EXPECT_EQ(m->config().hidden, 16);
+  EXPECT_EQ(m->config().embedding_dim, ChipEmbedder::Load(kReidModel)->dim());
+}
+
+TEST(DeepEkfCommands, BadModelFileExitsTwoNamingIt) {
+  const std::string dir = learn::testing::FreshDir("deepekf_bad");
+  std::ofstream(dir + "/bad.pt") << "not a model";
+  const skytrack::testing::CommandResult r = skytrack::testing::RunSkytrack(
+      "eval-deepekf --model '" + dir + "/bad.pt' --reid-model '" + kReidModel + "' --data '" +
+          TinyTracklets() + "'",
+      dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("bad.pt"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace skytrack::tracker::learned
