@@ -54,8 +54,10 @@ bool DetectorModel::InGap(int frame, int id) const {
 }
 
 std::vector<Detection> DetectorModel::Detect(int frame, const std::vector<EntityTruth>& truth,
-                                             int width_px, int height_px, Rng& rng) const {
+                                             int width_px, int height_px, Rng& rng,
+                                             std::vector<int>* sources) const {
   std::vector<Detection> out;
+  if (sources) sources->clear();
   const double jf = spec_.jitter_fraction;
   for (const auto& t : truth) {
     // Always the same seven draws per entity, so one entity's outcome never shifts another's.
@@ -80,6 +82,7 @@ std::vector<Detection> DetectorModel::Detect(int frame, const std::vector<Entity
     d.class_id = t.class_id;
     if (u_class < spec_.class_confusion) d.class_id = t.class_id == 1 ? 3 : 1;
     out.push_back(d);
+    if (sources) sources->push_back(t.id);
   }
   // Clutter: false alarms of plausible sizes anywhere in the image.
   const int n_clutter = Poisson(rng, spec_.clutter_per_frame);
@@ -96,6 +99,7 @@ std::vector<Detection> DetectorModel::Detect(int frame, const std::vector<Entity
     d.score = R2(score);
     d.class_id = person ? 1 : 3;
     out.push_back(d);
+    if (sources) sources->push_back(0);
   }
   return out;
 }

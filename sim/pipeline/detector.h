@@ -39,9 +39,11 @@ class DetectorModel final {
   double DetectionProbability(double visible_px, double visibility, const BoundingBox& visible_box) const;
   // True when a detection_gap event covers this frame for entity `id` (1-based).
   bool InGap(int frame, int id) const;
-  // Detections of one frame (true ones in id order, then clutter).
+  // Detections of one frame (true ones in id order, then clutter). When `sources` is given it
+  // receives, per returned detection, the gt id of the entity it came from (0 for clutter); the
+  // draws and the detections are the same with and without it.
   std::vector<Detection> Detect(int frame, const std::vector<EntityTruth>& truth, int width_px,
-                                int height_px, Rng& rng) const;
+                                int height_px, Rng& rng, std::vector<int>* sources = nullptr) const;
 
  private:
   struct Gap {

@@ -307,7 +307,8 @@ struct Simulator::Impl {
     f.sensor.gimbal_roll_deg = flight_state.gimbal.angles.roll_deg;
     f.sensor.platform_heading_deg = flight_state.platform.heading_deg;
     f.gt = GroundTruthRows(k, f.truth);
-    f.detections = detector->Detect(k, f.truth, sc.image.width_px, sc.image.height_px, det_rng);
+    f.detections = detector->Detect(k, f.truth, sc.image.width_px, sc.image.height_px, det_rng,
+                                    &f.detection_entities);
     f.metadata = view.metadata;
     if (colour) {
       f.rgb = cv::Mat(fb.height_px, fb.width_px, CV_8UC3, fb.rgb.data()).clone();
@@ -334,7 +335,7 @@ const render::Renderer& Simulator::renderer() const { return *impl_->renderer; }
 SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
                                     const SimulateOptions& options, const std::string& out_dir) {
   const scenario::Scenario sc = ApplyOverrides(scenario_in, options);
-  Simulator sim(sc, options.write_images, options.backend);
+  Simulator sim(sc, options.write_images || options.render_colour, options.backend);
 
   // Output folders. A path that should be a folder but is a file is bad input, named.
   const fs::path out(out_dir);
@@ -376,6 +377,7 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
     gt.insert(gt.end(), f.gt.begin(), f.gt.end());
     det.insert(det.end(), f.detections.begin(), f.detections.end());
     md.push_back(f.metadata);
+    if (options.on_frame) options.on_frame(f);
     if (options.write_images) {
       char name[32];
       std::snprintf(name, sizeof name, "%06d.jpg", k);

@@ -28,6 +28,8 @@
 
 namespace skytrack::sim::pipeline {
 
+struct SimFrame;
+
 struct SimulateOptions {
   std::optional<uint64_t> seed;          // replaces the scenario's seed
   std::optional<int> frames;             // replaces frame_count, >= 1 (events after it are
@@ -39,6 +41,12 @@ struct SimulateOptions {
   int jpeg_quality = 90;                 // fixed, so files repeat byte for byte
   // Called after each frame with (frame, frame_count); e.g. a terminal progress line.
   std::function<void(int, int)> progress;
+  // Called with each simulated frame before its JPEG is queued, for consumers that need what the
+  // sequence files do not hold (the tracklet dataset, learn/tracklets.h, cuts chips from the
+  // image and links detections to entities). SimFrame::rgb is filled when the colour pass runs.
+  std::function<void(const SimFrame&)> on_frame;
+  // Run the colour pass even without write_images (for on_frame); no effect on any file.
+  bool render_colour = false;
 };
 
 // The scenario with the options' overrides applied and checked (scenario::ValidateScenario);
@@ -53,6 +61,9 @@ struct SimFrame {
   std::vector<EntityTruth> truth;        // entities with visible pixels, id order
   std::vector<GroundTruthBox> gt;
   std::vector<Detection> detections;
+  // detection_entities[i]: the gt id that detections[i] came from, 0 for clutter (det.txt has
+  // no identity column; this is the link the tracklet dataset writes).
+  std::vector<int> detection_entities;
   FrameMetadata metadata;
   cv::Mat rgb;                           // CV_8UC3 RGB after image effects; empty without images
   std::vector<uint32_t> ids;             // id buffer, top row first

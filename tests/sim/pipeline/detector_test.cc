@@ -144,6 +144,44 @@ TEST(DetectorTest, SameSeedSameDetectionsDifferentSeedDifferent) {
   EXPECT_TRUE(differs);
 }
 
+TEST(DetectorTest, SourcesNameTheEntityOfEachDetectionWithoutChangingAnyDraw) {
+  scenario::Scenario s = TwoPeople();
+  s.detector.clutter_per_frame = 1.5;
+  s.detector.pd_max = 0.7;
+  const DetectorModel det(s);
+  Rng plain(5), linked(5);
+  int true_seen = 0, clutter_seen = 0;
+  for (int f = 1; f <= 200; ++f) {
+    const std::vector<EntityTruth> truth = {Truth(1, 30, 80), Truth(2, 20, 60, 0.8)};
+    const auto a = det.Detect(f, truth, 1280, 720, plain);
+    std::vector<int> sources = {99};  // cleared first
+    const auto b = det.Detect(f, truth, 1280, 720, linked, &sources);
+    ASSERT_EQ(a.size(), b.size()) << "frame " << f;
+    ASSERT_EQ(sources.size(), b.size()) << "frame " << f;
+    int last_true = 0;
+    bool in_clutter = false;
+    for (size_t i = 0; i < b.size(); ++i) {
+      EXPECT_EQ(a[i].box.x_px, b[i].box.x_px);
+      EXPECT_EQ(a[i].score, b[i].score);
+      if (sources[i] == 0) {
+        in_clutter = true;
+        ++clutter_seen;
+        continue;
+      }
+      EXPECT_FALSE(in_clutter) << "true detections come before the clutter";
+      EXPECT_GT(sources[i], last_true) << "true detections in id order, one per entity";
+      last_true = sources[i];
+      ++true_seen;
+      // A true detection lies on its entity's visible box (jitter of a few pixels).
+      const BoundingBox& v = truth[size_t(sources[i] - 1)].visible_box;
+      EXPECT_NEAR(b[i].box.cx_px(), v.cx_px(), 0.3 * v.w_px);
+      EXPECT_NEAR(b[i].box.h_px, v.h_px, 0.3 * v.h_px);
+    }
+  }
+  EXPECT_GT(true_seen, 100);
+  EXPECT_GT(clutter_seen, 100);
+}
+
 TEST(DetectorTest, ClassConfusionSwapsLabels) {
   scenario::Scenario s = TwoPeople();
   s.detector.class_confusion = 0.3;

@@ -193,6 +193,45 @@ TEST(SimulatorTest, NoImagesKeepsTruthAndDetections) {
   EXPECT_FALSE(fs::exists(b / "img1" / "000001.jpg"));
 }
 
+TEST(SimulatorTest, OnFrameSeesEveryFrameWithItsImageAndTheDetectionsLinkedToEntities) {
+  const scenario::Scenario s = Small();
+  const fs::path a = TempDir("observer_off"), b = TempDir("observer_on");
+  SimulateOptions plain;
+  plain.write_images = false;
+  SimulateToDirectory(s, plain, a.string());
+  SimulateOptions o = plain;
+  o.render_colour = true;  // a colour pass for the observer, still no img1/
+  std::vector<Detection> seen;
+  int frames = 0, linked = 0;
+  o.on_frame = [&](const SimFrame& f) {
+    ++frames;
+    EXPECT_EQ(f.frame, frames);
+    EXPECT_EQ(f.rgb.cols, 320) << "the colour pass runs for the observer";
+    ASSERT_EQ(f.detection_entities.size(), f.detections.size());
+    for (size_t i = 0; i < f.detections.size(); ++i) {
+      seen.push_back(f.detections[i]);
+      const int id = f.detection_entities[i];
+      if (id == 0) continue;
+      ++linked;
+      bool in_gt = false;  // a true detection's entity shows in the frame's truth
+      for (const GroundTruthBox& g : f.gt) in_gt = in_gt || (g.id == id && g.consider);
+      EXPECT_TRUE(in_gt) << "frame " << f.frame << " entity " << id;
+    }
+  };
+  SimulateToDirectory(s, o, b.string());
+  EXPECT_EQ(frames, 6);
+  EXPECT_GT(linked, 0);
+  EXPECT_FALSE(fs::exists(b / "img1"));
+  EXPECT_EQ(ReadFile(a / "det/det.txt"), ReadFile(b / "det/det.txt"));
+  EXPECT_EQ(ReadFile(a / "gt/gt.txt"), ReadFile(b / "gt/gt.txt"));
+  const auto det = ReadDetections((b / "det/det.txt").string());
+  ASSERT_EQ(det.size(), seen.size()) << "the observer sees det.txt's rows, in order";
+  for (size_t i = 0; i < det.size(); ++i) {
+    EXPECT_EQ(det[i].frame, seen[i].frame);
+    EXPECT_EQ(det[i].box.x_px, seen[i].box.x_px);
+  }
+}
+
 TEST(SimulatorTest, EglBackendGivesTheSameTruth) {
   const scenario::Scenario s = Small();
   const fs::path a = TempDir("osmesa"), b = TempDir("egl");
