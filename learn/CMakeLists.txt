@@ -4,6 +4,7 @@
 #   skytrack_learn       training (libtorch in train.cc only), scoring and distance calibration
 add_library(skytrack_learn_data
   market.cc
+  scene_randomizer.cc
   reid_dataset.cc
 )
 target_include_directories(skytrack_learn_data PUBLIC ${SKYTRACK_ROOT})

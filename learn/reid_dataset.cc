@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "learn/market.h"
+#include "learn/scene_randomizer.h"
 #include "scenario/scenario.h"
 #include "sim/pipeline/random.h"
 #include "sim/pipeline/simulator.h"
@@ -26,22 +27,16 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using scenario::Colour;
 using scenario::EntityKind;
-using sim::pipeline::Rng;
 using sim::pipeline::Uniform01;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kReferenceHeight_m = 1.75;  // the height the camera zoom is drawn for
 constexpr double kMinVisibility = 0.6;
 constexpr double kMinChipHeight_px = 6;
 constexpr int kChipJpegQuality = 95;
 
-double U(Rng& rng, double lo, double hi) { return lo + (hi - lo) * Uniform01(rng); }
-
 struct Identity {
   int id = 0;
-  EntityKind kind = EntityKind::kWalker;
-  std::string mesh;  // "" = default by kind
-  scenario::Appearance look;
+  EntityLook look;   // kind, mesh ("" = default by kind), appearance
   bool test = false;
   int lookalike_of = 0;  // the identity this one copies (0: none)
   int group = 0;
@@ -54,70 +49,27 @@ struct Camera {
   bool clockwise = false;
   double hfov_deg = 0;
   scenario::LightingSpec lighting;
-  double blur_px = 0, blur_angle_deg = 0, noise_sigma = 0, gain = 1;
-  Colour tint = {1, 1, 1};
-  std::string texture;
-  Colour ground = {0.3, 0.45, 0.2};
+  ImageEffectsDraw effects;
+  GroundDraw ground;
 };
-
-Colour RandomColour(Rng& rng) {
-  // A value level first, so that dark and light garments are both common.
-  const double v = U(rng, 0.03, 0.95);
-  Colour c;
-  for (double& x : c) x = std::clamp(v * U(rng, 0.25, 1.0) + U(rng, 0.0, 0.1), 0.0, 1.0);
-  return c;
-}
-
-Colour Nudge(Rng& rng, const Colour& c) {
-  Colour o;
-  for (int i = 0; i < 3; ++i) o[size_t(i)] = std::clamp(c[size_t(i)] + U(rng, -0.04, 0.04), 0.0, 1.0);
-  return o;
-}
 
 Identity DrawIdentity(Rng& rng, int id, double vehicle_fraction) {
   Identity p;
   p.id = id;
-  const double u = Uniform01(rng);
-  if (u < vehicle_fraction) {
-    p.kind = EntityKind::kVehicle;
-    p.mesh = Uniform01(rng) < 0.3 ? "truck.gltf" : "car.gltf";
-    p.look.body = RandomColour(rng);
-  } else {
-    p.kind = Uniform01(rng) < 0.5 ? EntityKind::kWalker : EntityKind::kRunner;
-    p.look.shirt = RandomColour(rng);
-    p.look.trousers = RandomColour(rng);
-    const double tone = Uniform01(rng);  // skin: dark to light
-    p.look.skin = {0.35 + 0.5 * tone, 0.22 + 0.42 * tone, 0.15 + 0.37 * tone};
-    p.look.hat = Uniform01(rng) < 0.3;
-    p.look.hat_colour = RandomColour(rng);
-    p.look.height_m = U(rng, 1.5, 1.95);
-    p.look.build = U(rng, 0.8, 1.25);
-  }
+  p.look = DrawLook(rng, vehicle_fraction);
   return p;
 }
 
-Identity LookAlike(Rng& rng, const Identity& a, int id) {
+Identity LookAlikeIdentity(Rng& rng, const Identity& a, int id) {
   Identity b = a;
   b.id = id;
   b.lookalike_of = a.id;
-  b.look.shirt = Nudge(rng, a.look.shirt);
-  b.look.trousers = Nudge(rng, a.look.trousers);
-  b.look.skin = Nudge(rng, a.look.skin);
-  b.look.hat_colour = Nudge(rng, a.look.hat_colour);
-  b.look.body = Nudge(rng, a.look.body);
-  b.look.height_m = std::clamp(a.look.height_m + U(rng, -0.04, 0.04), 1.0, 2.3);
-  b.look.build = std::clamp(a.look.build + U(rng, -0.04, 0.04), 0.6, 1.5);
+  b.look = LookAlike(rng, a.look);
   return b;
 }
 
-template <typename T>
-void Shuffle(Rng& rng, std::vector<T>* v) {  // Fisher-Yates with Uniform01 (portable)
-  for (size_t i = v->size(); i > 1; --i) {
-    const size_t j = std::min(i - 1, static_cast<size_t>(Uniform01(rng) * double(i)));
-    std::swap((*v)[i - 1], (*v)[j]);
-  }
-}
-
+// The draw order (the dataset's bytes depend on it): scene seed, person height, slant range,
+// elevation, orbit phase, direction, lighting, image effects, ground.
 Camera DrawCamera(Rng& rng, int group, int camera, int width_px) {
   Camera c;
   c.group = group;
@@ -128,24 +80,10 @@ Camera DrawCamera(Rng& rng, int group, int camera, int width_px) {
   c.elevation_deg = U(rng, 20, 60);
   c.phase_deg = U(rng, 0, 360);
   c.clockwise = Uniform01(rng) < 0.5;
-  const double f_px = c.person_height_px * c.slant_range_m / kReferenceHeight_m;
-  c.hfov_deg = std::clamp(2 * std::atan(0.5 * width_px / f_px) * 180 / kPi, 0.6, 119.0);
-  c.lighting.sun_azimuth_deg = U(rng, 0, 360);
-  c.lighting.sun_elevation_deg = U(rng, 20, 80);
-  c.lighting.sun_intensity = U(rng, 0.6, 1.4);
-  c.lighting.ambient = U(rng, 0.2, 0.6);
-  if (Uniform01(rng) < 0.3) {
-    c.blur_px = U(rng, 1, 4);
-    c.blur_angle_deg = U(rng, 0, 180);
-  }
-  if (Uniform01(rng) < 0.5) c.noise_sigma = U(rng, 1, 8);
-  if (Uniform01(rng) < 0.5) {
-    c.gain = U(rng, 0.7, 1.3);
-    for (double& t : c.tint) t = U(rng, 0.9, 1.1);
-  }
-  static const char* kTextures[] = {"grass", "dirt", "asphalt"};
-  c.texture = kTextures[std::min(2, int(Uniform01(rng) * 3))];
-  c.ground = {U(rng, 0.2, 0.5), U(rng, 0.25, 0.5), U(rng, 0.15, 0.35)};
+  c.hfov_deg = HfovForPersonHeight_deg(c.person_height_px, c.slant_range_m, width_px);
+  c.lighting = DrawLighting(rng);
+  c.effects = DrawImageEffects(rng);
+  c.ground = DrawGround(rng);
   return c;
 }
 
@@ -160,16 +98,16 @@ scenario::Scenario BuildScene(const ReidDatasetOptions& o, const Camera& cam,
   s.frame_count = o.frames;
   s.image = {o.width_px, o.height_px};
   s.terrain.size_m = {1600, 1600};
-  s.terrain.texture = cam.texture;
-  s.terrain.colour = cam.ground;
+  s.terrain.texture = cam.ground.texture;
+  s.terrain.colour = cam.ground.colour;
   // Each identity loops through 4 waypoints within its wander radius of the centre.
   for (const Identity* p : members) {
     scenario::EntitySpec e;
     e.id = "id" + std::to_string(p->id);
-    e.kind = p->kind;
-    e.mesh = p->mesh;
-    e.appearance = p->look;
-    const bool vehicle = p->kind == EntityKind::kVehicle;
+    e.kind = p->look.kind;
+    e.mesh = p->look.mesh;
+    e.appearance = p->look.appearance;
+    const bool vehicle = p->look.kind == EntityKind::kVehicle;
     const double r = vehicle ? 14 : 6;
     if (vehicle) e.speed_mps = 3;
     const double a0 = U(rng, 0, 2 * kPi);
@@ -196,49 +134,27 @@ scenario::Scenario BuildScene(const ReidDatasetOptions& o, const Camera& cam,
   s.camera.hfov_deg = cam.hfov_deg;
   s.detector.clutter_per_frame = 0;
   s.lighting = cam.lighting;
-  auto event = [&](scenario::EventKind kind) {
-    scenario::EventSpec ev;
-    ev.kind = kind;
-    ev.first_frame = 1;
-    ev.last_frame = o.frames;
-    return ev;
-  };
-  if (cam.blur_px > 0) {
-    auto ev = event(scenario::EventKind::kMotionBlur);
-    ev.blur_px = cam.blur_px;
-    ev.blur_angle_deg = cam.blur_angle_deg;
-    s.events.push_back(ev);
-  }
-  if (cam.noise_sigma > 0) {
-    auto ev = event(scenario::EventKind::kSensorNoise);
-    ev.noise_sigma = cam.noise_sigma;
-    s.events.push_back(ev);
-  }
-  if (cam.gain != 1) {
-    auto ev = event(scenario::EventKind::kIllumination);
-    ev.gain = cam.gain;
-    ev.tint = cam.tint;
-    s.events.push_back(ev);
-  }
+  AppendEffectEvents(cam.effects, 1, o.frames, &s.events);
   return s;
 }
 
 json ColourJson(const Colour& c) { return json::array({c[0], c[1], c[2]}); }
 
 json IdentityJson(const Identity& p) {
-  json j = {{"id", p.id}, {"kind", scenario::ToString(p.kind)}, {"split", p.test ? "test" : "train"},
+  const scenario::Appearance& a = p.look.appearance;
+  json j = {{"id", p.id}, {"kind", scenario::ToString(p.look.kind)}, {"split", p.test ? "test" : "train"},
             {"group", p.group}, {"lookalike_of", p.lookalike_of}};
-  if (p.kind == EntityKind::kVehicle) {
-    j["mesh"] = p.mesh;
-    j["body"] = ColourJson(p.look.body);
+  if (p.look.kind == EntityKind::kVehicle) {
+    j["mesh"] = p.look.mesh;
+    j["body"] = ColourJson(a.body);
   } else {
-    j["shirt"] = ColourJson(p.look.shirt);
-    j["trousers"] = ColourJson(p.look.trousers);
-    j["skin"] = ColourJson(p.look.skin);
-    j["hat"] = p.look.hat;
-    if (p.look.hat) j["hat_colour"] = ColourJson(p.look.hat_colour);
-    j["height_m"] = p.look.height_m;
-    j["build"] = p.look.build;
+    j["shirt"] = ColourJson(a.shirt);
+    j["trousers"] = ColourJson(a.trousers);
+    j["skin"] = ColourJson(a.skin);
+    j["hat"] = a.hat;
+    if (a.hat) j["hat_colour"] = ColourJson(a.hat_colour);
+    j["height_m"] = a.height_m;
+    j["build"] = a.build;
   }
   return j;
 }
@@ -251,9 +167,10 @@ json CameraJson(const Camera& c) {
           {"sun_azimuth_deg", c.lighting.sun_azimuth_deg},
           {"sun_elevation_deg", c.lighting.sun_elevation_deg},
           {"sun_intensity", c.lighting.sun_intensity}, {"ambient", c.lighting.ambient},
-          {"blur_px", c.blur_px}, {"blur_angle_deg", c.blur_angle_deg},
-          {"noise_sigma", c.noise_sigma}, {"gain", c.gain}, {"tint", ColourJson(c.tint)},
-          {"texture", c.texture}, {"ground", ColourJson(c.ground)}};
+          {"blur_px", c.effects.blur_px}, {"blur_angle_deg", c.effects.blur_angle_deg},
+          {"noise_sigma", c.effects.noise_sigma}, {"gain", c.effects.gain},
+          {"tint", ColourJson(c.effects.tint)}, {"texture", c.ground.texture},
+          {"ground", ColourJson(c.ground.colour)}};
 }
 
 // One kept chip, before it is written.
@@ -350,9 +267,9 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
     const int id = static_cast<int>(ids.size()) + 1;
     Identity p = DrawIdentity(rng, id, o.vehicle_fraction);
     ids.push_back(p);
-    if (made_pairs < pairs && p.kind != EntityKind::kVehicle &&
+    if (made_pairs < pairs && p.look.kind != EntityKind::kVehicle &&
         static_cast<int>(ids.size()) < o.identities) {
-      ids.push_back(LookAlike(rng, p, id + 1));
+      ids.push_back(LookAlikeIdentity(rng, p, id + 1));
       ++made_pairs;
     }
   }
@@ -445,7 +362,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
         for (int i = 0; i < k; ++i) {
           const int at = k == 1 ? n / 2 : static_cast<int>(std::lround(double(i) * (n - 1) / (k - 1)));
           Chip& chip = list[size_t(at)];
-          if (members[size_t(entity - 1)]->kind != EntityKind::kVehicle) {
+          if (members[size_t(entity - 1)]->look.kind != EntityKind::kVehicle) {
             sum.chip_height_min_px = std::min(sum.chip_height_min_px, chip.box_height_px);
             sum.chip_height_max_px = std::max(sum.chip_height_max_px, chip.box_height_px);
           }
