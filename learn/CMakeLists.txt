@@ -6,6 +6,7 @@ add_library(skytrack_learn_data
   market.cc
   scene_randomizer.cc
   reid_dataset.cc
+  tracklets.cc
 )
 target_include_directories(skytrack_learn_data PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_learn_data

@@ -357,16 +357,20 @@ TrackletScene DrawTrackletScene(Rng& rng, const TrackletSceneOptions& o) {
     slant_m = ground_m / std::cos(e);
   }
   d.slant_range_m = slant_m;
-  // The view's half extents on the ground at the centre per pixel of person height; the area's
-  // radius is 0.75 of the smaller, at least ~12 m^2 per entity (a crowd draws smaller people).
-  const double extent_m_px = 0.5 * kReferenceHeight_m *
+  // A standing person seen from elevation e spans about 1.75 (cos e + 0.3 sin e) m across the
+  // line of sight (height foreshortened, plus the shoulders' depth): the zoom is drawn so that
+  // this span is person_height_px. The view's half extents on the ground at the centre per
+  // pixel of person height; the area's radius is 0.75 of the smaller, at least ~12 m^2 per
+  // entity (a crowd draws smaller people).
+  const double span = std::cos(e) + 0.3 * std::sin(e);
+  const double extent_m_px = 0.5 * kReferenceHeight_m * span *
                              std::min(double(o.width_px), o.height_px / std::sin(e));
   const double crowd_m = std::max(5.0, std::sqrt(n * 12.0 / kPi));
   const double h_cap = std::clamp(0.75 * extent_m_px / crowd_m, 10.0, 60.0);
   d.person_height_px = std::exp(U(rng, std::log(10.0), std::log(h_cap)));
   const double radius_m = 0.75 * extent_m_px / d.person_height_px;
   d.area_radius_m = radius_m;
-  const double hfov_deg = HfovForPersonHeight_deg(d.person_height_px, slant_m, o.width_px);
+  const double hfov_deg = HfovForPersonHeight_deg(d.person_height_px / span, slant_m, o.width_px);
 
   // 2. Ground and light.
   const GroundDraw ground = DrawGround(rng);
@@ -581,20 +585,20 @@ TrackletScene DrawTrackletScene(Rng& rng, const TrackletSceneOptions& o) {
       return k;
     };
     gb.script.push_back(key(0, base.azimuth_deg, base.elevation_deg));
-    double t = U(rng, 0.1, 0.4) * duration_s;
-    const int slews = 1 + UniformIndex(rng, 3);
-    bool away = false;
-    for (int i = 0; i < slews; ++i) {
-      const double span_s = U(rng, 0.5, 2.0);
-      const double pan = base.azimuth_deg + (Uniform01(rng) < 0.5 ? -1 : 1) * U(rng, 0.3, 1.0) * hfov_deg;
-      const double tilt = base.elevation_deg + (Uniform01(rng) < 0.5 ? -1 : 1) * U(rng, 0.2, 0.6) * vfov_deg;
-      const scenario::GimbalKeyframe from = gb.script.back();
-      gb.script.push_back(key(t, from.pan_deg, from.tilt_deg));
-      gb.script.push_back(away ? key(t + span_s, base.azimuth_deg, base.elevation_deg)
-                               : key(t + span_s, pan, tilt));
-      away = !away;
-      ++d.gimbal_slews;
-      t += span_s + U(rng, 0.15, 0.35) * duration_s;
+    // 1-2 excursions: slew 0.5-2 s away by 0.2-0.6 of the field of view (part of the area stays
+    // in view), hold 1-4 s, slew back; 10-30 % of the sequence at home before each.
+    double t = U(rng, 0.1, 0.3) * duration_s;
+    const int excursions = 1 + UniformIndex(rng, 2);
+    for (int i = 0; i < excursions; ++i) {
+      const double pan = base.azimuth_deg + (Uniform01(rng) < 0.5 ? -1 : 1) * U(rng, 0.2, 0.6) * hfov_deg;
+      const double tilt = base.elevation_deg + (Uniform01(rng) < 0.5 ? -1 : 1) * U(rng, 0.1, 0.4) * vfov_deg;
+      const double out_s = U(rng, 0.5, 2.0), hold_s = U(rng, 1, 4), back_s = U(rng, 0.5, 2.0);
+      gb.script.push_back(key(t, base.azimuth_deg, base.elevation_deg));
+      gb.script.push_back(key(t + out_s, pan, tilt));
+      gb.script.push_back(key(t + out_s + hold_s, pan, tilt));
+      gb.script.push_back(key(t + out_s + hold_s + back_s, base.azimuth_deg, base.elevation_deg));
+      d.gimbal_slews += 2;
+      t += out_s + hold_s + back_s + U(rng, 0.1, 0.3) * duration_s;
     }
   }
   d.gimbal = gb.mode;
@@ -602,7 +606,7 @@ TrackletScene DrawTrackletScene(Rng& rng, const TrackletSceneOptions& o) {
   // 8. Detector: pd, clutter, jitter, scores and class confusion.
   scenario::DetectorSpec& det = s.detector;
   det.pd_max = U(rng, 0.75, 0.98);
-  det.area_half_px2 = U(rng, 20, 120);
+  det.area_half_px2 = U(rng, 10, 60);
   det.min_visibility = U(rng, 0.1, 0.35);
   det.jitter_fraction = U(rng, 0.02, 0.08);
   det.clutter_per_frame = Uniform01(rng) < 0.3 ? 0 : std::exp(U(rng, std::log(0.1), std::log(3.0)));

@@ -108,7 +108,7 @@ struct TrackletSceneDraw {
   int entities = 0, vehicles = 0, groups = 0, followers = 0, crossing_pairs = 0;
   int lookalikes = 0, late_starts = 0, early_ends = 0, occluders = 0;
   double area_radius_m = 0;        // the entities' paths stay within this of the centre
-  double person_height_px = 0;     // a 1.75 m person at the base zoom and slant range
+  double person_height_px = 0;     // a 1.75 m person's box height at the base zoom and range
   double slant_range_m = 0, elevation_deg = 0;
   scenario::FlightPattern flight = scenario::FlightPattern::kOrbit;
   scenario::GimbalMode gimbal = scenario::GimbalMode::kStare;

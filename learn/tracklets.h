@@ -13,7 +13,8 @@
 //   order), -1 when the detector missed it (det_* empty then). Frame order, then id order.
 // DIR/SEQ/chips/FFFFFF.png      the frame's detection chips (tracker::CutChipPixels of each
 //                               det.txt row of the frame, in file order) side by side:
-//                               (100 * n) x 100, BGR; absent when the frame has no detection
+//                               (100 * n) x 100, BGR (8-bit PNG); absent when the frame has
+//                               no detection
 // DIR/SEQ/context/FFFFFF.png    the same for the context crops (tracker::CutContextPixels),
 //                               (64 * n) x 64
 // Chips and context crops are cut from the frame as the tracker reads it (the simulator's JPEG,
@@ -39,6 +40,9 @@ struct TrackletDatasetOptions {
   int width_px = 640;           // rendered frame size, [64, 4096]
   int height_px = 480;
   bool write_images = false;    // also keep img1/ (MOTChallenge frames)
+  // The split is by sequence, a seeded shuffle: round(fraction * sequences) test sequences
+  // (at least 1), then as many validation sequences (at least 1 unless the fraction is 0), the
+  // rest train (at least 1; validation, then test, shrink to make room).
   double validation_fraction = 0.15;  // of the sequences, by sequence, [0, 0.5]
   double test_fraction = 0.15;        // [0.05, 0.5]
 
@@ -53,7 +57,10 @@ struct TrackletDatasetSummary {
   long detected_entity_frames = 0;
 };
 
-// Writes the dataset. Throws InputError for invalid options or an unwritable folder.
+// Writes the dataset. Throws InputError for invalid options or an unwritable folder; a scene the
+// randomizer drew that fails scenario validation is its bug (std::logic_error). manifest.json
+// is removed first and written last: a folder without it is incomplete. Sequence i is the same
+// whatever --sequences is (its seed is the i-th draw); the split depends on the count.
 // progress(done, total) after each sequence.
 TrackletDatasetSummary GenerateTrackletDataset(const TrackletDatasetOptions& options,
                                                const std::function<void(int, int)>& progress = {});
@@ -150,14 +157,21 @@ struct TrackletSample {
 struct SamplerOptions {
   int min_input = 2, max_input = 16;       // input length in frames, [1, 64], min <= max
   int min_horizon = 1, max_horizon = 15;   // frames ahead, [1, 64], min <= max
-  int min_detections_in_input = 2;         // detected frames in the window, >= 1
+  int min_detections_in_input = 2;         // detected frames in the window, [1, max_input]
+
+  // Checks every field; on failure writes "FIELD: VALUE: RULE" to *error.
+  bool IsValid(std::string* error) const;
 };
 
-// Every sample the sequences allow is a candidate (entity, last input frame, horizon); `count`
-// of them are drawn uniformly over (sequence, entity, last input frame) then over horizon and
-// input length, from std::mt19937_64 seeded by `seed` (sim/pipeline/random.h's portable uniform),
-// so the same inputs give the same samples. Fewer than `count` when the sequences allow fewer
-// distinct samples is not an error: candidates are drawn with replacement.
+// The candidates are every (sequence, entity, last input frame L) such that the entity is
+// detected on L, on at least one frame L + h with h in [min_horizon, max_horizon] and
+// L + h <= num_frames, and some input length in [min_input, max_input] gives a window
+// [L - len + 1, L] that starts no earlier than the entity's first detected frame and holds at
+// least min_detections_in_input detected frames. Each of the `count` samples (drawn with
+// replacement, so repeats happen) picks a candidate uniformly, then a valid horizon uniformly,
+// then a valid input length uniformly: three draws of sim/pipeline/random.h's Uniform01 from
+// std::mt19937_64(seed), so the same inputs give the same samples. No candidate: an empty vector
+// (not an error). InputError for invalid options (SamplerOptions::IsValid) or a negative count.
 std::vector<TrackletSample> DrawSamples(const std::vector<TrackletSequence>& sequences,
                                         const SamplerOptions& options, int count, uint64_t seed);
 

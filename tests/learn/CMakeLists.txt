@@ -5,3 +5,10 @@ skytrack_add_test(test_learn
   LIBS skytrack_learn skytrack_learn_data skytrack_tracker_learned skytrack_tracker skytrack_tracker_base
        nlohmann_json::nlohmann_json)
 add_dependencies(test_learn skytrack)
+
+# The tracklet dataset, its loader and sampler, and the shared scene randomizer: torch-free, a
+# small executable of its own.
+skytrack_add_test(test_learn_tracklets
+  SOURCES tracklets_test.cc scene_randomizer_test.cc
+  LIBS skytrack_learn_data skytrack_tracker_base skytrack_scenario nlohmann_json::nlohmann_json)
+add_dependencies(test_learn_tracklets skytrack)
