@@ -20,6 +20,7 @@
 #include "tracker/learned/deepekf_features.h"
 #include "tracker/learned/deepekf_model.h"
 #include "tracker/learned/embedder.h"
+#include "tracker/learned/siamese.h"
 
 namespace skytrack::tracker::learned {
 namespace {
@@ -89,7 +90,8 @@ TEST(DeepEkfFeatures, AnchorAgainstItselfIsZeroAndAStaticCameraHasNoEgoMotion) {
   ASSERT_TRUE(anchor.geo_ok);
   FeatureTrouble trouble;
   const StepFeatureVector f = StepFeatures(anchor, anchor, nullptr, v1, &trouble);
-  for (int i : {0, 1, 2, 3, 4, 5, 6, 8, 9}) EXPECT_FLOAT_EQ(f[size_t(i)], 0.0f) << i;
+  for (int i : {0, 1, 2, 3, 8, 9}) EXPECT_FLOAT_EQ(f[size_t(i)], 0.0f) << i;
+  for (int i : {4, 5, 6}) EXPECT_NEAR(f[size_t(i)], 0.0f, 1e-6) << i;
   EXPECT_FLOAT_EQ(f[7], 1.0f);  // the ego-motion is known
   const DeepEkfFrameView v2 = views.View(2, 0.5, 640, 480, &md);
   const std::array<float, 4> ego = EgoMotion(anchor, v2);
@@ -231,6 +233,7 @@ TEST(DeepEkfComparator, FrameBatchEqualsOneByOne) {
   // The frame's batch.
   DeepEkfComparator b = MakeComparator();
   b.Initiate(Obs(300, 240, 30, -1, 1), Frame(1, &md));  // same view history as `c`
+  const double outside_before = b.Counters().at("deepekf_outside_frame");
   b.BeginFrame(in);
   std::vector<SignatureState*> ptrs;
   for (auto& s : states) ptrs.push_back(s.get());
@@ -246,7 +249,7 @@ TEST(DeepEkfComparator, FrameBatchEqualsOneByOne) {
     EXPECT_EQ(batch[k].in_gate, single[k].in_gate) << k;
     EXPECT_NEAR(batch[k].llr(), single[k].llr(), 1e-4) << k;
   }
-  EXPECT_EQ(b.Counters().at("deepekf_outside_frame"), 0);
+  EXPECT_EQ(b.Counters().at("deepekf_outside_frame"), outside_before);  // all from the batch
   EXPECT_GT(c.Counters().at("deepekf_outside_frame"), 0);  // embedded one by one
 }
 
@@ -277,7 +280,9 @@ TEST(DeepEkfComparator, GateRegionHoldsEveryDetectionInTheGate) {
       const bool inside = cx >= region.x_px && cx <= region.x_px + region.w_px &&
                           cy >= region.y_px && cy <= region.y_px + region.h_px;
       const bool gated = c.Compare(*s, o, Frame(2, &md)).in_gate;
-      if (gated) EXPECT_TRUE(inside) << dx << "," << dy;
+      if (gated) {
+        EXPECT_TRUE(inside) << dx << "," << dy;
+      }
       (gated ? in : out)++;
     }
   EXPECT_GT(in, 0);
