@@ -13,6 +13,7 @@
 #include "experiment/experiment.h"
 #include "learn/reid_dataset.h"
 #include "scenario/load.h"
+#include "tracker/learned/deepekf.h"
 #include "tracker/learned/siamese.h"
 #include "learn/train.h"
 #include "tracker/learned/embedder.h"
@@ -95,7 +96,8 @@ void BM_TrackerFramesPerSecond(benchmark::State& state) {
   const scenario::Scenario sc =
       scenario::LoadScenario(std::string(SKYTRACK_SOURCE_DIR) + "/bench/learn/ten_walkers.yaml");
   experiment::RunOptions o;
-  o.trackers = {"mht-ekf-ssd", "mht-ekf-siamese", "mht-ekf-siamese-attn"};
+  o.trackers = {"mht-ekf-ssd", "mht-ekf-siamese", "mht-ekf-siamese-attn", "mht-deepekf-ssd",
+                "mht-deepekf-siamese-attn"};
   o.quiet = true;
   experiment::RunReport report;
   for (auto _ : state) report = experiment::RunScenario(sc, o, out);
@@ -108,6 +110,69 @@ void BM_TrackerFramesPerSecond(benchmark::State& state) {
   }
 }
 
+// DeepEKF comparator time per frame (shipped models, one libtorch thread): BeginFrame (10
+// detections: Siamese embedding and context CNN), PredictBatch over `leaves` hypotheses (each
+// with 16 steps, encoded afresh: the worst case of an MHT frame where every leaf took a detection)
+// and CompareBatch of every (leaf, detection) pair (all in the gate). 10 targets with MHT keep
+// about 10 x max_leaves_per_tree / 2 = 80 leaves.
+void BM_DeepEkfComparatorFrame(benchmark::State& state) {
+  const std::string models = std::string(SKYTRACK_SOURCE_DIR) + "/models/";
+  tracker::learned::DeepEkfOptions opt;
+  opt.model = models + "deepekf.pt";
+  opt.reid_model = models + "reid-attn.pt";
+  opt.gate_chi2 = 1e9;
+  tracker::learned::DeepEkfComparator c(opt);
+  const int leaves = int(state.range(0)), dets = 10;
+  auto frame = [](int f) {
+    tracker::FrameContext ctx;
+    ctx.frame = f;
+    ctx.t_s = (f - 1) * 0.5;
+    ctx.dt_s = 0.5;
+    ctx.image_width_px = 1280;
+    ctx.image_height_px = 720;
+    return ctx;
+  };
+  cv::RNG rng(1);
+  auto obs = [&](int i, int index) {
+    tracker::Observation o;
+    o.detection.box = {100.0 + 100 * i, 300, 12, 30};
+    o.chip_pixels = cv::Mat(tracker::kChipSizePx, tracker::kChipSizePx, CV_8UC3);
+    rng.fill(o.chip_pixels, cv::RNG::UNIFORM, 0, 255);
+    o.context_pixels = cv::Mat(tracker::kContextSizePx, tracker::kContextSizePx, CV_8UC3);
+    rng.fill(o.context_pixels, cv::RNG::UNIFORM, 0, 255);
+    o.index = index;
+    return o;
+  };
+  std::vector<std::unique_ptr<tracker::SignatureState>> templates;
+  for (int l = 0; l < leaves; ++l) {
+    auto s = c.Initiate(obs(l % dets, -1), frame(1));
+    for (int f = 2; f <= 16; ++f) s = c.Update(*s, obs(l % dets, -1), frame(f));
+    templates.push_back(std::move(s));
+  }
+  tracker::FrameInput in;
+  in.context = frame(17);
+  for (int i = 0; i < dets; ++i) in.observations.push_back(obs(i, i));
+  std::vector<tracker::ComparePair> pairs;
+  for (int l = 0; l < leaves; ++l)
+    for (int d = 0; d < dets; ++d) pairs.push_back({l, d});
+  std::vector<tracker::Score> scores;
+  for (auto _ : state) {
+    std::vector<std::unique_ptr<tracker::SignatureState>> states;
+    std::vector<tracker::SignatureState*> ptrs;
+    for (const auto& t : templates) {
+      states.push_back(t->Clone());
+      ptrs.push_back(states.back().get());
+    }
+    c.BeginFrame(in);
+    c.PredictBatch(ptrs, in.context);
+    const std::vector<const tracker::SignatureState*> cptrs(ptrs.begin(), ptrs.end());
+    c.CompareBatch(cptrs, in.observations, pairs, in.context, &scores);
+    benchmark::DoNotOptimize(scores.data());
+  }
+  state.counters["pairs"] = double(pairs.size());
+}
+
+BENCHMARK(BM_DeepEkfComparatorFrame)->Arg(10)->Arg(80)->Arg(160)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EmbedPerChip, plain, std::string("plain"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EmbedPerChip, attention, std::string("attention"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, plain, std::string("plain"))->Iterations(1)->Unit(benchmark::kSecond);

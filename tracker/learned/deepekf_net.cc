@@ -117,7 +117,17 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
     const torch::Tensor pick = (lengths == (j + 1)).to(torch::kFloat32).unsqueeze(1);
     result = result + pick * out;
   }
-  return Heads(result);
+  Latent l = Heads(result);
+  // The box head predicts the target's own motion on top of the camera's: the static-target box
+  // at frame dt (the anchor's foot moved by the ego-motion, its size scaled) is added to it.
+  const torch::Tensor last = horizon.gather(
+      1, (lengths - 1).view({B, 1, 1}).expand({B, 1, kDecoderFeatures})).squeeze(1);  // [B, Fd]
+  const torch::Tensor known = last.select(1, 3);
+  const torch::Tensor du = last.select(1, 0), dv = last.select(1, 1), ls = last.select(1, 2);
+  const torch::Tensor prior =
+      torch::stack({du, dv + 0.5 - 0.5 * torch::exp(ls), ls, ls}, 1) * known.unsqueeze(1);
+  l.box_mean = l.box_mean + prior;
+  return l;
 }
 
 DeepEkfNetImpl::Latent DeepEkfNetImpl::EncodeCandidate(const Encoded& e, const torch::Tensor& step,
