@@ -184,6 +184,12 @@ std::vector<TrackBox> ParseTracks(std::istream& in, const std::string& name) {
     t.id = id;
     t.box = b;
     t.confidence = f.size() >= 7 ? ParseDouble(ctx, "conf", f[6]) : 1.0;
+    // Column 8 is the class where it is a whole number >= 1 (TrackEval reads the class there);
+    // anything else (-1, a MOT15 world coordinate) means no class.
+    if (f.size() >= 8) {
+      const double c = ParseDouble(ctx, "class", f[7]);
+      if (c >= 1 && c <= 1e6 && c == std::floor(c)) t.class_id = static_cast<int>(c);
+    }
     rows.push_back(t);
   });
   return rows;
@@ -227,7 +233,7 @@ void WriteTracks(std::ostream& out, const std::vector<TrackBox>& rows) {
   for (const auto& t : rows) {
     out << t.frame << ',' << t.id << ',';
     WriteBox(out, t.box);
-    out << ',' << FormatNumber(t.confidence) << ",-1,-1,-1\n";
+    out << ',' << FormatNumber(t.confidence) << ',' << (t.class_id >= 1 ? t.class_id : -1) << ",-1,-1\n";
   }
 }
 void WriteGroundTruth(const std::string& path, const std::vector<GroundTruthBox>& rows) {

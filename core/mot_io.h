@@ -14,7 +14,8 @@ namespace skytrack {
 //   gt:     9 or 10   frame,id,x,y,w,h,consider,class,visibility   (MOT16/17)
 //                     frame,id,x,y,w,h,consider,wx,wy,wz           (MOT15: class 1, visibility 1)
 //   det:    7 to 10   frame,-1,x,y,w,h,score[,class[,-1,-1]]   (class defaults to 1)
-//   tracks: 6 to 10   frame,id,x,y,w,h[,conf,...]              (conf defaults to 1)
+//   tracks: 6 to 10   frame,id,x,y,w,h[,conf[,class,...]]      (conf defaults to 1; class: a
+//                     whole number >= 1 in column 8, anything else there is "no class", -1)
 // Every line: frame >= 1 integer, id integer, x,y,w,h finite numbers with w,h >= 0.
 // Blank lines are skipped. Rows are returned in file order. Every row must end with a newline:
 // a last line without one is an error ("the file looks cut part-way"), so a file cut inside a

@@ -40,12 +40,13 @@ struct GroundTruthBox {
   double visibility = 1.0;
 };
 
-// One tracker output row: frame,id,x,y,w,h,conf,-1,-1,-1.
+// One tracker output row: frame,id,x,y,w,h,conf,class,-1,-1.
 struct TrackBox {
   int frame = 0;
   int id = 0;
   BoundingBox box;
   double confidence = 1.0;
+  int class_id = -1;      // MOT17 numbering (column 8, as TrackEval reads it); -1: no class
 };
 
 // Per-frame platform and sensor metadata, named after MISB ST 0601 (tag numbers in

@@ -18,6 +18,7 @@ add_library(skytrack_tracker_base
   fuser.cc
   greedy.cc
   sequence.cc
+  track_class.cc
 )
 target_include_directories(skytrack_tracker_base PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_base

@@ -9,6 +9,7 @@
 #include "tracker/counters.h"
 #include "tracker/fuser.h"
 #include "tracker/sequence.h"
+#include "tracker/track_class.h"
 
 #ifndef SKYTRACK_MODELS_DIR
 #define SKYTRACK_MODELS_DIR "models"
@@ -292,6 +293,7 @@ TrackerRun RunTracker(const std::string& name, const std::string& sequence_dir,
   }
   const auto t3 = Clock::now();
   run.tracks = tracker->Finish();
+  LabelTrackClasses(&run.tracks);
   track += Clock::now() - t3;
   run.stats = tracker->Stats();
   MergeCounters({{"frames_unreadable_image", static_cast<double>(reader.frames_unreadable_image())}},

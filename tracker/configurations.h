@@ -96,7 +96,8 @@ std::string TrackersMarkdown();
 // One configuration run over one sequence directory.
 struct TrackerRun {
   std::string configuration;
-  std::vector<TrackBox> tracks;          // MOTChallenge rows, sorted by frame then id
+  std::vector<TrackBox> tracks;          // MOTChallenge rows, sorted by frame then id; each
+                                         // track's class on every row (track_class.h)
   std::map<std::string, double> stats;   // the associator's counters, plus the reader's
                                          // frames_unreadable_image (sequence.h)
   int frames = 0;

@@ -69,7 +69,7 @@ class GreedyAssociator final : public Associator {
         t.misses = 0;
         t.rows.insert(t.rows.end(), t.pending.begin(), t.pending.end());
         t.pending.clear();
-        t.rows.push_back({ctx.frame, 0, o.detection.box, o.detection.score});
+        t.rows.push_back({ctx.frame, 0, o.detection.box, o.detection.score, o.detection.class_id});
         still_live.push_back(std::move(t));
         continue;
       }
@@ -91,7 +91,8 @@ class GreedyAssociator final : public Associator {
       t.serial = next_serial_++;
       t.state = scorer_->Initiate(obs[j], ctx);
       t.hits = 1;
-      t.rows.push_back({ctx.frame, 0, obs[j].detection.box, obs[j].detection.score});
+      t.rows.push_back(
+          {ctx.frame, 0, obs[j].detection.box, obs[j].detection.score, obs[j].detection.class_id});
       still_live.push_back(std::move(t));
     }
     live_ = std::move(still_live);

@@ -58,6 +58,33 @@ TEST(MotIo, DetectionsAndTracksRoundTrip) {
   EXPECT_EQ(o2.str(), "7,12,1.5,2,3,4,1,-1,-1,-1\n");
 }
 
+TEST(MotIo, TrackClassIsColumnEightWhenAWholeNumberOfAtLeastOne) {
+  std::vector<TrackBox> tracks = {{7, 12, {1.5, 2, 3, 4}, 0.5, 3}};
+  std::ostringstream out;
+  WriteTracks(out, tracks);
+  EXPECT_EQ(out.str(), "7,12,1.5,2,3,4,0.5,3,-1,-1\n");
+  std::istringstream in(out.str() +
+                        "1,1,0,0,1,1,1,-1,-1,-1\n"   // MOTChallenge's -1: no class
+                        "1,2,0,0,1,1,1,2.5,0,0\n"    // a MOT15 world coordinate: no class
+                        "1,3,0,0,1,1\n"              // six columns: no class
+                        "1,4,0,0,1,1,1,1\n");
+  const auto rows = ParseTracks(in, "t.txt");
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[0].class_id, 3);
+  EXPECT_EQ(rows[1].class_id, -1);
+  EXPECT_EQ(rows[2].class_id, -1);
+  EXPECT_EQ(rows[3].class_id, -1);
+  EXPECT_EQ(rows[4].class_id, 1);
+  std::istringstream bad("1,1,0,0,1,1,1,car\n");
+  try {
+    ParseTracks(bad, "t.txt");
+    FAIL() << "a non-numeric class must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.txt:1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("class"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MotIo, ReadsMot15TenColumnGroundTruth) {
   std::istringstream in("1,1,399,182,121,229,1,-1,-1,-1\n\n2,1,400,182,121,229,1,-1,-1,-1\n");
   EXPECT_EQ(ParseGroundTruth(in, "gt").size(), 2u);

@@ -12,6 +12,7 @@ skytrack_add_test(test_tracker
     hypothesiser_test.cc
     options_test.cc
     tracker_file_test.cc
+    track_class_test.cc
   LIBS skytrack_tracker)
 
 # Runs the skytrack executable (SKYTRACK_BINARY); built after it.

@@ -4,7 +4,9 @@
 // built from parts: the refactorings changed no output. The sequence is generated from integer
 // hashes only (no std:: distributions), so every compiler and standard library draws the same.
 // Set SKYTRACK_WRITE_GOLDEN=DIR to write the files instead (only on purpose, with a reason). The
-// files were written with this test's sequence by the code of commit 73aca2a.
+// files were written with this test's sequence by the code of commit 73aca2a; only column 8 was
+// rewritten since, from -1 to the track class, when the tracker began writing it (every other
+// column compared equal).
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>

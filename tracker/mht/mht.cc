@@ -264,7 +264,8 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
         const int32_t d = leaves_[best].det[s % window_];
         const FrameRecord& r = ring_[s % window_];
         if (d >= 0) {
-          tree.committed.push_back({r.frame, tree.id, r.dets[d].box, r.dets[d].score});
+          tree.committed.push_back(
+              {r.frame, tree.id, r.dets[d].box, r.dets[d].score, r.dets[d].class_id});
           tree.committed_miss.push_back(0);
         }
       }
@@ -579,7 +580,8 @@ void MhtAssociator::Commit(int step) {
     }
     if (det >= 0) {
       claimed_[det] = 1;
-      tree.committed.push_back({rec.frame, tree.id, rec.dets[det].box, rec.dets[det].score});
+      tree.committed.push_back(
+          {rec.frame, tree.id, rec.dets[det].box, rec.dets[det].score, rec.dets[det].class_id});
       tree.committed_miss.push_back(0);
     } else if (det == kMiss && opt_.output_missed_frames) {
       // The miss box is the same in every kept leaf (same node); take the first.
