@@ -1,4 +1,5 @@
-# eval: linear assignment, HOTA, CLEAR MOT, identity metrics, EAO (oUID, aUID). Depends on core.
+# eval: linear assignment, HOTA, CLEAR MOT, identity metrics, EAO (oUID, aUID), per-class scores,
+# the per-event scorecard. Depends on core.
 add_library(skytrack_eval
   assignment.cc
   sequence.cc
@@ -7,6 +8,8 @@ add_library(skytrack_eval
   identity.cc
   eao.cc
   evaluate.cc
+  classes.cc
+  scorecard.cc
   reid.cc
 )
 target_link_libraries(skytrack_eval PUBLIC skytrack_core nlohmann_json::nlohmann_json

@@ -19,8 +19,13 @@ void ComputeFinalFields(ClearResult* r) {
 
 }  // namespace
 
-ClearResult ComputeClear(const SequenceData& seq) {
+ClearResult ComputeClear(const SequenceData& seq, ClearMatching* matching) {
   ClearResult res;
+  if (matching) {
+    matching->tracker_of_gt.resize(seq.frames.size());
+    for (size_t f = 0; f < seq.frames.size(); ++f)
+      matching->tracker_of_gt[f].assign(seq.frames[f].gt_ids.size(), -1);
+  }
   if (seq.num_tracker_dets == 0) {
     res.fn = seq.num_gt_dets;
     res.ml = seq.num_gt_ids;
@@ -37,7 +42,8 @@ ClearResult ComputeClear(const SequenceData& seq) {
   std::vector<int> prev_timestep_tracker(num_gt, -1);  // match in the previous scored frame
   std::vector<char> was_tracked(num_gt, 0);
   Matrix sim, score;
-  for (const FrameData& fr : seq.frames) {
+  for (size_t fi = 0; fi < seq.frames.size(); ++fi) {
+    const FrameData& fr = seq.frames[fi];
     const int ng = static_cast<int>(fr.gt_ids.size()), nt = static_cast<int>(fr.tracker_ids.size());
     if (ng == 0) {
       res.fp += nt;
@@ -68,6 +74,7 @@ ClearResult ComputeClear(const SequenceData& seq) {
       matched_gt.push_back(fr.gt_ids[i]);
       matched_tr.push_back(fr.tracker_ids[j]);
       frame_iou += sim(i, j);
+      if (matching) matching->tracker_of_gt[fi][i] = fr.tracker_ids[j];
     }
     const size_t nm = matched_gt.size();
     for (size_t m = 0; m < nm; ++m) {

@@ -7,6 +7,13 @@
 
 namespace skytrack::eval {
 
+// The CLEAR matching of a sequence: for each frame of SequenceData::frames, the (relabelled)
+// tracker id matched to each gt row, aligned with FrameData::gt_ids; -1 where the row is
+// unmatched (every row of a frame without tracker boxes, every row when the tracker file is empty).
+struct ClearMatching {
+  std::vector<std::vector<int>> tracker_of_gt;
+};
+
 // K. Bernardin and R. Stiefelhagen, "Evaluating Multiple Object Tracking Performance: The CLEAR
 // MOT Metrics", EURASIP JIVP 2008; algorithm of TrackEval's metrics/clear.py:
 //  - per frame, Hungarian maximising 1000 * [tracker id continues the gt id's match of the
@@ -19,7 +26,9 @@ namespace skytrack::eval {
 // A frame without tracker boxes or without gt boxes leaves the previous-frame match state as it
 // was. An empty tracker sequence gives FN = all rows, ML = all ids, ratios 0; an empty gt
 // sequence gives FP = all rows and ratios 0 (TrackEval's early returns).
-ClearResult ComputeClear(const SequenceData& seq);
+// `matching`, when given, receives the per-frame matching the counts come from (what the per-event
+// scorecard reads, scorecard.h).
+ClearResult ComputeClear(const SequenceData& seq, ClearMatching* matching = nullptr);
 
 // Sums the counts and the IoU sum, then recomputes MOTA, MOTP, MODA.
 ClearResult CombineClear(const std::vector<const ClearResult*>& parts);

@@ -176,6 +176,75 @@ TEST_F(EvalCommand, AFailedJsonWriteIsBadInputNamingTheFile) {
       << r.err;
 }
 
+// One pedestrian in frames 1-10, tracked as 7 except in a detection gap (frames 4-6).
+void WriteGapCase(const fs::path& dir, const std::string& event_rows) {
+  std::string gt, tr;
+  for (int f = 1; f <= 10; ++f) {
+    gt += std::to_string(f) + ",1,0,0,10,10,1,1,1\n";
+    if (f < 4 || f > 6) tr += std::to_string(f) + ",7,0,0,10,10,1,1,-1,-1\n";
+  }
+  WriteFile(dir / "seq" / "gt" / "gt.txt", gt);
+  WriteFile(dir / "t.txt", tr);
+  WriteFile(dir / "seq" / "events.csv", "kind,first_frame,last_frame,entities,params\n" + event_rows);
+}
+
+TEST_F(EvalCommand, EventsAddTheScorecardToTheTablesAndTheJson) {
+  WriteGapCase(dir_, "detection_gap,4,6,1,\n");
+  const auto r = Run("--gt " + (dir_ / "seq/gt/gt.txt").string() + " --tracks " + (dir_ / "t.txt").string() +
+                     " --events " + (dir_ / "seq/events.csv").string() + " --event-look-ahead 5 --json " +
+                     (dir_ / "m.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("per-event scorecard (look-back 10, look-ahead 5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("seq/pedestrian"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(Slurp(dir_ / "m.json"));
+  EXPECT_EQ(j["TP"], 7);  // the combined score as without --events
+  EXPECT_EQ(j["per_class"]["classes"]["pedestrian"]["TP"], 7);
+  const auto& card = j["scorecard"];
+  EXPECT_EQ(card["look_ahead_frames"], 5);
+  ASSERT_EQ(card["events"].size(), 1u);
+  const auto& o = card["events"][0]["outcomes"][0];
+  EXPECT_EQ(o["gt_id"], 1);
+  EXPECT_EQ(o["outcome"], "kept");
+  EXPECT_EQ(o["before_frame"], 3);
+  EXPECT_EQ(o["after_frame"], 7);
+  EXPECT_EQ(o["after_track"], 7);
+  EXPECT_EQ(card["by_kind"]["detection_gap"]["kept_rate"], 1.0);
+  EXPECT_EQ(card["bins"][0]["param"], "duration_frames");
+}
+
+TEST_F(EvalCommand, EventsNeedOneSequenceAndAValidFile) {
+  WriteGapCase(dir_, "detection_gap,6,4,1,\n");  // first after last
+  const std::string one = "--gt " + (dir_ / "seq/gt/gt.txt").string() + " --tracks " + (dir_ / "t.txt").string();
+  const auto bad = Run(one + " --events " + (dir_ / "seq/events.csv").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("events.csv:2"), std::string::npos) << bad.err;
+  EXPECT_TRUE(bad.out.empty()) << bad.out;
+  const auto missing = Run(one + " --events " + (dir_ / "nope.csv").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("nope.csv"), std::string::npos) << missing.err;
+  const auto window = Run(one + " --events " + (dir_ / "seq/events.csv").string() + " --event-look-back -1");
+  EXPECT_EQ(window.exit_code, 2);
+  fs::create_directories(dir_ / "tr");
+  fs::copy_file(dir_ / "t.txt", dir_ / "tr" / "seq.txt");
+  const auto multi = Run("--gt-dir " + dir_.string() + " --tracks-dir " + (dir_ / "tr").string() +
+                         " --events " + (dir_ / "seq/events.csv").string());
+  EXPECT_EQ(multi.exit_code, 2);
+  EXPECT_NE(multi.err.find("--events scores one sequence"), std::string::npos) << multi.err;
+}
+
+TEST_F(EvalCommand, TracksWithoutAClassAreScoredCombinedOnlyAndSaySo) {
+  WriteFile(dir_ / "gt.txt", kGt);
+  WriteFile(dir_ / "t.txt", "1,5,0,0,10,10,1,-1,-1,-1\n");
+  const auto r = Run("--gt " + (dir_ / "gt.txt").string() + " --tracks " + (dir_ / "t.txt").string() +
+                     " --json " + (dir_ / "m.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("per class: not scored: the tracker rows carry no class"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(Slurp(dir_ / "m.json"));
+  EXPECT_EQ(j["per_class"]["tracks_have_classes"], false);
+  EXPECT_TRUE(j["per_class"]["classes"].empty());
+  EXPECT_FALSE(j.contains("scorecard"));
+}
+
 TEST_F(EvalCommand, ReferenceSequencesThroughTheCommand) {
   const fs::path ref = fs::path(SKYTRACK_REFERENCE_DIR) / "mot-metrics";
   if (!fs::is_directory(ref)) GTEST_SKIP() << "reference data not found at " << ref << "; skipping";
