@@ -25,6 +25,7 @@ struct RunArgs {
   int width = 0, height = 0, frames = 0;
   long long seed = -1;
   bool quiet = false;
+  eval::ScorecardOptions scorecard;
   TrackerSetupArgs setup;
 };
 
@@ -36,6 +37,7 @@ experiment::RunOptions ToOptions(const RunArgs& a) {
   if (a.frames > 0) o.frames = a.frames;
   if (a.seed >= 0) o.seed = static_cast<uint64_t>(a.seed);
   o.quiet = a.quiet;
+  o.scorecard = a.scorecard;
   ToTrackerSetup(a.setup);  // checks --set and --models
   o.tracker_settings = a.setup.set;
   o.models_dir = a.setup.models;
@@ -100,7 +102,8 @@ void AddRunCommand(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* run = app.add_subcommand(
       "run", "Simulate a scenario once, run each tracker configuration on it, score each "
-             "(EAO oUID/aUID, HOTA, IDF1, MOTA, IDSW, frames/s) and write DIR/scores.json");
+             "(EAO oUID/aUID, HOTA, IDF1, MOTA, IDSW, frames/s; per class; the per-event "
+             "scorecard of sequence/events.csv) and write DIR/scores.json");
   run->add_option("scenario", args->scenario, "Scenario YAML file")->required();
   run->add_option("--trackers", args->trackers,
                   "Comma-separated configurations (default: all registered)")
@@ -117,6 +120,15 @@ void AddRunCommand(CLI::App& app) {
       ->check(IntegerIn(1, kMaxSequenceFrames));
   run->add_option("--seed", args->seed, "Override the scenario seed")
       ->check(IntegerIn(0, std::numeric_limits<long long>::max()));
+  run->add_option("--event-look-back", args->scorecard.look_back_frames,
+                  "Per-event scorecard: frames before an event searched for the entity's track id")
+      ->check(IntegerIn(0, 100000))
+      ->capture_default_str();
+  run->add_option("--event-look-ahead", args->scorecard.look_ahead_frames,
+                  "Per-event scorecard: frames after an event searched for its track id (and the "
+                  "end of the window for id switches and new tracks)")
+      ->check(IntegerIn(0, 100000))
+      ->capture_default_str();
   AddTrackerSetupOptions(run, &args->setup,
                          "applies to every configuration that has the part; each part must be in one");
   run->callback([args] { RunCommand(*args); });

@@ -14,7 +14,9 @@
 #include "core/progress.h"
 #include "core/file_io.h"
 #include "core/mot_io.h"
+#include "eval/classes.h"
 #include "eval/evaluate.h"
+#include "eval/scorecard.h"
 #include "scenario/load.h"
 #include "sim/pipeline/simulator.h"
 #include "tracker/configurations.h"
@@ -86,6 +88,9 @@ double MetricValue(const nlohmann::json& metrics, const std::string& name) {
 RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& options,
                       const std::string& out_dir) {
   const std::vector<std::string> trackers = RequestedTrackers(options);
+  std::string scorecard_error;
+  if (!options.scorecard.IsValid(&scorecard_error))
+    throw InputError("skytrack run", "scorecard options: " + scorecard_error);
   tracker::TrackerSetup setup;
   for (const std::string& s : options.tracker_settings)
     setup.settings.push_back(tracker::ParseOptionSetting(s, SourceLocation{"--set", 0, 0}));
@@ -121,6 +126,7 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   report.height_px = resolved.image.height_px;
 
   const std::vector<GroundTruthBox> gt = ReadGroundTruth((seq / "gt" / "gt.txt").string());
+  const std::vector<EventRecord> events = ReadEvents((seq / "events.csv").string());
   for (const std::string& name : trackers) {
     Progress track_progress("track " + name, "frames", style);
     std::function<void(int, int)> tick = [&track_progress](int f, int n) { track_progress.Update(f, n); };
@@ -136,6 +142,8 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
     in.gt_source = (seq / "gt" / "gt.txt").string();
     in.tracks_source = r.tracks_file;
     r.metrics = eval::EvaluateSequence(in);
+    r.per_class = eval::EvaluateClasses(in);
+    r.scorecard = eval::ComputeScorecard(in, events, options.scorecard);
     r.tracking_fps = run.tracking_fps();
     r.total_fps = run.total_fps();
     report.results.push_back(std::move(r));
@@ -168,19 +176,55 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
 
 void PrintScoreTable(std::ostream& out, const RunReport& report) {
   size_t w = 13;
-  for (const auto& r : report.results) w = std::max(w, r.configuration.size());
+  for (const auto& r : report.results) {
+    w = std::max(w, r.configuration.size());
+    for (const auto& c : r.per_class.classes) w = std::max(w, c.class_name.size() + 2);
+  }
   char buf[256];
   out << "scenario " << report.scenario_name << ": " << report.frames << " frames at "
       << report.width_px << "x" << report.height_px << "\n";
   std::snprintf(buf, sizeof buf, "%-*s %9s %9s %7s %7s %7s %5s %10s\n", static_cast<int>(w),
                 "configuration", "EAO oUID", "EAO aUID", "HOTA", "IDF1", "MOTA", "IDSW", "frames/s");
   out << buf;
-  for (const auto& r : report.results) {
-    const auto& m = r.metrics;
-    std::snprintf(buf, sizeof buf, "%-*s %9.4f %9.4f %7.3f %7.3f %7.3f %5ld %10.1f\n",
-                  static_cast<int>(w), r.configuration.c_str(), m.eao.eao_ouid, m.eao.eao_auid,
-                  m.hota.HOTA(), m.identity.idf1, m.clear.mota, m.clear.idsw, r.tracking_fps);
+  const auto row = [&](const std::string& name, const eval::SequenceMetrics& m, const char* fps) {
+    std::snprintf(buf, sizeof buf, "%-*s %9.4f %9.4f %7.3f %7.3f %7.3f %5ld %10s\n",
+                  static_cast<int>(w), name.c_str(), m.eao.eao_ouid, m.eao.eao_auid, m.hota.HOTA(),
+                  m.identity.idf1, m.clear.mota, m.clear.idsw, fps);
     out << buf;
+  };
+  for (const auto& r : report.results) {
+    char fps[32];
+    std::snprintf(fps, sizeof fps, "%.1f", r.tracking_fps);
+    row(r.configuration, r.metrics, fps);
+    // Each class on its own (gt class against the tracks' class), indented under the row.
+    for (const auto& c : r.per_class.classes) row("  " + c.class_name, c.metrics, "");
+  }
+  // Identity kept across the events (docs/metrics.md "Per-event scorecard"): kept / judged.
+  std::vector<EventKind> kinds;
+  for (const auto& r : report.results)
+    for (const auto& [kind, counts] : r.scorecard.by_kind)
+      if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
+  if (kinds.empty()) return;
+  std::sort(kinds.begin(), kinds.end());
+  out << "identity kept across events (kept/judged per kind, eval scorecard)\n";
+  std::snprintf(buf, sizeof buf, "%-*s", static_cast<int>(w), "configuration");
+  out << buf;
+  for (EventKind k : kinds) {
+    std::snprintf(buf, sizeof buf, " %13s", ToString(k));
+    out << buf;
+  }
+  out << '\n';
+  for (const auto& r : report.results) {
+    std::snprintf(buf, sizeof buf, "%-*s", static_cast<int>(w), r.configuration.c_str());
+    out << buf;
+    for (EventKind k : kinds) {
+      std::string cell = "-";
+      for (const auto& [kind, c] : r.scorecard.by_kind)
+        if (kind == k && c.Judged() > 0) cell = std::to_string(c.kept) + "/" + std::to_string(c.Judged());
+      std::snprintf(buf, sizeof buf, " %13s", cell.c_str());
+      out << buf;
+    }
+    out << '\n';
   }
 }
 
@@ -191,7 +235,12 @@ nlohmann::json ScoresToJson(const RunReport& report) {
   j["width_px"] = report.width_px;
   j["height_px"] = report.height_px;
   nlohmann::json configs = nlohmann::json::object();
-  for (const auto& r : report.results) configs[r.configuration] = eval::MetricsToJson(r.metrics);
+  for (const auto& r : report.results) {
+    nlohmann::json m = eval::MetricsToJson(r.metrics);
+    m["per_class"] = eval::PerClassToJson(r.per_class);
+    m["scorecard"] = eval::ScorecardToJson(r.scorecard);
+    configs[r.configuration] = m;
+  }
   j["configurations"] = configs;
   return j;
 }

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/results.h"
+#include "eval/scorecard.h"
 #include "scenario/scenario.h"
 
 namespace skytrack::experiment {
@@ -23,11 +24,14 @@ struct RunOptions {
   // part, and must be in one) and the models directory ("" the default) (docs/trackers.md).
   std::vector<std::string> tracker_settings;
   std::string models_dir;
+  eval::ScorecardOptions scorecard;    // look-back / look-ahead of the per-event scorecard
 };
 
 struct ConfigurationResult {
   std::string configuration;
-  eval::SequenceMetrics metrics;
+  eval::SequenceMetrics metrics;       // class-agnostic (TrackEval-exact)
+  eval::PerClassMetrics per_class;     // each class on its own (eval/classes.h)
+  eval::Scorecard scorecard;           // per event of sequence/events.csv (eval/scorecard.h)
   double tracking_fps = 0;             // associator alone
   double total_fps = 0;                // including reading detections, images, chips
   std::string tracks_file;
@@ -55,10 +59,12 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
                       const std::string& out_dir);
 
 // The table of the paper's Tables 2 and 3, extended: a row per configuration with EAO oUID,
-// EAO aUID, HOTA, IDF1, MOTA, IDSW and tracker frames/s.
+// EAO aUID, HOTA, IDF1, MOTA, IDSW and tracker frames/s, each followed by a row per class; then
+// the identity kept across the events, per configuration and event kind (kept / judged).
 void PrintScoreTable(std::ostream& out, const RunReport& report);
 
-// scores.json: {"scenario": ..., "frames": ..., "configurations": {NAME: {every metric}}}.
+// scores.json: {"scenario": ..., "frames": ..., "configurations": {NAME: {every metric,
+// "per_class": ..., "scorecard": ...}}} (eval --json's layout, docs/metrics.md).
 nlohmann::json ScoresToJson(const RunReport& report);
 
 // ---- Scenario regression (tests/scenarios/) ----

@@ -2,10 +2,12 @@
 // removed first; a rerun removes the previous run's results.
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/mot_io.h"
 #include "experiment/experiment.h"
 #include "scenario/load.h"
 
@@ -55,6 +57,47 @@ TEST(RunFolder, ARerunRemovesThePreviousRunsResults) {
   EXPECT_FALSE(fs::exists(out / "tracks" / "mht-ekf.txt")) << "a previous run's track file stayed";
   std::ifstream in(out / kRunManifest);
   EXPECT_EQ(nlohmann::json::parse(in)["configurations"], nlohmann::json({"greedy-ekf"}));
+}
+
+// scores.json holds, per configuration, the per-class scores (the tracks carry the detections'
+// class in column 8) and a scorecard entry for every row of sequence/events.csv.
+TEST(RunFolder, ScoresHoldPerClassScoresAndTheScorecardOfEveryEvent) {
+  const fs::path out = fs::path(::testing::TempDir()) / "skytrack_run_folder_scorecard";
+  fs::remove_all(out);
+  scenario::Scenario s =
+      scenario::LoadScenario(std::string(SKYTRACK_SCENARIOS_DIR) + "/three_walkers_field.yaml");
+  s.frame_count = 12;
+  s.events.clear();
+  scenario::EventSpec gap;
+  gap.kind = scenario::EventKind::kDetectionGap;
+  gap.first_frame = 4;
+  gap.last_frame = 5;
+  gap.entities = {"black_shirt"};
+  s.events.push_back(gap);
+  RunOptions o = Small({"greedy-ekf"});
+  o.width_px = 640;  // people ~11 px tall: detected and tracked
+  o.height_px = 360;
+  const RunReport report = RunScenario(s, o, out.string());
+  std::ifstream in(out / "scores.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& m = j["configurations"]["greedy-ekf"];
+  EXPECT_EQ(m["per_class"]["tracks_have_classes"], true);
+  EXPECT_TRUE(m["per_class"]["classes"].contains("pedestrian")) << m["per_class"].dump();
+  const std::vector<EventRecord> events = ReadEvents((out / "sequence" / "events.csv").string());
+  ASSERT_EQ(m["scorecard"]["events"].size(), events.size());
+  bool gap_scored = false;
+  for (const auto& e : m["scorecard"]["events"])
+    gap_scored = gap_scored || (e["kind"] == "detection_gap" && e["first_frame"] == 4 &&
+                                e["entities"] == nlohmann::json({1}));
+  EXPECT_TRUE(gap_scored) << m["scorecard"]["events"].dump();
+  EXPECT_EQ(report.results[0].scorecard.events.size(), events.size());
+  // Every track has a class (each has detections), the same on all its rows.
+  std::map<int, int> class_of;
+  for (const TrackBox& t : ReadTracks((out / "tracks" / "greedy-ekf.txt").string())) {
+    EXPECT_GE(t.class_id, 1) << "frame " << t.frame << " id " << t.id;
+    EXPECT_EQ(class_of.emplace(t.id, t.class_id).first->second, t.class_id) << "id " << t.id;
+  }
+  EXPECT_FALSE(class_of.empty());
 }
 
 // A rerun that fails part-way leaves a folder without run.json: visibly incomplete.
