@@ -115,6 +115,9 @@ struct EntityOutcome {
   int reacquire_delay_frames = -1;
   int event_frames_present = 0, event_frames_tracked = 0;  // gt rows / matched rows in the event
   int id_switches = 0;  // CLEAR id switches of this entity in the window
+  // ... and in the look-back (first_frame - look_back .. first_frame - 1): a switch in the run-up
+  // to the event, which the outcome (judged from the last match before first_frame) cannot see.
+  int id_switches_before = 0;
 };
 
 // One event instance with its entities' outcomes. The window is first_frame .. last_frame +
@@ -132,7 +135,7 @@ struct EventScore {
 struct OutcomeCounts {
   long events = 0, entities = 0;
   long kept = 0, switched = 0, lost = 0, no_before = 0, no_after = 0;
-  long id_switches = 0, new_false_tracks = 0;
+  long id_switches = 0, id_switches_before = 0, new_false_tracks = 0;
   long reacquired = 0;             // entities tracked within the look-ahead
   long reacquire_delay_sum = 0;    // sum of their reacquire_delay_frames
 

@@ -108,8 +108,10 @@ EntityOutcome ScoreEntity(const Timeline& tl, int gt_file_id, const EventRecord&
   } else {
     out.outcome = present_after ? IdentityOutcome::kLost : IdentityOutcome::kNoAfter;
   }
-  for (int f : tl.switch_frames)
+  for (int f : tl.switch_frames) {
     if (f >= ev.first_frame && f <= window_last) ++out.id_switches;
+    if (f >= look_back_first && f < ev.first_frame) ++out.id_switches_before;
+  }
   return out;
 }
 
@@ -119,6 +121,7 @@ void Add(const EventScore& e, OutcomeCounts* c) {
   for (const EntityOutcome& o : e.entities) {
     ++c->entities;
     c->id_switches += o.id_switches;
+    c->id_switches_before += o.id_switches_before;
     switch (o.outcome) {
       case IdentityOutcome::kKept: ++c->kept; break;
       case IdentityOutcome::kSwitched: ++c->switched; break;
@@ -394,6 +397,7 @@ void CountsToJson(const OutcomeCounts& c, nlohmann::json* j) {
   (*j)["reacquired"] = c.reacquired;
   (*j)["mean_reacquire_delay_frames"] = NumberOrNull(c.MeanReacquireDelay());
   (*j)["id_switches"] = c.id_switches;
+  (*j)["id_switches_before"] = c.id_switches_before;
   (*j)["new_false_tracks"] = c.new_false_tracks;
 }
 
@@ -431,6 +435,7 @@ nlohmann::json ScorecardToJson(const Scorecard& card) {
       jo["event_frames_present"] = o.event_frames_present;
       jo["event_frames_tracked"] = o.event_frames_tracked;
       jo["id_switches"] = o.id_switches;
+      jo["id_switches_before"] = o.id_switches_before;
       outcomes.push_back(jo);
     }
     je["outcomes"] = outcomes;
@@ -490,14 +495,15 @@ void PrintScorecard(std::ostream& out, const Scorecard& card) {
   char buf[512];
   out << "per-event scorecard (look-back " << card.look_back_frames << ", look-ahead "
       << card.look_ahead_frames << " frames; before/after as frame:track)\n";
-  std::snprintf(buf, sizeof buf, "%-14s %-13s %6s %-9s %10s %10s %5s %7s %4s %5s\n", "event", "frames",
-                "entity", "outcome", "before", "after", "delay", "tracked", "IDSW", "false");
+  std::snprintf(buf, sizeof buf, "%-14s %-13s %6s %-9s %10s %10s %5s %7s %4s %5s %5s\n", "event",
+                "frames", "entity", "outcome", "before", "after", "delay", "tracked", "IDSW", "IDSWb",
+                "false");
   out << buf;
   for (const EventScore& e : card.events) {
     const std::string frames = std::to_string(e.event.first_frame) + "-" + std::to_string(e.event.last_frame);
     if (e.entities.empty()) {
-      std::snprintf(buf, sizeof buf, "%-14s %-13s %6s %-9s %10s %10s %5s %7s %4s %5d\n",
-                    ToString(e.event.kind), frames.c_str(), "-", "-", "-", "-", "-", "-", "-",
+      std::snprintf(buf, sizeof buf, "%-14s %-13s %6s %-9s %10s %10s %5s %7s %4s %5s %5d\n",
+                    ToString(e.event.kind), frames.c_str(), "-", "-", "-", "-", "-", "-", "-", "-",
                     e.new_false_tracks);
       out << buf;
       continue;
@@ -508,24 +514,25 @@ void PrintScorecard(std::ostream& out, const Scorecard& card) {
           std::to_string(o.event_frames_tracked) + "/" + std::to_string(o.event_frames_present);
       const std::string delay = o.reacquire_delay_frames >= 0 ? std::to_string(o.reacquire_delay_frames) : "-";
       const std::string false_tracks = i == 0 ? std::to_string(e.new_false_tracks) : "";
-      std::snprintf(buf, sizeof buf, "%-14s %-13s %6d %-9s %10s %10s %5s %7s %4d %5s\n",
+      std::snprintf(buf, sizeof buf, "%-14s %-13s %6d %-9s %10s %10s %5s %7s %4d %5d %5s\n",
                     ToString(e.event.kind), frames.c_str(), o.gt_id, ToString(o.outcome),
                     FrameTrack(o.before_frame, o.before_track).c_str(),
                     FrameTrack(o.after_frame, o.after_track).c_str(), delay.c_str(), tracked.c_str(),
-                    o.id_switches, false_tracks.c_str());
+                    o.id_switches, o.id_switches_before, false_tracks.c_str());
       out << buf;
     }
   }
   out << '\n';
-  const char* head = "%-14s %-18s %-17s %6s %8s %5s %8s %5s %9s %8s %6s %6s %5s %6s\n";
-  const char* row = "%-14s %-18s %-17s %6ld %8ld %5ld %8ld %5ld %9ld %8ld %6s %6s %5ld %6ld\n";
+  const char* head = "%-14s %-18s %-17s %6s %8s %5s %8s %5s %9s %8s %6s %6s %5s %5s %6s\n";
+  const char* row = "%-14s %-18s %-17s %6ld %8ld %5ld %8ld %5ld %9ld %8ld %6s %6s %5ld %5ld %6ld\n";
   std::snprintf(buf, sizeof buf, head, "kind", "param", "bin", "events", "entities", "kept", "switched",
-                "lost", "no_before", "no_after", "kept%", "delay", "IDSW", "false");
+                "lost", "no_before", "no_after", "kept%", "delay", "IDSW", "IDSWb", "false");
   out << buf;
   for (const auto& [kind, c] : card.by_kind) {
     std::snprintf(buf, sizeof buf, row, ToString(kind), "(all)", "", c.events, c.entities, c.kept, c.switched,
                   c.lost, c.no_before, c.no_after, Percent(c.KeptRate()).c_str(),
-                  Decimal(c.MeanReacquireDelay()).c_str(), c.id_switches, c.new_false_tracks);
+                  Decimal(c.MeanReacquireDelay()).c_str(), c.id_switches, c.id_switches_before,
+                  c.new_false_tracks);
     out << buf;
   }
   for (const ScorecardBin& b : card.bins) {
@@ -533,7 +540,7 @@ void PrintScorecard(std::ostream& out, const Scorecard& card) {
     std::snprintf(buf, sizeof buf, row, ToString(b.kind), b.param.c_str(), b.label.c_str(), c.events,
                   c.entities, c.kept, c.switched, c.lost, c.no_before, c.no_after,
                   Percent(c.KeptRate()).c_str(), Decimal(c.MeanReacquireDelay()).c_str(), c.id_switches,
-                  c.new_false_tracks);
+                  c.id_switches_before, c.new_false_tracks);
     out << buf;
   }
 }

@@ -31,8 +31,8 @@ struct ScorecardOptions {
 //    out); for an event without entities, every target with a gt row in first_frame -
 //    look_back .. last_frame + look_ahead;
 //  - per entity, by the CLEAR matching: before / after (ScorecardOptions), the outcome
-//    (IdentityOutcome), the reacquire delay, the event frames present and tracked, and its CLEAR
-//    id switches in the window first_frame .. last_frame + look_ahead;
+//    (IdentityOutcome), the reacquire delay, the event frames present and tracked, its CLEAR id
+//    switches in the window first_frame .. last_frame + look_ahead and those in the look-back;
 //  - per event: tracker ids whose first row lies in the window, and those of them never matched
 //    to any gt id in the whole sequence (false tracks);
 // then OutcomeCounts per kind and per parameter bin (AggregateScorecard).

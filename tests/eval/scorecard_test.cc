@@ -156,6 +156,20 @@ TEST(Scorecard, TwoEntitiesSwappingTracksAcrossAnOverlapAreBothSwitched) {
   EXPECT_EQ(c.id_switches, 2);
 }
 
+TEST(Scorecard, ASwitchInTheRunUpIsNotTheEventsButIsCountedBeforeIt) {
+  // Track 8 takes over at frame 5, one frame before the overlap's first frame: the outcome
+  // compares the last match before the event (frame 5, track 8) with the first after: kept.
+  std::vector<TrackBox> tr;
+  AddTr(&tr, 7, 0, 1, 4);
+  AddTr(&tr, 8, 0, 5, 10);
+  const EntityOutcome o =
+      Score(OneEntity(), tr, {Event(EventKind::kOverlap, 6, 7, {1})}).events[0].entities[0];
+  EXPECT_EQ(o.outcome, IdentityOutcome::kKept);
+  EXPECT_EQ(o.before_track, 8);
+  EXPECT_EQ(o.id_switches, 0);
+  EXPECT_EQ(o.id_switches_before, 1);
+}
+
 TEST(Scorecard, TheLookBackBoundsBeforeAndAnEntityThatLeavesIsNotJudged) {
   std::vector<GroundTruthBox> gt;
   AddGt(&gt, 1, 0, 1, 10);
