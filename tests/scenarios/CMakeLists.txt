@@ -10,3 +10,18 @@ add_test(NAME scenario_regression
           ${SKYTRACK_SCENARIOS_DIR}/two_runners_road.yaml)
 set_tests_properties(scenario_regression PROPERTIES TIMEOUT 900
                      ENVIRONMENT "${SKYTRACK_TEST_ENVIRONMENT}")
+
+# The public edge-case suite (scenarios/edge/, one event kind each), its own baseline; about
+# 30 s for all 15 scenarios and every configuration at 640 x 360. Rewrite on purpose with
+#   skytrack regress --update --width 640 --height 360 \
+#     --baseline tests/scenarios/edge_baseline.json scenarios/edge/*.yaml
+file(GLOB SKYTRACK_EDGE_SCENARIOS CONFIGURE_DEPENDS ${SKYTRACK_SCENARIOS_DIR}/edge/*.yaml)
+add_test(NAME scenario_regression_edge
+  COMMAND skytrack regress --baseline ${CMAKE_CURRENT_SOURCE_DIR}/edge_baseline.json
+          --out ${CMAKE_CURRENT_BINARY_DIR}/runs_edge ${SKYTRACK_EDGE_SCENARIOS})
+set_tests_properties(scenario_regression_edge PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "${SKYTRACK_TEST_ENVIRONMENT}")
+
+# Each edge scenario validates, says what it tests, is short and shows the event it isolates.
+skytrack_add_test(test_scenarios_edge SOURCES edge_events_test.cc
+  LIBS skytrack_sim skytrack_scenario skytrack_core)
