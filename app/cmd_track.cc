@@ -76,7 +76,8 @@ void AddTrackCommand(CLI::App& app) {
       "track",
       "Run one tracker configuration on a MOTChallenge sequence directory (seqinfo.ini, "
       "det/det.txt, optional img1/ and metadata.csv) and write MOTChallenge tracker rows "
-      "(frame,id,x,y,w,h,conf,-1,-1,-1). Counters and speed go to stderr.");
+      "(frame,id,x,y,w,h,conf,class,-1,-1; class: the track's majority detection class). Counters and "
+      "speed go to stderr.");
   cmd->add_option("SEQ", args->sequence, "sequence directory")->required();
   cmd->add_option("--tracker", args->tracker, "tracker configuration:" + names)->required();
   cmd->add_option("--out", args->out,
