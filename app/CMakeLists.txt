@@ -6,6 +6,7 @@ add_executable(skytrack
   cmd_track.cc
   cmd_eval.cc
   cmd_run.cc
+  cmd_sweep.cc
   tracker_setup.cc
   cmd_trackers.cc
   cmd_dataset.cc

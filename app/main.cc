@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   app::AddTrackersCommand(app);
   app::AddEvalCommand(app);
   app::AddRunCommand(app);
+  app::AddSweepCommand(app);
   app::AddDatasetCommand(app);
   app::AddTrainCommand(app);
   app::AddEvalReidCommand(app);

@@ -1,6 +1,6 @@
 # experiment: simulate -> track with each configuration -> evaluate; the scenario regression.
 # The one place that joins sim/ and tracker/ (through files: the tracker reads the sequence dir).
-add_library(skytrack_experiment experiment.cc)
+add_library(skytrack_experiment experiment.cc family.cc search.cc sweep.cc)
 target_include_directories(skytrack_experiment PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_experiment
   PUBLIC skytrack_core skytrack_scenario skytrack_eval nlohmann_json::nlohmann_json

@@ -5,6 +5,7 @@ add_library(skytrack_scenario
   parse.cc
   validate.cc
   emit.cc
+  paths.cc
 )
 target_include_directories(skytrack_scenario PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_scenario PUBLIC skytrack_core PRIVATE skytrack_warnings)

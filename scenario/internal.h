@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "scenario/scenario.h"
+#include "scenario/schema.h"
 
 namespace skytrack::scenario::internal {
 
@@ -44,5 +45,10 @@ std::optional<std::string> ProjectScenesDir();
 // Every range in schema.h, then the consistency, reference and asset rules. Errors point at the
 // value's place in `marks` (or the nearest enclosing key that has one).
 void Validate(const Scenario& scenario, const std::string& file, const MarkMap& marks);
+
+// A range rule as messages show it: "must be in [0.0, 1.0]", "must be >= 0" (integer bounds
+// without a decimal point), and whether x satisfies it (validate.cc; also scenario/paths.cc).
+std::string RangeText(const schema::Rule& rule, bool integer);
+bool InRange(double x, const schema::Rule& rule);
 
 }  // namespace skytrack::scenario::internal

@@ -56,28 +56,6 @@ class Locator final {
   const MarkMap& marks_;
 };
 
-// A bound as the rule text shows it: integers plainly, reals with a decimal point ("1.0").
-std::string Bound(double x, bool integer) {
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  if (integer) return std::to_string(static_cast<long long>(x));
-  std::string s = FormatDouble(x);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
-
-std::string RangeText(const Rule& r, bool integer) {
-  if (std::isinf(r.hi))
-    return std::string("must be ") + (r.lo_open ? "> " : ">= ") + Bound(r.lo, integer);
-  return std::string("must be in ") + (r.lo_open ? "(" : "[") + Bound(r.lo, integer) + ", " +
-         Bound(r.hi, integer) + (r.hi_open ? ")" : "]");
-}
-
-bool InRange(double x, const Rule& r) {
-  const bool lo_ok = r.lo_open ? x > r.lo : x >= r.lo;
-  const bool hi_ok = std::isinf(r.hi) || (r.hi_open ? x < r.hi : x <= r.hi);
-  return lo_ok && hi_ok;
-}
-
 bool IsId(const std::string& s) {
   if (s.empty()) return false;
   for (char c : s)
@@ -387,6 +365,32 @@ void CheckAssets(const Scenario& s, const Locator& at) {
 }
 
 }  // namespace
+
+namespace {
+
+// A bound as the rule text shows it: integers plainly, reals with a decimal point ("1.0").
+std::string Bound(double x, bool integer) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (integer) return std::to_string(static_cast<long long>(x));
+  std::string s = FormatDouble(x);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace
+
+std::string RangeText(const Rule& r, bool integer) {
+  if (std::isinf(r.hi))
+    return std::string("must be ") + (r.lo_open ? "> " : ">= ") + Bound(r.lo, integer);
+  return std::string("must be in ") + (r.lo_open ? "(" : "[") + Bound(r.lo, integer) + ", " +
+         Bound(r.hi, integer) + (r.hi_open ? ")" : "]");
+}
+
+bool InRange(double x, const Rule& r) {
+  const bool lo_ok = r.lo_open ? x > r.lo : x >= r.lo;
+  const bool hi_ok = std::isinf(r.hi) || (r.hi_open ? x < r.hi : x <= r.hi);
+  return lo_ok && hi_ok;
+}
 
 void Validate(const Scenario& s, const std::string& file, const MarkMap& marks) {
   const Locator at(file, marks);

@@ -1,0 +1,241 @@
+// skytrack sweep FAMILY.yaml (--samples N | --grid | --search PARAM) --out DIR [--jobs J] ...:
+// expand a scenario family into a plan, run every sample on J worker processes (this program's
+// own `sweep-task`), merge the scores; or find breaking points by bisection.
+// skytrack sweep-task DIR --index K: run one sample of a written plan (a worker; a Slurm task).
+// skytrack sweep-merge DIR: merge whatever results DIR holds.
+#include <filesystem>
+#include <iostream>
+#include <limits>
+
+#include "app/commands.h"
+#include "core/error.h"
+#include "experiment/family.h"
+#include "experiment/search.h"
+#include "experiment/sweep.h"
+
+namespace skytrack::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SweepArgs {
+  std::string family;
+  std::string out;
+  long long samples = 0;
+  bool grid = false;
+  std::string search;
+  std::string target = "IDSW<=0";
+  int search_seeds = 3;
+  int jobs = 1;
+  std::vector<std::string> trackers;
+  long long seed = -1;
+  int width = 0, height = 0, frames = 0;
+  std::vector<std::string> set;
+  std::string models;
+  bool keep_images = false;
+  bool plan_only = false;
+  bool quiet = false;
+  std::string bin_metric = "IDF1";
+  bool target_given = false, search_seeds_given = false;
+};
+
+// This program, for the worker processes.
+std::string SelfPath() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find this program (/proc/self/exe): " + ec.message());
+  return self.string();
+}
+
+experiment::WorkerCommand TaskCommand(const std::string& dir) {
+  const std::string self = SelfPath();
+  return [self, dir](size_t index) {
+    return std::vector<std::string>{self, "sweep-task", dir, "--index", std::to_string(index), "--quiet"};
+  };
+}
+
+void SweepCommand(const SweepArgs& a) {
+  const int modes = (a.samples > 0 ? 1 : 0) + (a.grid ? 1 : 0) + (a.search.empty() ? 0 : 1);
+  if (modes != 1)
+    throw InputError("skytrack sweep", "give exactly one of --samples N, --grid and --search PARAM");
+  // Options that belong to another mode are refused rather than ignored.
+  if (a.search.empty() && (a.target_given || a.search_seeds_given))
+    throw InputError("skytrack sweep", "--target and --search-seeds are for --search");
+  const experiment::Target target = experiment::ParseTarget(a.target);
+  if (a.grid && a.seed >= 0)
+    throw InputError("skytrack sweep", "--seed seeds the draws of --samples (and the first seed of "
+                                       "--search); a --grid has no draws");
+
+  const experiment::Family family = experiment::LoadFamily(a.family);
+  experiment::SampleRunSettings cl;
+  cl.trackers = a.trackers;
+  if (a.width > 0) cl.width_px = a.width;
+  if (a.height > 0) cl.height_px = a.height;
+  if (a.frames > 0) cl.frames = a.frames;
+  cl.tracker_settings = a.set;
+  if (!a.models.empty()) {
+    std::error_code ec;
+    if (!fs::is_directory(a.models, ec))
+      throw InputError(SourceLocation{"--models", 0, 0}, "", a.models, "not a directory");
+    cl.models_dir = fs::absolute(a.models).lexically_normal().string();
+  }
+  cl.keep_images = a.keep_images;
+  const experiment::SampleRunSettings run =
+      experiment::ResolveRunSettings(family, cl, a.width > 0, a.height > 0);
+
+  const std::string dir = fs::absolute(a.out).lexically_normal().string();
+  experiment::WorkerOptions workers;
+  workers.jobs = a.jobs;
+  workers.quiet = a.quiet;
+
+  if (!a.search.empty()) {
+    if (a.plan_only)
+      throw InputError("skytrack sweep", "--plan-only is for --samples and --grid (a search plans "
+                                         "each round from the last one's results)");
+    experiment::SearchOptions so;
+    so.parameter = a.search;
+    so.target = target;
+    so.seeds = a.search_seeds;
+    if (a.seed >= 0) so.first_seed = static_cast<uint64_t>(a.seed);
+    const nlohmann::json s = experiment::RunSearch(family, run, so, dir, TaskCommand(dir), workers);
+    const experiment::Plan plan = experiment::ReadPlan(dir);
+    experiment::WriteMerge(dir, plan, experiment::MergeSweep(dir, plan));
+    experiment::PrintSearch(std::cout, s);
+    std::cout << "wrote " << (fs::path(dir) / experiment::kSearchFile).string() << '\n';
+    return;
+  }
+
+  experiment::ExpandOptions eo;
+  eo.mode = a.grid ? experiment::ExpandOptions::Mode::kGrid : experiment::ExpandOptions::Mode::kSamples;
+  eo.samples = static_cast<size_t>(a.samples);
+  eo.seed = a.seed >= 0 ? static_cast<uint64_t>(a.seed) : 1;
+  const experiment::Plan plan = experiment::ExpandPlan(family, run, eo);
+  experiment::WritePlan(dir, plan);
+  if (a.plan_only) {
+    std::cout << "wrote " << (fs::path(dir) / experiment::kPlanFile).string() << ": "
+              << plan.entries.size() << " samples\n";
+    return;
+  }
+  const std::vector<size_t> todo = experiment::SamplesToRun(dir, plan);
+  if (!a.quiet)
+    std::cerr << "sweep: " << plan.entries.size() << " samples, " << plan.entries.size() - todo.size()
+              << " already done, running " << todo.size() << " on " << std::max(1, a.jobs)
+              << (a.jobs > 1 ? " workers\n" : " worker\n");
+  experiment::RunWorkers(dir, plan, todo, TaskCommand(dir), workers);
+  const nlohmann::json summary = experiment::MergeSweep(dir, plan);
+  experiment::WriteMerge(dir, plan, summary);
+  experiment::PrintSummary(std::cout, summary, a.bin_metric);
+  std::cout << "wrote " << (fs::path(dir) / experiment::kSummaryFile).string() << '\n';
+  const size_t failed = summary["failed"].size() + summary["missing"].size();
+  if (failed > 0)
+    throw CLI::RuntimeError("sweep: " + std::to_string(failed) + " of " +
+                                std::to_string(plan.entries.size()) +
+                                " samples failed (their errors are in summary.json)",
+                            1);
+}
+
+struct TaskArgs {
+  std::string dir;
+  long long index = -1;
+  bool quiet = false;
+};
+
+struct MergeArgs {
+  std::string dir;
+  std::string bin_metric = "IDF1";
+};
+
+}  // namespace
+
+void AddSweepCommand(CLI::App& app) {
+  auto a = std::make_shared<SweepArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "sweep", "Run a scenario family (docs/sweeps.md): --samples N seeded draws or the --grid of "
+               "its parameters, each sample simulated, tracked with each configuration and scored "
+               "on --jobs worker processes, merged into DIR/summary.json (mean and spread per "
+               "configuration and parameter bin); or --search PARAM for the value where a "
+               "configuration stops meeting --target. Resumes: samples with a result are skipped");
+  cmd->add_option("family", a->family, "Family YAML file (base scenario + varied parameters)")->required();
+  cmd->add_option("--out", a->out, "Sweep folder (plan.json, samples/K/, summary.json, ...)")->required();
+  cmd->add_option("--samples", a->samples, "Draw N samples (seeded by --seed, default 1)")
+      ->check(IntegerIn(1, 1000000));
+  cmd->add_flag("--grid", a->grid, "Every combination of the parameters' values");
+  cmd->add_option("--search", a->search, "Find the breaking point over this parameter (its name)");
+  cmd->add_option("--target", a->target,
+                  "With --search: METRIC OP NUMBER a configuration must meet, on the mean over the "
+                  "seeds (default IDSW<=0: no identity switch on any seed)")
+      ->capture_default_str();
+  cmd->add_option("--search-seeds", a->search_seeds, "With --search: seeds per probe (default 3)")
+      ->check(IntegerIn(1, 1000));
+  cmd->add_option("--jobs", a->jobs, "Worker processes at once (default 1)")->check(IntegerIn(1, 256));
+  cmd->add_option("--trackers", a->trackers,
+                  "Comma-separated configurations (default: the family's run.trackers, else all)")
+      ->delimiter(',');
+  cmd->add_option("--seed", a->seed, "--samples: seed of the draws (default 1); --search: the first "
+                                     "scenario seed (default the base scenario's)")
+      ->check(IntegerIn(0, std::numeric_limits<long long>::max()));
+  cmd->add_option("--width", a->width, "Image width of every sample (default: the family's, else 640)")
+      ->check(IntegerIn(16, 8192));
+  cmd->add_option("--height", a->height, "Image height of every sample (default: the family's, else 360)")
+      ->check(IntegerIn(16, 8192));
+  cmd->add_option("--frames", a->frames, "Simulate only the first N frames of every sample")
+      ->check(IntegerIn(1, 1000000));
+  cmd->add_option("--set", a->set, "PART.KEY=VALUE tracker option for every sample (as skytrack run)")
+      ->allow_extra_args(false);
+  cmd->add_option("--models", a->models, "Models directory of learned parts (as skytrack run)");
+  cmd->add_flag("--keep-images", a->keep_images, "Keep each sample's frame images (default: removed)");
+  cmd->add_flag("--plan-only", a->plan_only, "Write DIR/plan.json and stop (run samples with sweep-task)");
+  cmd->add_option("--bin-metric", a->bin_metric, "Metric of the per-bin tables (default IDF1)");
+  cmd->add_flag("--quiet", a->quiet, "No progress on stderr");
+  cmd->callback([a, cmd] {
+    a->target_given = cmd->get_option("--target")->count() > 0;
+    a->search_seeds_given = cmd->get_option("--search-seeds")->count() > 0;
+    SweepCommand(*a);
+  });
+
+  auto t = std::make_shared<TaskArgs>();
+  CLI::App* task = app.add_subcommand(
+      "sweep-task", "Run sample K of the plan in DIR (what sweep's workers run; one Slurm array "
+                    "task): writes DIR/samples/K/result.json whole; exit 1 when the sample failed "
+                    "(its error is in the result)");
+  task->add_option("dir", t->dir, "Sweep folder holding plan.json")->required();
+  task->add_option("--index", t->index, "Sample index K (0-based)")
+      ->required()
+      ->check(IntegerIn(0, 100000000));
+  task->add_flag("--quiet", t->quiet, "Print nothing (the result file says everything)");
+  task->callback([t] {
+    const bool ok = experiment::RunSampleTask(t->dir, static_cast<size_t>(t->index));
+    if (!ok) {
+      const experiment::Plan plan = experiment::ReadPlan(t->dir);
+      nlohmann::json r;
+      experiment::ReadSampleResult(t->dir, plan.entries.at(static_cast<size_t>(t->index)), &r);
+      throw CLI::RuntimeError("sweep-task: sample " + std::to_string(t->index) + " failed: " +
+                                  (r.contains("error") ? r["error"].get<std::string>() : ""),
+                              1);
+    }
+    if (!t->quiet)
+      std::cout << "wrote " << (fs::path(t->dir) / "samples" / std::to_string(t->index) / experiment::kResultFile).string()
+                << '\n';
+  });
+
+  auto m = std::make_shared<MergeArgs>();
+  CLI::App* merge = app.add_subcommand(
+      "sweep-merge", "Merge the results in DIR into summary.json, summary.csv and samples.csv and "
+                     "print the table; missing and failed samples are listed (exit 1 if any)");
+  merge->add_option("dir", m->dir, "Sweep folder holding plan.json")->required();
+  merge->add_option("--bin-metric", m->bin_metric, "Metric of the per-bin tables (default IDF1)");
+  merge->callback([m] {
+    const experiment::Plan plan = experiment::ReadPlan(m->dir);
+    const nlohmann::json summary = experiment::MergeSweep(m->dir, plan);
+    experiment::WriteMerge(m->dir, plan, summary);
+    experiment::PrintSummary(std::cout, summary, m->bin_metric);
+    std::cout << "wrote " << (fs::path(m->dir) / experiment::kSummaryFile).string() << '\n';
+    const size_t bad = summary["failed"].size() + summary["missing"].size();
+    if (bad > 0)
+      throw CLI::RuntimeError("sweep-merge: " + std::to_string(bad) + " of " +
+                                  std::to_string(plan.entries.size()) + " samples failed or missing",
+                              1);
+  });
+}
+
+}  // namespace skytrack::app
