@@ -53,6 +53,8 @@ double Snap(double x) {
   return std::strtod(buf, nullptr);
 }
 
+scenario::Scenario ApplyRaw(const Family& family, const std::vector<std::optional<double>>& values);
+
 // Reads one family file; every error names file, line, column, key path, value and rule.
 class FamilyReader final {
  public:
@@ -318,7 +320,7 @@ class FamilyReader final {
     one.base = base;
     one.parameters = {p};
     try {
-      ApplyParameters(one, {v});
+      scenario::ValidateScenario(ApplyRaw(one, {v}));
     } catch (const InputError& e) {
       Fail(at, path, Shown(at),
            "gives an invalid base scenario: " + (e.field().empty() ? "" : e.field() + ": ") +
@@ -486,6 +488,16 @@ void ApplyOne(const Family& family, const Parameter& p, double v, scenario::Scen
   (void)family;
 }
 
+// The base with the values set, not yet validated.
+scenario::Scenario ApplyRaw(const Family& family, const std::vector<std::optional<double>>& values) {
+  if (values.size() != family.parameters.size())
+    throw std::invalid_argument("ApplyParameters: one value per parameter");
+  scenario::Scenario s = family.base;
+  for (size_t i = 0; i < values.size(); ++i)
+    if (values[i]) ApplyOne(family, family.parameters[i], *values[i], &s);
+  return s;
+}
+
 }  // namespace
 
 const char* KnobName(Knob knob) {
@@ -547,15 +559,11 @@ int FindParameter(const Family& family, const std::string& name) {
 
 scenario::Scenario ApplyParameters(const Family& family,
                                    const std::vector<std::optional<double>>& values) {
-  if (values.size() != family.parameters.size())
-    throw std::invalid_argument("ApplyParameters: one value per parameter");
-  scenario::Scenario s = family.base;
+  scenario::Scenario s = ApplyRaw(family, values);
   std::string said;
-  for (size_t i = 0; i < values.size(); ++i) {
-    if (!values[i]) continue;
-    ApplyOne(family, family.parameters[i], *values[i], &s);
-    said += (said.empty() ? "" : ", ") + family.parameters[i].name + "=" + FormatValue(*values[i]);
-  }
+  for (size_t i = 0; i < values.size(); ++i)
+    if (values[i])
+      said += (said.empty() ? "" : ", ") + family.parameters[i].name + "=" + FormatValue(*values[i]);
   try {
     scenario::ValidateScenario(s);
   } catch (const InputError& e) {
