@@ -196,7 +196,7 @@ TEST_F(Families, BadRangesAreRefusedNamingFileLineKeyValueAndRule) {
             std::string::npos);
   EXPECT_NE(ErrorOf("vary:\n  - {path: seed, choices: [1]}\n  - {path: seed, choices: [2]}\n")
                 .find("vary[1].name: seed: another parameter has this name"), std::string::npos);
-  EXPECT_NE(ErrorOf("vary: []\n").find("fam.yaml:3:7: error: vary: [...]: must be a list of at least 1 parameter"),
+  EXPECT_NE(ErrorOf("vary: []\n").find("fam.yaml:2:7: error: vary: [...]: must be a list of at least 1 parameter"),
             std::string::npos);
   EXPECT_NE(ErrorOf("run: {trackers: [nope]}\nvary:\n  - {path: seed, choices: [1]}\n")
                 .find("run.trackers[0]: nope: unknown tracker configuration"), std::string::npos);
