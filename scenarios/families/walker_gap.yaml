@@ -5,7 +5,7 @@
 #   --search gap_frames --target 'IDSW<=0' --out runs/walker_gap_search
 family: walker_gap
 base: bases/walker_gap.yaml
-run: {width_px: 640, height_px: 360, trackers: [greedy-ekf, mht-ekf, mht-ekf-ssd, mht-geoekf-ssd]}
+run: {width_px: 640, height_px: 360}         # every registered configuration
 vary:
   - {name: gap_frames, knob: gap_length_frames, event: 0, range: {min: 1, max: 60, step: 1}}
   - {name: clutter, path: detector.clutter_per_frame, choices: [0, 0.3, 1, 3]}

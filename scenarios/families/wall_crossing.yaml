@@ -5,7 +5,7 @@
 #   --search wall_length_m --target 'IDSW<=0' --out runs/wall_crossing_search
 family: wall_crossing
 base: bases/wall_crossing.yaml
-run: {width_px: 640, height_px: 360, trackers: [greedy-ekf, mht-ekf, mht-ekf-ssd, mht-geoekf-ssd]}
+run: {width_px: 640, height_px: 360}         # every registered configuration
 vary:
   - {name: wall_length_m, path: "occluders[0].size_m[0]", range: {min: 1, max: 30, step: 1}}
   - {name: wall_east_m, path: "occluders[0].position_m[0]", range: {min: -5, max: 5}}
