@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 
@@ -291,6 +292,37 @@ TEST_F(Families, ThePlanIsDeterministicAndReadsBack) {
   o.seed = 4;
   EXPECT_NE(PlanToJson(ExpandPlan(f, run, o)).dump(), PlanToJson(a).dump());
   EXPECT_NE(a.entries[0].key, a.entries[1].key);
+}
+
+// The shipped families read, and every sample of a few draws is a valid scenario.
+TEST(ShippedFamilies, ReadAndExpand) {
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(SKYTRACK_SCENARIOS_DIR) + "/families")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++count;
+    const Family f = LoadFamily(entry.path().string());
+    EXPECT_FALSE(f.parameters.empty()) << entry.path();
+    SampleRunSettings run;
+    run.trackers = {"greedy-ekf"};
+    ExpandOptions o;
+    o.samples = 8;
+    EXPECT_EQ(ExpandPlan(f, run, o).entries.size(), 8u) << entry.path();
+  }
+  EXPECT_GE(count, 2) << "at least two families ship (README: breaking points)";
+}
+
+// Every key of the family file and every knob is documented in docs/sweeps.md (as `key`).
+TEST(ShippedFamilies, EveryKeyAndKnobIsDocumented) {
+  std::ifstream in(std::string(SKYTRACK_SOURCE_DIR) + "/docs/sweeps.md");
+  ASSERT_TRUE(in) << "docs/sweeps.md is missing";
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* key : {"family", "base", "run.width_px", "run.height_px", "run.frames",
+                          "run.trackers", "vary", "path", "knob", "range", "choices", "name",
+                          "event", "entities", "part", "keyframe", "pivot_m"})
+    EXPECT_NE(doc.find("`" + std::string(key) + "`"), std::string::npos) << key;
+  for (Knob k : {Knob::kGapLengthFrames, Knob::kCrossingAngleDeg, Knob::kColourDistance,
+                 Knob::kZoomRatio, Knob::kFrameRateSameDuration})
+    EXPECT_NE(doc.find("`" + std::string(KnobName(k)) + "`"), std::string::npos) << KnobName(k);
 }
 
 }  // namespace
