@@ -86,8 +86,13 @@ std::string ResolveModel(const std::string& path) {
 void RunTrainDeepEkf(learn::DeepEkfTrainOptions o, bool quiet, bool skip_eval) {
   o.reid_model = ResolveModel(o.reid_model);
   Progress bar("train", "steps", ProgressStyleFor(quiet));
+  Progress prep("embed", "sequences", ProgressStyleFor(quiet));
   std::function<void(const learn::DeepEkfTrainProgress&)> progress =
       [&](const learn::DeepEkfTrainProgress& p) {
+        if (p.preparing) {
+          prep.Update(p.prepared, p.to_prepare);
+          return;
+        }
         if (p.epoch_done) {
           if (bar.style() == ProgressStyle::kQuiet) return;
           if (bar.style() == ProgressStyle::kTerminal) std::fputc('\n', stderr);

@@ -185,8 +185,19 @@ DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& o,
   const auto embedder = tracker::learned::ChipEmbedder::Load(o.reid_model, o.threads);
   tracker::learned::DeepEkfConfig cfg = o.config;
   cfg.embedding_dim = embedder->dim();
-  const std::vector<PreparedSequence> ptrain = PrepareSequences(train, *embedder);
-  const std::vector<PreparedSequence> pval = PrepareSequences(val, *embedder);
+  const int to_prepare = int(train.size() + val.size());
+  auto prepared = [&](int offset) {
+    return [&progress, offset, to_prepare](int k, int) {
+      if (!progress) return;
+      DeepEkfTrainProgress p;
+      p.preparing = true;
+      p.prepared = offset + k;
+      p.to_prepare = to_prepare;
+      progress(p);
+    };
+  };
+  const std::vector<PreparedSequence> ptrain = PrepareSequences(train, *embedder, prepared(0));
+  const std::vector<PreparedSequence> pval = PrepareSequences(val, *embedder, prepared(int(train.size())));
   r.prepare_seconds = seconds_since(t0);
 
   SamplerOptions so;

@@ -48,6 +48,9 @@ struct DeepEkfTrainProgress {
   int epoch = 0, epochs = 0, step = 0, steps_per_epoch = 0;
   double loss = 0, elapsed_s = 0, remaining_s = 0;
   bool epoch_done = false;
+  // Before training: the chips of the sequences are embedded (prepared k of n sequences).
+  bool preparing = false;
+  int prepared = 0, to_prepare = 0;
   double validation_accuracy = 0, validation_loss = 0;
 };
 
