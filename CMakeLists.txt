@@ -100,6 +100,7 @@ add_subdirectory(tracker)
 add_subdirectory(eval)
 add_subdirectory(learn)
 add_subdirectory(experiment)
+add_subdirectory(report)
 add_subdirectory(app)
 add_subdirectory(tools)
 

@@ -18,6 +18,7 @@ void AddTrainCommand(CLI::App& app);      // cmd_train.cc    (learn: training)
 void AddEvalReidCommand(CLI::App& app);   // cmd_eval_reid.cc (learn: re-identification scores)
 void AddTrainDeepEkfSubcommand(CLI::App& train);  // cmd_deepekf.cc (learn: train deepekf)
 void AddEvalDeepEkfCommand(CLI::App& app);         // cmd_deepekf.cc (learn: eval-deepekf)
+void AddReportCommand(CLI::App& app);     // cmd_report.cc   (report: the HTML page)
 
 // True when standard error is a terminal: long work shows progress only then.
 bool ProgressWanted();

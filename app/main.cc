@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   app::AddTrainCommand(app);
   app::AddEvalReidCommand(app);
   app::AddEvalDeepEkfCommand(app);
+  app::AddReportCommand(app);
   try {
     app.parse(argc, argv);
     // A command's table or rows on stdout that could not be written are lost output.
