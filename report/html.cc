@@ -42,7 +42,7 @@ struct Frame {  // the plot area inside the svg
 };
 
 void OpenSvg(std::ostringstream& s, const char* css, const std::string& title, int w, int h) {
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"chart " << css << "\" width=\"" << w
+  s << "<svg class=\"chart " << css << "\" width=\"" << w
     << "\" height=\"" << h << "\" viewBox=\"0 0 " << w << ' ' << h << "\" role=\"img\">";
   s << "<title>" << EscapeHtml(title) << "</title>";
   s << "<text class=\"chart-title\" x=\"" << w / 2 << "\" y=\"16\" text-anchor=\"middle\">"

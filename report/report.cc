@@ -30,6 +30,19 @@ json ReadJson(const fs::path& path) {
   return j;
 }
 
+// The member `key` of `j` when both are the expected type, else an empty object / array: the
+// page shows what a file has and "-" for the rest (null members included).
+const json& Member(const json& j, const std::string& key, bool want_array) {
+  static const json kObject = json::object(), kArray = json::array();
+  const json& fallback = want_array ? kArray : kObject;
+  if (!j.is_object()) return fallback;
+  const auto it = j.find(key);
+  if (it == j.end() || (want_array ? !it->is_array() : !it->is_object())) return fallback;
+  return *it;
+}
+const json& Obj(const json& j, const std::string& key) { return Member(j, key, false); }
+const json& Arr(const json& j, const std::string& key) { return Member(j, key, true); }
+
 std::optional<double> Num(const json& j, const std::string& key) {
   if (!j.is_object()) return std::nullopt;
   const auto it = j.find(key);
@@ -142,8 +155,7 @@ std::string ScoreTable(const json& configurations) {
     TableRow row{{name}, "configuration"};
     for (const Column& c : ScoreColumns()) row.cells.push_back(FormatFixed(Num(m, c.key), c.digits));
     t.rows.push_back(row);
-    if (m.contains("per_class") && m["per_class"].contains("classes"))
-      for (const auto& [cls, cm] : m["per_class"]["classes"].items()) {
+    for (const auto& [cls, cm] : Obj(Obj(m, "per_class"), "classes").items()) {
         TableRow sub{{cls}, "sub"};
         for (const Column& c : ScoreColumns())
           sub.cells.push_back(FormatFixed(Num(cm, c.key), c.digits));
@@ -198,13 +210,10 @@ std::string ScorecardSection(const json& configurations) {
   std::vector<std::string> kinds;
   std::vector<std::pair<std::string, std::string>> binnings;
   for (const auto& [name, m] : configurations.items()) {
-    if (!m.contains("scorecard")) continue;
-    const json& sc = m["scorecard"];
-    if (sc.contains("by_kind"))
-      for (const auto& [k, v] : sc["by_kind"].items())
+    const json& sc = Obj(m, "scorecard");
+    for (const auto& [k, v] : Obj(sc, "by_kind").items())
         if (std::find(kinds.begin(), kinds.end(), k) == kinds.end()) kinds.push_back(k);
-    if (sc.contains("bins"))
-      for (const json& b : sc["bins"]) {
+    for (const json& b : Arr(sc, "bins")) {
         const std::pair<std::string, std::string> kp{Str(b, "kind"), Str(b, "param")};
         if (std::find(binnings.begin(), binnings.end(), kp) == binnings.end()) binnings.push_back(kp);
       }
@@ -231,7 +240,7 @@ std::string ScorecardSection(const json& configurations) {
     for (const auto& [name, m] : configurations.items()) {
       const json c = m.contains("scorecard") && m["scorecard"].contains("by_kind") &&
                              m["scorecard"]["by_kind"].contains(k)
-                         ? m["scorecard"]["by_kind"][k]
+                         ? Obj(Obj(m, "scorecard"), "by_kind")[k]
                          : json::object();
       row.push_back(Num(c, "kept_rate"));
       const double nj = Num(c, "no_before").value_or(0) + Num(c, "no_after").value_or(0);
@@ -255,7 +264,7 @@ std::string ScorecardSection(const json& configurations) {
     c.y_max = 1;
     std::vector<std::string> labels;
     for (const auto& [name, m] : configurations.items())
-      for (const json& b : m["scorecard"].value("bins", json::array()))
+      for (const json& b : Arr(Obj(m, "scorecard"), "bins"))
         if (Str(b, "kind") == kind && Str(b, "param") == param) {
           const std::string l = Str(b, "bin", Str(b, "value"));
           if (std::find(labels.begin(), labels.end(), l) == labels.end()) labels.push_back(l);
@@ -265,7 +274,7 @@ std::string ScorecardSection(const json& configurations) {
       std::vector<std::optional<double>> row;
       for (const auto& [name, m] : configurations.items()) {
         std::optional<double> v;
-        for (const json& b : m["scorecard"].value("bins", json::array()))
+        for (const json& b : Arr(Obj(m, "scorecard"), "bins"))
           if (Str(b, "kind") == kind && Str(b, "param") == param && Str(b, "bin", Str(b, "value")) == l)
             v = Num(b, "kept_rate");
         row.push_back(v);
@@ -282,14 +291,14 @@ std::string ScorecardSection(const json& configurations) {
   for (const std::string& n : names) ev.header.push_back(n);
   const json* first = nullptr;
   for (const auto& [name, m] : configurations.items())
-    if (m.contains("scorecard")) { first = &m["scorecard"]; break; }
-  if (first && first->contains("events")) {
-    const json& events = (*first)["events"];
+    if (m.contains("scorecard")) { first = &Obj(m, "scorecard"); break; }
+  if (first && !Arr(*first, "events").empty()) {
+    const json& events = Arr(*first, "events");
     for (size_t i = 0; i < events.size(); ++i) {
       const json& e = events[i];
       std::string ents, params;
-      for (const json& id : e.value("entities", json::array())) ents += (ents.empty() ? "" : ",") + id.dump();
-      for (const auto& [k, v] : e.value("params", json::object()).items())
+      for (const json& id : Arr(e, "entities")) ents += (ents.empty() ? "" : ",") + id.dump();
+      for (const auto& [k, v] : Obj(e, "params").items())
         params += (params.empty() ? "" : " ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
       TableRow row{{std::to_string(i + 1), Str(e, "kind"),
                     Str(e, "first_frame") + "-" + Str(e, "last_frame"), ents.empty() ? "all" : ents,
@@ -297,9 +306,9 @@ std::string ScorecardSection(const json& configurations) {
                    ""};
       for (const auto& [name, m] : configurations.items()) {
         std::string cell;
-        const json& evs = m["scorecard"].value("events", json::array());
+        const json& evs = Arr(Obj(m, "scorecard"), "events");
         if (i < evs.size())
-          for (const json& o : evs[i].value("outcomes", json::array())) {
+          for (const json& o : Arr(evs[i], "outcomes")) {
             cell += (cell.empty() ? "" : "; ") + Str(o, "gt_id") + ": " + Str(o, "outcome");
             if (Num(o, "reacquire_delay_frames")) cell += " +" + Str(o, "reacquire_delay_frames");
           }
@@ -358,7 +367,7 @@ FolderKind DetectFolder(const std::string& dir) {
 
 std::string RunReportHtml(const json& scores, const std::vector<EventRecord>& events,
                           const std::vector<OverlayFrame>& frames, const std::string& title) {
-  const json configurations = scores.value("configurations", json::object());
+  const json configurations = Obj(scores, "configurations");
   std::ostringstream meta;
   meta << "scenario " << EscapeHtml(Str(scores, "scenario", "?")) << " &middot; "
        << EscapeHtml(Str(scores, "frames", "?")) << " frames at "
@@ -380,7 +389,7 @@ std::string RunReportHtml(const json& scores, const std::vector<EventRecord>& ev
 }
 
 std::string SweepReportHtml(const json& summary, const json* search, const std::string& title) {
-  const json configurations = summary.value("configurations", json::object());
+  const json configurations = Obj(summary, "configurations");
   std::vector<std::string> names;
   for (const auto& [name, c] : configurations.items()) names.push_back(name);
   std::ostringstream meta;
@@ -399,7 +408,7 @@ std::string SweepReportHtml(const json& summary, const json* search, const std::
   t.header = {"configuration", "samples"};
   for (const Column& c : ScoreColumns()) t.header.push_back(std::string(c.header) + " mean ± sd");
   for (const auto& [name, c] : configurations.items()) {
-    const json metrics = c.value("metrics", json::object());
+    const json metrics = Obj(c, "metrics");
     TableRow row{{name, Str(c, "samples", "-")}, "configuration"};
     for (const Column& col : ScoreColumns()) row.cells.push_back(MeanSd(metrics, col.key, col.digits == 0 ? 2 : col.digits));
     t.rows.push_back(row);
@@ -409,14 +418,14 @@ std::string SweepReportHtml(const json& summary, const json* search, const std::
     << RenderTable(t) << "</section>\n";
   // Per parameter: a chart of the mean by bin for a few metrics, and the table of IDF1.
   b << "<section id=\"bins\"><h2>Per parameter bin</h2>";
-  for (const json& p : summary.value("bins", json::array())) {
+  for (const json& p : Arr(summary, "bins")) {
     const std::string param = Str(p, "parameter");
-    const json& bins = p.value("bins", json::array());
+    const json& bins = Arr(p, "bins");
     b << "<h3>" << EscapeHtml(param) << "</h3><div class=\"charts\">";
     std::vector<std::string> metrics = {"IDF1", "HOTA", "IDSW"};
     // Identity kept per event kind, when the samples have a scorecard.
     for (const auto& [name, c] : configurations.items()) {
-      for (const auto& [key, v] : c.value("metrics", json::object()).items())
+      for (const auto& [key, v] : Obj(c, "metrics").items())
         if (key.rfind("scorecard.by_kind.", 0) == 0 && key.size() > 10 &&
             key.compare(key.size() - 10, 10, ".kept_rate") == 0 &&
             std::find(metrics.begin(), metrics.end(), key) == metrics.end())
@@ -425,16 +434,21 @@ std::string SweepReportHtml(const json& summary, const json* search, const std::
     }
     for (const std::string& metric : metrics) {
       BarChart c;
-      c.title = metric + " (mean) vs " + param;
-      c.y_label = metric;
+      // scorecard.by_kind.KIND.kept_rate reads "identity kept (KIND)".
+      const std::string shown =
+          metric.rfind("scorecard.by_kind.", 0) == 0
+              ? "identity kept (" + metric.substr(18, metric.size() - 18 - 10) + ")"
+              : metric;
+      c.title = shown + " (mean) vs " + param;
+      c.y_label = shown;
       c.series_names = names;
       for (const json& bin : bins) {
         const std::string lo = Str(bin, "lo"), hi = Str(bin, "hi");
         c.categories.push_back(lo == hi ? lo : lo + "-" + hi);
         std::vector<std::optional<double>> row;
         for (const std::string& n : names) {
-          const json cm = bin.value("configurations", json::object()).value(n, json::object());
-          const json mm = cm.value("metrics", json::object());
+          const json cm = Obj(Obj(bin, "configurations"), n);
+          const json mm = Obj(cm, "metrics");
           row.push_back(mm.contains(metric) ? Num(mm[metric], "mean") : std::nullopt);
         }
         c.values.push_back(row);
@@ -449,8 +463,8 @@ std::string SweepReportHtml(const json& summary, const json* search, const std::
       const std::string lo = Str(bin, "lo"), hi = Str(bin, "hi");
       TableRow row{{lo == hi ? lo : lo + " - " + hi, Str(bin, "samples", "-")}, ""};
       for (const std::string& n : names) {
-        const json cm = bin.value("configurations", json::object()).value(n, json::object());
-        row.cells.push_back(MeanSd(cm.value("metrics", json::object()), "IDF1", 3));
+        const json cm = Obj(Obj(bin, "configurations"), n);
+        row.cells.push_back(MeanSd(Obj(cm, "metrics"), "IDF1", 3));
       }
       bt.rows.push_back(row);
     }
@@ -461,7 +475,7 @@ std::string SweepReportHtml(const json& summary, const json* search, const std::
     b << "<section id=\"search\"><h2>Breaking points</h2><p class=\"note\">"
       << EscapeHtml(Str(*search, "parameter")) << " over " << EscapeHtml(Str(*search, "range"))
       << ", target " << EscapeHtml(Str(*search, "target")) << " on the mean over seeds";
-    for (const json& sd : search->value("seeds", json::array())) b << ' ' << EscapeHtml(sd.dump());
+    for (const json& sd : Arr(*search, "seeds")) b << ' ' << EscapeHtml(sd.dump());
     b << ".</p>";
     Table st;
     st.id = "search-table";
@@ -472,8 +486,8 @@ std::string SweepReportHtml(const json& summary, const json* search, const std::
     pc.x_label = Str(*search, "parameter");
     pc.y_label = "mean";
     int i = 0;
-    for (const auto& [name, c] : search->value("configurations", json::object()).items()) {
-      const json probes = c.value("probes", json::array());
+    for (const auto& [name, c] : Obj(*search, "configurations").items()) {
+      const json probes = Arr(c, "probes");
       st.rows.push_back({{name, Str(c, "outcome"), Str(c, "passes", "-"), Str(c, "last_pass", "-"),
                           Str(c, "first_fail", "-"), std::to_string(probes.size())},
                          ""});
@@ -490,15 +504,15 @@ std::string SweepReportHtml(const json& summary, const json* search, const std::
     b << RenderTable(st) << RenderLineChart(pc, 700, 280) << "</section>\n";
   }
   b << "<section id=\"failed\"><h2>Failed samples</h2>";
-  const json failed = summary.value("failed", json::array());
-  const json missing = summary.value("missing", json::array());
+  const json failed = Arr(summary, "failed");
+  const json missing = Arr(summary, "missing");
   if (failed.empty() && missing.empty()) {
     b << "<p class=\"note\">None: every sample has an ok result.</p>";
   } else {
     Table ft;
     ft.header = {"sample", "parameters", "seed", "error"};
     for (const json& f : failed)
-      ft.rows.push_back({{Str(f, "index"), f.value("parameters", json::object()).dump(), Str(f, "seed"),
+      ft.rows.push_back({{Str(f, "index"), Obj(f, "parameters").dump(), Str(f, "seed"),
                           Str(f, "error")},
                          ""});
     for (const json& m : missing)
