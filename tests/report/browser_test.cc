@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 
 #include <opencv2/core.hpp>
@@ -82,6 +83,30 @@ TEST(ReportInBrowser, RendersTableChartsAndPlayer) {
   cv::Scalar mean, sd;
   cv::meanStdDev(shot, mean, sd);
   EXPECT_GT(sd[0], 10.0) << "the screenshot is (nearly) blank";
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace skytrack::report
+
+namespace skytrack::report {
+namespace {
+
+TEST(ReportCommand, BadFolderOrFileIsExit2NamingIt) {
+  const fs::path dir = fs::temp_directory_path() / "skytrack_report_command";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "run");
+  auto r = RunSkytrack("report '" + (dir / "run").string() + "'", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("neither a run folder (no run.json"), std::string::npos) << r.err;
+  std::ofstream(dir / "run" / "run.json") << "{\"complete\": true}\n";
+  std::ofstream(dir / "run" / "scores.json") << "{\"configurations\": ";
+  r = RunSkytrack("report '" + (dir / "run").string() + "'", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("scores.json: error: cannot read: not a JSON object"), std::string::npos) << r.err;
+  r = RunSkytrack("report '" + (dir / "run").string() + "' --max-frames 0", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--max-frames: 0: must be an integer in [1, 100000]"), std::string::npos) << r.err;
   fs::remove_all(dir);
 }
 
