@@ -354,6 +354,27 @@ TEST(DeepEkfTraining, ATinyModelsLossFallsAndTheModelLoads) {
   EXPECT_EQ(m->config().embedding_dim, ChipEmbedder::Load(kReidModel)->dim());
 }
 
+TEST(DeepEkfTraining, TheSameSeedAndThreadsGiveTheSameLosses) {
+  auto train = [](const std::string& name) {
+    learn::DeepEkfTrainOptions o;
+    o.data_dir = TinyTracklets();
+    o.out_path = learn::testing::FreshDir(name) + "/m.pt";
+    o.reid_model = kReidModel;
+    o.epochs = 1;
+    o.steps_per_epoch = 4;
+    o.batch = 8;
+    o.validation_samples = 20;
+    o.config.hidden = 8;
+    o.config.latent = 2;
+    o.seed = 5;
+    return learn::TrainDeepEkf(o);
+  };
+  const learn::DeepEkfTrainResult a = train("deepekf_det_a"), b = train("deepekf_det_b");
+  EXPECT_EQ(a.first_steps_loss, b.first_steps_loss);
+  EXPECT_EQ(a.validation_loss, b.validation_loss);
+  EXPECT_EQ(a.llr_a, b.llr_a);
+}
+
 TEST(DeepEkfCommands, BadModelFileExitsTwoNamingIt) {
   const std::string dir = learn::testing::FreshDir("deepekf_bad");
   std::ofstream(dir + "/bad.pt") << "not a model";
