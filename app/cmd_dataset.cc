@@ -4,7 +4,11 @@
 #include <iostream>
 #include <memory>
 
+#include <filesystem>
+
 #include "app/commands.h"
+#include "cluster/slurm.h"
+#include "core/error.h"
 #include "core/progress.h"
 #include "learn/reid_dataset.h"
 #include "learn/tracklets.h"
@@ -14,6 +18,92 @@
 #endif
 
 namespace skytrack::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string SelfPath() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find this program (/proc/self/exe): " + ec.message());
+  return self.string();
+}
+
+// The merge's report: the manifest, or the sequences still missing with their shards.
+void PrintTrackletMerge(const learn::TrackletPlan& plan, const learn::TrackletMergeResult& m) {
+  const learn::TrackletDatasetSummary& s = m.summary;
+  if (m.written) {
+    std::cout << "wrote " << (fs::path(plan.options.out_dir) / "manifest.json").string() << ": "
+              << s.sequences << " sequences (" << s.train_sequences << " train, "
+              << s.validation_sequences << " validation, " << s.test_sequences << " test), "
+              << s.entity_frames << " entity-frames (" << s.detected_entity_frames << " detected), "
+              << s.detections << " detections\n";
+    return;
+  }
+  for (int i : m.missing) {
+    const int shard = i / plan.shard_size;
+    std::cout << "missing: sequence " << i << " (shard " << shard << "): no complete record; see "
+              << (fs::path(plan.options.out_dir) / cluster::kSlurmFolder / "logs" /
+                  ("task-" + std::to_string(shard) + ".out")).string()
+              << " if it ran on Slurm\n";
+  }
+  throw CLI::RuntimeError("dataset tracklets-merge: " + std::to_string(m.missing.size()) + " of " +
+                              std::to_string(plan.options.sequences) +
+                              " sequences missing; no manifest.json written (re-submit to run "
+                              "their shards)",
+                          1);
+}
+
+struct TrackletSlurmArgs {
+  bool slurm = false, plan_only = false;
+  int shard_size = 0;  // 0: ceil(sequences / 1000)
+  cluster::SlurmOptions options;
+};
+
+void SubmitTracklets(const learn::TrackletDatasetOptions& o, const TrackletSlurmArgs& a) {
+  const int shard_size = a.shard_size > 0 ? a.shard_size : std::max(1, (o.sequences + 999) / 1000);
+  const learn::TrackletPlan plan = learn::MakeTrackletPlan(o, shard_size);
+  const std::string dir = plan.options.out_dir;
+  // A plan of other options would make the existing records stale; the records' keys say so.
+  learn::WriteTrackletPlan(plan);
+  if (a.plan_only) {
+    std::cout << "wrote " << (fs::path(dir) / learn::kTrackletPlanFile).string() << ": "
+              << o.sequences << " sequences in " << plan.shards() << " shards of " << shard_size << '\n';
+    return;
+  }
+  const std::vector<std::string> active = a.options.dry_run ? std::vector<std::string>{}
+                                                            : cluster::ActiveJobs(dir);
+  if (!active.empty())
+    throw InputError("skytrack dataset tracklets --slurm",
+                     "job " + active.front() + " of the last submission (" + dir +
+                         "/slurm/jobs.json) is still queued or running; wait for it or scancel it");
+  const std::vector<size_t> shards = learn::TrackletShardsToRun(plan);
+  if (shards.empty()) {
+    std::cout << "dataset: every sequence is complete; nothing to submit (merge: skytrack dataset "
+                 "tracklets-merge "
+              << dir << ")\n";
+    return;
+  }
+  const std::string self = SelfPath();
+  cluster::ArrayJob job;
+  job.name = "skytrack-tracklets";
+  job.dir = dir;
+  job.shard_command = {self, "dataset", "tracklets-task", dir, "--index", cluster::kShardToken};
+  job.merge_command = {self, "dataset", "tracklets-merge", dir};
+  job.shards = shards;
+  const cluster::Submission s = cluster::SubmitArray(job, a.options);
+  std::cout << "dataset: " << o.sequences << " sequences in " << plan.shards() << " shards of "
+            << shard_size << ", " << shards.size() << " to run as array tasks " << s.array_spec << '\n';
+  if (a.options.dry_run) {
+    std::cout << "wrote " << s.array_script << " and " << s.merge_script << "; submit with:\n";
+    for (const std::string& c : s.commands) std::cout << "  " << c << '\n';
+    return;
+  }
+  std::cout << "submitted array job " << s.array_job_id << " and merge job " << s.merge_job_id
+            << " (afterany); logs in " << dir << "/slurm/logs\n";
+}
+
+}  // namespace
 
 void AddDatasetCommand(CLI::App& app) {
   CLI::App* dataset = app.add_subcommand("dataset", "Generate training data for learned comparators");
@@ -86,7 +176,42 @@ void AddDatasetCommand(CLI::App& app) {
   auto tquiet = std::make_shared<bool>(false);
   tracklets->add_flag("--quiet", *tquiet, "No progress on stderr (default: a bar on a terminal, a "
                                           "line per tenth otherwise)");
-  tracklets->callback([t, tquiet] {
+  auto ts = std::make_shared<TrackletSlurmArgs>();
+  tracklets->add_flag("--slurm", ts->slurm,
+                      "Write DIR/plan.json and submit the sequences without a record as a Slurm job "
+                      "array (task K runs shard K) and a merge job that writes manifest.json "
+                      "(docs/cluster.md); DIR must be on a shared file system");
+  tracklets->add_flag("--plan-only", ts->plan_only,
+                      "Write DIR/plan.json and stop (run shards with dataset tracklets-task)");
+  tracklets->add_option("--shard-size", ts->shard_size,
+                        "With --slurm / --plan-only: sequences per shard (default: "
+                        "ceil(sequences / 1000), so an array has at most 1000 tasks)")
+      ->check(IntegerIn(1, 10000));
+  tracklets->add_option("--partition", ts->options.partition, "With --slurm: the partition");
+  tracklets->add_option("--array-parallel", ts->options.array_parallel,
+                        "With --slurm: at most K array tasks at once (default: no limit)")
+      ->check(IntegerIn(1, 100000));
+  tracklets->add_option("--sbatch-option", ts->options.sbatch_options,
+                        "With --slurm: an extra sbatch option for both jobs; repeatable")
+      ->allow_extra_args(false);
+  tracklets->add_flag("--dry-run", ts->options.dry_run,
+                      "With --slurm: write the plan and scripts, print the sbatch commands");
+  tracklets->callback([t, tquiet, ts, tracklets] {
+    const bool slurm_only = tracklets->get_option("--partition")->count() > 0 ||
+                            tracklets->get_option("--array-parallel")->count() > 0 ||
+                            tracklets->get_option("--sbatch-option")->count() > 0 ||
+                            tracklets->get_option("--dry-run")->count() > 0;
+    if (!ts->slurm && slurm_only)
+      throw InputError("skytrack dataset tracklets",
+                       "--partition, --array-parallel, --sbatch-option and --dry-run are for --slurm");
+    if (!ts->slurm && !ts->plan_only && ts->shard_size > 0)
+      throw InputError("skytrack dataset tracklets", "--shard-size is for --slurm and --plan-only");
+    if (ts->slurm && ts->plan_only)
+      throw InputError("skytrack dataset tracklets", "give --slurm or --plan-only, not both");
+    if (ts->slurm || ts->plan_only) {
+      SubmitTracklets(*t, *ts);
+      return;
+    }
     Progress bar("dataset", "sequences", ProgressStyleFor(*tquiet));
     const learn::TrackletDatasetSummary s =
         learn::GenerateTrackletDataset(*t, [&bar](int k, int n) { bar.Update(k, n); });
@@ -94,6 +219,30 @@ void AddDatasetCommand(CLI::App& app) {
               << s.train_sequences << " train, " << s.validation_sequences << " validation, "
               << s.test_sequences << " test), " << s.entity_frames << " entity-frames ("
               << s.detected_entity_frames << " detected), " << s.detections << " detections\n";
+  });
+
+  auto task_dir = std::make_shared<std::string>();
+  auto task_index = std::make_shared<int>(-1);
+  CLI::App* task = dataset->add_subcommand(
+      "tracklets-task", "Write shard K of the tracklet dataset planned in DIR (its sequences "
+                        "without a complete record; what a Slurm array task runs)");
+  task->add_option("dir", *task_dir, "Dataset folder holding plan.json")->required();
+  task->add_option("--index", *task_index, "Shard K (0-based)")->required()->check(IntegerIn(0, 100000000));
+  task->callback([task_dir, task_index] {
+    const learn::TrackletPlan plan = learn::ReadTrackletPlan(*task_dir);
+    learn::GenerateTrackletShard(plan, *task_index);
+    std::cout << "wrote shard " << *task_index << " of " << plan.options.out_dir << '\n';
+  });
+
+  auto merge_dir = std::make_shared<std::string>();
+  CLI::App* merge = dataset->add_subcommand(
+      "tracklets-merge", "Write DIR/manifest.json from the sequences' records when every sequence "
+                         "of DIR/plan.json is complete; else list the missing ones and their "
+                         "shards (exit 1, no manifest)");
+  merge->add_option("dir", *merge_dir, "Dataset folder holding plan.json")->required();
+  merge->callback([merge_dir] {
+    const learn::TrackletPlan plan = learn::ReadTrackletPlan(*merge_dir);
+    PrintTrackletMerge(plan, learn::MergeTrackletDataset(plan));
   });
 }
 

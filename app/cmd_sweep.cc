@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "app/commands.h"
+#include "cluster/slurm.h"
 #include "core/error.h"
 #include "experiment/family.h"
 #include "experiment/search.h"
@@ -37,6 +38,10 @@ struct SweepArgs {
   bool quiet = false;
   std::string bin_metric = "IDF1";
   bool target_given = false, search_seeds_given = false;
+  // --slurm: the samples as a Slurm job array and a dependent merge job.
+  bool slurm = false;
+  cluster::SlurmOptions slurm_options;
+  bool jobs_given = false, slurm_only_given = false;
 };
 
 // This program, for the worker processes.
@@ -54,6 +59,45 @@ experiment::WorkerCommand TaskCommand(const std::string& dir) {
   };
 }
 
+// --slurm: task i of the array runs sample i (only the samples without an ok result), then the
+// merge job runs once the array ended, whatever its tasks' exit status (afterany).
+void SubmitSweep(const SweepArgs& a, const std::string& dir, const experiment::Plan& plan,
+                 const std::vector<size_t>& todo) {
+  const std::vector<std::string> active = a.slurm_options.dry_run ? std::vector<std::string>{}
+                                                                  : cluster::ActiveJobs(dir);
+  if (!active.empty()) {
+    std::string ids;
+    for (const std::string& id : active) ids += (ids.empty() ? "" : ", ") + id;
+    throw InputError("skytrack sweep --slurm",
+                     "jobs " + ids + " of the last submission (" + dir +
+                         "/slurm/jobs.json) are still queued or running; wait for them or scancel them");
+  }
+  if (todo.empty()) {
+    std::cout << "sweep: all " << plan.entries.size()
+              << " samples have a result; nothing to submit (merge: skytrack sweep-merge " << dir << ")\n";
+    return;
+  }
+  const std::string self = SelfPath();
+  cluster::ArrayJob job;
+  job.name = "skytrack-sweep-" + plan.family;
+  job.dir = dir;
+  job.shard_command = {self, "sweep-task", dir, "--index", cluster::kShardToken, "--quiet"};
+  job.failure_command = {self, "sweep-task", dir, "--index", cluster::kShardToken, "--record-failure"};
+  job.merge_command = {self, "sweep-merge", dir, "--bin-metric", a.bin_metric};
+  job.shards = todo;
+  const cluster::Submission s = cluster::SubmitArray(job, a.slurm_options);
+  std::cout << "sweep: " << plan.entries.size() << " samples, " << plan.entries.size() - todo.size()
+            << " already done, " << todo.size() << " to run as array tasks " << s.array_spec << '\n';
+  if (a.slurm_options.dry_run) {
+    std::cout << "wrote " << s.array_script << " and " << s.merge_script << "; submit with:\n";
+    for (const std::string& c : s.commands) std::cout << "  " << c << '\n';
+    return;
+  }
+  std::cout << "submitted array job " << s.array_job_id << " and merge job " << s.merge_job_id
+            << " (afterany); logs in " << dir << "/slurm/logs, the merged table in "
+            << (fs::path(dir) / experiment::kSummaryFile).string() << '\n';
+}
+
 void SweepCommand(const SweepArgs& a) {
   const int modes = (a.samples > 0 ? 1 : 0) + (a.grid ? 1 : 0) + (a.search.empty() ? 0 : 1);
   if (modes != 1)
@@ -61,6 +105,12 @@ void SweepCommand(const SweepArgs& a) {
   // Options that belong to another mode are refused rather than ignored.
   if (a.search.empty() && (a.target_given || a.search_seeds_given))
     throw InputError("skytrack sweep", "--target and --search-seeds are for --search");
+  if (!a.slurm && a.slurm_only_given)
+    throw InputError("skytrack sweep", "--partition, --array-parallel, --sbatch-option and "
+                                       "--dry-run are for --slurm");
+  if (a.slurm && (!a.search.empty() || a.plan_only || a.jobs_given))
+    throw InputError("skytrack sweep", "--slurm submits a --samples or --grid sweep as a job array; "
+                                       "it does not take --search, --plan-only or --jobs");
   const experiment::Target target = experiment::ParseTarget(a.target);
   if (a.grid && a.seed >= 0)
     throw InputError("skytrack sweep", "--seed seeds the draws of --samples (and the first seed of "
@@ -117,6 +167,10 @@ void SweepCommand(const SweepArgs& a) {
     return;
   }
   const std::vector<size_t> todo = experiment::SamplesToRun(dir, plan);
+  if (a.slurm) {
+    SubmitSweep(a, dir, plan, todo);
+    return;
+  }
   if (!a.quiet)
     std::cerr << "sweep: " << plan.entries.size() << " samples, " << plan.entries.size() - todo.size()
               << " already done, running " << todo.size() << " on " << std::max(1, a.jobs)
@@ -138,6 +192,7 @@ struct TaskArgs {
   std::string dir;
   long long index = -1;
   bool quiet = false;
+  std::string record_failure;
 };
 
 struct MergeArgs {
@@ -187,7 +242,24 @@ void AddSweepCommand(CLI::App& app) {
   cmd->add_flag("--plan-only", a->plan_only, "Write DIR/plan.json and stop (run samples with sweep-task)");
   cmd->add_option("--bin-metric", a->bin_metric, "Metric of the per-bin tables (default IDF1)");
   cmd->add_flag("--quiet", a->quiet, "No progress on stderr");
+  cmd->add_flag("--slurm", a->slurm,
+                "Submit the samples without a result as a Slurm job array (task i runs sample i) "
+                "and a merge job after it (docs/cluster.md); DIR must be on a shared file system");
+  cmd->add_option("--partition", a->slurm_options.partition, "With --slurm: the partition");
+  cmd->add_option("--array-parallel", a->slurm_options.array_parallel,
+                  "With --slurm: at most K array tasks at once (default: no limit)")
+      ->check(IntegerIn(1, 100000));
+  cmd->add_option("--sbatch-option", a->slurm_options.sbatch_options,
+                  "With --slurm: an extra sbatch option for both jobs (e.g. --time=02:00:00); repeatable")
+      ->allow_extra_args(false);
+  cmd->add_flag("--dry-run", a->slurm_options.dry_run,
+                "With --slurm: write the plan and the sbatch scripts, print the sbatch commands, submit nothing");
   cmd->callback([a, cmd] {
+    a->jobs_given = cmd->get_option("--jobs")->count() > 0;
+    a->slurm_only_given = cmd->get_option("--partition")->count() > 0 ||
+                          cmd->get_option("--array-parallel")->count() > 0 ||
+                          cmd->get_option("--sbatch-option")->count() > 0 ||
+                          cmd->get_option("--dry-run")->count() > 0;
     a->target_given = cmd->get_option("--target")->count() > 0;
     a->search_seeds_given = cmd->get_option("--search-seeds")->count() > 0;
     SweepCommand(*a);
@@ -203,7 +275,16 @@ void AddSweepCommand(CLI::App& app) {
       ->required()
       ->check(IntegerIn(0, 100000000));
   task->add_flag("--quiet", t->quiet, "Print nothing (the result file says everything)");
-  task->callback([t] {
+  task->add_option("--record-failure", t->record_failure,
+                   "Do not run: record sample K as failed with this error unless it has a result "
+                   "(what a stopped Slurm task runs)");
+  task->callback([t, task] {
+    if (task->get_option("--record-failure")->count() > 0) {
+      const bool wrote = experiment::RecordSampleFailure(t->dir, static_cast<size_t>(t->index), t->record_failure);
+      if (!t->quiet)
+        std::cout << (wrote ? "recorded sample " : "kept the result of sample ") << t->index << '\n';
+      return;
+    }
     const bool ok = experiment::RunSampleTask(t->dir, static_cast<size_t>(t->index));
     if (!ok) {
       const experiment::Plan plan = experiment::ReadPlan(t->dir);

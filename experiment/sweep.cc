@@ -534,6 +534,18 @@ bool RunSampleTask(const std::string& dir, size_t index) {
   return r["status"] == "ok";
 }
 
+bool RecordSampleFailure(const std::string& dir, size_t index, const std::string& error) {
+  const Plan plan = ReadPlan(dir);
+  if (index >= plan.entries.size())
+    throw InputError(SourceLocation{"--index", 0, 0}, "", std::to_string(index),
+                     "must be below " + std::to_string(plan.entries.size()) +
+                         " (the number of samples in " + (fs::path(dir) / kPlanFile).string() + ")");
+  const PlanEntry& e = plan.entries[index];
+  if (ReadSampleResult(dir, e) != SampleState::kMissing) return false;
+  WriteFailedResult(dir, plan, e, error);
+  return true;
+}
+
 std::vector<size_t> SamplesToRun(const std::string& dir, const Plan& plan) {
   std::vector<size_t> out;
   for (const PlanEntry& e : plan.entries)

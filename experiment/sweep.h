@@ -109,6 +109,11 @@ SampleState ReadSampleResult(const std::string& dir, const PlanEntry& entry,
 // index throws InputError.
 bool RunSampleTask(const std::string& dir, size_t index);
 
+// Records sample `index` of the plan in DIR as failed with `error` (a worker that was stopped:
+// `skytrack sweep-task --record-failure`, run by a Slurm task's SIGTERM trap), unless the sample
+// already has a valid result (ok or failed), which is kept. Returns true when it wrote one.
+bool RecordSampleFailure(const std::string& dir, size_t index, const std::string& error);
+
 // ---- Running samples on worker processes ----
 // The command line of the worker that runs sample K (argv; argv[0] the program).
 using WorkerCommand = std::function<std::vector<std::string>(size_t index)>;

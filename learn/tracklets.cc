@@ -209,138 +209,315 @@ bool TrackletDatasetOptions::IsValid(std::string* error) const {
   return true;
 }
 
-TrackletDatasetSummary GenerateTrackletDataset(const TrackletDatasetOptions& o,
-                                               const std::function<void(int, int)>& progress) {
+namespace {
+
+// The manifest's "options" (what every sequence and the split were made with).
+json OptionsJson(const TrackletDatasetOptions& o) {
+  return {{"sequences", o.sequences}, {"seed", o.seed}, {"frames", o.frames},
+          {"width_px", o.width_px}, {"height_px", o.height_px}, {"write_images", o.write_images},
+          {"validation_fraction", o.validation_fraction}, {"test_fraction", o.test_fraction},
+          {"jpeg_quality", sim::pipeline::SimulateOptions{}.jpeg_quality},
+          {"chip_size_px", tracker::kChipSizePx}, {"context_size_px", tracker::kContextSizePx},
+          {"context_scale", tracker::kContextScale},
+          {"context_min_side_px", tracker::kContextMinSide_px}};
+}
+
+// What sequence i's files depend on, hashed (FNV-1a 64): its seed and the options that shape
+// one sequence (not the count or the split, which only the manifest holds).
+std::string SequenceKey(const TrackletDatasetOptions& o, uint64_t seed) {
+  json k = OptionsJson(o);
+  k.erase("sequences");
+  k.erase("validation_fraction");
+  k.erase("test_fraction");
+  k["sequence_seed"] = seed;
+  k["format"] = kFormat;
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : k.dump()) h = (h ^ c) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+fs::path RecordPath(const TrackletPlan& plan, int index) {
+  return fs::path(plan.options.out_dir) / SequenceName(index) / kTrackletSequenceRecordFile;
+}
+
+// Sequence i's record when it is complete and of this plan's options; else null.
+json ReadRecord(const TrackletPlan& plan, int index) {
+  std::ifstream in(RecordPath(plan, index));
+  if (!in) return nullptr;
+  json r = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!r.is_object() || !r.contains("key") ||
+      r["key"] != SequenceKey(plan.options, plan.seeds[size_t(index)]) || !r.contains("counts"))
+    return nullptr;
+  return r;
+}
+
+void CheckPlanIndex(const TrackletPlan& plan, int index) {
+  if (index < 0 || index >= plan.options.sequences)
+    throw std::logic_error("tracklet sequence index " + std::to_string(index) + " out of range");
+}
+
+}  // namespace
+
+int TrackletPlan::shards() const { return (options.sequences + shard_size - 1) / shard_size; }
+
+TrackletPlan MakeTrackletPlan(const TrackletDatasetOptions& o, int shard_size) {
   std::string error;
   if (!o.IsValid(&error)) throw InputError("skytrack dataset tracklets", error);
+  if (shard_size < 1)
+    throw InputError("skytrack dataset tracklets",
+                     "--shard-size: " + std::to_string(shard_size) + ": must be 1 or more");
+  TrackletPlan plan;
+  plan.options = o;
+  plan.options.assets_dir = fs::absolute(o.assets_dir).lexically_normal().string();
+  plan.options.out_dir = fs::absolute(o.out_dir).lexically_normal().string();
+  plan.shard_size = shard_size;
   // Every sequence's seed first (sequence i is the same whatever the count), then the split.
   std::seed_seq seq{o.seed, uint64_t{0x7ac1e75}};
   Rng rng(seq);
-  std::vector<uint64_t> seeds(size_t(o.sequences));
-  for (uint64_t& s : seeds) s = rng();
-  const std::vector<Split> splits = DrawSplits(rng, o);
+  plan.seeds.resize(size_t(o.sequences));
+  for (uint64_t& s : plan.seeds) s = rng();
+  plan.splits = DrawSplits(rng, o);
+  return plan;
+}
 
-  const fs::path out(o.out_dir);
+namespace {
+
+// Creates the dataset folder and removes its manifest (the completeness marker).
+void PrepareDatasetFolder(const TrackletPlan& plan) {
+  const fs::path out(plan.options.out_dir);
   std::error_code ec;
   if (fs::exists(out, ec) && !fs::is_directory(out, ec))
     throw InputError(out.string(), "exists and is not a folder (the dataset folder)");
   fs::create_directories(out, ec);
   if (!fs::is_directory(out, ec)) throw InputError(out.string(), "cannot create the dataset folder");
-  // manifest.json is the dataset's completeness marker: gone while the sequences are rewritten.
   RemoveFileIfPresent((out / "manifest.json").string());
-  const std::string assets = fs::absolute(o.assets_dir).lexically_normal().string();
+}
 
-  TrackletDatasetSummary sum;
-  json sequences = json::array();
-  for (int i = 0; i < o.sequences; ++i) {
-    const std::string name = SequenceName(i);
-    const fs::path dir = out / name;
-    const uint64_t seed = seeds[size_t(i)];
-    std::seed_seq scene_seq{uint32_t(seed & 0xffffffffu), uint32_t(seed >> 32), uint32_t{0x5ce7e}};
-    Rng scene_rng(scene_seq);
-    TrackletSceneOptions so;
-    so.name = name;
-    so.assets_dir = assets;
-    so.frames = o.frames;
-    so.width_px = o.width_px;
-    so.height_px = o.height_px;
-    const TrackletScene drawn = DrawTrackletScene(scene_rng, so);
-    scenario::Scenario sc;
-    try {
-      sc = sim::pipeline::ApplyOverrides(drawn.scenario, {});
-    } catch (const InputError& e) {
-      // The randomizer must only draw valid scenes: a failure here is its bug, not bad input.
-      throw std::logic_error("the tracklet scene randomizer drew an invalid scene for " + name +
-                             " (sequence seed " + std::to_string(seed) + "): " + e.what());
-    }
+}  // namespace
 
-    // Earlier files of this sequence that SimulateToDirectory does not replace.
-    fs::create_directories(dir, ec);
-    RemoveFileIfPresent((dir / "tracklets.csv").string());
-    ClearFrameFiles(dir / "chips", ".png", false);
-    ClearFrameFiles(dir / "context", ".png", false);
-    if (!o.write_images) ClearFrameFiles(dir / "img1", ".jpg", true);
-    for (const char* sub : {"chips", "context"}) {
-      fs::create_directories(dir / sub, ec);
-      if (!fs::is_directory(dir / sub)) throw InputError((dir / sub).string(), "cannot create folder");
-    }
+void WriteTrackletPlan(const TrackletPlan& plan) {
+  PrepareDatasetFolder(plan);
+  const TrackletDatasetOptions& o = plan.options;
+  json seqs = json::array();
+  for (size_t i = 0; i < plan.seeds.size(); ++i)
+    seqs.push_back({{"name", SequenceName(int(i))}, {"seed", plan.seeds[i]}, {"split", ToString(plan.splits[i])}});
+  const json j = {{"format", kTrackletPlanFormat},
+                  {"options", OptionsJson(o)},
+                  {"assets_dir", o.assets_dir},
+                  {"shard_size", plan.shard_size},
+                  {"shards", plan.shards()},
+                  {"sequences", seqs}};
+  WriteFileAtomically((fs::path(o.out_dir) / kTrackletPlanFile).string(), j.dump(2) + "\n");
+}
 
-    sim::pipeline::SimulateOptions sim_options;
-    sim_options.write_images = o.write_images;
-    sim_options.render_colour = true;
-    std::vector<FrameRecord> frames;
-    frames.reserve(size_t(o.frames));
-    sim_options.on_frame = [&](const sim::pipeline::SimFrame& f) {
-      FrameRecord r;
-      r.gt = f.gt;
-      r.detections = f.detections;
-      r.sources = f.detection_entities;
-      if (!f.detections.empty()) {
-        // The frame as the tracker reads it: the simulator's JPEG (same parameters), decoded.
-        cv::Mat bgr;
-        cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
-        std::vector<uchar> jpeg;
-        cv::imencode(".jpg", bgr, jpeg,
-                     {cv::IMWRITE_JPEG_QUALITY, sim_options.jpeg_quality, cv::IMWRITE_JPEG_OPTIMIZE, 0});
-        const cv::Mat image = cv::imdecode(jpeg, cv::IMREAD_COLOR);
-        std::vector<cv::Mat> chips, contexts;
-        for (const Detection& d : f.detections) {
-          chips.push_back(tracker::CutChipPixels(image, d.box));
-          contexts.push_back(tracker::CutContextPixels(image, d.box));
-        }
-        WritePng(dir / "chips" / FrameName(f.frame, ".png"), Strip(chips, tracker::kChipSizePx));
-        WritePng(dir / "context" / FrameName(f.frame, ".png"), Strip(contexts, tracker::kContextSizePx));
-      }
-      frames.push_back(std::move(r));
-    };
-    sim::pipeline::SimulateToDirectory(sc, sim_options, dir.string());
-    WriteFileAtomically((dir / "tracklets.csv").string(), TrackletsCsv(frames));
+TrackletPlan ReadTrackletPlan(const std::string& dir) {
+  const std::string file = (fs::path(dir) / kTrackletPlanFile).string();
+  CheckReadableFile(file);
+  std::ifstream in(file);
+  const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  auto bad = [&](const std::string& what) {
+    return InputError(file, what + " (write it with skytrack dataset tracklets --slurm or --plan-only)");
+  };
+  if (!j.is_object() || !j.contains("format") || j["format"] != kTrackletPlanFormat)
+    throw bad(std::string("not a tracklet dataset plan: format must be \"") + kTrackletPlanFormat + "\"");
+  TrackletDatasetOptions o;
+  try {
+    const json& op = j.at("options");
+    o.sequences = op.at("sequences").get<int>();
+    o.seed = op.at("seed").get<uint64_t>();
+    o.frames = op.at("frames").get<int>();
+    o.width_px = op.at("width_px").get<int>();
+    o.height_px = op.at("height_px").get<int>();
+    o.write_images = op.at("write_images").get<bool>();
+    o.validation_fraction = op.at("validation_fraction").get<double>();
+    o.test_fraction = op.at("test_fraction").get<double>();
+    o.assets_dir = j.at("assets_dir").get<std::string>();
+  } catch (const json::exception& e) {
+    throw bad(std::string("options: ") + e.what());
+  }
+  o.out_dir = fs::absolute(dir).lexically_normal().string();
+  const int shard_size = j.contains("shard_size") && j["shard_size"].is_number_integer() ? j["shard_size"].get<int>() : 0;
+  TrackletPlan plan = MakeTrackletPlan(o, shard_size);
+  // The seeds are drawn again from the options: a plan edited by hand must not silently differ.
+  const json& seqs = j.contains("sequences") ? j["sequences"] : json();
+  if (!seqs.is_array() || seqs.size() != plan.seeds.size())
+    throw bad("sequences: must list the " + std::to_string(plan.seeds.size()) + " sequences");
+  for (size_t i = 0; i < plan.seeds.size(); ++i)
+    if (!seqs[i].contains("seed") || seqs[i]["seed"] != plan.seeds[i])
+      throw bad("sequences[" + std::to_string(i) + "].seed: does not match the options' draw");
+  return plan;
+}
 
-    // Counts.
-    long entity_frames = 0, detections = 0, detected = 0, clutter = 0;
-    for (const FrameRecord& r : frames) {
-      entity_frames += long(r.gt.size());
-      detections += long(r.detections.size());
-      for (int s : r.sources) (s == 0 ? clutter : detected) += 1;
-    }
-    sum.entity_frames += entity_frames;
-    sum.detections += detections;
-    sum.detected_entity_frames += detected;
-    ++sum.sequences;
-    const Split split = splits[size_t(i)];
-    ++(split == Split::kTrain ? sum.train_sequences
-                              : split == Split::kValidation ? sum.validation_sequences : sum.test_sequences);
-    sequences.push_back({{"name", name},
-                         {"seed", seed},
-                         {"split", ToString(split)},
-                         {"scenario_seed", sc.seed},
-                         {"drawn", DrawJson(drawn.draw, sc)},
-                         {"counts",
-                          {{"entity_frames", entity_frames},
-                           {"detected_entity_frames", detected},
-                           {"detections", detections},
-                           {"clutter", clutter}}}});
-    if (progress) progress(i + 1, o.sequences);
+void GenerateTrackletSequence(const TrackletPlan& plan, int i) {
+  CheckPlanIndex(plan, i);
+  const TrackletDatasetOptions& o = plan.options;
+  const std::string name = SequenceName(i);
+  const fs::path dir = fs::path(o.out_dir) / name;
+  const uint64_t seed = plan.seeds[size_t(i)];
+  std::error_code ec;
+  std::seed_seq scene_seq{uint32_t(seed & 0xffffffffu), uint32_t(seed >> 32), uint32_t{0x5ce7e}};
+  Rng scene_rng(scene_seq);
+  TrackletSceneOptions so;
+  so.name = name;
+  so.assets_dir = o.assets_dir;
+  so.frames = o.frames;
+  so.width_px = o.width_px;
+  so.height_px = o.height_px;
+  const TrackletScene drawn = DrawTrackletScene(scene_rng, so);
+  scenario::Scenario sc;
+  try {
+    sc = sim::pipeline::ApplyOverrides(drawn.scenario, {});
+  } catch (const InputError& e) {
+    // The randomizer must only draw valid scenes: a failure here is its bug, not bad input.
+    throw std::logic_error("the tracklet scene randomizer drew an invalid scene for " + name +
+                           " (sequence seed " + std::to_string(seed) + "): " + e.what());
   }
 
+  // The record goes first and comes back last: a sequence without it is incomplete.
+  fs::create_directories(dir, ec);
+  RemoveFileIfPresent((dir / kTrackletSequenceRecordFile).string());
+  // Earlier files of this sequence that SimulateToDirectory does not replace.
+  RemoveFileIfPresent((dir / "tracklets.csv").string());
+  ClearFrameFiles(dir / "chips", ".png", false);
+  ClearFrameFiles(dir / "context", ".png", false);
+  if (!o.write_images) ClearFrameFiles(dir / "img1", ".jpg", true);
+  for (const char* sub : {"chips", "context"}) {
+    fs::create_directories(dir / sub, ec);
+    if (!fs::is_directory(dir / sub)) throw InputError((dir / sub).string(), "cannot create folder");
+  }
+
+  sim::pipeline::SimulateOptions sim_options;
+  sim_options.write_images = o.write_images;
+  sim_options.render_colour = true;
+  std::vector<FrameRecord> frames;
+  frames.reserve(size_t(o.frames));
+  sim_options.on_frame = [&](const sim::pipeline::SimFrame& f) {
+    FrameRecord r;
+    r.gt = f.gt;
+    r.detections = f.detections;
+    r.sources = f.detection_entities;
+    if (!f.detections.empty()) {
+      // The frame as the tracker reads it: the simulator's JPEG (same parameters), decoded.
+      cv::Mat bgr;
+      cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
+      std::vector<uchar> jpeg;
+      cv::imencode(".jpg", bgr, jpeg,
+                   {cv::IMWRITE_JPEG_QUALITY, sim_options.jpeg_quality, cv::IMWRITE_JPEG_OPTIMIZE, 0});
+      const cv::Mat image = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+      std::vector<cv::Mat> chips, contexts;
+      for (const Detection& d : f.detections) {
+        chips.push_back(tracker::CutChipPixels(image, d.box));
+        contexts.push_back(tracker::CutContextPixels(image, d.box));
+      }
+      WritePng(dir / "chips" / FrameName(f.frame, ".png"), Strip(chips, tracker::kChipSizePx));
+      WritePng(dir / "context" / FrameName(f.frame, ".png"), Strip(contexts, tracker::kContextSizePx));
+    }
+    frames.push_back(std::move(r));
+  };
+  sim::pipeline::SimulateToDirectory(sc, sim_options, dir.string());
+  WriteFileAtomically((dir / "tracklets.csv").string(), TrackletsCsv(frames));
+
+  long entity_frames = 0, detections = 0, detected = 0, clutter = 0;
+  for (const FrameRecord& r : frames) {
+    entity_frames += long(r.gt.size());
+    detections += long(r.detections.size());
+    for (int s : r.sources) (s == 0 ? clutter : detected) += 1;
+  }
+  const json record = {{"key", SequenceKey(o, seed)},
+                       {"name", name},
+                       {"seed", seed},
+                       {"scenario_seed", sc.seed},
+                       {"drawn", DrawJson(drawn.draw, sc)},
+                       {"counts",
+                        {{"entity_frames", entity_frames},
+                         {"detected_entity_frames", detected},
+                         {"detections", detections},
+                         {"clutter", clutter}}}};
+  WriteFileAtomically((dir / kTrackletSequenceRecordFile).string(), record.dump(1) + "\n");
+}
+
+void GenerateTrackletShard(const TrackletPlan& plan, int shard) {
+  if (shard < 0 || shard >= plan.shards())
+    throw InputError(SourceLocation{"--index", 0, 0}, "", std::to_string(shard),
+                     "must be below " + std::to_string(plan.shards()) + " (the shards of " +
+                         (fs::path(plan.options.out_dir) / kTrackletPlanFile).string() + ")");
+  const int first = shard * plan.shard_size;
+  const int last = std::min(plan.options.sequences, first + plan.shard_size);
+  for (int i = first; i < last; ++i)
+    if (ReadRecord(plan, i).is_null()) GenerateTrackletSequence(plan, i);
+}
+
+std::vector<int> TrackletSequencesToRun(const TrackletPlan& plan) {
+  std::vector<int> out;
+  for (int i = 0; i < plan.options.sequences; ++i)
+    if (ReadRecord(plan, i).is_null()) out.push_back(i);
+  return out;
+}
+
+std::vector<size_t> TrackletShardsToRun(const TrackletPlan& plan) {
+  std::vector<size_t> out;
+  for (int i : TrackletSequencesToRun(plan)) {
+    const size_t shard = size_t(i / plan.shard_size);
+    if (out.empty() || out.back() != shard) out.push_back(shard);
+  }
+  return out;
+}
+
+TrackletMergeResult MergeTrackletDataset(const TrackletPlan& plan) {
+  const TrackletDatasetOptions& o = plan.options;
+  TrackletMergeResult result;
+  TrackletDatasetSummary& sum = result.summary;
+  json sequences = json::array();
+  for (int i = 0; i < o.sequences; ++i) {
+    json r = ReadRecord(plan, i);
+    if (r.is_null()) {
+      result.missing.push_back(i);
+      continue;
+    }
+    const json& c = r["counts"];
+    sum.entity_frames += c["entity_frames"].get<long>();
+    sum.detections += c["detections"].get<long>();
+    sum.detected_entity_frames += c["detected_entity_frames"].get<long>();
+    ++sum.sequences;
+    const Split split = plan.splits[size_t(i)];
+    ++(split == Split::kTrain ? sum.train_sequences
+                              : split == Split::kValidation ? sum.validation_sequences : sum.test_sequences);
+    r.erase("key");
+    r["split"] = ToString(split);
+    sequences.push_back(std::move(r));
+  }
+  const fs::path manifest_path = fs::path(o.out_dir) / "manifest.json";
+  if (!result.missing.empty()) {
+    RemoveFileIfPresent(manifest_path.string());
+    return result;
+  }
   const json manifest = {
       {"format", kFormat},
-      {"options",
-       {{"sequences", o.sequences}, {"seed", o.seed}, {"frames", o.frames},
-        {"width_px", o.width_px}, {"height_px", o.height_px}, {"write_images", o.write_images},
-        {"validation_fraction", o.validation_fraction}, {"test_fraction", o.test_fraction},
-        {"jpeg_quality", sim::pipeline::SimulateOptions{}.jpeg_quality},
-        {"chip_size_px", tracker::kChipSizePx}, {"context_size_px", tracker::kContextSizePx},
-        {"context_scale", tracker::kContextScale},
-        {"context_min_side_px", tracker::kContextMinSide_px}}},
+      {"options", OptionsJson(o)},
       {"summary",
        {{"sequences", sum.sequences}, {"train_sequences", sum.train_sequences},
         {"validation_sequences", sum.validation_sequences}, {"test_sequences", sum.test_sequences},
         {"entity_frames", sum.entity_frames}, {"detections", sum.detections},
         {"detected_entity_frames", sum.detected_entity_frames}}},
       {"sequences", sequences}};
-  WriteFileAtomically((out / "manifest.json").string(), manifest.dump(2) + "\n");
-  return sum;
+  WriteFileAtomically(manifest_path.string(), manifest.dump(2) + "\n");
+  result.written = true;
+  return result;
+}
+
+TrackletDatasetSummary GenerateTrackletDataset(const TrackletDatasetOptions& options,
+                                               const std::function<void(int, int)>& progress) {
+  const TrackletPlan plan = MakeTrackletPlan(options, 1);
+  PrepareDatasetFolder(plan);
+  for (int i = 0; i < plan.options.sequences; ++i) {
+    GenerateTrackletSequence(plan, i);
+    if (progress) progress(i + 1, plan.options.sequences);
+  }
+  const TrackletMergeResult merged = MergeTrackletDataset(plan);
+  if (!merged.written) throw std::logic_error("GenerateTrackletDataset: a sequence has no record");
+  return merged.summary;
 }
 
 // --- The loader ---------------------------------------------------------------------------------

@@ -57,7 +57,8 @@ struct TrackletDatasetSummary {
   long detected_entity_frames = 0;
 };
 
-// Writes the dataset. Throws InputError for invalid options or an unwritable folder; a scene the
+// Writes the dataset (MakeTrackletPlan, every GenerateTrackletSequence, MergeTrackletDataset; no
+// plan.json). Throws InputError for invalid options or an unwritable folder; a scene the
 // randomizer drew that fails scenario validation is its bug (std::logic_error). manifest.json
 // is removed first and written last: a folder without it is incomplete. Sequence i is the same
 // whatever --sequences is (its seed is the i-th draw); the split depends on the count.
@@ -67,6 +68,50 @@ TrackletDatasetSummary GenerateTrackletDataset(const TrackletDatasetOptions& opt
 
 enum class Split { kTrain, kValidation, kTest };
 const char* ToString(Split split);  // "train", "validation", "test"
+
+// ---- Sharded generation (docs/cluster.md): plan -> shards -> merge, through files ----
+// DIR/plan.json            format "skytrack-tracklets-plan-1": the options, the assets folder,
+//                          the shard size, per sequence its name, seed and split
+// DIR/SEQ/sequence.json    written last when sequence SEQ is complete (removed first when it is
+//                          rewritten): its manifest entry less the split, and "key", the hash
+//                          of the seed and the options that shape one sequence; a record with
+//                          another key is stale and does not count
+// GenerateTrackletDataset is the same steps in one process, so a sharded dataset is byte for
+// byte the local one (plus plan.json and slurm/).
+inline constexpr const char* kTrackletPlanFile = "plan.json";
+inline constexpr const char* kTrackletPlanFormat = "skytrack-tracklets-plan-1";
+inline constexpr const char* kTrackletSequenceRecordFile = "sequence.json";
+
+struct TrackletPlan {
+  TrackletDatasetOptions options;  // out_dir and assets_dir absolute
+  std::vector<uint64_t> seeds;     // per sequence
+  std::vector<Split> splits;       // per sequence
+  int shard_size = 1;              // shard K: sequences [K * shard_size, (K + 1) * shard_size)
+  int shards() const;
+};
+
+struct TrackletMergeResult {
+  TrackletDatasetSummary summary;  // of the complete sequences
+  std::vector<int> missing;        // sequence indices without a (current) record
+  bool written = false;            // manifest.json written (only when none is missing)
+};
+
+// The seeds and the split (InputError for invalid options or shard size < 1).
+TrackletPlan MakeTrackletPlan(const TrackletDatasetOptions& options, int shard_size);
+// Creates the folder, removes manifest.json, writes plan.json.
+void WriteTrackletPlan(const TrackletPlan& plan);
+// Reads DIR/plan.json (InputError naming the file and what is wrong).
+TrackletPlan ReadTrackletPlan(const std::string& dir);
+// Writes sequence `index` (its folder, then its record).
+void GenerateTrackletSequence(const TrackletPlan& plan, int index);
+// The sequences of shard `shard` that have no current record (InputError for a bad shard).
+void GenerateTrackletShard(const TrackletPlan& plan, int shard);
+// Sequences without a current record, and the shards holding them (ascending).
+std::vector<int> TrackletSequencesToRun(const TrackletPlan& plan);
+std::vector<size_t> TrackletShardsToRun(const TrackletPlan& plan);
+// Reads every record; writes manifest.json last, only when every sequence is complete (a
+// dataset with a hole must not look complete), else removes it.
+TrackletMergeResult MergeTrackletDataset(const TrackletPlan& plan);
 
 // One det.txt row of a frame, linked to the entity it came from.
 struct TrackletDetection {
