@@ -839,6 +839,9 @@ void PrintSummary(std::ostream& out, const json& summary, const std::string& bin
     if (!values.empty()) out << " (" << values << ")";
     out << ": " << f["error"].get<std::string>() << '\n';
   }
+  for (const auto& k : summary["missing"])
+    out << "missing: sample " << k.get<size_t>() << ": no result (not run yet, or its worker was killed "
+        << "before it could write one)\n";
 }
 
 json RunSearch(const Family& family, const SampleRunSettings& run, const SearchOptions& options,
