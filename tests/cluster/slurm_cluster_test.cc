@@ -1,8 +1,9 @@
 // skytrack sweep --slurm through a real single-node Slurm (tools/slurm-local), when
 // SKYTRACK_SLURM_TESTS=1 (root, Debian's slurm-wlm and munge): the merged table equals the local
 // --jobs 2 sweep's byte for byte; a re-submission runs only the sample without a result; a task
-// cancelled while it runs is reported by the merge with its index and error, and the merge of the
-// others completes. Without the variable every test is skipped with a message.
+// cancelled while it runs is reported by the merge with its index and error, one cancelled before it
+// ran as missing, and the merge of the others completes. Without the variable every test is
+// skipped with a message.
 #include <unistd.h>
 
 #include <chrono>
@@ -170,19 +171,22 @@ TEST_F(SlurmSweep, ACancelledTaskIsReportedByTheMergeWithItsIndexAndTheOthersMer
   ASSERT_TRUE(running) << "task 0 never ran";
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ASSERT_EQ(Shell("scancel " + array + "_0"), 0);
+  // Task 2, still pending behind the limit, never runs: no result at all.
+  ASSERT_EQ(Shell("scancel " + array + "_2"), 0);
   ASSERT_TRUE(WaitGone(Job(out, "merge_job_id"), 240)) << "the merge job did not end";
 
   const auto summary = nlohmann::json::parse(Slurp(out / "summary.json"));
-  EXPECT_EQ(summary["ok"], 2);
+  EXPECT_EQ(summary["ok"], 1);
   ASSERT_EQ(summary["failed"].size(), 1u) << summary["failed"].dump();
   EXPECT_EQ(summary["failed"][0]["index"], 0);
   EXPECT_EQ(summary["failed"][0]["error"], "the Slurm task was stopped by SIGTERM (scancel or its time limit)");
-  EXPECT_TRUE(summary["missing"].empty());
+  EXPECT_EQ(summary["missing"], nlohmann::json({2}));
   EXPECT_NE(Slurp(out / "slurm" / "logs" / "merge.out").find("failed: sample 0 (gap=2): the Slurm task was stopped"),
             std::string::npos);
-  // The failed sample is what a re-submission runs.
+  EXPECT_NE(Slurp(out / "slurm" / "logs" / "merge.out").find("missing: sample 2: no result"), std::string::npos);
+  // The failed and the missing sample are what a re-submission runs.
   r = Run("sweep " + family + " --grid --slurm --dry-run --out " + out.string());
-  EXPECT_NE(r.out.find("1 to run as array tasks 0\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 already done, 2 to run as array tasks 0,2\n"), std::string::npos) << r.out;
 }
 
 }  // namespace
