@@ -271,6 +271,46 @@ TEST_F(TrackletDatasetTest, TheLoaderLinksDetectionsToEntitiesAndSplitsBySequenc
                std::out_of_range);
 }
 
+// Sharded generation (docs/cluster.md): plan, shards in any order, merge give the local dataset
+// byte for byte; a sequence without its record (half-written, stale) is what is left to run, and
+// the merge writes no manifest until every sequence is complete.
+TEST(TrackletDatasetShards, ShardsInAnyOrderThenTheMergeGiveTheLocalDatasetByteForByte) {
+  const std::string local = testing::FreshDir("tracklets_local"), sharded = testing::FreshDir("tracklets_sharded");
+  GenerateTrackletDataset(Tiny(local));
+  const TrackletPlan plan = MakeTrackletPlan(Tiny(sharded), 3);
+  ASSERT_EQ(plan.shards(), 2);
+  WriteTrackletPlan(plan);
+  const TrackletPlan read = ReadTrackletPlan(sharded);
+  EXPECT_EQ(read.seeds, plan.seeds);
+  EXPECT_EQ(read.shard_size, 3);
+  EXPECT_EQ(TrackletShardsToRun(read), (std::vector<size_t>{0, 1}));
+
+  GenerateTrackletShard(read, 1);
+  EXPECT_EQ(TrackletShardsToRun(read), (std::vector<size_t>{0}));
+  TrackletMergeResult m = MergeTrackletDataset(read);
+  EXPECT_FALSE(m.written);
+  EXPECT_EQ(m.missing, (std::vector<int>{0, 1, 2}));
+  EXPECT_FALSE(fs::exists(fs::path(sharded) / "manifest.json")) << "a dataset with holes has no manifest";
+
+  GenerateTrackletShard(read, 0);
+  m = MergeTrackletDataset(read);
+  ASSERT_TRUE(m.written);
+  EXPECT_TRUE(m.missing.empty());
+  std::vector<std::string> files = Files(sharded);
+  files.erase(std::remove(files.begin(), files.end(), std::string(kTrackletPlanFile)), files.end());
+  ASSERT_EQ(files, Files(local));
+  for (const std::string& f : files) EXPECT_EQ(Slurp(fs::path(local) / f), Slurp(fs::path(sharded) / f)) << f;
+
+  // A lost record (a killed shard) or one of other options: that sequence's shard runs again.
+  fs::remove(fs::path(sharded) / "seq00002" / kTrackletSequenceRecordFile);
+  EXPECT_EQ(TrackletSequencesToRun(read), (std::vector<int>{1}));
+  TrackletDatasetOptions bigger = Tiny(sharded);
+  bigger.frames = 32;
+  EXPECT_EQ(TrackletSequencesToRun(MakeTrackletPlan(bigger, 3)).size(), 4u) << "records of other options are stale";
+  EXPECT_THROW(GenerateTrackletShard(read, 2), InputError);
+  for (const auto& p : {local, sharded}) fs::remove_all(p);
+}
+
 TEST(TrackletDatasetGenerate, TheSplitIsBySequenceAndAZeroValidationFractionLeavesNone) {
   const std::string dir = testing::FreshDir("tracklets_split");
   TrackletDatasetOptions o = Tiny(dir);
