@@ -79,9 +79,9 @@ void SubmitTracklets(const learn::TrackletDatasetOptions& o, const TrackletSlurm
                          "/slurm/jobs.json) is still queued or running; wait for it or scancel it");
   const std::vector<size_t> shards = learn::TrackletShardsToRun(plan);
   if (shards.empty()) {
-    std::cout << "dataset: every sequence is complete; nothing to submit (merge: skytrack dataset "
-                 "tracklets-merge "
-              << dir << ")\n";
+    // Writing the plan removed the manifest: the merge (here, it is quick) writes it again.
+    std::cout << "dataset: every sequence is complete; nothing to submit\n";
+    PrintTrackletMerge(plan, learn::MergeTrackletDataset(plan));
     return;
   }
   const std::string self = SelfPath();
