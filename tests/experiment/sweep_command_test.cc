@@ -215,6 +215,52 @@ TEST_F(SweepCommand, ABadFamilyOrCommandLineIsExitTwoBeforeAnythingRuns) {
   EXPECT_FALSE(fs::exists(out / "plan.json"));
 }
 
+// --slurm --dry-run (docs/cluster.md): the plan and both scripts, the two sbatch commands printed,
+// nothing submitted; the array lists only the samples without an ok result; Slurm options
+// without --slurm, and --slurm with --jobs or --search, are exit 2. No Slurm needed.
+TEST_F(SweepCommand, SlurmDryRunWritesThePlanAndScriptsOfTheSamplesLeftToRun) {
+  const std::string family = Three();
+  const fs::path out = dir_ / "out";
+  auto r = Run("sweep " + family + " --grid --slurm --dry-run --array-parallel 2 --partition cpu --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 to run as array tasks 0-2%2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sbatch --parsable --array=0-2%2 " + (out / "slurm" / "array.sbatch").string()),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--dependency=afterany:<array job id> " + (out / "slurm" / "merge.sbatch").string()),
+            std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(out / "plan.json"));
+  EXPECT_FALSE(fs::exists(out / "slurm" / "jobs.json"));
+  const std::string array = Slurp(out / "slurm" / "array.sbatch");
+  EXPECT_NE(array.find(" sweep-task " + out.string() + " --index \"$SLURM_ARRAY_TASK_ID\" --quiet &"),
+            std::string::npos) << array;
+  EXPECT_NE(array.find("#SBATCH --partition=cpu"), std::string::npos) << array;
+  EXPECT_NE(Slurp(out / "slurm" / "merge.sbatch").find(" sweep-merge " + out.string()), std::string::npos);
+
+  // Sample 1 done (as a task would): only 0 and 2 are left; a stopped task's record is a failure.
+  ASSERT_EQ(Run("sweep-task " + out.string() + " --index 1 --quiet").exit_code, 0);
+  r = Run("sweep-task " + out.string() + " --index 1 --record-failure 'stopped'");
+  EXPECT_NE(r.out.find("kept the result of sample 1"), std::string::npos) << r.out;
+  r = Run("sweep " + family + " --grid --slurm --dry-run --out " + out.string());
+  EXPECT_NE(r.out.find("1 already done, 2 to run as array tasks 0,2\n"), std::string::npos) << r.out;
+  ASSERT_EQ(Run("sweep-task " + out.string() + " --index 2 --record-failure 'stopped by SIGTERM'").exit_code, 0);
+  r = Run("sweep-merge " + out.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("failed: sample 2 (gap=6): stopped by SIGTERM"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("missing: sample 0: no result"), std::string::npos) << r.out;
+
+  r = Run("sweep " + family + " --grid --partition cpu --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--partition, --array-parallel, --sbatch-option and --dry-run are for --slurm"),
+            std::string::npos) << r.err;
+  r = Run("sweep " + family + " --grid --slurm --jobs 2 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("it does not take --search, --plan-only or --jobs"), std::string::npos) << r.err;
+  r = Run("sweep " + family + " --grid --slurm --dry-run --sbatch-option time=1 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--sbatch-option: time=1: must be one sbatch option starting with --"), std::string::npos)
+      << r.err;
+}
+
 TEST_F(SweepCommand, ASearchAnswersPerConfigurationAndResumes) {
   const std::string family =
       Family("  - {name: gap, knob: gap_length_frames, event: 0, range: {min: 1, max: 8, step: 1}}\n");
