@@ -9,4 +9,5 @@ target_include_directories(test_cluster_slurm PRIVATE ${SKYTRACK_ROOT})
 target_compile_definitions(test_cluster_slurm PRIVATE SKYTRACK_SOURCE_DIR="${SKYTRACK_ROOT}"
   SKYTRACK_BINARY="$<TARGET_FILE:skytrack>")
 add_dependencies(test_cluster_slurm skytrack)
-gtest_discover_tests(test_cluster_slurm DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slurm TIMEOUT 600)
+gtest_discover_tests(test_cluster_slurm DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slurm TIMEOUT 600
+  RESOURCE_LOCK skytrack_slurm_cluster)  # one local cluster at a time (ports)

@@ -3,7 +3,7 @@
 // --jobs 2 sweep's byte for byte; a re-submission runs only the sample without a result; a task
 // cancelled while it runs is reported by the merge with its index and error, one cancelled before it
 // ran as missing, and the merge of the others completes. Without the variable every test is
-// skipped with a message.
+// skipped with a message. The tracklet dataset generated in shards equals the local one.
 #include <unistd.h>
 
 #include <chrono>
@@ -102,11 +102,13 @@ class SlurmSweep : public ::testing::Test {
   static std::string Job(const fs::path& out, const char* key) {
     return nlohmann::json::parse(Slurp(out / "slurm" / "jobs.json"))[key].get<std::string>();
   }
-  // Waits until Slurm no longer lists the job (done, failed or cancelled).
+  // Waits until Slurm lists the job as neither pending nor running (done, failed or cancelled).
   static bool WaitGone(const std::string& id, int seconds) {
     for (int i = 0; i < seconds * 4; ++i) {
       std::string out;
-      if (Shell("squeue -h -o %i -j " + id + " 2>/dev/null", &out) != 0 ||
+      // Slurm keeps an ended job's record for MinJobAge (600 s): an error here is the controller
+      // being busy, not the job being gone.
+      if (Shell("squeue -h -o %i -j " + id + " 2>/dev/null", &out) == 0 &&
           out.find_first_not_of(" \n") == std::string::npos)
         return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(250));
@@ -187,6 +189,27 @@ TEST_F(SlurmSweep, ACancelledTaskIsReportedByTheMergeWithItsIndexAndTheOthersMer
   // The failed and the missing sample are what a re-submission runs.
   r = Run("sweep " + family + " --grid --slurm --dry-run --out " + out.string());
   EXPECT_NE(r.out.find("1 already done, 2 to run as array tasks 0,2\n"), std::string::npos) << r.out;
+}
+
+// The tracklet dataset in shards of 2 sequences through Slurm equals the local dataset byte for byte
+// (less plan.json and slurm/).
+TEST_F(SlurmSweep, TheTrackletDatasetInShardsEqualsTheLocalOneByteForByte) {
+  const std::string opts = " --sequences 4 --frames 16 --width 96 --height 64 --seed 3 --assets '" SKYTRACK_SOURCE_DIR "/scenes'";
+  const fs::path local = dir_ / "local", slurm = dir_ / "slurm";
+  ASSERT_EQ(Run("dataset tracklets --quiet --out " + local.string() + opts).exit_code, 0);
+  auto r = Run("dataset tracklets --slurm --shard-size 2 --out " + slurm.string() + opts);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("4 sequences in 2 shards of 2, 2 to run as array tasks 0-1"), std::string::npos) << r.out;
+  ASSERT_TRUE(WaitGone(Job(slurm, "merge_job_id"), 120)) << "the merge job did not end in 120 s";
+  size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(local)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), local);
+    EXPECT_EQ(Slurp(slurm / rel), Slurp(e.path())) << rel;
+    ++files;
+  }
+  EXPECT_GT(files, 4u * 8u);
+  EXPECT_TRUE(fs::exists(slurm / "manifest.json"));
 }
 
 }  // namespace
