@@ -91,7 +91,12 @@ void SubmitTracklets(const learn::TrackletDatasetOptions& o, const TrackletSlurm
   job.shard_command = {self, "dataset", "tracklets-task", dir, "--index", cluster::kShardToken};
   job.merge_command = {self, "dataset", "tracklets-merge", dir};
   job.shards = shards;
-  const cluster::Submission s = cluster::SubmitArray(job, a.options);
+  cluster::Submission s;
+  try {
+    s = cluster::SubmitArray(job, a.options);
+  } catch (const cluster::SlurmError& e) {
+    throw CLI::RuntimeError(std::string("dataset tracklets --slurm: ") + e.what(), 1);
+  }
   std::cout << "dataset: " << o.sequences << " sequences in " << plan.shards() << " shards of "
             << shard_size << ", " << shards.size() << " to run as array tasks " << s.array_spec << '\n';
   if (a.options.dry_run) {

@@ -85,7 +85,12 @@ void SubmitSweep(const SweepArgs& a, const std::string& dir, const experiment::P
   job.failure_command = {self, "sweep-task", dir, "--index", cluster::kShardToken, "--record-failure"};
   job.merge_command = {self, "sweep-merge", dir, "--bin-metric", a.bin_metric};
   job.shards = todo;
-  const cluster::Submission s = cluster::SubmitArray(job, a.slurm_options);
+  cluster::Submission s;
+  try {
+    s = cluster::SubmitArray(job, a.slurm_options);
+  } catch (const cluster::SlurmError& e) {
+    throw CLI::RuntimeError(std::string("sweep --slurm: ") + e.what(), 1);
+  }
   std::cout << "sweep: " << plan.entries.size() << " samples, " << plan.entries.size() - todo.size()
             << " already done, " << todo.size() << " to run as array tasks " << s.array_spec << '\n';
   if (a.slurm_options.dry_run) {

@@ -65,7 +65,7 @@ std::string JobId(const std::string& out, const std::string& command) {
   if (last != std::string::npos) line = line.substr(last + 1);
   line = line.substr(0, line.find(';'));
   if (line.empty() || line.find_first_not_of("0123456789") != std::string::npos)
-    throw std::runtime_error("sbatch gave no job id: " + command + ": " + out);
+    throw SlurmError("sbatch gave no job id: " + command + ": " + out);
   return line;
 }
 
@@ -73,7 +73,7 @@ std::string Submit(const std::string& command) {
   std::string out;
   const int rc = RunCapture(command, &out);
   if (rc != 0)
-    throw std::runtime_error("sbatch failed (exit " + std::to_string(rc) + "): " + command + ": " + out);
+    throw SlurmError("sbatch failed (exit " + std::to_string(rc) + "): " + command + ": " + out);
   return JobId(out, command);
 }
 

@@ -11,6 +11,7 @@
 //   jobs.json      what was submitted: array and merge job ids, the shard list, the commands
 // and submits both with `sbatch --parsable` (or, dry run, only prints the commands).
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,13 @@ namespace skytrack::cluster {
 inline constexpr const char* kShardToken = "{shard}";
 inline constexpr const char* kSlurmFolder = "slurm";
 inline constexpr const char* kJobsFile = "jobs.json";
+
+// sbatch failed or answered without a job id (Slurm down, no sbatch, a bad partition): the
+// message holds the command and its output. Not bad input of skytrack's, not a bug.
+class SlurmError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct SlurmOptions {
   std::string partition;              // "" the cluster's default partition
@@ -53,7 +61,7 @@ std::string ShellQuote(const std::string& word);
 // The options' own checks ("FIELD: VALUE: RULE" into *error).
 bool IsValid(const SlurmOptions& options, std::string* error);
 
-// Writes the scripts and submits (see the file comment). Throws std::runtime_error when sbatch
+// Writes the scripts and submits (see the file comment). Throws SlurmError when sbatch
 // fails (its output in the message) and InputError for options that fail IsValid.
 Submission SubmitArray(const ArrayJob& job, const SlurmOptions& options);
 

@@ -121,11 +121,11 @@ TEST_F(Submit, AFailingSbatchIsAnErrorWithItsOutput) {
   try {
     SubmitArray(job_, o);
     FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
+  } catch (const skytrack::cluster::SlurmError& e) {
     EXPECT_NE(std::string(e.what()).find("invalid partition specified: nope"), std::string::npos) << e.what();
   }
   o.sbatch = FakeSbatch("Submitted batch job 12", 0);  // not --parsable's output
-  EXPECT_THROW(SubmitArray(job_, o), std::runtime_error);
+  EXPECT_THROW(SubmitArray(job_, o), skytrack::cluster::SlurmError);
 }
 
 TEST_F(Submit, BadOptionsAreInputErrorsNamingTheOption) {
