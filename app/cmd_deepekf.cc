@@ -37,22 +37,6 @@ void WriteJsonFile(const std::string& path, const nlohmann::json& j, const std::
   fs::rename(path + ".tmp", path);
 }
 
-nlohmann::json ReadManifest(const std::string& data_dir) {
-  const fs::path path = fs::path(data_dir) / "manifest.json";
-  std::ifstream in(path);
-  if (!in) return nullptr;
-  try {
-    nlohmann::json m;
-    in >> m;
-    nlohmann::json out = {{"path", fs::absolute(path).lexically_normal().string()}};
-    for (const char* key : {"format", "options", "summary"})
-      if (m.contains(key)) out[key] = m[key];
-    return out;
-  } catch (const std::exception& e) {
-    throw InputError(path.string(), std::string("not valid JSON: ") + e.what());
-  }
-}
-
 std::string DatasetCommand(const std::string& data_dir, const nlohmann::json& manifest) {
   if (manifest.is_null() || !manifest.contains("options")) return "";
   const auto& op = manifest["options"];
@@ -114,7 +98,7 @@ void RunTrainDeepEkf(learn::DeepEkfTrainOptions o, bool quiet, bool skip_eval) {
   const learn::DeepEkfTrainResult r = learn::TrainDeepEkf(o, progress);
   const auto model = tracker::learned::DeepEkfModel::Load(o.out_path, o.threads);
   const tracker::learned::DeepEkfConfig& c = model->config();
-  const nlohmann::json manifest = ReadManifest(o.data_dir);
+  const nlohmann::json manifest = ReadDatasetManifest(o.data_dir);
   nlohmann::json card = {
       {"format", "skytrack-deepekf-card-1"},
       {"model", fs::path(o.out_path).filename().string()},

@@ -29,7 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json ReadManifest(const std::string& data_dir) {
+}  // namespace
+
+nlohmann::json ReadDatasetManifest(const std::string& data_dir) {
   const fs::path path = fs::path(data_dir) / "manifest.json";
   if (!fs::is_regular_file(path)) return nullptr;
   std::ifstream in(path);
@@ -44,6 +46,8 @@ nlohmann::json ReadManifest(const std::string& data_dir) {
     throw InputError(path.string(), std::string("not valid JSON: ") + e.what());
   }
 }
+
+namespace {
 
 // torch's BLAS interface and the library it resolved to in this process (Debian's libtorch
 // calls the generic libblas.so.3, which libopenblas0-openmp switches system-wide).
@@ -63,7 +67,7 @@ std::string BlasDescription(const std::string& torch_blas) {
 
 // The command that made the dataset, from its manifest's options ("" without a manifest).
 std::string DatasetCommand(const std::string& data_dir) {
-  const nlohmann::json m = ReadManifest(data_dir);
+  const nlohmann::json m = ReadDatasetManifest(data_dir);
   if (m.is_null() || !m.contains("options")) return "";
   const auto& op = m["options"];
   std::string cmd = "skytrack dataset reid --out " + data_dir;
@@ -123,7 +127,7 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
       {"heads", o.arch == "attention" ? nlohmann::json(o.heads) : nlohmann::json(nullptr)},
       {"distance", "euclidean"},
       {"input", "100x100 8-bit BGR chip, tracker::CutChipPixels, scaled (pixel / 255 - 0.45) / 0.25"},
-      {"data", {{"dir", o.data_dir}, {"manifest", ReadManifest(o.data_dir)}}},
+      {"data", {{"dir", o.data_dir}, {"manifest", ReadDatasetManifest(o.data_dir)}}},
       {"epochs", o.epochs},
       {"seed", o.seed},
       {"threads", o.threads},

@@ -2,7 +2,10 @@
 // Each subcommand of the skytrack command lives in its own file (cmd_<name>.cc) and registers
 // itself here. A command's callback returns normally on success and throws InputError on bad
 // input (main turns that into exit code 2) or any other exception for internal failure (exit 1).
+#include <string>
+
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace skytrack::app {
 
@@ -19,6 +22,10 @@ void AddEvalReidCommand(CLI::App& app);   // cmd_eval_reid.cc (learn: re-identif
 void AddTrainDeepEkfSubcommand(CLI::App& train);  // cmd_deepekf.cc (learn: train deepekf)
 void AddEvalDeepEkfCommand(CLI::App& app);         // cmd_deepekf.cc (learn: eval-deepekf)
 void AddReportCommand(CLI::App& app);     // cmd_report.cc   (report: the HTML page)
+
+// A dataset's DIR/manifest.json as a model card records it: its path and its format, options and
+// summary (null without a manifest; InputError when it is not JSON). cmd_train.cc.
+nlohmann::json ReadDatasetManifest(const std::string& data_dir);
 
 // True when standard error is a terminal: long work shows progress only then.
 bool ProgressWanted();

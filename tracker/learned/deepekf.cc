@@ -2,11 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <mutex>
 #include <stdexcept>
-
-#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "tracker/configurations.h"
@@ -52,24 +49,8 @@ DeepEkfFrameView WithoutCamera(const DeepEkfFrameView& v) {
 }  // namespace
 
 DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path) {
-  std::ifstream in(card_path);
-  if (!in)
-    throw InputError(card_path, "model card not found (MODEL.json beside MODEL.pt, written by skytrack train deepekf)");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    throw InputError(card_path, "not a JSON model card: " + what.substr(0, what.find('\n')));
-  }
-  const nlohmann::json* llr = nullptr;
-  if (j.is_object() && j.contains("calibration") && j["calibration"].is_object() &&
-      j["calibration"].contains("llr"))
-    llr = &j["calibration"]["llr"];
-  if (!llr || !llr->is_object() || !llr->contains("a") || !llr->contains("b") ||
-      !(*llr)["a"].is_number() || !(*llr)["b"].is_number())
-    throw InputError(card_path, "calibration.llr: must hold numbers a and b (llr = a + b * log-likelihood)");
-  DeepEkfLlrMap m{(*llr)["a"].get<double>(), (*llr)["b"].get<double>()};
+  const auto [a, b] = ReadCardLlr(card_path, "skytrack train deepekf", "log-likelihood");
+  DeepEkfLlrMap m{a, b};
   if (!std::isfinite(m.a) || !std::isfinite(m.b) || !(m.b > 0))
     throw InputError(card_path, "calibration.llr: a must be finite and b finite and > 0 (a higher "
                                 "likelihood must be more likely the same target)");

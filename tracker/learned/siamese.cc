@@ -64,9 +64,12 @@ std::string CardPathOf(const std::string& model_path) {
   return std::filesystem::path(model_path).replace_extension(".json").string();
 }
 
-LlrMap ReadLlrMap(const std::string& card_path) {
+std::pair<double, double> ReadCardLlr(const std::string& card_path, const std::string& written_by,
+                                      const std::string& form) {
   std::ifstream in(card_path);
-  if (!in) throw InputError(card_path, "model card not found (MODEL.json beside MODEL.pt, written by skytrack train reid)");
+  if (!in)
+    throw InputError(card_path, "model card not found (MODEL.json beside MODEL.pt, written by " +
+                                    written_by + ")");
   nlohmann::json j;
   try {
     in >> j;
@@ -80,8 +83,13 @@ LlrMap ReadLlrMap(const std::string& card_path) {
     llr = &j["calibration"]["llr"];
   if (!llr || !llr->is_object() || !llr->contains("a") || !llr->contains("b") ||
       !(*llr)["a"].is_number() || !(*llr)["b"].is_number())
-    throw InputError(card_path, "calibration.llr: must hold numbers a and b (llr = a + b * distance)");
-  LlrMap m{(*llr)["a"].get<double>(), (*llr)["b"].get<double>()};
+    throw InputError(card_path, "calibration.llr: must hold numbers a and b (llr = a + b * " + form + ")");
+  return {(*llr)["a"].get<double>(), (*llr)["b"].get<double>()};
+}
+
+LlrMap ReadLlrMap(const std::string& card_path) {
+  const auto [a, b] = ReadCardLlr(card_path, "skytrack train reid", "distance");
+  LlrMap m{a, b};
   if (!std::isfinite(m.a) || !std::isfinite(m.b) || !(m.b < 0))
     throw InputError(card_path, "calibration.llr: a must be finite and b finite and < 0 (a larger "
                                 "distance must be less likely the same identity)");

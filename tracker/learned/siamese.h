@@ -20,6 +20,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tracker/comparator.h"
@@ -41,6 +42,10 @@ struct LlrMap {
 // Reads "calibration"."llr" {"a", "b"} of the card CARD_PATH; throws InputError naming the file
 // (missing, not JSON, or without a finite a and a negative b).
 LlrMap ReadLlrMap(const std::string& card_path);
+// The numbers (a, b) of a model card's "calibration"."llr" (llr = a + b * FORM); InputError naming
+// the file when it is missing (written by WRITTEN_BY), not JSON, or without numbers a and b.
+std::pair<double, double> ReadCardLlr(const std::string& card_path, const std::string& written_by,
+                                      const std::string& form);
 // MODEL.pt -> MODEL.json.
 std::string CardPathOf(const std::string& model_path);
 
