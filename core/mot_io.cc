@@ -17,14 +17,6 @@
 #include "core/file_io.h"
 
 namespace skytrack {
-namespace {
-
-std::ifstream OpenIn(const std::string& path) {
-  CheckReadableFile(path);  // a folder opens as an empty stream: refuse it by name
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open file for reading");
-  return in;
-}
 
 std::string Trim(const std::string& s) {
   size_t b = s.find_first_not_of(" \t\r\n");
@@ -47,6 +39,16 @@ std::vector<std::string> SplitFields(const std::string& line, char sep) {
   out.push_back(Trim(cur));
   return out;
 }
+
+namespace {
+
+std::ifstream OpenIn(const std::string& path) {
+  CheckReadableFile(path);  // a folder opens as an empty stream: refuse it by name
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open file for reading");
+  return in;
+}
+
 
 
 struct LineContext {

@@ -10,6 +10,12 @@
 
 namespace skytrack {
 
+// Text helpers every reader of these comma-separated files shares: Trim strips spaces, tabs and
+// line ends at both ends; SplitFields splits at `sep` and trims each field (an empty line is one
+// empty field).
+std::string Trim(const std::string& s);
+std::vector<std::string> SplitFields(const std::string& line, char sep);
+
 // Column counts accepted (MOT15 files carry 10 columns, MOT16/17 gt carries 9):
 //   gt:     9 or 10   frame,id,x,y,w,h,consider,class,visibility   (MOT16/17)
 //                     frame,id,x,y,w,h,consider,wx,wy,wz           (MOT15: class 1, visibility 1)

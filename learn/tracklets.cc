@@ -524,27 +524,6 @@ TrackletDatasetSummary GenerateTrackletDataset(const TrackletDatasetOptions& opt
 
 namespace {
 
-std::string Trim(const std::string& s) {
-  const size_t b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
-
-std::vector<std::string> SplitFields(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(Trim(cur));
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(Trim(cur));
-  return out;
-}
-
 struct Where {
   const std::string& file;
   int line;
@@ -623,7 +602,7 @@ TrackletSequence::TrackletSequence(std::string dir, Split split) : dir_(std::mov
       throw InputError({path, line_no, 0}, "line", "",
                        "last line has no newline: the file looks cut part-way (every row must end "
                        "with a newline)");
-    const std::vector<std::string> f = SplitFields(line);
+    const std::vector<std::string> f = SplitFields(line, ',');
     if (f.size() != 14) at.Fail("columns", std::to_string(f.size()), "expected 14 comma-separated columns");
     TrackletStep s;
     s.frame = ParseInt(at, "frame", f[0]);

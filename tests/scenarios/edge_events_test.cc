@@ -82,8 +82,12 @@ TEST_P(EdgeScenario, ValidatesIsShortSaysWhatItTestsAndShowsItsEvent) {
     std::string by;
     for (const auto& [k, v] : e.params)
       if (k == "by") by = v;
-    if (GetParam() == "occlusion_occluder") EXPECT_EQ(by, "occluder");
-    if (GetParam() == "occlusion_entity" || GetParam() == "convoy_overtake") EXPECT_EQ(by, "entity");
+    if (GetParam() == "occlusion_occluder") {
+      EXPECT_EQ(by, "occluder");
+    }
+    if (GetParam() == "occlusion_entity" || GetParam() == "convoy_overtake") {
+      EXPECT_EQ(by, "entity");
+    }
   }
   fs::remove_all(out);
 }
