@@ -10,6 +10,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/progress.h"
 #include "learn/deepekf_eval.h"
 #include "learn/deepekf_train.h"
@@ -26,16 +27,6 @@ namespace skytrack::app {
 namespace {
 
 namespace fs = std::filesystem;
-
-void WriteJsonFile(const std::string& path, const nlohmann::json& j, const std::string& what) {
-  {
-    std::ofstream out(path + ".tmp", std::ios::binary);
-    out << j.dump(2) << '\n';
-    out.flush();
-    if (!out) throw InputError(path, "cannot write the " + what);
-  }
-  fs::rename(path + ".tmp", path);
-}
 
 std::string DatasetCommand(const std::string& data_dir, const nlohmann::json& manifest) {
   if (manifest.is_null() || !manifest.contains("options")) return "";
@@ -135,7 +126,7 @@ void RunTrainDeepEkf(learn::DeepEkfTrainOptions o, bool quiet, bool skip_eval) {
                        {"split", "validation"}}}};
   card["commands"] = {{"dataset", DatasetCommand(o.data_dir, manifest)}, {"train", TrainCommand(o)}};
   const std::string card_path = tracker::learned::CardPathOf(o.out_path);
-  WriteJsonFile(card_path, card, "model card");  // usable before the evaluations finish
+  WriteFileAtomically(card_path, card.dump(2) + "\n");  // usable before the evaluations finish
   if (!skip_eval) {
     learn::DeepEkfEvalOptions e;
     e.model = o.out_path;
@@ -161,7 +152,7 @@ void RunTrainDeepEkf(learn::DeepEkfTrainOptions o, bool quiet, bool skip_eval) {
                      {"samples", ce.overall.at("deepekf").samples}};
     std::error_code ec;
     fs::remove_all(check_dir, ec);
-    WriteJsonFile(card_path, card, "model card");
+    WriteFileAtomically(card_path, card.dump(2) + "\n");
   }
   std::cout << "wrote " << o.out_path << " and " << card_path << ": " << r.steps << " steps in "
             << FormatDuration(r.train_seconds) << ", validation association accuracy "
@@ -199,11 +190,7 @@ void RunEvalDeepEkf(EvalArgs a) {
     j["split"] = a.options.split;
     j["samples"] = a.options.samples;
     j["seed"] = a.options.seed;
-    std::ofstream out(a.json, std::ios::binary);
-    if (!out) throw InputError(a.json, "--json: cannot open file for writing");
-    out << j.dump(2) << '\n';
-    out.flush();
-    if (!out) throw InputError(a.json, "--json: write failed");
+    WriteFileAtomically(a.json, j.dump(2) + "\n");
   }
 }
 
