@@ -115,6 +115,49 @@ TEST(DeepEkfFeatures, AZoomInScalesTheAnchorAndMovesItsFootAwayFromTheCentre) {
   EXPECT_GT(ego[1], 0.0f);  // and further down
 }
 
+TEST(DeepEkfFeatures, AWalkersGroundVelocityIsEstimatedAndProjectedIntoTheHorizon) {
+  DeepEkfViewBuilder views;
+  const FrameMetadata md = Metadata(10);
+  // A walker at 1.5 m/s north, seen every 0.5 s by the same camera: its foot pixels.
+  const Eigen::Vector2d v_W(0.3, 1.5);
+  std::vector<DeepEkfStep> steps;
+  for (int f = 1; f <= 5; ++f) {
+    const double t = (f - 1) * 0.5;
+    const DeepEkfFrameView view = views.View(f, t, 640, 480, &md);
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(view.camera->Project(Eigen::Vector3d(v_W.x() * t, v_W.y() * t, 0.0), &uv));
+    steps.push_back(MakeStep(Det(uv.x(), uv.y() - 15, 30, f), view));
+    ASSERT_TRUE(steps.back().geo_ok);
+  }
+  std::vector<const DeepEkfStep*> history;
+  for (const DeepEkfStep& s : steps) history.push_back(&s);
+  const GroundMotion m = EstimateGroundMotion(history);
+  ASSERT_TRUE(m.known);
+  EXPECT_NEAR(m.velocity_W_mps.x(), v_W.x(), 1e-3);
+  EXPECT_NEAR(m.velocity_W_mps.y(), v_W.y(), 1e-3);
+  // One step (no span) gives no velocity.
+  EXPECT_FALSE(EstimateGroundMotion({history.back()}).known);
+
+  // Two seconds after the anchor, features 8-11 put the foot where the walker will be.
+  const DeepEkfStep& anchor = steps.back();
+  const DeepEkfFrameView later = views.View(9, 4.0, 640, 480, &md);
+  Eigen::Vector2d uv;
+  ASSERT_TRUE(later.camera->Project(Eigen::Vector3d(v_W.x() * 4.0, v_W.y() * 4.0, 0.0), &uv));
+  FeatureTrouble trouble;
+  const DecoderFeatureVector f = DecoderFeatures(anchor, m, later, nullptr, 4, &trouble);
+  EXPECT_FLOAT_EQ(f[11], 1.0f);
+  EXPECT_NEAR(f[8], (uv.x() - anchor.foot_px.x()) / anchor.box.h_px, 1e-3);
+  EXPECT_NEAR(f[9], (uv.y() - anchor.foot_px.y()) / anchor.box.h_px, 1e-3);
+  EXPECT_LT(f[9], -0.5f);  // walking away from the camera: up the image
+  // The static point (0-3) stays put: the camera does not move.
+  EXPECT_NEAR(f[0], 0.0f, 1e-5);
+  EXPECT_NEAR(f[1], 0.0f, 1e-5);
+  // Without a velocity, 8-11 are zero.
+  const DecoderFeatureVector g = DecoderFeatures(anchor, GroundMotion{}, later, nullptr, 4, &trouble);
+  for (int i = 8; i < 12; ++i) EXPECT_EQ(g[size_t(i)], 0.0f) << i;
+  EXPECT_EQ(trouble.non_finite, 0);
+}
+
 TEST(DeepEkfFeatures, BoxTargetRoundTrips) {
   DeepEkfFrameView v;
   v.width_px = 640;

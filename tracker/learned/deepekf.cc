@@ -161,6 +161,11 @@ std::unique_ptr<SignatureState> DeepEkfComparator::Update(const SignatureState& 
   auto s = std::make_unique<DeepEkfState>(static_cast<const DeepEkfState&>(predicted));
   s->steps.push_back(StepOf(obs, frame));
   while (static_cast<int>(s->steps.size()) > model_->config().max_steps) s->steps.pop_front();
+  {
+    std::vector<const DeepEkfStep*> history;
+    for (const auto& step : s->steps) history.push_back(step.get());
+    s->motion = EstimateGroundMotion(history);
+  }
   s->horizon.clear();
   s->encoding.reset();
   s->projection.reset();
@@ -181,7 +186,7 @@ void DeepEkfComparator::PredictBatch(const std::vector<SignatureState*>& states,
   for (SignatureState* base : states) {
     auto& s = static_cast<DeepEkfState&>(*base);
     if (s.frame != frame.frame) {
-      s.horizon.push_back(DecoderFeatures(s.anchor(), view, &s.last_view,
+      s.horizon.push_back(DecoderFeatures(s.anchor(), s.motion, view, &s.last_view,
                                           static_cast<int>(s.horizon.size()) + 1, &trouble_));
       s.last_view = WithoutCamera(view);
       s.frame = frame.frame;
@@ -248,7 +253,7 @@ bool DeepEkfComparator::InGate(const DeepEkfState& s, const Observation& obs,
   input->step = StepFeatures(anchor, det, &anchor, view, &trouble_);
   input->embedding = keep->embedding.get();
   input->context = keep->context.get();
-  input->decoder = DecoderFeatures(anchor, view, nullptr, 0, &trouble_);
+  input->decoder = DecoderFeatures(anchor, s.motion, view, nullptr, 0, &trouble_);
   return true;
 }
 

@@ -107,11 +107,15 @@ DeepEkfFrameView ViewOfStep(const DeepEkfStep& step) {
   return v;
 }
 
-std::array<float, 4> EgoMotion(const DeepEkfStep& anchor, const DeepEkfFrameView& view) {
+std::array<float, 4> EgoMotion(const DeepEkfStep& anchor, const DeepEkfFrameView& view,
+                               const Eigen::Vector2d& offset_W_m) {
   if (!anchor.geo_ok || !view.camera) return {0, 0, 0, 0};
+  const Eigen::Vector3d point_W =
+      anchor.foot_W + Eigen::Vector3d(offset_W_m.x(), offset_W_m.y(), 0.0);
   Eigen::Vector2d uv;
-  if (!view.camera->Project(anchor.foot_W, &uv)) return {0, 0, 0, 0};
-  const double depth = view.camera->ToCamera(anchor.foot_W).z();
+  if (!view.camera->Project(point_W, &uv)) return {0, 0, 0, 0};
+  const double depth = view.camera->ToCamera(point_W).z();
+  if (!(depth > geometry::PinholeCamera::kMinDepth_m)) return {0, 0, 0, 0};
   const double h0 = SafeHeight(anchor.box);
   const double du = (uv.x() - anchor.foot_px.x()) / h0, dv = (uv.y() - anchor.foot_px.y()) / h0;
   const double ls = std::log(view.camera->intrinsics().fy_px / depth) - anchor.log_px_per_m;
@@ -120,6 +124,37 @@ std::array<float, 4> EgoMotion(const DeepEkfStep& anchor, const DeepEkfFrameView
     return static_cast<float>(std::clamp(v, -double(kFeatureClamp), double(kFeatureClamp)));
   };
   return {c(du), c(dv), c(ls), 1.0f};
+}
+
+GroundMotion EstimateGroundMotion(const std::vector<const DeepEkfStep*>& steps) {
+  GroundMotion m;
+  if (steps.empty() || !steps.back() || !steps.back()->geo_ok) return m;
+  const double t0 = steps.back()->t_s;
+  double n = 0, st = 0, stt = 0;
+  Eigen::Vector2d sp = Eigen::Vector2d::Zero(), stp = Eigen::Vector2d::Zero();
+  double t_min = t0;
+  for (const DeepEkfStep* s : steps) {
+    if (!s || !s->geo_ok || !(s->t_s >= t0 - kVelocityWindow_s) || s->t_s > t0) continue;
+    const double t = s->t_s - t0;
+    const Eigen::Vector2d p = s->foot_W.head<2>() - steps.back()->foot_W.head<2>();
+    if (!std::isfinite(t) || !p.allFinite()) continue;
+    n += 1;
+    st += t;
+    stt += t * t;
+    sp += p;
+    stp += t * p;
+    t_min = std::min(t_min, s->t_s);
+  }
+  if (n < 2 || t0 - t_min < kMinVelocitySpan_s) return m;
+  const double den = n * stt - st * st;
+  if (!(den > 1e-12)) return m;
+  Eigen::Vector2d v = (n * stp - st * sp) / den;
+  if (!v.allFinite()) return m;
+  const double speed = v.norm();
+  if (speed > kMaxGroundSpeed_mps) v *= kMaxGroundSpeed_mps / speed;
+  m.known = true;
+  m.velocity_W_mps = v;
+  return m;
 }
 
 StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& step,
@@ -151,7 +186,8 @@ StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& ste
   return f;
 }
 
-DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const DeepEkfFrameView& view,
+DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GroundMotion& motion,
+                                     const DeepEkfFrameView& view,
                                      const DeepEkfFrameView* previous, int j,
                                      FeatureTrouble* trouble) {
   DecoderFeatureVector f{};
@@ -166,6 +202,12 @@ DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const DeepEkfFra
     f[6] = Clean(HeadingRate(view.heading_deg, prev_heading, view.t_s - prev_t), trouble);
   }
   f[7] = Clean(j / 15.0, trouble);
+  if (motion.known) {
+    const double dt = view.t_s - anchor.t_s;
+    const Eigen::Vector2d offset = motion.velocity_W_mps * (std::isfinite(dt) ? dt : 0.0);
+    const std::array<float, 4> cv = EgoMotion(anchor, view, offset);
+    for (int i = 0; i < 4; ++i) f[size_t(8 + i)] = cv[size_t(i)];
+  }
   return f;
 }
 

@@ -30,6 +30,11 @@
 //   5    log(hfov_j / hfov_{j-1})
 //   6    heading rate between frames j-1 and j, degrees per second / 10
 //   7    j / 15
+//   8-11 the constant-velocity motion of frame j: as 0-3, for the anchor's ground point moved by
+//        the tracklet's ground velocity (GroundMotion) over t_j - t0: where a target that keeps
+//        its ground velocity appears in frame j's camera; 11 is 0 (and 8-10 are 0) when the
+//        velocity or the projection is not known. The box head's prior is this point when known,
+//        else the static point (0-3).
 // Every feature is clamped to [-kFeatureClamp, kFeatureClamp]; a non-finite one becomes 0 and
 // is counted by the caller (numerical trouble).
 #include <array>
@@ -46,7 +51,7 @@
 namespace skytrack::tracker::learned {
 
 inline constexpr int kStepFeatures = 17;
-inline constexpr int kDecoderFeatures = 8;
+inline constexpr int kDecoderFeatures = 12;
 inline constexpr float kFeatureClamp = 20.0f;
 using StepFeatureVector = std::array<float, kStepFeatures>;
 using DecoderFeatureVector = std::array<float, kDecoderFeatures>;
@@ -103,8 +108,24 @@ DeepEkfStep MakeStep(const Detection& detection, const DeepEkfFrameView& view);
 // The view of a step's frame, rebuilt from what the step keeps.
 DeepEkfFrameView ViewOfStep(const DeepEkfStep& step);
 
-// Ego-motion of `view` against `anchor`: (du / h0, dv / h0, log scale, known).
-std::array<float, 4> EgoMotion(const DeepEkfStep& anchor, const DeepEkfFrameView& view);
+// Ego-motion of `view` against `anchor`: (du / h0, dv / h0, log scale, known) of the anchor's
+// ground point, moved by `offset_W_m` on the ground first.
+std::array<float, 4> EgoMotion(const DeepEkfStep& anchor, const DeepEkfFrameView& view,
+                               const Eigen::Vector2d& offset_W_m = Eigen::Vector2d::Zero());
+
+// The tracklet's ground velocity at its anchor: the least-squares slope of the steps' ground foot
+// points (each met with the ground in its own frame's camera) over the last kVelocityWindow_s
+// seconds before the anchor. Unknown when the anchor has no ground point, or fewer than two
+// steps with one span at least kMinVelocitySpan_s; the speed is clamped to kMaxGroundSpeed_mps.
+inline constexpr double kVelocityWindow_s = 2.0;
+inline constexpr double kMinVelocitySpan_s = 0.25;
+inline constexpr double kMaxGroundSpeed_mps = 50.0;
+struct GroundMotion {
+  bool known = false;
+  Eigen::Vector2d velocity_W_mps = Eigen::Vector2d::Zero();
+};
+// `steps` oldest first, the anchor last.
+GroundMotion EstimateGroundMotion(const std::vector<const DeepEkfStep*>& steps);
 
 // Counts features that were not finite (set to 0).
 struct FeatureTrouble {
@@ -116,9 +137,10 @@ struct FeatureTrouble {
 StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& step,
                                const DeepEkfStep* previous, const DeepEkfFrameView& view,
                                FeatureTrouble* trouble);
-// Decoder features of frame `view` (horizon step j >= 0) after `anchor`; `previous` is frame
-// j - 1's view (for j = 0 and j = 1: the anchor's values are used).
-DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const DeepEkfFrameView& view,
+// Decoder features of frame `view` (horizon step j >= 0) after `anchor`, whose tracklet moves as
+// `motion`; `previous` is frame j - 1's view (for j = 0 and j = 1: the anchor's values are used).
+DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GroundMotion& motion,
+                                     const DeepEkfFrameView& view,
                                      const DeepEkfFrameView* previous, int j,
                                      FeatureTrouble* trouble);
 

@@ -14,7 +14,7 @@ namespace skytrack::tracker::learned {
 namespace {
 
 namespace nn = torch::nn;
-constexpr const char* kFormat = "skytrack-deepekf-1";
+constexpr const char* kFormat = "skytrack-deepekf-2";
 constexpr float kInputMean = 0.45f, kInputSd = 0.25f;
 constexpr double kLog2Pi = 1.8378770664093453;
 
@@ -118,12 +118,17 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
     result = result + pick * out;
   }
   Latent l = Heads(result);
-  // The box head predicts the target's own motion on top of the camera's: the static-target box
-  // at frame dt (the anchor's foot moved by the ego-motion, its size scaled) is added to it.
+  // The box head predicts a correction on top of the camera's and the target's constant ground
+  // velocity: the box at frame dt of a target whose foot keeps the tracklet's ground velocity
+  // (its size scaled by the camera) is added to it.
   const torch::Tensor last = horizon.gather(
       1, (lengths - 1).view({B, 1, 1}).expand({B, 1, kDecoderFeatures})).squeeze(1);  // [B, Fd]
-  const torch::Tensor known = last.select(1, 3);
-  const torch::Tensor du = last.select(1, 0), dv = last.select(1, 1), ls = last.select(1, 2);
+  // The constant-velocity point (features 8-11) where it is known, else the static one (0-3).
+  const torch::Tensor cv_known = last.select(1, 11).unsqueeze(1);
+  const torch::Tensor motion =
+      cv_known * last.narrow(1, 8, 4) + (1 - cv_known) * last.narrow(1, 0, 4);
+  const torch::Tensor known = motion.select(1, 3);
+  const torch::Tensor du = motion.select(1, 0), dv = motion.select(1, 1), ls = motion.select(1, 2);
   const torch::Tensor prior =
       torch::stack({du, dv + 0.5 - 0.5 * torch::exp(ls), ls, ls}, 1) * known.unsqueeze(1);
   l.box_mean = l.box_mean + prior;

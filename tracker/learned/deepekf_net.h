@@ -82,7 +82,7 @@ class DeepEkfNetImpl : public torch::nn::Module {
 TORCH_MODULE(DeepEkfNet);
 
 // MODEL.pt: parameters, buffers and the config in a torch::serialize archive (format
-// "skytrack-deepekf-1"), written to PATH.tmp and renamed. Load throws InputError naming the file.
+// "skytrack-deepekf-2"), written to PATH.tmp and renamed. Load throws InputError naming the file.
 void SaveDeepEkfNet(DeepEkfNet& net, const std::string& path);
 DeepEkfNet LoadDeepEkfNet(const std::string& path);
 
