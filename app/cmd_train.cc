@@ -87,7 +87,7 @@ std::string TrainCommand(const learn::TrainOptions& o) {
   return "skytrack train reid --arch " + o.arch + " --data " + o.data_dir + " --out " + o.out_path +
          " --epochs " + std::to_string(o.epochs) + " --seed " + std::to_string(o.seed) +
          " --threads " + std::to_string(o.threads) + " --p " + std::to_string(o.p) + " --k " +
-         std::to_string(o.k) + " --lr " + lr.str() +
+         std::to_string(o.k) + " --lr " + lr.str() + " --input-px " + std::to_string(o.input_px) +
          (o.max_steps > 0 ? " --max-steps " + std::to_string(o.max_steps) : "");
 }
 
@@ -124,6 +124,7 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
       {"arch", o.arch},
       {"parameters", embedder->parameters()},
       {"embedding_dim", o.embedding_dim},
+      {"input_px", o.input_px},
       {"heads", o.arch == "attention" ? nlohmann::json(o.heads) : nlohmann::json(nullptr)},
       {"distance", "euclidean"},
       {"input", "100x100 8-bit BGR chip, tracker::CutChipPixels, scaled (pixel / 255 - 0.45) / 0.25"},
@@ -202,6 +203,9 @@ void AddTrainCommand(CLI::App& app) {
   reid->add_option("--p", o->p, "identities per batch")->capture_default_str();
   reid->add_option("--k", o->k, "chips per identity in a batch")->capture_default_str();
   reid->add_option("--lr", o->learning_rate, "Adam learning rate")->capture_default_str();
+  reid->add_option("--input-px", o->input_px,
+                   "side the 100x100 chip is area-averaged to inside the network (32-100)")
+      ->capture_default_str();
   reid->add_option("--max-steps", o->max_steps, "stop after this many steps (0: no limit)")
       ->capture_default_str();
   auto quiet = std::make_shared<bool>(false);

@@ -118,6 +118,8 @@ bool TrainOptions::IsValid(std::string* error) const {
     return fail("learning_rate", std::to_string(learning_rate), "must be in (0, 1)");
   if (!(validation_fraction >= 0 && validation_fraction <= 0.5))
     return fail("validation_fraction", std::to_string(validation_fraction), "must be in [0, 0.5]");
+  if (input_px < 32 || input_px > 100)
+    return fail("--input-px", std::to_string(input_px), "must be in [32, 100]");
   if (embedding_dim < 1 || heads < 1 || embedding_dim % heads != 0)
     return fail("embedding_dim", std::to_string(embedding_dim), "must be a positive multiple of heads");
   return true;
@@ -180,6 +182,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
   config.arch = o.arch;
   config.embedding_dim = o.embedding_dim;
   config.heads = o.heads;
+  config.input_px = o.input_px;
   config.num_classes = static_cast<int64_t>(train_ids.size());
   ReidNet net(config);
   net->train();

@@ -133,6 +133,34 @@ TEST(SiameseComparator, FrameBatchGivesTheScoresOfOneByOneAndEmbedsEachDetection
   EXPECT_EQ(single.Counters().at("siamese_embedded"), 1 + 3.0 * double(n));
 }
 
+TEST(SiameseComparator, ComparatorsOfOneModelShareItsEmbedderAndRunAFramesChipsOnce) {
+  SiameseComparator a("siamese", Options(Model().model));
+  SiameseComparator b("siamese-attn", Options(Model().model));
+  const std::shared_ptr<const ChipEmbedder> shared = ChipEmbedder::Shared(Model().model);
+  EXPECT_EQ(shared, ChipEmbedder::Shared(Model().model));  // one per model file and threads
+  FrameInput frame;
+  frame.context.frame = 2;
+  const size_t n = std::min<size_t>(5, Model().chips.size());
+  ASSERT_GE(n, 2u);
+  for (size_t i = 0; i < n; ++i) frame.observations.push_back(Obs(Model().chips[i], int(i)));
+  const long before = shared->reused_batches();
+  a.BeginFrame(frame);
+  b.BeginFrame(frame);  // the same chips: the network runs once
+  EXPECT_EQ(shared->reused_batches(), before + 1);
+  // The reused rows are what a model of its own computes.
+  std::vector<cv::Mat> chips;
+  for (const Observation& o : frame.observations) chips.push_back(o.chip_pixels);
+  const Embeddings own = ChipEmbedder::Load(Model().model)->Embed(chips);
+  const Embeddings reused = shared->Embed(chips);
+  EXPECT_EQ(shared->reused_batches(), before + 2);
+  EXPECT_EQ(reused.data, own.data);
+  // One pixel changed: embedded anew, not reused.
+  chips[1] = chips[1].clone();
+  chips[1].at<cv::Vec3b>(50, 50)[0] ^= 0xff;
+  shared->Embed(chips);
+  EXPECT_EQ(shared->reused_batches(), before + 2);
+}
+
 TEST(SiameseComparator, NoChipIsNeutralAndCounted) {
   const SiameseComparator c("siamese", Options(Model().model));
   FrameContext f;

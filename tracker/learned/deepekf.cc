@@ -62,7 +62,7 @@ DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options) : options_(std::mov
   if (options_.model.empty()) throw InputError("deepekf.model", "a model file is required");
   llr_ = ReadDeepEkfLlrMap(CardPathOf(options_.model));
   model_ = DeepEkfModel::Load(options_.model, options_.threads);
-  embedder_ = ChipEmbedder::Load(options_.reid_model, options_.threads);
+  embedder_ = ChipEmbedder::Shared(options_.reid_model, options_.threads);
   if (embedder_->dim() != model_->config().embedding_dim)
     throw InputError(options_.reid_model, "its embedding has " + std::to_string(embedder_->dim()) +
                                               " values, the DeepEKF model " + options_.model +

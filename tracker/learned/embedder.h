@@ -29,6 +29,10 @@ class ChipEmbedder final {
   // Loads MODEL.pt; `threads` >= 1 is the libtorch intra-op thread count (process wide).
   // Throws InputError naming the file when it is missing or not a skytrack model.
   static std::unique_ptr<ChipEmbedder> Load(const std::string& model_path, int threads = 1);
+  // The one embedder of this process for MODEL.pt (the same file, size and time) and `threads`:
+  // comparators that read the same model share it, so a frame's chips, which every one of them
+  // embeds in its per-frame hook, go through the network once (Embed's reuse below).
+  static std::shared_ptr<const ChipEmbedder> Shared(const std::string& model_path, int threads = 1);
   ~ChipEmbedder();
   ChipEmbedder(const ChipEmbedder&) = delete;
   ChipEmbedder& operator=(const ChipEmbedder&) = delete;
@@ -39,7 +43,10 @@ class ChipEmbedder final {
 
   // One row per chip, in order, in one batch. Every chip must be what CutChipPixels returns
   // (std::invalid_argument otherwise). Deterministic: the same chips give the same rows.
+  // A batch whose chips are byte for byte those of the previous call returns that call's rows
+  // without running the network again (counted by reused_batches()). Thread-safe.
   Embeddings Embed(const std::vector<cv::Mat>& chips) const;
+  long reused_batches() const;
 
  private:
   struct Impl;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 
 #include "core/error.h"
@@ -15,7 +17,6 @@ namespace skytrack::tracker::learned {
 namespace {
 
 namespace nn = torch::nn;
-constexpr int64_t kTokens = 12 * 12;  // backbone map of a 100x100 chip
 constexpr int64_t kNeckDim = 64;
 constexpr const char* kFormat = "skytrack-reid-1";
 constexpr float kInputMean = 0.45f, kInputSd = 0.25f;  // of pixel / 255, every channel
@@ -29,7 +30,16 @@ void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out, int64_t stride) 
 
 }  // namespace
 
+int64_t FeatureMapSide(int64_t input_px) {
+  const int64_t conv1 = (input_px - 1) / 2 + 1;  // 3x3, stride 2, padding 1
+  return conv1 / 2 / 2;                          // two 2x2 max-pools
+}
+
 ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
+  if (c.input_px < kMinInputPx || c.input_px > kChipSizePx)
+    throw std::invalid_argument("ReidNet: input_px must be in [" + std::to_string(kMinInputPx) +
+                                ", " + std::to_string(kChipSizePx) + "]");
+  const int64_t side = FeatureMapSide(c.input_px), tokens = side * side;
   if (c.arch != "plain" && c.arch != "attention")
     throw std::invalid_argument("ReidNet: unknown arch " + c.arch);
   if (c.embedding_dim < 1 || c.heads < 1 || c.embedding_dim % c.heads != 0)
@@ -44,12 +54,12 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
   backbone_ = register_module("backbone", backbone);
   if (c.arch == "plain") {
     mlp_ = register_module(
-        "mlp", nn::Sequential(nn::MaxPool2d(2), nn::Flatten(), nn::Linear(128 * 6 * 6, 256),
+        "mlp", nn::Sequential(nn::MaxPool2d(2), nn::Flatten(), nn::Linear(128 * (side / 2) * (side / 2), 256),
                               nn::BatchNorm1d(256), nn::ReLU(), nn::Linear(256, c.embedding_dim)));
   } else {
     neck_ = register_module("neck", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(128, kNeckDim, 1)),
                                                    nn::BatchNorm2d(kNeckDim), nn::ReLU()));
-    position_ = register_parameter("position", torch::randn({1, kTokens, kNeckDim}) * 0.02);
+    position_ = register_parameter("position", torch::randn({1, tokens, kNeckDim}) * 0.02);
     qkv_ = register_module("qkv", nn::Linear(kNeckDim, 3 * kNeckDim));
     attn_out_ = register_module("attn_out", nn::Linear(kNeckDim, kNeckDim));
     gate_ = register_module("gate", nn::Linear(kNeckDim, 1));
@@ -70,7 +80,9 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
 }
 
 torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
-  x = backbone_->forward(x);  // [B, 128, 12, 12]
+  if (x.size(2) != config_.input_px || x.size(3) != config_.input_px)
+    x = torch::adaptive_avg_pool2d(x, {config_.input_px, config_.input_px});
+  x = backbone_->forward(x);  // [B, 128, S, S]
   if (config_.arch == "plain") return mlp_->forward(x);
   const int64_t b = x.size(0), heads = config_.heads, d = kNeckDim, dh = kNeckDim / heads;
   // Neck: project, tokens [B, L, d] with positions.
@@ -105,6 +117,7 @@ void SaveReidNet(ReidNet& net, const std::string& path) {
   archive.write("skytrack_embedding_dim", torch::IValue(c.embedding_dim));
   archive.write("skytrack_num_classes", torch::IValue(c.num_classes));
   archive.write("skytrack_heads", torch::IValue(c.heads));
+  archive.write("skytrack_input_px", torch::IValue(c.input_px));
   net->save(archive);
   const std::string tmp = path + ".tmp";
   archive.save_to(tmp);
@@ -130,6 +143,11 @@ ReidNet LoadReidNet(const std::string& path) {
     c.num_classes = v.toInt();
     archive.read("skytrack_heads", v);
     c.heads = v.toInt();
+    if (archive.try_read("skytrack_input_px", v)) c.input_px = v.toInt();
+    if (c.input_px < kMinInputPx || c.input_px > kChipSizePx)
+      throw InputError(path, "skytrack_input_px " + std::to_string(c.input_px) + " must be in [" +
+                                 std::to_string(kMinInputPx) + ", " +
+                                 std::to_string(kChipSizePx) + "]");
     ReidNet net(c);
     net->load(archive);
     return net;
@@ -176,7 +194,29 @@ float EuclideanDistance(const float* a, const float* b, int dim) {
 struct ChipEmbedder::Impl {
   ReidNet net{nullptr};
   int parameters = 0;
+  // The previous batch (deep copies) and its rows.
+  mutable std::mutex mutex;
+  mutable std::vector<cv::Mat> last_chips;
+  mutable Embeddings last;
+  mutable long reused = 0;
 };
+
+namespace {
+
+bool SameChips(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const cv::Mat& x = a[i];
+    const cv::Mat& y = b[i];
+    if (x.type() != y.type() || x.rows != y.rows || x.cols != y.cols) return false;
+    const size_t row_bytes = size_t(x.cols) * x.elemSize();
+    for (int r = 0; r < x.rows; ++r)
+      if (std::memcmp(x.ptr(r), y.ptr(r), row_bytes) != 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 ChipEmbedder::ChipEmbedder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ChipEmbedder::~ChipEmbedder() = default;
@@ -191,6 +231,30 @@ std::unique_ptr<ChipEmbedder> ChipEmbedder::Load(const std::string& model_path, 
   return std::unique_ptr<ChipEmbedder>(new ChipEmbedder(std::move(impl)));
 }
 
+std::shared_ptr<const ChipEmbedder> ChipEmbedder::Shared(const std::string& model_path, int threads) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(model_path, ec);
+  const std::string name = ec ? model_path : canonical.string();
+  const auto size = fs::file_size(model_path, ec);
+  const auto time = ec ? fs::file_time_type{} : fs::last_write_time(model_path, ec);
+  const std::string key = name + "|" + std::to_string(threads) + "|" +
+                          std::to_string(ec ? 0 : size) + "|" +
+                          std::to_string(time.time_since_epoch().count());
+  static std::mutex mutex;
+  static std::map<std::string, std::weak_ptr<const ChipEmbedder>> registry;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto alive = registry[key].lock()) return alive;
+  std::shared_ptr<const ChipEmbedder> loaded = Load(model_path, threads);
+  registry[key] = loaded;
+  return loaded;
+}
+
+long ChipEmbedder::reused_batches() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->reused;
+}
+
 const std::string& ChipEmbedder::arch() const { return impl_->net->config().arch; }
 int ChipEmbedder::dim() const { return static_cast<int>(impl_->net->config().embedding_dim); }
 int ChipEmbedder::parameters() const { return impl_->parameters; }
@@ -200,10 +264,18 @@ Embeddings ChipEmbedder::Embed(const std::vector<cv::Mat>& chips) const {
   e.dim = dim();
   e.rows = static_cast<int>(chips.size());
   if (chips.empty()) return e;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (SameChips(chips, impl_->last_chips)) {
+    ++impl_->reused;
+    return impl_->last;
+  }
   torch::NoGradGuard no_grad;
   const torch::Tensor out = impl_->net->Embed(ChipsToTensor(chips)).contiguous();
   e.data.resize(size_t(e.rows) * size_t(e.dim));
   std::memcpy(e.data.data(), out.data_ptr<float>(), e.data.size() * sizeof(float));
+  impl_->last_chips.clear();
+  for (const cv::Mat& c : chips) impl_->last_chips.push_back(c.clone());
+  impl_->last = e;
   return e;
 }
 

@@ -4,15 +4,16 @@
 // 1.2 GB to compile). Everything else uses tracker/learned/embedder.h.
 //
 // Input: [B, 3, 100, 100] chips (CutChipPixels, 8-bit BGR) scaled by fixed constants,
-// (pixel / 255 - 0.45) / 0.25, so absolute colour survives. Backbone (both): 4 conv blocks
-// (3x3 conv, batch norm, ReLU): 3->32 stride 2, max-pool, 32->64, max-pool, 64->128, 128->128,
-// giving a 128 x 12 x 12 feature map.
-//   plain:     backbone -> max-pool to 6x6 -> flatten -> MLP 4608 -> 256 (batch norm, ReLU)
+// (pixel / 255 - 0.45) / 0.25, so absolute colour survives, then area-averaged to input_px square
+// (ReidNetConfig). Backbone (both): 4 conv blocks (3x3 conv, batch norm, ReLU): 3->32 stride 2,
+// max-pool, 32->64, max-pool, 64->128, 128->128, giving a 128 x S x S feature map (S = 12 for
+// input 100, 8 for 64; FeatureMapSide).
+//   plain:     backbone -> max-pool to S/2 -> flatten -> MLP 128 (S/2)^2 -> 256 (batch norm, ReLU)
 //              -> embedding_dim. (Without the batch norm the ReLU layer died on 720 identities:
 //              every embedding alike, loss stuck at ln(classes) + margin.)
 //   attention: backbone -> neck (1x1 conv projection to 64 channels + positional embedding)
-//              -> decoder (one layer of global multi-head self-attention over the 144 spatial
-//              tokens, a learned per-location gate that suppresses irrelevant locations, feed-
+//              -> decoder (one layer of global multi-head self-attention over the spatial
+//              tokens (S^2), a learned per-location gate that suppresses irrelevant locations, feed-
 //              forward) -> head (`heads` attention heads, each a learned query that pools its own
 //              spatial areas by softmax attention into embedding_dim / heads values; the head
 //              embeddings are concatenated). No global average pooling.
@@ -31,7 +32,14 @@ struct ReidNetConfig {
   int64_t embedding_dim = 128;
   int64_t num_classes = 0;      // training identities (0: no classifier)
   int64_t heads = 4;            // attention only; divides embedding_dim
+  // The side the chip is area-averaged to before the backbone (in [kMinInputPx, kChipSizePx]):
+  // 100 keeps the chip as cut; 64 costs ~2.3x fewer operations and loses nothing on people at
+  // most 64 px tall, which is what the simulated scenes show. Models saved without it read 100.
+  int64_t input_px = 100;
 };
+inline constexpr int64_t kMinInputPx = 32;
+// The backbone's feature map side for an input of `input_px` (12 for 100, 8 for 64).
+int64_t FeatureMapSide(int64_t input_px);
 
 class ReidNetImpl : public torch::nn::Module {
  public:

@@ -101,7 +101,7 @@ SiameseComparator::SiameseComparator(std::string name, SiameseOptions options)
   CheckOptions(options_);
   if (options_.model.empty()) throw InputError(name_ + ".model", "a model file is required");
   llr_ = ReadLlrMap(CardPathOf(options_.model));
-  embedder_ = ChipEmbedder::Load(options_.model, options_.threads);
+  embedder_ = ChipEmbedder::Shared(options_.model, options_.threads);
 }
 
 SiameseComparator::SiameseComparator(std::string name, SiameseOptions options,
