@@ -1,7 +1,6 @@
 // The torch translation unit of DeepEKF training.
 #include "learn/deepekf_train.h"
 
-#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
@@ -164,8 +163,7 @@ DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& o,
                                 const std::function<void(const DeepEkfTrainProgress&)>& progress) {
   std::string error;
   if (!o.IsValid(&error)) throw InputError("skytrack train deepekf", error);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  tracker::learned::KeepAllocatorBuffers();
   torch::set_num_threads(o.threads);
   torch::manual_seed(o.seed);
   DeepEkfTrainResult r;

@@ -1,7 +1,6 @@
 // The one torch translation unit of learn/: the training loop.
 #include "learn/train.h"
 
-#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +15,7 @@
 #include "core/error.h"
 #include "learn/market.h"
 #include "sim/pipeline/random.h"
+#include "tracker/learned/embedder.h"
 #include "tracker/learned/reid_net.h"
 #include "tracker/sequence.h"
 
@@ -128,9 +128,7 @@ bool TrainOptions::IsValid(std::string* error) const {
 TrainResult TrainReid(const TrainOptions& o, const std::function<void(const TrainProgress&)>& progress) {
   std::string error;
   if (!o.IsValid(&error)) throw InputError("skytrack train reid", error);
-  // glibc would return every step's buffers to the OS and fault them back in (half the speed).
-  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
-  mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
+  tracker::learned::KeepAllocatorBuffers();
   torch::set_num_threads(o.threads);
   torch::manual_seed(o.seed);
   std::seed_seq seq{o.seed, uint64_t{0x7a41}};

@@ -64,27 +64,32 @@ void BM_TrainChipsPerSecond(benchmark::State& state, const std::string& arch) {
   state.counters["chips_per_s"] = benchmark::Counter(chips, benchmark::Counter::kIsRate);
 }
 
+// The shipped model of `arch` (models/reid-ARCH.pt), one libtorch thread.
 void BM_EmbedPerChip(benchmark::State& state, const std::string& arch) {
-  const std::string model = Data() + "/" + arch + "_embed.pt";
-  if (!fs::exists(model)) {
-    auto o = Options(arch, 1);
-    o.out_path = model;
-    learn::TrainReid(o);
-  }
+  const std::string model = std::string(SKYTRACK_SOURCE_DIR) + "/models/reid-" +
+                            (arch == "attention" ? std::string("attn") : arch) + ".pt";
   const auto embedder = tracker::learned::ChipEmbedder::Load(model, 1);
   const int batch = static_cast<int>(state.range(0));
-  std::vector<cv::Mat> chips;
+  // Two batches of different chips, taken in turn: the embedder reuses a batch only when it is
+  // the previous one, byte for byte.
+  std::vector<cv::Mat> chips[2];
   cv::RNG rng(1);
-  for (int i = 0; i < batch; ++i) {
-    cv::Mat c(tracker::kChipSizePx, tracker::kChipSizePx, CV_8UC3);
-    rng.fill(c, cv::RNG::UNIFORM, 0, 256);
-    chips.push_back(c);
-  }
+  for (auto& set : chips)
+    for (int i = 0; i < batch; ++i) {
+      cv::Mat c(tracker::kChipSizePx, tracker::kChipSizePx, CV_8UC3);
+      rng.fill(c, cv::RNG::UNIFORM, 0, 256);
+      set.push_back(c);
+    }
+  int turn = 0;
   // Process CPU time per chip (the machine may be shared; wall time is in the Time column).
   const std::clock_t c0 = std::clock();
-  for (auto _ : state) benchmark::DoNotOptimize(embedder->Embed(chips));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(embedder->Embed(chips[turn]));
+    turn = 1 - turn;
+  }
   const double cpu_ms = 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC;
   state.counters["cpu_ms_per_chip"] = cpu_ms / (double(state.iterations()) * batch);
+  state.counters["parameters"] = embedder->parameters();
 }
 
 // Tracker frames/s (associator and comparators, chips already cut) of the learned configurations
@@ -110,18 +115,27 @@ void BM_TrackerFramesPerSecond(benchmark::State& state) {
   }
 }
 
-// DeepEKF comparator time per frame (shipped models, one libtorch thread): BeginFrame (10
-// detections: Siamese embedding and context CNN), PredictBatch over `leaves` hypotheses (each
-// with 16 steps, encoded afresh: the worst case of an MHT frame where every leaf took a detection)
-// and CompareBatch of every (leaf, detection) pair (all in the gate). 10 targets with MHT keep
-// about 10 x max_leaves_per_tree / 2 = 80 leaves.
-void BM_DeepEkfComparatorFrame(benchmark::State& state) {
+// The learned comparators' time per frame (shipped models, one libtorch thread): BeginFrame (10
+// detections: chip embedding and context CNN), PredictBatch over `leaves` hypotheses (each with 16
+// steps, encoded afresh: the worst case of an MHT frame where every leaf took a detection) and
+// CompareBatch of every (leaf, detection) pair (all in the gate). 10 targets with MHT keep about
+// 10 x max_leaves_per_tree / 2 = 80 leaves. `with_siamese`: the whole learned ensemble of
+// mht-deepekf-siamese-attn, DeepEKF and siamese-attn side by side (they share one embedder, so a
+// frame's chips run through reid-attn once).
+void LearnedFrame(benchmark::State& state, bool with_siamese) {
   const std::string models = std::string(SKYTRACK_SOURCE_DIR) + "/models/";
   tracker::learned::DeepEkfOptions opt;
   opt.model = models + "deepekf.pt";
   opt.reid_model = models + "reid-attn.pt";
   opt.gate_chi2 = 1e9;
-  tracker::learned::DeepEkfComparator c(opt);
+  std::vector<std::unique_ptr<tracker::SignatureComparator>> comparators;
+  comparators.push_back(std::make_unique<tracker::learned::DeepEkfComparator>(opt));
+  if (with_siamese) {
+    tracker::learned::SiameseOptions so;
+    so.model = models + "reid-attn.pt";
+    comparators.push_back(
+        std::make_unique<tracker::learned::SiameseComparator>("siamese-attn", so));
+  }
   const int leaves = int(state.range(0)), dets = 10;
   auto frame = [](int f) {
     tracker::FrameContext ctx;
@@ -143,38 +157,56 @@ void BM_DeepEkfComparatorFrame(benchmark::State& state) {
     o.index = index;
     return o;
   };
-  std::vector<std::unique_ptr<tracker::SignatureState>> templates;
+  // templates[c][l]: comparator c's state of leaf l.
+  std::vector<std::vector<std::unique_ptr<tracker::SignatureState>>> templates(comparators.size());
   for (int l = 0; l < leaves; ++l) {
-    auto s = c.Initiate(obs(l % dets, -1), frame(1));
-    for (int f = 2; f <= 16; ++f) s = c.Update(*s, obs(l % dets, -1), frame(f));
-    templates.push_back(std::move(s));
+    std::vector<tracker::Observation> track;
+    for (int f = 1; f <= 16; ++f) track.push_back(obs(l % dets, -1));
+    for (size_t c = 0; c < comparators.size(); ++c) {
+      auto s = comparators[c]->Initiate(track[0], frame(1));
+      for (int f = 2; f <= 16; ++f) s = comparators[c]->Update(*s, track[size_t(f - 1)], frame(f));
+      templates[c].push_back(std::move(s));
+    }
   }
-  tracker::FrameInput in;
-  in.context = frame(17);
-  for (int i = 0; i < dets; ++i) in.observations.push_back(obs(i, i));
+  // Two frames of different chips, taken in turn: every iteration embeds its chips (the
+  // embedder reuses a batch only when it is the previous one, byte for byte).
+  tracker::FrameInput frames[2];
+  for (tracker::FrameInput& in : frames) {
+    in.context = frame(17);
+    for (int i = 0; i < dets; ++i) in.observations.push_back(obs(i, i));
+  }
+  int turn = 0;
   std::vector<tracker::ComparePair> pairs;
   for (int l = 0; l < leaves; ++l)
     for (int d = 0; d < dets; ++d) pairs.push_back({l, d});
   std::vector<tracker::Score> scores;
   for (auto _ : state) {
-    std::vector<std::unique_ptr<tracker::SignatureState>> states;
-    std::vector<tracker::SignatureState*> ptrs;
-    for (const auto& t : templates) {
-      states.push_back(t->Clone());
-      ptrs.push_back(states.back().get());
+    const tracker::FrameInput& in = frames[turn];
+    turn = 1 - turn;
+    for (size_t c = 0; c < comparators.size(); ++c) {
+      std::vector<std::unique_ptr<tracker::SignatureState>> states;
+      std::vector<tracker::SignatureState*> ptrs;
+      for (const auto& t : templates[c]) {
+        states.push_back(t->Clone());
+        ptrs.push_back(states.back().get());
+      }
+      comparators[c]->BeginFrame(in);
+      comparators[c]->PredictBatch(ptrs, in.context);
+      const std::vector<const tracker::SignatureState*> cptrs(ptrs.begin(), ptrs.end());
+      comparators[c]->CompareBatch(cptrs, in.observations, pairs, in.context, &scores);
+      benchmark::DoNotOptimize(scores.data());
     }
-    c.BeginFrame(in);
-    c.PredictBatch(ptrs, in.context);
-    const std::vector<const tracker::SignatureState*> cptrs(ptrs.begin(), ptrs.end());
-    c.CompareBatch(cptrs, in.observations, pairs, in.context, &scores);
-    benchmark::DoNotOptimize(scores.data());
   }
   state.counters["pairs"] = double(pairs.size());
 }
 
+void BM_DeepEkfComparatorFrame(benchmark::State& state) { LearnedFrame(state, false); }
+void BM_LearnedEnsembleFrame(benchmark::State& state) { LearnedFrame(state, true); }
+
 BENCHMARK(BM_DeepEkfComparatorFrame)->Arg(10)->Arg(80)->Arg(160)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_EmbedPerChip, plain, std::string("plain"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_EmbedPerChip, attention, std::string("attention"))->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LearnedEnsembleFrame)->Arg(10)->Arg(80)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_EmbedPerChip, plain, std::string("plain"))->Arg(1)->Arg(10)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_EmbedPerChip, attention, std::string("attention"))->Arg(1)->Arg(10)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, plain, std::string("plain"))->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, attention, std::string("attention"))->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_TrackerFramesPerSecond)->Iterations(1)->Unit(benchmark::kSecond);

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "tracker/learned/embedder.h"
 #include "tracker/observation.h"
 
 namespace skytrack::tracker::learned {
@@ -251,6 +252,7 @@ DeepEkfModel::~DeepEkfModel() = default;
 
 std::unique_ptr<DeepEkfModel> DeepEkfModel::Load(const std::string& model_path, int threads) {
   if (threads < 1) throw std::invalid_argument("DeepEkfModel: threads must be >= 1");
+  KeepAllocatorBuffers();
   torch::set_num_threads(threads);
   auto impl = std::make_unique<Impl>();
   impl->net = LoadDeepEkfNet(model_path);

@@ -21,6 +21,12 @@ struct Embeddings {
   const float* row(int i) const { return data.data() + static_cast<size_t>(i) * size_t(dim); }
 };
 
+// glibc's default allocator hands libtorch's large buffers back to the OS after every batch and
+// faults them in again on the next (training ran at half speed, inference per frame 2-5x slower
+// with its spread). This keeps them: M_MMAP_THRESHOLD 32 MiB (glibc's maximum), M_TRIM_THRESHOLD
+// 1 GiB, once per process. Every model loader and trainer calls it.
+void KeepAllocatorBuffers();
+
 // Euclidean (not squared) distance between two rows of length dim.
 float EuclideanDistance(const float* a, const float* b, int dim);
 

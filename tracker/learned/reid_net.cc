@@ -2,6 +2,8 @@
 // chip embedder behind tracker/learned/embedder.h.
 #include "tracker/learned/reid_net.h"
 
+#include <malloc.h>
+
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -221,8 +223,17 @@ bool SameChips(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b) {
 ChipEmbedder::ChipEmbedder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ChipEmbedder::~ChipEmbedder() = default;
 
+void KeepAllocatorBuffers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
+  });
+}
+
 std::unique_ptr<ChipEmbedder> ChipEmbedder::Load(const std::string& model_path, int threads) {
   if (threads < 1) throw std::invalid_argument("ChipEmbedder: threads must be >= 1");
+  KeepAllocatorBuffers();
   torch::set_num_threads(threads);
   auto impl = std::make_unique<Impl>();
   impl->net = LoadReidNet(model_path);
