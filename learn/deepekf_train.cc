@@ -103,7 +103,8 @@ Forward Run(DeepEkfNet& net, const Batch& b) {
   const torch::Tensor anchor_tokens = net->ContextTokens(b.anchor_context);
   const DeepEkfNetImpl::Latent track = net->Decode(enc, anchor_tokens, b.horizon, b.lengths);
   DeepEkfNetImpl::Encoded g{enc.outputs.index_select(0, b.owner), enc.mask.index_select(0, b.owner),
-                            enc.h.index_select(0, b.owner), enc.c.index_select(0, b.owner)};
+                            enc.h.index_select(0, b.owner), enc.c.index_select(0, b.owner),
+                            torch::Tensor()};
   const DeepEkfNetImpl::Latent cand = net->EncodeCandidate(
       g, b.cand_steps, b.cand_embeddings, net->ContextTokens(b.cand_context), b.cand_decoder);
   DeepEkfNetImpl::Latent track_g{track.mean.index_select(0, b.owner),

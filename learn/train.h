@@ -42,7 +42,7 @@ struct TrainOptions {
   double validation_fraction = 0.1;  // of the training identities, [0, 0.5]
   int embedding_dim = 128;
   int heads = 4;
-  int input_px = 100;           // the chip's side inside the network (ReidNetConfig::input_px)
+  int input_px = 64;            // the chip's side inside the network (ReidNetConfig::input_px)
   bool IsValid(std::string* error) const;
 };
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 
 #include "core/error.h"
@@ -86,19 +87,27 @@ DeepEkfNetImpl::Encoded DeepEkfNetImpl::Encode(const torch::Tensor& steps,
     c = m * c1 + (1 - m) * c;
     outs.push_back(h1 * m);
   }
-  return {torch::stack(outs, 1), mask, h, c};
+  return {torch::stack(outs, 1), mask, h, c, torch::Tensor()};
+}
+
+torch::Tensor DeepEkfNetImpl::EncoderKeys(const torch::Tensor& outputs) {
+  return key_enc_->forward(outputs);
+}
+
+torch::Tensor DeepEkfNetImpl::ContextKeys(const torch::Tensor& context) {
+  return key_ctx_->forward(context);
 }
 
 torch::Tensor DeepEkfNetImpl::DecoderStep(const torch::Tensor& input, torch::Tensor& h,
                                           torch::Tensor& c, const Encoded& e,
-                                          const torch::Tensor& context) {
+                                          const torch::Tensor& encoder_keys,
+                                          const torch::Tensor& context,
+                                          const torch::Tensor& context_keys) {
   auto [h1, c1] = decoder_->forward(input, std::make_tuple(h, c));
   h = h1;
   c = c1;
-  const torch::Tensor a_enc =
-      Attend(query_enc_->forward(h), key_enc_->forward(e.outputs), e.outputs, e.mask);
-  const torch::Tensor a_ctx =
-      Attend(query_ctx_->forward(h), key_ctx_->forward(context), context, torch::Tensor());
+  const torch::Tensor a_enc = Attend(query_enc_->forward(h), encoder_keys, e.outputs, e.mask);
+  const torch::Tensor a_ctx = Attend(query_ctx_->forward(h), context_keys, context, torch::Tensor());
   return torch::tanh(combine_->forward(torch::cat({h, a_enc, a_ctx}, 1)));
 }
 
@@ -113,8 +122,11 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
   const int64_t B = horizon.size(0), D = horizon.size(1), H = config_.hidden;
   torch::Tensor h = e.h, c = e.c;
   torch::Tensor out = torch::zeros({B, H}), result = torch::zeros({B, H});
+  const torch::Tensor enc_keys = e.keys.defined() ? e.keys : EncoderKeys(e.outputs);
+  const torch::Tensor ctx_keys = ContextKeys(context);
   for (int64_t j = 0; j < D; ++j) {
-    out = DecoderStep(torch::cat({horizon.select(1, j), out}, 1), h, c, e, context);
+    out = DecoderStep(torch::cat({horizon.select(1, j), out}, 1), h, c, e, enc_keys, context,
+                      ctx_keys);
     const torch::Tensor pick = (lengths == (j + 1)).to(torch::kFloat32).unsqueeze(1);
     result = result + pick * out;
   }
@@ -139,12 +151,15 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
 DeepEkfNetImpl::Latent DeepEkfNetImpl::EncodeCandidate(const Encoded& e, const torch::Tensor& step,
                                                        const torch::Tensor& embedding,
                                                        const torch::Tensor& context,
-                                                       const torch::Tensor& decoder) {
+                                                       const torch::Tensor& decoder,
+                                                       const torch::Tensor& context_keys) {
   const int64_t B = step.size(0), H = config_.hidden;
   auto [h1, c1] = encoder_->forward(EncoderInput(step, embedding), std::make_tuple(e.h, e.c));
   torch::Tensor h = h1, c = c1;
-  const torch::Tensor out =
-      DecoderStep(torch::cat({decoder, torch::zeros({B, H})}, 1), h, c, e, context);
+  const torch::Tensor out = DecoderStep(
+      torch::cat({decoder, torch::zeros({B, H})}, 1), h, c, e,
+      e.keys.defined() ? e.keys : EncoderKeys(e.outputs), context,
+      context_keys.defined() ? context_keys : ContextKeys(context));
   return Heads(out);
 }
 
@@ -305,7 +320,7 @@ DeepEkfNetImpl::Encoded Gather(const std::vector<const TrackletEncoding*>& enc, 
     std::memcpy(outputs[b].data_ptr<float>(), e.outputs.data(), sizeof(float) * e.outputs.size());
     mask[b].narrow(0, 0, e.steps).fill_(1.0);
   }
-  return {outputs, mask, h, c};
+  return {outputs, mask, h, c, torch::Tensor()};
 }
 
 LatentGaussian RowOf(const DeepEkfNetImpl::Latent& l, int64_t b) {
@@ -415,21 +430,41 @@ std::vector<LatentGaussian> DeepEkfModel::EncodeCandidates(
   const DeepEkfConfig& cfg = config();
   const int64_t B = int64_t(inputs.size()), H = cfg.hidden, E = cfg.embedding_dim,
                 L = int64_t(kContextTokens) * cfg.context_channels;
+  // A frame's pairs repeat their tracklets and their detections: the encoder outputs' and the
+  // context tokens' attention keys are computed once for each and gathered per pair.
   std::vector<const TrackletEncoding*> enc;
   std::vector<const std::vector<float>*> emb, ctx;
+  std::map<const TrackletEncoding*, int64_t> enc_at;
+  std::map<const std::vector<float>*, int64_t> ctx_at;
+  std::vector<int64_t> enc_index, ctx_index;
   torch::Tensor step = torch::zeros({B, kStepFeatures}), dec = torch::zeros({B, kDecoderFeatures});
   for (int64_t b = 0; b < B; ++b) {
     const CandidateInput& c = inputs[size_t(b)];
     if (!c.encoding) throw std::invalid_argument("DeepEkfModel::EncodeCandidates: no encoding");
-    enc.push_back(c.encoding);
+    auto e = enc_at.emplace(c.encoding, int64_t(enc.size()));
+    if (e.second) enc.push_back(c.encoding);
+    enc_index.push_back(e.first->second);
+    auto x = ctx_at.emplace(c.context, int64_t(ctx.size()));
+    if (x.second) ctx.push_back(c.context);
+    ctx_index.push_back(x.first->second);
     emb.push_back(c.embedding);
-    ctx.push_back(c.context);
     std::memcpy(step[b].data_ptr<float>(), c.step.data(), sizeof(float) * kStepFeatures);
     std::memcpy(dec[b].data_ptr<float>(), c.decoder.data(), sizeof(float) * kDecoderFeatures);
   }
-  const torch::Tensor context = RowsTensor(ctx, L).view({B, kContextTokens, cfg.context_channels});
-  const DeepEkfNetImpl::Latent l =
-      impl_->net->EncodeCandidate(Gather(enc, H), step, RowsTensor(emb, E), context, dec);
+  const torch::Tensor ei = torch::tensor(enc_index, torch::kInt64);
+  const torch::Tensor ci = torch::tensor(ctx_index, torch::kInt64);
+  DeepEkfNetImpl::Encoded unique = Gather(enc, H);
+  const torch::Tensor keys = impl_->net->EncoderKeys(unique.outputs);
+  const DeepEkfNetImpl::Encoded per_pair{unique.outputs.index_select(0, ei),
+                                         unique.mask.index_select(0, ei),
+                                         unique.h.index_select(0, ei), unique.c.index_select(0, ei),
+                                         keys.index_select(0, ei)};
+  const torch::Tensor context =
+      RowsTensor(ctx, L).view({int64_t(ctx.size()), kContextTokens, cfg.context_channels});
+  const torch::Tensor context_keys = impl_->net->ContextKeys(context);
+  const DeepEkfNetImpl::Latent l = impl_->net->EncodeCandidate(
+      per_pair, step, RowsTensor(emb, E), context.index_select(0, ci), dec,
+      context_keys.index_select(0, ci));
   for (int64_t b = 0; b < B; ++b) out.push_back(RowOf(l, b));
   return out;
 }

@@ -43,6 +43,7 @@ class DeepEkfNetImpl : public torch::nn::Module {
     torch::Tensor outputs;  // [B, T, H]
     torch::Tensor mask;     // [B, T] float, 1 for a real step
     torch::Tensor h, c;     // [B, H]
+    torch::Tensor keys;     // [B, T, A] attention keys of outputs (EncoderKeys); undefined: computed
   };
   // steps [B, T, kStepFeatures], embeddings [B, T, E], mask [B, T] (1 real, 0 padding, real
   // steps first).
@@ -58,16 +59,23 @@ class DeepEkfNetImpl : public torch::nn::Module {
   Latent Decode(const Encoded& encoded, const torch::Tensor& context, const torch::Tensor& horizon,
                 const torch::Tensor& lengths);
   // Candidates: encoded rows already gathered per candidate; step [B, kStepFeatures],
-  // embedding [B, E], context [B, 64, C], decoder [B, kDecoderFeatures].
+  // embedding [B, E], context [B, 64, C], decoder [B, kDecoderFeatures]; context_keys
+  // (ContextKeys of context) or undefined: computed.
   Latent EncodeCandidate(const Encoded& encoded, const torch::Tensor& step,
                          const torch::Tensor& embedding, const torch::Tensor& context,
-                         const torch::Tensor& decoder);
+                         const torch::Tensor& decoder,
+                         const torch::Tensor& context_keys = torch::Tensor());
+  // The attention keys, for inference to compute once per tracklet or detection and gather per
+  // pair: of encoder outputs [B, T, H] -> [B, T, A] and of context tokens [B, 64, C] -> [B, 64, A].
+  torch::Tensor EncoderKeys(const torch::Tensor& outputs);
+  torch::Tensor ContextKeys(const torch::Tensor& context);
 
  private:
   torch::Tensor EncoderInput(const torch::Tensor& steps, const torch::Tensor& embeddings);
   // One decoder step: returns the new output; updates h, c.
   torch::Tensor DecoderStep(const torch::Tensor& input, torch::Tensor& h, torch::Tensor& c,
-                            const Encoded& encoded, const torch::Tensor& context);
+                            const Encoded& encoded, const torch::Tensor& encoder_keys,
+                            const torch::Tensor& context, const torch::Tensor& context_keys);
   Latent Heads(const torch::Tensor& out);
 
   DeepEkfConfig config_;
