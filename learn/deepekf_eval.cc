@@ -264,7 +264,8 @@ DeepEkfEvalResult EvaluateDeepEkf(const DeepEkfEvalOptions& o) {
         double best = -std::numeric_limits<double>::infinity();
         int best_k = -1;
         for (size_t k = 0; k < s.candidate_steps.size(); ++k, ++p) {
-          const double ll = tracker::learned::LatentLogLikelihood(cl[p], proj[i]);
+          const double ll = tracker::learned::DeepEkfLogLikelihood(
+              cl[p], proj[i], tracker::learned::BoxTarget(*s.anchor, s.candidate_boxes[k]));
           if (int(k) == s.true_candidate) od.true_ll = ll;
           if (ll > best) {
             best = ll;

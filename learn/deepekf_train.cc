@@ -96,6 +96,7 @@ Batch MakeBatch(const std::vector<DeepEkfSample>& samples, int64_t E) {
 struct Forward {
   torch::Tensor logits;     // [B, K], -inf where no candidate
   torch::Tensor assoc_loss, box_loss;  // scalars
+  torch::Tensor box_mean, box_log_var;  // [B, 4]: the tracklets' box heads
 };
 
 Forward Run(DeepEkfNet& net, const Batch& b) {
@@ -118,6 +119,8 @@ Forward Run(DeepEkfNet& net, const Batch& b) {
   f.assoc_loss = torch::nn::functional::cross_entropy(logits, b.truth);
   const torch::Tensor r = b.box_target - track.box_mean;
   f.box_loss = (0.5 * (r * r * torch::exp(-track.box_log_var) + track.box_log_var)).sum(1).mean();
+  f.box_mean = track.box_mean;
+  f.box_log_var = track.box_log_var;
   return f;
 }
 
@@ -306,7 +309,9 @@ DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& o,
   r.steps = step;
   r.train_seconds = seconds_since(train_start);
 
-  // Calibration on the validation samples: true vs other candidates.
+  // Calibration on the validation samples: true vs other candidates, scored as the comparator
+  // scores them (DeepEkfLogLikelihood: the latent term, the training's logits, plus the box
+  // head's log-density of the candidate's centre).
   {
     torch::NoGradGuard ng;
     net->eval();
@@ -317,11 +322,23 @@ DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& o,
       const Batch b = MakeBatch(chunk, E);
       const Forward f = Run(net, b);
       const torch::Tensor lg = f.logits.contiguous();
-      for (int64_t s = 0; s < b.B; ++s)
-        for (int64_t k = 0; k < int64_t(chunk[size_t(s)].candidate_steps.size()); ++k) {
-          const double v = lg[s][k].item<double>();
-          (k == chunk[size_t(s)].true_candidate ? same : other).push_back(v);
+      const torch::Tensor bm = f.box_mean.contiguous(), bv = f.box_log_var.contiguous();
+      for (int64_t s = 0; s < b.B; ++s) {
+        const DeepEkfSample& sample = chunk[size_t(s)];
+        tracker::learned::LatentGaussian projection;
+        for (int q = 0; q < 4; ++q) {
+          projection.box_mean[size_t(q)] = bm[s][q].item<float>();
+          projection.box_log_var[size_t(q)] = bv[s][q].item<float>();
         }
+        for (int64_t k = 0; k < int64_t(sample.candidate_steps.size()); ++k) {
+          const double v =
+              lg[s][k].item<double>() +
+              tracker::learned::BoxCentreLogLikelihood(
+                  projection, tracker::learned::BoxTarget(*sample.anchor,
+                                                          sample.candidate_boxes[size_t(k)]));
+          (k == sample.true_candidate ? same : other).push_back(v);
+        }
+      }
     }
     if (!same.empty() && !other.empty()) {
       // FitDistanceCalibration fits llr = a + b d (b < 0) on distances d >= 0: give it

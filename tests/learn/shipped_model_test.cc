@@ -120,6 +120,7 @@ TEST(ShippedModels, DeepEkfScoresTheOwnNextBoxHighest) {
     const PreparedSequence& ps = prepared[size_t(d.sequence)];
     const auto& view = ps.views[size_t(d.target_frame - 1)];
     std::vector<tracker::learned::CandidateInput> cands;
+    std::vector<BoundingBox> boxes;
     const BoundingBox truth = s.candidate_boxes[size_t(s.true_candidate)];
     const double h = std::max(1.0, s.anchor->box.h_px);
     for (const auto& [dx, dy] : std::vector<std::pair<double, double>>{{0, 0}, {3, 0}, {-3, 0}, {0, 3}, {0, -3}}) {
@@ -127,6 +128,7 @@ TEST(ShippedModels, DeepEkfScoresTheOwnNextBoxHighest) {
       det.box = truth;
       det.box.x_px += dx * h;
       det.box.y_px += dy * h;
+      boxes.push_back(det.box);
       const tracker::learned::DeepEkfStep step = tracker::learned::MakeStep(det, view);
       tracker::learned::CandidateInput c;
       c.encoding = enc[0].get();
@@ -140,7 +142,8 @@ TEST(ShippedModels, DeepEkfScoresTheOwnNextBoxHighest) {
     double best = -1e300;
     size_t best_k = 0;
     for (size_t k = 0; k < latent.size(); ++k) {
-      const double ll = tracker::learned::LatentLogLikelihood(latent[k], proj[0]);
+      const double ll = tracker::learned::DeepEkfLogLikelihood(
+          latent[k], proj[0], tracker::learned::BoxTarget(*s.anchor, boxes[k]));
       if (ll > best) best = ll, best_k = k;
     }
     right += best_k == 0 ? 1 : 0;

@@ -294,7 +294,8 @@ void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& s
   compared_ += static_cast<long>(in.size());
   for (size_t i = 0; i < at.size(); ++i) {
     const auto& s = static_cast<const DeepEkfState&>(*states[size_t(pairs[at[i]].state)]);
-    const double ll = LatentLogLikelihood(latent[i], *s.projection);
+    const BoundingBox& box = observations[size_t(pairs[at[i]].observation)].detection.box;
+    const double ll = DeepEkfLogLikelihood(latent[i], *s.projection, BoxTarget(s.anchor(), box));
     Score& sc = (*scores)[at[i]];
     if (!std::isfinite(ll)) {
       ++non_finite_scores_;

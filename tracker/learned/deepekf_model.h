@@ -72,6 +72,17 @@ struct CandidateInput {
 
 // log N(a.mean - b.mean; 0, diag(exp(a.log_var) + exp(b.log_var))).
 double LatentLogLikelihood(const LatentGaussian& a, const LatentGaussian& b);
+// The box head's Gaussian log-density of a detection's centre, box_target[0..1] (BoxTarget: the
+// centre against the anchor in anchor box heights), under the projection's box_mean / box_log_var.
+double BoxCentreLogLikelihood(const LatentGaussian& projection,
+                              const std::array<float, 4>& box_target);
+// A detection's log-likelihood under a tracklet's projection, what the comparator scores (through
+// the card's calibration), the evaluation ranks and the trainer calibrates: the latent likelihood
+// of the detection's own encoding (LatentLogLikelihood) plus the box head's log-density of its
+// centre (BoxCentreLogLikelihood). The latent term carries appearance, context and motion; the
+// box term is the kinematic check an EKF makes, and tells apart two look-alikes a box apart.
+double DeepEkfLogLikelihood(const LatentGaussian& candidate, const LatentGaussian& projection,
+                            const std::array<float, 4>& box_target);
 
 class DeepEkfModel final {
  public:

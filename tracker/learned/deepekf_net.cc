@@ -257,6 +257,22 @@ double LatentLogLikelihood(const LatentGaussian& a, const LatentGaussian& b) {
   return ll;
 }
 
+double BoxCentreLogLikelihood(const LatentGaussian& projection,
+                              const std::array<float, 4>& box_target) {
+  double ll = 0;
+  for (size_t i = 0; i < 2; ++i) {
+    const double var = std::exp(double(projection.box_log_var[i]));
+    const double r = double(box_target[i]) - double(projection.box_mean[i]);
+    ll += -0.5 * (r * r / var + std::log(var) + kLog2Pi);
+  }
+  return ll;
+}
+
+double DeepEkfLogLikelihood(const LatentGaussian& candidate, const LatentGaussian& projection,
+                            const std::array<float, 4>& box_target) {
+  return LatentLogLikelihood(candidate, projection) + BoxCentreLogLikelihood(projection, box_target);
+}
+
 struct DeepEkfModel::Impl {
   DeepEkfNet net{nullptr};
   int parameters = 0;
