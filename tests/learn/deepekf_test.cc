@@ -54,6 +54,24 @@ TEST(DeepEkfLikelihood, SymmetricInItsTwoGaussiansAndDependsOnTheResidualOnly) {
   EXPECT_NEAR(LatentLogLikelihood(u, v), -0.5 * (1.0 / 2.0 + std::log(2.0) + std::log(2 * M_PI)), 1e-9);
 }
 
+TEST(DeepEkfLikelihood, TheScoreAddsTheBoxHeadsDensityOfTheCentreAndFallsAwayFromIt) {
+  LatentGaussian projection = Gaussian({0.5f, -1.0f}, {0.1f, -0.5f});
+  projection.box_mean = {0.2f, -0.1f, 0.0f, 0.0f};
+  projection.box_log_var = {0.0f, std::log(4.0f), 3.0f, 3.0f};  // sd 1 and 2; size ignored
+  const LatentGaussian candidate = Gaussian({0.4f, -0.8f}, {0.0f, 0.0f});
+  const std::array<float, 4> at_mean = {0.2f, -0.1f, 5.0f, -5.0f};
+  const double centre = -0.5 * (std::log(4.0) + 2 * std::log(2 * M_PI));
+  EXPECT_NEAR(BoxCentreLogLikelihood(projection, at_mean), centre, 1e-6);  // float log variance
+  EXPECT_NEAR(DeepEkfLogLikelihood(candidate, projection, at_mean),
+              LatentLogLikelihood(candidate, projection) + centre, 1e-6);
+  // One sd off in x (1 box height) costs 0.5, one sd off in y (2 box heights) as much.
+  const std::array<float, 4> off_x = {1.2f, -0.1f, 0.0f, 0.0f}, off_y = {0.2f, 1.9f, 0.0f, 0.0f};
+  EXPECT_NEAR(BoxCentreLogLikelihood(projection, off_x), centre - 0.5, 1e-6);
+  EXPECT_NEAR(BoxCentreLogLikelihood(projection, off_y), centre - 0.5, 1e-6);
+  EXPECT_LT(DeepEkfLogLikelihood(candidate, projection, off_x),
+            DeepEkfLogLikelihood(candidate, projection, at_mean));
+}
+
 // A frame view of a camera 300 m south of the ground point (0, 0, 0), 200 m up, looking at it.
 FrameMetadata Metadata(double hfov_deg) {
   const geometry::LocalFrame local(51.0, -1.8, 100.0);
