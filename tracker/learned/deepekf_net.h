@@ -16,9 +16,9 @@
 //   heads          from the output at frame dt: latent mean and log variance (n each, log variance
 //                  clamped to [-8, 6]) and the box head's mean and log variance (4 each, BoxTarget
 //                  units, log variance clamped to [-10, 6]). The box mean is a residual on the
-//                  camera's motion: the box a static target would have at frame dt (the anchor's
-//                  foot moved by the ego-motion of frame dt, its size scaled by it; zero when the
-//                  ego-motion is unknown) plus the head's output.
+//                  physics: the box a target keeping the tracklet's ground velocity would have at
+//                  frame dt (decoder features 8-11; where unknown, the static target's ego-motion,
+//                  0-3; zero when that is unknown too) plus the head's output.
 //   candidate      one encoder step over the detection's step features from the tracklet's final
 //                  state, then one decoder step (j = 0 features, zero input feeding) with
 //                  attention over the tracklet's encoder outputs and the detection's own context
