@@ -125,6 +125,31 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "--arch: resnet: must be plain or attention");
+  o.arch = "plain";
+  o.input_px = 101;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--input-px: 101: must be in [32, 100]");
+  o.input_px = 31;
+  EXPECT_FALSE(o.IsValid(&error));
+}
+
+TEST(TrainReid, TheInputSideIsKeptInTheModelFile) {
+  const std::string dir = testing::FreshDir("input_px");
+  auto data = testing::TinyOptions(dir);
+  data.identities = 12;
+  GenerateReidDataset(data);
+  const std::vector<cv::Mat> chips = QueryChips(dir);
+  for (const char* arch : {"plain", "attention"})
+    for (int side : {100, 48}) {
+      auto o = TinyTraining(dir, dir + "/" + arch + std::to_string(side) + ".pt", arch);
+      o.max_steps = 1;
+      o.input_px = side;
+      TrainReid(o);
+      const auto embedder = ChipEmbedder::Load(o.out_path, 1);
+      EXPECT_EQ(embedder->input_px(), side) << arch;
+      const auto e = embedder->Embed(chips);  // 100x100 chips in, whatever the side inside
+      EXPECT_EQ(e.rows, int(chips.size()));
+    }
 }
 
 TEST(ChipEmbedderLoad, MissingAndCorruptFilesAreInputErrorsNamingThem) {

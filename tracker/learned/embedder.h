@@ -46,6 +46,7 @@ class ChipEmbedder final {
   const std::string& arch() const;   // "plain" or "attention"
   int dim() const;                   // embedding length
   int parameters() const;            // number of weights
+  int input_px() const;              // the side the chip is area-averaged to inside the network
 
   // One row per chip, in order, in one batch. Every chip must be what CutChipPixels returns
   // (std::invalid_argument otherwise). Deterministic: the same chips give the same rows.

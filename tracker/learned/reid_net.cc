@@ -269,6 +269,7 @@ long ChipEmbedder::reused_batches() const {
 const std::string& ChipEmbedder::arch() const { return impl_->net->config().arch; }
 int ChipEmbedder::dim() const { return static_cast<int>(impl_->net->config().embedding_dim); }
 int ChipEmbedder::parameters() const { return impl_->parameters; }
+int ChipEmbedder::input_px() const { return static_cast<int>(impl_->net->config().input_px); }
 
 Embeddings ChipEmbedder::Embed(const std::vector<cv::Mat>& chips) const {
   Embeddings e;
