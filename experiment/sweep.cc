@@ -501,12 +501,21 @@ SampleState ReadSampleResult(const std::string& dir, const PlanEntry& entry, jso
   return state;
 }
 
-bool RunSampleTask(const std::string& dir, size_t index) {
-  const Plan plan = ReadPlan(dir);
+namespace {
+
+// --index must name a sample of the plan.
+void CheckSampleIndex(const std::string& dir, const Plan& plan, size_t index) {
   if (index >= plan.entries.size())
     throw InputError(SourceLocation{"--index", 0, 0}, "", std::to_string(index),
                      "must be below " + std::to_string(plan.entries.size()) +
                          " (the number of samples in " + (fs::path(dir) / kPlanFile).string() + ")");
+}
+
+}  // namespace
+
+bool RunSampleTask(const std::string& dir, size_t index) {
+  const Plan plan = ReadPlan(dir);
+  CheckSampleIndex(dir, plan, index);
   const PlanEntry& e = plan.entries[index];
   const fs::path sample_dir = SampleDir(dir, index);
   std::error_code ec;
@@ -536,10 +545,7 @@ bool RunSampleTask(const std::string& dir, size_t index) {
 
 bool RecordSampleFailure(const std::string& dir, size_t index, const std::string& error) {
   const Plan plan = ReadPlan(dir);
-  if (index >= plan.entries.size())
-    throw InputError(SourceLocation{"--index", 0, 0}, "", std::to_string(index),
-                     "must be below " + std::to_string(plan.entries.size()) +
-                         " (the number of samples in " + (fs::path(dir) / kPlanFile).string() + ")");
+  CheckSampleIndex(dir, plan, index);
   const PlanEntry& e = plan.entries[index];
   if (ReadSampleResult(dir, e) != SampleState::kMissing) return false;
   WriteFailedResult(dir, plan, e, error);

@@ -17,26 +17,14 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/common/command.h"
+#include "tests/common/scenario_text.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using skytrack::testing::GappedWalkerScenario;
 using skytrack::testing::RunSkytrack;
 using skytrack::testing::Slurp;
-
-const char* const kBase =
-    "origin: {latitude_deg: 51.5, longitude_deg: -1.25}\n"
-    "frame_rate_hz: 5\n"
-    "frame_count: FRAMES\n"
-    "entities:\n"
-    "  - id: walker\n"
-    "    waypoints: [{position_m: [-5, 0]}, {position_m: [5, 0]}]\n"
-    "platform: {pattern: orbit, radius_m: 300, altitude_m: 200, airspeed_mps: 22}\n"
-    "gimbal: {mode: follow, follow_entity: walker}\n"
-    "camera: {hfov_deg: 3}\n"
-    "detector: {clutter_per_frame: 0.2, area_half_px2: 5}\n"
-    "events:\n"
-    "  - {kind: detection_gap, first_frame: 5, last_frame: 6, entities: [walker]}\n";
 
 // A shell command's exit status and stdout.
 int Shell(const std::string& cmd, std::string* out = nullptr) {
@@ -88,9 +76,7 @@ class SlurmSweep : public ::testing::Test {
 
   // A family of three samples (gap 2, 4, 6) of a base with `frames` frames.
   std::string Family(int frames, int width, int height) {
-    std::string base = kBase;
-    base.replace(base.find("FRAMES"), 6, std::to_string(frames));
-    std::ofstream(dir_ / "base.yaml") << base;
+    std::ofstream(dir_ / "base.yaml") << GappedWalkerScenario(frames);
     std::ofstream(dir_ / "fam.yaml")
         << "family: tiny\nbase: base.yaml\n"
         << "run: {width_px: " << width << ", height_px: " << height << ", trackers: [greedy-ekf, mht-ekf]}\n"

@@ -13,26 +13,14 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/common/command.h"
+#include "tests/common/scenario_text.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using skytrack::testing::GappedWalkerScenario;
 using skytrack::testing::RunSkytrack;
 using skytrack::testing::Slurp;
-
-const char* const kBase =
-    "origin: {latitude_deg: 51.5, longitude_deg: -1.25}\n"
-    "frame_rate_hz: 5\n"
-    "frame_count: 16\n"
-    "entities:\n"
-    "  - id: walker\n"
-    "    waypoints: [{position_m: [-5, 0]}, {position_m: [5, 0]}]\n"
-    "platform: {pattern: orbit, radius_m: 300, altitude_m: 200, airspeed_mps: 22}\n"
-    "gimbal: {mode: follow, follow_entity: walker}\n"
-    "camera: {hfov_deg: 3}\n"
-    "detector: {clutter_per_frame: 0.2, area_half_px2: 5}\n"
-    "events:\n"
-    "  - {kind: detection_gap, first_frame: 5, last_frame: 6, entities: [walker]}\n";
 
 class SweepCommand : public ::testing::Test {
  protected:
@@ -42,7 +30,7 @@ class SweepCommand : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    std::ofstream(dir_ / "base.yaml") << kBase;
+    std::ofstream(dir_ / "base.yaml") << GappedWalkerScenario(16);
   }
   void TearDown() override { fs::remove_all(dir_); }
 
