@@ -74,7 +74,13 @@ const OptionTable<MhtOptions>& MhtTable() {
             "opt-in wall-clock safety net per frame, milliseconds (0: none; outputs then depend "
             "on machine speed)")
       .Bool("output_missed_frames", &MhtOptions::output_missed_frames,
-            "also output predicted boxes on frames the best path missed");
+            "also output boxes on frames the best path missed between two of its detections "
+            "(confidence 0)")
+      .Int("max_bridged_misses", &MhtOptions::max_bridged_misses, OptionRange::Closed(0, 1000),
+           "longest gap (frames) whose boxes are output")
+      .Bool("bridge_to_next_detection", &MhtOptions::bridge_to_next_detection,
+            "those boxes: the comparator's prediction moved linearly to meet the detection "
+            "after the gap (true) or the prediction alone (false)");
   return t;
 }
 

@@ -123,6 +123,15 @@ fs::path WriteGoldenSequence(const fs::path& dir) {
   return dir;
 }
 
+// The recorded rows are those of the detections only (written before the MHT output its
+// bridged missed frames by default).
+TrackerSetup DetectionRowsOnly() {
+  TrackerSetup setup;
+  setup.settings.push_back({"mht.output_missed_frames", "false", {"golden_tracks_test", 0, 0}});
+  setup.skip_absent_parts = true;
+  return setup;
+}
+
 std::string TrackText(const std::vector<TrackBox>& rows) {
   std::ostringstream s;
   WriteTracks(s, rows);
@@ -141,7 +150,7 @@ TEST(GoldenTracks, EveryNamedConfigurationGivesTheRecordedRows) {
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   const char* write = std::getenv("SKYTRACK_WRITE_GOLDEN");
   for (const char* name : {"greedy-ekf", "mht-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
-    const TrackerRun run = RunTracker(name, dir.string());
+    const TrackerRun run = RunTracker(name, dir.string(), nullptr, DetectionRowsOnly());
     if (run.stats.count("mwis_fallbacks")) {
       EXPECT_EQ(run.stats.at("mwis_fallbacks"), 0) << name;
     }
@@ -155,11 +164,27 @@ TEST(GoldenTracks, EveryNamedConfigurationGivesTheRecordedRows) {
   }
 }
 
+// The MHT's default output adds the bridged missed frames (confidence 0) and changes no other
+// row: its rows with a detection are the recorded ones.
+TEST(GoldenTracks, BridgedMissedFramesOnlyAddRows) {
+  const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
+  const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
+  for (const char* name : {"mht-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
+    const TrackerRun run = RunTracker(name, dir.string());
+    std::vector<TrackBox> detected;
+    for (const TrackBox& r : run.tracks) {
+      if (r.confidence != 0.0) detected.push_back(r);
+    }
+    EXPECT_GT(run.tracks.size(), detected.size()) << name;
+    EXPECT_EQ(TrackText(detected), ReadText(golden / (std::string(name) + ".txt"))) << name;
+  }
+}
+
 // Without metadata.csv mht-geoekf-ssd is mht-ekf-ssd (the documented fallback), row for row.
 TEST(GoldenTracks, GeoEkfWithoutMetadataGivesThePixelEkfRows) {
   const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
   fs::remove(dir / "metadata.csv");
-  const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string());
+  const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string(), nullptr, DetectionRowsOnly());
   EXPECT_EQ(geo.stats.at("geoekf_fallback_pixel"), 1);
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   EXPECT_EQ(TrackText(geo.tracks), ReadText(golden / "mht-ekf-ssd.txt"));

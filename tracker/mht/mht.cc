@@ -48,6 +48,9 @@ std::string MhtOptions::Validate() const {
   if (max_consecutive_misses < 0) {
     return Bad("max_consecutive_misses", max_consecutive_misses, "must be >= 0");
   }
+  if (max_bridged_misses < 0) {
+    return Bad("max_bridged_misses", max_bridged_misses, "must be >= 0");
+  }
   if (!std::isfinite(tentative_delete_score)) {
     return Bad("tentative_delete_score", tentative_delete_score, "must be finite");
   }
@@ -74,7 +77,9 @@ struct Leaf {
   // The track ended here (it ran out of misses): no more detections, the score is kept.
   bool terminated = false;
   std::array<int32_t, kMaxWindow> det;
-  // Predicted box of missed frames (only filled when output_missed_frames).
+  // Only when output_missed_frames: the comparator's predicted box at each frame of the window
+  // that the path missed, and at a detection that ended a run of misses (where the gap is
+  // bridged to); {0, 0, -1, -1} where there is none.
   std::array<std::array<float, 4>, kMaxWindow> miss_box{};
 };
 
@@ -87,8 +92,22 @@ struct Tree {
   // Frames already decided (older than the window). is_miss rows are kept only when
   // output_missed_frames; trailing misses are dropped at output.
   std::vector<TrackBox> committed;
-  std::vector<char> committed_miss;
+  std::vector<char> committed_miss;  // kMissNone, kMissPredicted or kMissNoBox per row
+  std::vector<std::array<float, 4>> committed_pred;  // per row: the leaf's miss_box there
 };
+
+// committed_miss values: a row made from a detection, a missed frame with the comparator's
+// predicted box, a missed frame without one (kept only for interpolation).
+constexpr char kMissNone = 0;
+constexpr char kMissPredicted = 1;
+constexpr char kMissNoBox = 2;
+constexpr std::array<float, 4> kNoBox = {0, 0, -1, -1};
+
+std::array<float, 4> ToArray(const BoundingBox& b) {
+  return {static_cast<float>(b.x_px), static_cast<float>(b.y_px), static_cast<float>(b.w_px),
+          static_cast<float>(b.h_px)};
+}
+BoundingBox FromArray(const std::array<float, 4>& a) { return {a[0], a[1], a[2], a[3]}; }
 
 // A branch before it becomes a leaf: parent leaf, detection (or kMiss), score; `terminal`:
 // the track-termination branch (det is kMiss).
@@ -266,7 +285,8 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
         if (d >= 0) {
           tree.committed.push_back(
               {r.frame, tree.id, r.dets[d].box, r.dets[d].score, r.dets[d].class_id});
-          tree.committed_miss.push_back(0);
+          tree.committed_miss.push_back(kMissNone);
+          tree.committed_pred.push_back(kNoBox);
         }
       }
       tree.alive = false;
@@ -306,6 +326,16 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
       child.det = parent.det;
       child.miss_box = parent.miss_box;
       child.det[slot] = c.det;
+      if (opt_.output_missed_frames) {
+        // Where a run of misses ends, the open-loop prediction here (the parent state is
+        // predicted to this frame; Update left it as it was) is what the gap is bridged to.
+        child.miss_box[slot] = kNoBox;
+        BoundingBox b;
+        if (parent.misses_run > 0 && opt_.bridge_to_next_detection &&
+            scorer_->PredictedBox(*parent.state, &b)) {
+          child.miss_box[slot] = ToArray(b);
+        }
+      }
       next_leaves_.push_back(std::move(child));
     }
     for (const Candidate& c : candidates_) {
@@ -313,18 +343,13 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
       Leaf& parent = leaves_[c.parent];
       Leaf child;
       if (c.terminal) {
-        child.miss_box[slot] = {0, 0, -1, -1};  // no box after the track ended
+        child.miss_box[slot] = kNoBox;  // no box after the track ended
       } else {
         scorer_->Miss(*parent.state, ctx);
       }
       if (opt_.output_missed_frames && !c.terminal) {
         BoundingBox b;
-        if (scorer_->PredictedBox(*parent.state, &b)) {
-          child.miss_box[slot] = {static_cast<float>(b.x_px), static_cast<float>(b.y_px),
-                                  static_cast<float>(b.w_px), static_cast<float>(b.h_px)};
-        } else {
-          child.miss_box[slot] = {0, 0, -1, -1};
-        }
+        child.miss_box[slot] = scorer_->PredictedBox(*parent.state, &b) ? ToArray(b) : kNoBox;
       }
       child.state = std::move(parent.state);
       child.score = c.score;
@@ -381,8 +406,47 @@ void MhtAssociator::UpdateTreeStatus() {
 void MhtAssociator::RetireTree(Tree& tree) {
   if (!tree.ever_confirmed) return;
   size_t end = tree.committed.size();
-  while (end > 0 && tree.committed_miss[end - 1]) --end;
-  for (size_t i = 0; i < end; ++i) finished_.push_back(tree.committed[i]);
+  while (end > 0 && tree.committed_miss[end - 1] != kMissNone) --end;
+  size_t prev = 0;  // the last row made from a detection (the root is one)
+  for (size_t i = 0; i < end; ++i) {
+    const char kind = tree.committed_miss[i];
+    if (kind == kMissNone) {
+      finished_.push_back(tree.committed[i]);
+      prev = i;
+      continue;
+    }
+    // A miss between the detections a and b either side (both exist: the root is a detection
+    // and trailing misses were cut above).
+    size_t next = i + 1;
+    while (tree.committed_miss[next] != kMissNone) ++next;
+    const TrackBox& a = tree.committed[prev];
+    const TrackBox& b = tree.committed[next];
+    if (b.frame - a.frame - 1 > opt_.max_bridged_misses) continue;
+    if (!opt_.bridge_to_next_detection) {
+      if (kind == kMissPredicted) finished_.push_back(tree.committed[i]);
+      continue;
+    }
+    // u runs from 0 at a to 1 at b.
+    const double u = static_cast<double>(tree.committed[i].frame - a.frame) /
+                     static_cast<double>(b.frame - a.frame);
+    const std::array<float, 4>& pred_b = tree.committed_pred[next];
+    TrackBox row = tree.committed[i];
+    if (kind == kMissPredicted && pred_b[2] >= 0) {
+      // The prediction, moved linearly so that it meets b: it keeps what the comparator knows
+      // of the frames between (camera motion through the metadata) and ends where b was seen.
+      row.box.x_px += u * (b.box.x_px - pred_b[0]);
+      row.box.y_px += u * (b.box.y_px - pred_b[1]);
+      row.box.w_px += u * (b.box.w_px - pred_b[2]);
+      row.box.h_px += u * (b.box.h_px - pred_b[3]);
+    } else if (kind != kMissPredicted) {
+      // No prediction: linear in frame between a and b.
+      row.box.x_px = a.box.x_px + u * (b.box.x_px - a.box.x_px);
+      row.box.y_px = a.box.y_px + u * (b.box.y_px - a.box.y_px);
+      row.box.w_px = a.box.w_px + u * (b.box.w_px - a.box.w_px);
+      row.box.h_px = a.box.h_px + u * (b.box.h_px - a.box.h_px);
+    }
+    if (row.box.w_px > 0 && row.box.h_px > 0) finished_.push_back(row);
+  }
 }
 
 // Removes dead trees and the leaves of dead trees or leaves marked by score = NaN, keeping
@@ -578,18 +642,22 @@ void MhtAssociator::Commit(int step) {
     for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
       if (leaves_[l].det[slot] != det) leaves_[l].score = std::numeric_limits<double>::quiet_NaN();
     }
+    // The miss box is the same in every kept leaf (same node); take the first of them (not the
+    // tree's first leaf, which may be one being dropped, whose slot holds an older frame's box).
+    int kept = tree.leaf_begin;
+    while (kept + 1 < tree.leaf_end && leaves_[kept].det[slot] != det) ++kept;
+    const std::array<float, 4>& mb = leaves_[kept].miss_box[slot];
     if (det >= 0) {
       claimed_[det] = 1;
       tree.committed.push_back(
           {rec.frame, tree.id, rec.dets[det].box, rec.dets[det].score, rec.dets[det].class_id});
-      tree.committed_miss.push_back(0);
+      tree.committed_miss.push_back(kMissNone);
+      tree.committed_pred.push_back(opt_.output_missed_frames ? mb : kNoBox);
     } else if (det == kMiss && opt_.output_missed_frames) {
-      // The miss box is the same in every kept leaf (same node); take the first.
-      const auto& mb = leaves_[tree.leaf_begin].miss_box[slot];
-      if (mb[2] >= 0) {
-        tree.committed.push_back({rec.frame, tree.id, {mb[0], mb[1], mb[2], mb[3]}, 0.0});
-        tree.committed_miss.push_back(1);
-      }
+      // A frame without a predicted box is kept (kMissNoBox) for the bridging at output.
+      tree.committed.push_back({rec.frame, tree.id, FromArray(mb), 0.0});
+      tree.committed_miss.push_back(mb[2] >= 0 ? kMissPredicted : kMissNoBox);
+      tree.committed_pred.push_back(mb);
     }
   };
   // Trees of the global hypothesis first.

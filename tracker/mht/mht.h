@@ -56,8 +56,9 @@ struct MhtOptions {
   // ended leaf takes no more detections and keeps its score (track termination, so the global
   // hypothesis never has to hand such a tree another target's detection to keep its score); a
   // tree whose leaves have all ended is retired. Must be >= 10 for a target that is unseen for
-  // 10 frames to keep its id.
-  int max_consecutive_misses = 15;
+  // 10 frames to keep its id; 20 leaves room for the missed detections around such a gap when
+  // the target is small (about half of them at 10 px tall, detector model of docs/scenarios.md).
+  int max_consecutive_misses = 20;
   // A tree that was never confirmed is deleted once its best leaf score is below this.
   double tentative_delete_score = -4.0;
   // Per-frame budget of the exact global-hypothesis solver. Clusters are solved smallest first;
@@ -74,9 +75,25 @@ struct MhtOptions {
   //    already bounds the work per frame.
   int64_t solver_node_budget = 5000;
   double solver_budget_ms = 0.0;
-  // Whether Finish() also outputs frames on which a track's best path missed (using the
-  // comparator's PredictedBox). Default false: only frames with a detection are output.
-  bool output_missed_frames = false;
+  // Whether Finish() also outputs the frames on which a track's best path missed between two
+  // of its detections (bridged misses; misses after a track's last detection are never
+  // output). Their rows have confidence 0. Default true: a track has a box on every frame
+  // from its first detection to its last (what EAO and the MOT metrics score); false: only
+  // the frames with a detection.
+  bool output_missed_frames = true;
+  // The box of such a row. false: the comparator's PredictedBox at that frame (open loop from
+  // the detection before the gap; a frame where it gives none is left out). true: that
+  // prediction plus the gap's closing error (the detection after the gap minus the
+  // prediction there) times the fraction of the gap elapsed, so the bridge meets the detection
+  // at the end and keeps the frame-to-frame motion the comparator predicts (camera motion,
+  // through the metadata); without a prediction, linear between the detections either side.
+  // The output is written after the whole sequence, so the detection after the gap is known.
+  bool bridge_to_next_detection = true;
+  // Only gaps of at most this many frames are output. A longer gap is more often the target
+  // hidden or out of view (no truth to match) or held meanwhile by another track (during a
+  // slew the pixel EKF's track may coast at the old place while a new track follows the
+  // target) than a run of missed detections, so its boxes would be false positives.
+  int max_bridged_misses = 10;
 
   // Empty when valid; otherwise "field: value: rule" of the first bad field.
   std::string Validate() const;

@@ -205,7 +205,10 @@ TEST(Mht, GapLongerThanTheMissLimitStartsANewId) {
 // chance line-up of confirm_hits = 4 boxes can reach confirm_score = 25 (measured: 9 confirmed
 // clutter trees over the 50 scenes, one at most per scene, 4 to 7 rows each). The bounds below
 // leave margin over that rate; a regression in gating, scoring or confirmation breaks them.
+// Rows are counted without the bridged missed frames (rows made from detections).
 TEST(Mht, PureClutterFalseTracksAreRareAndShort) {
+  MhtOptions detections_only;
+  detections_only.output_missed_frames = false;
   int false_tracks = 0;
   for (uint64_t seed = 1; seed <= kClutterSeeds; ++seed) {
     SCOPED_TRACE(testing::Message() << "seed " << seed);
@@ -214,7 +217,7 @@ TEST(Mht, PureClutterFalseTracksAreRareAndShort) {
     for (auto& frame : scene) {
       for (int k = 0; k < 10; ++k) frame.push_back({ClutterBox(rng), 0});
     }
-    auto mht = MakeMht();
+    auto mht = MakeMht(detections_only);
     const auto rows = RunScene(*mht, scene);
     const auto stats = mht->Stats();
     const IdMap m = MapIds(scene, rows);
@@ -316,20 +319,75 @@ TEST(Mht, SpentSolverBudgetFallsBackCountsAndStillOutputsConsistentTracks) {
   for (const TrackBox& r : rows) EXPECT_TRUE(seen.insert({r.frame, r.box.x_px}).second);
 }
 
-TEST(Mht, MissedFramesAreOutputOnlyWhenAsked) {
+TEST(Mht, BridgedMissedFramesAreOutputUnlessTurnedOff) {
   Scene scene(40);
   for (int f = 1; f <= 40; ++f) {
     if (f < 15 || f > 18) scene[f - 1].push_back({Box(100 + 4 * f, 150), 1});
   }
-  auto plain = MakeMht();
-  EXPECT_EQ(RunScene(*plain, scene).size(), 36u);
   MhtOptions o;
-  o.output_missed_frames = true;
-  auto with_missed = MakeMht(o);
+  o.output_missed_frames = false;
+  auto plain = MakeMht(o);
+  EXPECT_EQ(RunScene(*plain, scene).size(), 36u);
+  auto with_missed = MakeMht();
   const auto rows = RunScene(*with_missed, scene);
   ASSERT_EQ(rows.size(), 40u);
-  // The predicted box on a missed frame follows the constant-velocity path.
+  // The box on a missed frame follows the constant-velocity path.
   EXPECT_NEAR(rows[16].box.cx_px(), 100 + 4 * 17, 3.0);
+  EXPECT_EQ(rows[16].confidence, 0.0);
+}
+
+// The target turns while it is unseen (frames 13-17): 4 px/frame right before the gap, 3 px/frame
+// right and 1.5 px/frame down from frame 13 on.
+Scene TurnInGap() {
+  Scene scene(30);
+  for (int f = 1; f <= 30; ++f) {
+    const double x = f <= 12 ? 100 + 4 * f : 148 + 3 * (f - 12);
+    const double y = f <= 12 ? 150 : 150 + 1.5 * (f - 12);
+    if (f <= 12 || f >= 18) scene[f - 1].push_back({Box(x, y), 1});
+  }
+  return scene;
+}
+
+TEST(Mht, BridgedMissesMeetTheDetectionAfterTheGap) {
+  const Scene scene = TurnInGap();
+  MhtOptions o;
+  o.output_missed_frames = true;
+  o.bridge_to_next_detection = false;
+  auto open_loop = MakeMht(o);
+  const auto pred = RunScene(*open_loop, scene);
+  o.bridge_to_next_detection = true;
+  auto bridged = MakeMht(o);
+  const auto rows = RunScene(*bridged, scene);
+  ASSERT_EQ(rows.size(), 30u);
+  ASSERT_EQ(pred.size(), 30u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].frame, static_cast<int>(i) + 1);
+    EXPECT_EQ(rows[i].id, rows[0].id);
+  }
+  // Frame 17, the last missed one, truly at (163, 157.5): the open-loop prediction has run on
+  // to the right at y = 150, about (168, 150); the bridge is 5/6 of the way from it towards
+  // the detection at frame 18, (166, 159), which the prediction there, about (172, 150),
+  // missed by (-6, 9): about (163, 157.5).
+  const BoundingBox& p17 = pred[16].box;
+  const BoundingBox& b17 = rows[16].box;
+  EXPECT_GT(p17.cx_px(), 166.0);
+  EXPECT_LT(std::abs(p17.cy_px() - 150.0), 2.0);
+  EXPECT_NEAR(b17.cx_px(), 163.0, 1.5);
+  EXPECT_NEAR(b17.cy_px(), 157.5, 1.5);
+  // Detection rows are the detections themselves in both modes.
+  EXPECT_DOUBLE_EQ(rows[17].box.x_px, pred[17].box.x_px);
+}
+
+TEST(Mht, MissesAfterATracksLastDetectionAreNeverOutput) {
+  // The target is seen on frames 1-20 only; the sequence runs to frame 40.
+  Scene scene(40);
+  for (int f = 1; f <= 20; ++f) scene[f - 1].push_back({Box(100 + 4 * f, 150), 1});
+  MhtOptions o;
+  o.output_missed_frames = true;
+  auto mht = MakeMht(o);
+  const auto rows = RunScene(*mht, scene);
+  ASSERT_EQ(rows.size(), 20u);
+  EXPECT_EQ(rows.back().frame, 20);
 }
 
 TEST(Mht, NScanDepthZeroAndFiveBothTrackTheCrossing) {
@@ -496,7 +554,9 @@ TEST(Mht, TrackOutOfMissesEndsInsteadOfTakingAnotherTargetsDetection) {
     if (f <= 20) scene[f - 1].push_back({Box(100 + 4 * f, 240), 1});
     scene[f - 1].push_back({Box(100 + 4 * 36, 240 + 3 * (f - 36)), 2});
   }
-  auto mht = MakeMht();
+  MhtOptions o;
+  o.max_consecutive_misses = 15;
+  auto mht = MakeMht(o);
   const auto rows = RunScene(*mht, scene);
   const IdMap m = MapIds(scene, rows);
   ASSERT_EQ(m.ids_of_truth.at(1).size(), 1u);
