@@ -52,6 +52,17 @@ std::string TrainCommand(const learn::DeepEkfTrainOptions& o) {
   return s.str();
 }
 
+// The card's "calibration" (tracker/learned/deepekf.h DeepEkfLlrMap reads "llr").
+nlohmann::json CalibrationJson(const learn::DeepEkfTrainResult& r) {
+  return {{"llr", {{"form", "a + b * latent_log_likelihood + box_weight * box_centre_log_density"},
+                   {"a", r.llr_a},
+                   {"b", r.llr_b},
+                   {"box_weight", r.llr_box_weight}}},
+          {"true_candidates", r.calibration_true},
+          {"other_candidates", r.calibration_other},
+          {"split", "validation"}};
+}
+
 std::string ResolveModel(const std::string& path) {
   if (path.empty() || fs::exists(path)) return path;
   const fs::path in_models = fs::path(tracker::DefaultModelsDir()) / path;
@@ -120,10 +131,7 @@ void RunTrainDeepEkf(learn::DeepEkfTrainOptions o, bool quiet, bool skip_eval) {
       {"training", {{"steps", r.steps}, {"train_sequences", r.train_sequences},
                     {"validation_sequences", r.validation_sequences},
                     {"prepare_seconds", r.prepare_seconds}, {"train_seconds", r.train_seconds}}},
-      {"calibration", {{"llr", {{"form", "a + b * log_likelihood"}, {"a", r.llr_a}, {"b", r.llr_b}}},
-                       {"true_candidates", r.calibration_true},
-                       {"other_candidates", r.calibration_other},
-                       {"split", "validation"}}}};
+      {"calibration", CalibrationJson(r)}};
   card["commands"] = {{"dataset", DatasetCommand(o.data_dir, manifest)}, {"train", TrainCommand(o)}};
   const std::string card_path = tracker::learned::CardPathOf(o.out_path);
   WriteFileAtomically(card_path, card.dump(2) + "\n");  // usable before the evaluations finish
@@ -157,6 +165,26 @@ void RunTrainDeepEkf(learn::DeepEkfTrainOptions o, bool quiet, bool skip_eval) {
   std::cout << "wrote " << o.out_path << " and " << card_path << ": " << r.steps << " steps in "
             << FormatDuration(r.train_seconds) << ", validation association accuracy "
             << (r.validation_accuracy.empty() ? 0.0 : r.validation_accuracy.back()) << "\n";
+}
+
+// --calibrate-only: the trained MODEL.pt is kept; its card's calibration is refitted and the
+// command recorded under commands.calibrate.
+void RunRecalibrateDeepEkf(learn::DeepEkfTrainOptions o) {
+  o.reid_model = ResolveModel(o.reid_model);
+  const std::string card_path = tracker::learned::CardPathOf(o.out_path);
+  std::ifstream in(card_path);
+  if (!in) throw InputError(card_path, "model card not found (--calibrate-only refits the card of a trained model)");
+  nlohmann::json card = nlohmann::json::parse(in, nullptr, false);
+  if (!card.is_object() || !card.contains("format"))
+    throw InputError(card_path, "not a DeepEKF model card");
+  const learn::DeepEkfTrainResult r = learn::RecalibrateDeepEkf(o);
+  card["calibration"] = CalibrationJson(r);
+  card["calibration"]["seconds"] = r.prepare_seconds;
+  card["commands"]["calibrate"] = TrainCommand(o) + " --calibrate-only";
+  WriteFileAtomically(card_path, card.dump(2) + "\n");
+  std::cout << "wrote " << card_path << ": llr = " << r.llr_a << " + " << r.llr_b
+            << " * latent + " << r.llr_box_weight << " * box (" << r.calibration_true << " true, "
+            << r.calibration_other << " other candidates)\n";
 }
 
 struct EvalArgs {
@@ -227,11 +255,21 @@ void AddTrainDeepEkfSubcommand(CLI::App& train) {
   cmd->add_option("--threads", o->threads, "libtorch threads")->check(IntegerIn(1, 256))->capture_default_str();
   auto quiet = std::make_shared<bool>(false);
   auto skip_eval = std::make_shared<bool>(false);
+  auto calibrate_only = std::make_shared<bool>(false);
   cmd->add_flag("--quiet", *quiet, "No progress on stderr (default: a bar on a terminal, a line "
                                    "per epoch otherwise)");
   cmd->add_flag("--no-eval", *skip_eval, "Skip the test-split evaluation and the check figure "
                                          "(quick experiments; the card then has no eval)");
-  cmd->callback([o, quiet, skip_eval] { RunTrainDeepEkf(*o, *quiet, *skip_eval); });
+  cmd->add_flag("--calibrate-only", *calibrate_only,
+                "Keep the trained --out model and refit only its card's likelihood calibration on "
+                "the validation samples (same --data, --seed and --reid-model as its training)");
+  cmd->callback([o, quiet, skip_eval, calibrate_only] {
+    if (*calibrate_only) {
+      RunRecalibrateDeepEkf(*o);
+    } else {
+      RunTrainDeepEkf(*o, *quiet, *skip_eval);
+    }
+  });
 }
 
 void AddEvalDeepEkfCommand(CLI::App& app) {

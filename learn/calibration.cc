@@ -68,6 +68,53 @@ DistanceCalibration FitDistanceCalibration(const std::vector<double>& same,
   return c;
 }
 
+OffsetLogisticFit FitLogisticWithOffset(const std::vector<double>& same_x,
+                                        const std::vector<double>& same_offset,
+                                        const std::vector<double>& other_x,
+                                        const std::vector<double>& other_offset) {
+  if (same_x.empty() || other_x.empty() || same_x.size() != same_offset.size() ||
+      other_x.size() != other_offset.size())
+    throw std::invalid_argument("FitLogisticWithOffset: needs values of each class, one offset each");
+  // x is centred and scaled for conditioning.
+  double mean = 0;
+  for (double x : same_x) mean += x;
+  for (double x : other_x) mean += x;
+  mean /= double(same_x.size() + other_x.size());
+  double var = 0;
+  for (double x : same_x) var += (x - mean) * (x - mean);
+  for (double x : other_x) var += (x - mean) * (x - mean);
+  const double scale = std::max(1e-9, std::sqrt(var / double(same_x.size() + other_x.size())));
+  const double ws = 0.5 / double(same_x.size()), wd = 0.5 / double(other_x.size());
+  double a = 0, b = 0;  // in centred, scaled units
+  for (int it = 0; it < 200; ++it) {
+    double g0 = 0, g1 = 0, h00 = 0, h01 = 0, h11 = 0;
+    auto add = [&](double x_raw, double off, double y, double w) {
+      const double x = (x_raw - mean) / scale;
+      const double z = std::clamp(a + b * x + off, -700.0, 700.0);
+      const double p = 1 / (1 + std::exp(-z)), r = w * (p - y), q = w * p * (1 - p);
+      g0 += r;
+      g1 += r * x;
+      h00 += q;
+      h01 += q * x;
+      h11 += q * x * x;
+    };
+    for (size_t i = 0; i < same_x.size(); ++i) add(same_x[i], same_offset[i], 1, ws);
+    for (size_t i = 0; i < other_x.size(); ++i) add(other_x[i], other_offset[i], 0, wd);
+    h00 += 1e-6;  // small ridge keeps separable data finite
+    h11 += 1e-6;
+    g0 += 1e-6 * a;
+    g1 += 1e-6 * b;
+    const double det = h00 * h11 - h01 * h01;
+    if (!(det > 0)) break;
+    const double da = (h11 * g0 - h01 * g1) / det, db = (h00 * g1 - h01 * g0) / det;
+    a -= da;
+    b -= db;
+    if (std::abs(da) + std::abs(db) < 1e-12) break;
+  }
+  // a + b (x - mean) / scale = (a - b mean / scale) + (b / scale) x
+  return {a - b * mean / scale, b / scale};
+}
+
 nlohmann::json ToJson(const DistanceCalibration& c) {
   return {{"llr", {{"form", "a + b * distance"}, {"a", c.a}, {"b", c.b}}},
           {"same", {{"pairs", c.same_pairs}, {"mean", c.same_mean}, {"sd", c.same_sd},

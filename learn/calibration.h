@@ -25,4 +25,18 @@ DistanceCalibration FitDistanceCalibration(const std::vector<double>& same,
                                            const std::vector<double>& different, int bins = 20);
 nlohmann::json ToJson(const DistanceCalibration& c);
 
+// Logistic regression of "same" against "other" with a fixed offset of weight 1 in the logit:
+// P(same) = sigmoid(a + b x + offset), each class weighted to half the total (so a + b x +
+// offset is a log-likelihood ratio, free of the class prior). For a score made of a learned
+// similarity x, which needs a scale, plus a term that already is a calibrated log-density
+// (DeepEKF's box head). Newton's method; needs one value of each class and offsets of the same
+// length as their values (std::invalid_argument otherwise).
+struct OffsetLogisticFit {
+  double a = 0, b = 0;
+};
+OffsetLogisticFit FitLogisticWithOffset(const std::vector<double>& same_x,
+                                        const std::vector<double>& same_offset,
+                                        const std::vector<double>& other_x,
+                                        const std::vector<double>& other_offset);
+
 }  // namespace skytrack::learn

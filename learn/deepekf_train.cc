@@ -132,6 +132,78 @@ std::string BlasLine() {
   return "unknown";
 }
 
+// The sampler of training and validation: input 1 to max_steps frames, horizon 1-15 frames.
+SamplerOptions TrainingSampler(const tracker::learned::DeepEkfConfig& cfg) {
+  SamplerOptions so;
+  so.min_input = 1;
+  so.max_input = cfg.max_steps;
+  so.min_horizon = 1;
+  so.max_horizon = 15;
+  so.min_detections_in_input = 1;
+  return so;
+}
+
+// The validation samples (their own seeded stream, the same for training and recalibration).
+std::vector<DeepEkfSample> ValidationSamples(const DeepEkfTrainOptions& o,
+                                             const tracker::learned::DeepEkfConfig& cfg,
+                                             const std::vector<TrackletSequence>& val,
+                                             const std::vector<PreparedSequence>& pval,
+                                             tracker::learned::FeatureTrouble* trouble) {
+  std::vector<DeepEkfSample> samples;
+  for (const TrackletSample& s :
+       DrawSamples(val, TrainingSampler(cfg), o.validation_samples, o.seed * 7919 + 2))
+    samples.push_back(BuildSample(pval, s, cfg.max_steps, o.max_candidates, trouble));
+  return samples;
+}
+
+// The likelihood calibration on the validation samples: true vs other candidates, with the
+// comparator's two terms (tracker/learned/deepekf.h): the latent log-likelihood (the training's
+// logits) gets a fitted scale, the box head's log-density of the candidate's centre enters with
+// weight 1 (it is a Gaussian log-density, trained as one): llr = a + b latent + box.
+void Calibrate(DeepEkfNet& net, const std::vector<DeepEkfSample>& val_samples, int64_t E,
+               DeepEkfTrainResult* r) {
+  torch::NoGradGuard ng;
+  net->eval();
+  std::vector<double> same_x, same_box, other_x, other_box;
+  for (size_t i = 0; i < val_samples.size(); i += 256) {
+    const std::vector<DeepEkfSample> chunk(val_samples.begin() + long(i),
+                                           val_samples.begin() + long(std::min(val_samples.size(), i + 256)));
+    const Batch b = MakeBatch(chunk, E);
+    const Forward f = Run(net, b);
+    const torch::Tensor lg = f.logits.contiguous();
+    const torch::Tensor bm = f.box_mean.contiguous(), bv = f.box_log_var.contiguous();
+    for (int64_t s = 0; s < b.B; ++s) {
+      const DeepEkfSample& sample = chunk[size_t(s)];
+      tracker::learned::LatentGaussian projection;
+      for (int q = 0; q < 4; ++q) {
+        projection.box_mean[size_t(q)] = bm[s][q].item<float>();
+        projection.box_log_var[size_t(q)] = bv[s][q].item<float>();
+      }
+      for (int64_t k = 0; k < int64_t(sample.candidate_steps.size()); ++k) {
+        const double box = tracker::learned::BoxCentreLogLikelihood(
+            projection, tracker::learned::BoxTarget(*sample.anchor, sample.candidate_boxes[size_t(k)]));
+        const bool truth = k == sample.true_candidate;
+        (truth ? same_x : other_x).push_back(lg[s][k].item<double>());
+        (truth ? same_box : other_box).push_back(box);
+      }
+    }
+  }
+  r->llr_a = 0;
+  r->llr_b = 0;
+  if (!same_x.empty() && !other_x.empty()) {
+    const OffsetLogisticFit fit = FitLogisticWithOffset(same_x, same_box, other_x, other_box);
+    r->llr_a = fit.a;
+    r->llr_b = fit.b;
+  }
+  r->llr_box_weight = 1.0;
+  r->calibration_true = int(same_x.size());
+  r->calibration_other = int(other_x.size());
+  if (!(r->llr_b > 0) || !std::isfinite(r->llr_a)) {
+    r->llr_a = 0;
+    r->llr_b = 1e-3;  // a degenerate fit (e.g. a few training steps): the latent term nearly neutral
+  }
+}
+
 }  // namespace
 
 bool DeepEkfTrainOptions::IsValid(std::string* error) const {
@@ -202,22 +274,13 @@ DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& o,
   const std::vector<PreparedSequence> pval = PrepareSequences(val, *embedder, prepared(int(train.size())));
   r.prepare_seconds = seconds_since(t0);
 
-  SamplerOptions so;
-  so.min_input = 1;
-  so.max_input = cfg.max_steps;
-  so.min_horizon = 1;
-  so.max_horizon = 15;
-  so.min_detections_in_input = 1;
+  const SamplerOptions so = TrainingSampler(cfg);
   const int total_steps = o.max_steps > 0 ? std::min(o.max_steps, o.epochs * o.steps_per_epoch)
                                           : o.epochs * o.steps_per_epoch;
   const std::vector<TrackletSample> draws =
       DrawSamples(train, so, total_steps * o.batch, o.seed * 7919 + 1);
-  const std::vector<TrackletSample> val_draws =
-      DrawSamples(val, so, o.validation_samples, o.seed * 7919 + 2);
   tracker::learned::FeatureTrouble trouble;
-  std::vector<DeepEkfSample> val_samples;
-  for (const TrackletSample& s : val_draws)
-    val_samples.push_back(BuildSample(pval, s, cfg.max_steps, o.max_candidates, &trouble));
+  const std::vector<DeepEkfSample> val_samples = ValidationSamples(o, cfg, val, pval, &trouble);
 
   DeepEkfNet net(cfg);
   for (const auto& p : net->parameters()) r.parameters += int(p.numel());
@@ -309,57 +372,35 @@ DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& o,
   r.steps = step;
   r.train_seconds = seconds_since(train_start);
 
-  // Calibration on the validation samples: true vs other candidates, scored as the comparator
-  // scores them (DeepEkfLogLikelihood: the latent term, the training's logits, plus the box
-  // head's log-density of the candidate's centre).
-  {
-    torch::NoGradGuard ng;
-    net->eval();
-    std::vector<double> same, other;
-    for (size_t i = 0; i < val_samples.size(); i += 256) {
-      const std::vector<DeepEkfSample> chunk(val_samples.begin() + long(i),
-                                             val_samples.begin() + long(std::min(val_samples.size(), i + 256)));
-      const Batch b = MakeBatch(chunk, E);
-      const Forward f = Run(net, b);
-      const torch::Tensor lg = f.logits.contiguous();
-      const torch::Tensor bm = f.box_mean.contiguous(), bv = f.box_log_var.contiguous();
-      for (int64_t s = 0; s < b.B; ++s) {
-        const DeepEkfSample& sample = chunk[size_t(s)];
-        tracker::learned::LatentGaussian projection;
-        for (int q = 0; q < 4; ++q) {
-          projection.box_mean[size_t(q)] = bm[s][q].item<float>();
-          projection.box_log_var[size_t(q)] = bv[s][q].item<float>();
-        }
-        for (int64_t k = 0; k < int64_t(sample.candidate_steps.size()); ++k) {
-          const double v =
-              lg[s][k].item<double>() +
-              tracker::learned::BoxCentreLogLikelihood(
-                  projection, tracker::learned::BoxTarget(*sample.anchor,
-                                                          sample.candidate_boxes[size_t(k)]));
-          (k == sample.true_candidate ? same : other).push_back(v);
-        }
-      }
-    }
-    if (!same.empty() && !other.empty()) {
-      // FitDistanceCalibration fits llr = a + b d (b < 0) on distances d >= 0: give it
-      // d = m - LL with m the largest LL, so llr = (a + b m) - b LL.
-      double m = -1e300;
-      for (double v : same) m = std::max(m, v);
-      for (double v : other) m = std::max(m, v);
-      std::vector<double> ds, dn;
-      for (double v : same) ds.push_back(m - v);
-      for (double v : other) dn.push_back(m - v);
-      const DistanceCalibration c = FitDistanceCalibration(ds, dn);
-      r.llr_a = c.a + c.b * m;
-      r.llr_b = -c.b;
-    }
-    r.calibration_true = int(same.size());
-    r.calibration_other = int(other.size());
-  }
-  if (!(r.llr_b > 0) || !std::isfinite(r.llr_a)) {
-    r.llr_a = 0;
-    r.llr_b = 1e-3;  // a degenerate fit (e.g. a few training steps): nearly neutral
-  }
+  Calibrate(net, val_samples, E, &r);
+  return r;
+}
+
+DeepEkfTrainResult RecalibrateDeepEkf(const DeepEkfTrainOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError("skytrack train deepekf", error);
+  tracker::learned::KeepAllocatorBuffers();
+  torch::set_num_threads(o.threads);
+  DeepEkfTrainResult r;
+  r.blas = BlasLine();
+  const auto t0 = std::chrono::steady_clock::now();
+  const TrackletDataset data(o.data_dir);
+  const std::vector<TrackletSequence> val = data.Load(Split::kValidation);
+  if (val.empty()) throw InputError(o.data_dir, "no validation sequences");
+  r.validation_sequences = int(val.size());
+  DeepEkfNet net = tracker::learned::LoadDeepEkfNet(o.out_path);
+  const auto embedder = tracker::learned::ChipEmbedder::Load(o.reid_model, o.threads);
+  const tracker::learned::DeepEkfConfig& cfg = net->config();
+  if (embedder->dim() != cfg.embedding_dim)
+    throw InputError(o.reid_model, "its embedding has " + std::to_string(embedder->dim()) +
+                                       " values, the model " + o.out_path + " reads " +
+                                       std::to_string(cfg.embedding_dim));
+  for (const auto& p : net->parameters()) r.parameters += int(p.numel());
+  const std::vector<PreparedSequence> pval = PrepareSequences(val, *embedder, nullptr);
+  tracker::learned::FeatureTrouble trouble;
+  const std::vector<DeepEkfSample> val_samples = ValidationSamples(o, cfg, val, pval, &trouble);
+  r.prepare_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Calibrate(net, val_samples, cfg.embedding_dim, &r);
   return r;
 }
 

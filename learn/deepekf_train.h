@@ -14,8 +14,10 @@
 //                anchor) under the box head's mean and variance (keeps the covariance calibrated)
 // Adam, gradient norm clipped at 5, learning rate x0.1 for the last 30 % of the epochs.
 // After each epoch: the validation split's association accuracy and mean loss; MODEL.pt is
-// rewritten. At the end: the likelihood calibration llr = a + b LL (logistic regression, classes
-// weighted to half each, true vs other candidates of the validation samples; learn/calibration.h).
+// rewritten. At the end: the likelihood calibration llr = a + b latent + box (the latent
+// log-likelihood scaled, the box head's log-density of the candidate's centre with weight 1;
+// logistic regression with that offset, classes weighted to half each, true vs other candidates
+// of the validation samples; learn/calibration.h).
 // Determinism: torch::manual_seed(seed), the sampler's seed derived from seed, explicit threads.
 #include <cstdint>
 #include <functional>
@@ -61,7 +63,9 @@ struct DeepEkfTrainResult {
   int steps = 0, parameters = 0;
   int train_sequences = 0, validation_sequences = 0;
   double prepare_seconds = 0, train_seconds = 0;
-  double llr_a = 0, llr_b = 1;           // calibration
+  // calibration: llr = llr_a + llr_b * latent log-likelihood + llr_box_weight * box centre
+  // log-density (tracker/learned/deepekf.h DeepEkfLlrMap)
+  double llr_a = 0, llr_b = 1, llr_box_weight = 1;
   int calibration_true = 0, calibration_other = 0;
   std::string blas;
 };
@@ -70,5 +74,11 @@ struct DeepEkfTrainResult {
 // data.
 DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& options,
                                 const std::function<void(const DeepEkfTrainProgress&)>& progress = {});
+
+// Only the likelihood calibration of the trained model options.out_path (unchanged), on the
+// validation samples training drew (the same data, seed, max_candidates, validation_samples and
+// reid_model); fills the calibration fields, validation_sequences, parameters, prepare_seconds
+// and blas of the result.
+DeepEkfTrainResult RecalibrateDeepEkf(const DeepEkfTrainOptions& options);
 
 }  // namespace skytrack::learn

@@ -371,6 +371,24 @@ TEST(DeepEkfCard, ABadCalibrationIsAnInputErrorNamingTheFile) {
   }
 }
 
+TEST(DeepEkfCard, TheBoxTermHasItsOwnWeightAndOlderCardsScaleBothTerms) {
+  const std::string dir = learn::testing::FreshDir("deepekf_card_weight");
+  std::ofstream(dir + "/new.json") << R"({"calibration": {"llr": {"a": 1, "b": 0.5, "box_weight": 1}}})";
+  std::ofstream(dir + "/old.json") << R"({"calibration": {"llr": {"a": 1, "b": 0.5}}})";
+  std::ofstream(dir + "/bad.json") << R"({"calibration": {"llr": {"a": 1, "b": 0.5, "box_weight": -1}}})";
+  const DeepEkfLlrMap now = ReadDeepEkfLlrMap(dir + "/new.json");
+  EXPECT_DOUBLE_EQ(now.Llr(2.0, 3.0), 1 + 0.5 * 2 + 3);
+  const DeepEkfLlrMap old = ReadDeepEkfLlrMap(dir + "/old.json");
+  EXPECT_DOUBLE_EQ(old.Llr(2.0, 3.0), 1 + 0.5 * (2 + 3));
+  try {
+    ReadDeepEkfLlrMap(dir + "/bad.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("box_weight"), std::string::npos);
+  }
+}
+
 // A tiny tracklet dataset and a few training steps.
 const std::string& TinyTracklets() {
   static const std::string dir = [] {
@@ -410,9 +428,16 @@ TEST(DeepEkfTraining, ATinyModelsLossFallsAndTheModelLoads) {
   ASSERT_GE(r.first_steps_loss.size(), 2u);
   EXPECT_TRUE(std::isfinite(r.llr_a));
   EXPECT_GT(r.llr_b, 0);
+  EXPECT_EQ(r.llr_box_weight, 1.0);
   const auto m = DeepEkfModel::Load(o.out_path);
   EXPECT_EQ(m->config().hidden, 16);
   EXPECT_EQ(m->config().embedding_dim, ChipEmbedder::Load(kReidModel)->dim());
+  // Recalibrating the written model on the same validation samples gives the same fit.
+  const learn::DeepEkfTrainResult c = learn::RecalibrateDeepEkf(o);
+  EXPECT_EQ(c.calibration_true, r.calibration_true);
+  EXPECT_EQ(c.calibration_other, r.calibration_other);
+  EXPECT_NEAR(c.llr_a, r.llr_a, 1e-6 * (1 + std::abs(r.llr_a)));
+  EXPECT_NEAR(c.llr_b, r.llr_b, 1e-6 * (1 + std::abs(r.llr_b)));
 }
 
 TEST(DeepEkfTraining, TheSameSeedAndThreadsGiveTheSameLosses) {

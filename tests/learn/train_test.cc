@@ -166,6 +166,36 @@ TEST(ChipEmbedderLoad, MissingAndCorruptFilesAreInputErrorsNamingThem) {
   }
 }
 
+// Quantile k / n of the standard normal (bisection on erf).
+double NormalQuantile(double u) {
+  double lo = -10, hi = 10;
+  for (int it = 0; it < 80; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * (1 + std::erf(mid / std::sqrt(2.0))) < u ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+TEST(OffsetLogistic, RecoversTheScaleOfOneTermGivenTheOther) {
+  // Two independent features. x: same ~ N(2, 1), other ~ N(0, 1), llr_x = 2 x - 2. y: same ~
+  // N(1, 1), other ~ N(-1, 1), llr_y = 2 y, given as the offset. The fit gives a = -2, b = 2.
+  std::vector<double> sx, so, ox, oo;
+  const int n = 120;
+  for (int i = 1; i < n; ++i) {
+    for (int j = 1; j < n; ++j) {
+      const double qx = NormalQuantile(double(i) / n), qy = NormalQuantile(double(j) / n);
+      sx.push_back(2 + qx);
+      so.push_back(2 * (1 + qy));
+      ox.push_back(qx);
+      oo.push_back(2 * (-1 + qy));
+    }
+  }
+  const OffsetLogisticFit f = FitLogisticWithOffset(sx, so, ox, oo);
+  EXPECT_NEAR(f.b, 2.0, 0.15);  // the quantile grid's cut tails steepen the fit a little
+  EXPECT_NEAR(f.a + f.b * 1.0, 0.0, 0.02);  // llr_x = 0 at x = 1, midway
+  EXPECT_THROW(FitLogisticWithOffset(sx, {}, ox, oo), std::invalid_argument);
+}
+
 TEST(DistanceCalibration, RecoversTheLogLikelihoodRatioOfTwoGaussians) {
   // Same ~ N(1, 0.5), different ~ N(3, 0.5): llr(d) = ((d-3)^2 - (d-1)^2) / (2 * 0.25) = 16 - 8 d.
   std::vector<double> same, different;

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
+
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "tracker/configurations.h"
@@ -50,10 +53,20 @@ DeepEkfFrameView WithoutCamera(const DeepEkfFrameView& v) {
 
 DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path) {
   const auto [a, b] = ReadCardLlr(card_path, "skytrack train deepekf", "log-likelihood");
-  DeepEkfLlrMap m{a, b};
+  DeepEkfLlrMap m{a, b, b};
   if (!std::isfinite(m.a) || !std::isfinite(m.b) || !(m.b > 0))
     throw InputError(card_path, "calibration.llr: a must be finite and b finite and > 0 (a higher "
                                 "likelihood must be more likely the same target)");
+  std::ifstream in(card_path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);  // ReadCardLlr parsed it
+  const nlohmann::json& llr = j["calibration"]["llr"];
+  if (llr.contains("box_weight")) {
+    const nlohmann::json& w = llr["box_weight"];
+    if (!w.is_number() || !std::isfinite(w.get<double>()) || !(w.get<double>() >= 0))
+      throw InputError(card_path, "calibration.llr.box_weight: " + w.dump() +
+                                      ": must be a finite number >= 0");
+    m.box_weight = w.get<double>();
+  }
   return m;
 }
 
@@ -77,8 +90,8 @@ DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options, std::shared_ptr<con
   if (!model_ || !embedder_) throw std::invalid_argument("DeepEkfComparator: no model");
 }
 
-double DeepEkfComparator::Llr(double ll) const {
-  const double v = llr_.a + llr_.b * ll;
+double DeepEkfComparator::Llr(double latent, double box) const {
+  const double v = llr_.Llr(latent, box);
   if (!std::isfinite(v)) return -options_.max_abs_llr;
   return std::clamp(v, -options_.max_abs_llr, options_.max_abs_llr);
 }
@@ -295,14 +308,15 @@ void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& s
   for (size_t i = 0; i < at.size(); ++i) {
     const auto& s = static_cast<const DeepEkfState&>(*states[size_t(pairs[at[i]].state)]);
     const BoundingBox& box = observations[size_t(pairs[at[i]].observation)].detection.box;
-    const double ll = DeepEkfLogLikelihood(latent[i], *s.projection, BoxTarget(s.anchor(), box));
+    const double ll_latent = LatentLogLikelihood(latent[i], *s.projection);
+    const double ll_box = BoxCentreLogLikelihood(*s.projection, BoxTarget(s.anchor(), box));
     Score& sc = (*scores)[at[i]];
-    if (!std::isfinite(ll)) {
+    if (!std::isfinite(ll_latent) || !std::isfinite(ll_box)) {
       ++non_finite_scores_;
       sc.in_gate = false;
       continue;
     }
-    sc.log_likelihood = Llr(ll);
+    sc.log_likelihood = Llr(ll_latent, ll_box);
     sc.log_likelihood_null = 0;
   }
 }

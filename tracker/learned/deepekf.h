@@ -48,10 +48,14 @@ struct DeepEkfOptions {
   int threads = 1;
 };
 
-// llr = a + b LL from a DeepEKF card ("calibration"."llr"); InputError naming the file unless
-// a and b are finite and b > 0.
+// The calibrated log-likelihood ratio of a detection from a DeepEKF card ("calibration"."llr"):
+// llr = a + b * latent + box_weight * box, with latent the latent-space log-likelihood and box
+// the box head's log-density of the detection's centre (DeepEkfLogLikelihood is their sum). A
+// card without "box_weight" (written before it) has llr = a + b (latent + box): box_weight = b.
+// InputError naming the file unless a, b and box_weight are finite, b > 0 and box_weight >= 0.
 struct DeepEkfLlrMap {
-  double a = 0, b = 1;
+  double a = 0, b = 1, box_weight = 1;
+  double Llr(double latent, double box) const { return a + b * latent + box_weight * box; }
 };
 DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path);
 
@@ -100,7 +104,7 @@ class DeepEkfComparator final : public SignatureComparator {
   std::map<std::string, double> Counters() const override;
 
   const DeepEkfOptions& options() const { return options_; }
-  double Llr(double log_likelihood) const;
+  double Llr(double latent, double box) const;  // llr_, clamped to max_abs_llr
 
  private:
   struct Features {  // what a detection brings
