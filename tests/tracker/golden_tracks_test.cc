@@ -123,11 +123,14 @@ fs::path WriteGoldenSequence(const fs::path& dir) {
   return dir;
 }
 
-// The recorded rows are those of the detections only (written before the MHT output its
-// bridged missed frames by default).
-TrackerSetup DetectionRowsOnly() {
+// The MHT options the rows were recorded with, where the defaults changed since: tracks ended
+// after 15 misses (now 20) and only the detection rows were output (now also the bridged missed
+// frames), unless `bridged`.
+TrackerSetup RecordedMhtOptions(bool bridged = false) {
   TrackerSetup setup;
-  setup.settings.push_back({"mht.output_missed_frames", "false", {"golden_tracks_test", 0, 0}});
+  setup.settings.push_back({"mht.max_consecutive_misses", "15", {"golden_tracks_test", 0, 0}});
+  if (!bridged)
+    setup.settings.push_back({"mht.output_missed_frames", "false", {"golden_tracks_test", 0, 0}});
   setup.skip_absent_parts = true;
   return setup;
 }
@@ -150,7 +153,7 @@ TEST(GoldenTracks, EveryNamedConfigurationGivesTheRecordedRows) {
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   const char* write = std::getenv("SKYTRACK_WRITE_GOLDEN");
   for (const char* name : {"greedy-ekf", "mht-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
-    const TrackerRun run = RunTracker(name, dir.string(), nullptr, DetectionRowsOnly());
+    const TrackerRun run = RunTracker(name, dir.string(), nullptr, RecordedMhtOptions());
     if (run.stats.count("mwis_fallbacks")) {
       EXPECT_EQ(run.stats.at("mwis_fallbacks"), 0) << name;
     }
@@ -164,13 +167,13 @@ TEST(GoldenTracks, EveryNamedConfigurationGivesTheRecordedRows) {
   }
 }
 
-// The MHT's default output adds the bridged missed frames (confidence 0) and changes no other
-// row: its rows with a detection are the recorded ones.
+// The MHT's bridged missed frames (confidence 0) only add rows: with them, the rows with a
+// detection are the recorded ones.
 TEST(GoldenTracks, BridgedMissedFramesOnlyAddRows) {
   const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   for (const char* name : {"mht-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
-    const TrackerRun run = RunTracker(name, dir.string());
+    const TrackerRun run = RunTracker(name, dir.string(), nullptr, RecordedMhtOptions(true));
     std::vector<TrackBox> detected;
     for (const TrackBox& r : run.tracks) {
       if (r.confidence != 0.0) detected.push_back(r);
@@ -184,7 +187,7 @@ TEST(GoldenTracks, BridgedMissedFramesOnlyAddRows) {
 TEST(GoldenTracks, GeoEkfWithoutMetadataGivesThePixelEkfRows) {
   const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
   fs::remove(dir / "metadata.csv");
-  const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string(), nullptr, DetectionRowsOnly());
+  const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string(), nullptr, RecordedMhtOptions());
   EXPECT_EQ(geo.stats.at("geoekf_fallback_pixel"), 1);
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   EXPECT_EQ(TrackText(geo.tracks), ReadText(golden / "mht-ekf-ssd.txt"));
