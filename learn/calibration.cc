@@ -26,37 +26,12 @@ DistanceCalibration FitDistanceCalibration(const std::vector<double>& same,
   c.different_pairs = static_cast<int>(different.size());
   MeanSd(same, &c.same_mean, &c.same_sd);
   MeanSd(different, &c.different_mean, &c.different_sd);
-  // Newton on the weighted logistic loss; the distance is scaled for conditioning.
-  const double scale = std::max(1e-9, 0.5 * (c.same_mean + c.different_mean));
-  const double ws = 0.5 / double(same.size()), wd = 0.5 / double(different.size());
-  double a = 0, b = 0;  // in scaled units
-  for (int it = 0; it < 100; ++it) {
-    double g0 = 0, g1 = 0, h00 = 0, h01 = 0, h11 = 0;
-    auto add = [&](double d, double y, double w) {
-      const double x = d / scale, p = 1 / (1 + std::exp(-(a + b * x))), r = w * (p - y),
-                   q = w * p * (1 - p);
-      g0 += r;
-      g1 += r * x;
-      h00 += q;
-      h01 += q * x;
-      h11 += q * x * x;
-    };
-    for (double d : same) add(d, 1, ws);
-    for (double d : different) add(d, 0, wd);
-    // Small ridge keeps separable data finite.
-    h00 += 1e-6;
-    h11 += 1e-6;
-    g0 += 1e-6 * a;
-    g1 += 1e-6 * b;
-    const double det = h00 * h11 - h01 * h01;
-    if (!(det > 0)) break;
-    const double da = (h11 * g0 - h01 * g1) / det, db = (h00 * g1 - h01 * g0) / det;
-    a -= da;
-    b -= db;
-    if (std::abs(da) + std::abs(db) < 1e-12) break;
-  }
-  c.a = a;
-  c.b = b / scale;
+  // The weighted logistic regression without an offset.
+  const OffsetLogisticFit fit = FitLogisticWithOffset(same, std::vector<double>(same.size(), 0.0),
+                                                      different,
+                                                      std::vector<double>(different.size(), 0.0));
+  c.a = fit.a;
+  c.b = fit.b;
   const double hi = std::max(*std::max_element(same.begin(), same.end()),
                              *std::max_element(different.begin(), different.end()));
   c.bin_width = hi > 0 ? hi * 1.0001 / bins : 1.0 / bins;
