@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <mutex>
 #include <stdexcept>
 
@@ -52,14 +51,13 @@ DeepEkfFrameView WithoutCamera(const DeepEkfFrameView& v) {
 }  // namespace
 
 DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path) {
-  const auto [a, b] = ReadCardLlr(card_path, "skytrack train deepekf", "log-likelihood");
+  const nlohmann::json llr =
+      ReadCardLlrObject(card_path, "skytrack train deepekf", "latent log-likelihood + ...");
+  const double a = llr["a"].get<double>(), b = llr["b"].get<double>();
   DeepEkfLlrMap m{a, b, b};
   if (!std::isfinite(m.a) || !std::isfinite(m.b) || !(m.b > 0))
     throw InputError(card_path, "calibration.llr: a must be finite and b finite and > 0 (a higher "
                                 "likelihood must be more likely the same target)");
-  std::ifstream in(card_path);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);  // ReadCardLlr parsed it
-  const nlohmann::json& llr = j["calibration"]["llr"];
   if (llr.contains("box_weight")) {
     const nlohmann::json& w = llr["box_weight"];
     if (!w.is_number() || !std::isfinite(w.get<double>()) || !(w.get<double>() >= 0))

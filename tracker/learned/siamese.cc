@@ -66,6 +66,12 @@ std::string CardPathOf(const std::string& model_path) {
 
 std::pair<double, double> ReadCardLlr(const std::string& card_path, const std::string& written_by,
                                       const std::string& form) {
+  const nlohmann::json llr = ReadCardLlrObject(card_path, written_by, form);
+  return {llr["a"].get<double>(), llr["b"].get<double>()};
+}
+
+nlohmann::json ReadCardLlrObject(const std::string& card_path, const std::string& written_by,
+                                 const std::string& form) {
   std::ifstream in(card_path);
   if (!in)
     throw InputError(card_path, "model card not found (MODEL.json beside MODEL.pt, written by " +
@@ -84,7 +90,7 @@ std::pair<double, double> ReadCardLlr(const std::string& card_path, const std::s
   if (!llr || !llr->is_object() || !llr->contains("a") || !llr->contains("b") ||
       !(*llr)["a"].is_number() || !(*llr)["b"].is_number())
     throw InputError(card_path, "calibration.llr: must hold numbers a and b (llr = a + b * " + form + ")");
-  return {(*llr)["a"].get<double>(), (*llr)["b"].get<double>()};
+  return *llr;
 }
 
 LlrMap ReadLlrMap(const std::string& card_path) {

@@ -23,6 +23,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "tracker/comparator.h"
 #include "tracker/learned/embedder.h"
 
@@ -46,6 +48,10 @@ LlrMap ReadLlrMap(const std::string& card_path);
 // the file when it is missing (written by WRITTEN_BY), not JSON, or without numbers a and b.
 std::pair<double, double> ReadCardLlr(const std::string& card_path, const std::string& written_by,
                                       const std::string& form);
+// The same card's whole "calibration"."llr" object (after the same checks), for maps with more
+// terms than a and b.
+nlohmann::json ReadCardLlrObject(const std::string& card_path, const std::string& written_by,
+                                 const std::string& form);
 // MODEL.pt -> MODEL.json.
 std::string CardPathOf(const std::string& model_path);
 

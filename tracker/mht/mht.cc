@@ -89,8 +89,8 @@ struct Tree {
   bool alive = true;
   double best_score = 0;
   int leaf_begin = 0, leaf_end = 0;  // its leaves in leaves_
-  // Frames already decided (older than the window). is_miss rows are kept only when
-  // output_missed_frames; trailing misses are dropped at output.
+  // Frames already decided (older than the window). Miss rows are kept only when
+  // output_missed_frames; trailing misses are dropped at output (RetireTree).
   std::vector<TrackBox> committed;
   std::vector<char> committed_miss;  // kMissNone, kMissPredicted or kMissNoBox per row
   std::vector<std::array<float, 4>> committed_pred;  // per row: the leaf's miss_box there

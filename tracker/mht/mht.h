@@ -86,7 +86,8 @@ struct MhtOptions {
   // prediction plus the gap's closing error (the detection after the gap minus the
   // prediction there) times the fraction of the gap elapsed, so the bridge meets the detection
   // at the end and keeps the frame-to-frame motion the comparator predicts (camera motion,
-  // through the metadata); without a prediction, linear between the detections either side.
+  // through the metadata); without a prediction, linear between the detections either side
+  // (and the prediction alone where the detection after the gap has none to compare with).
   // The output is written after the whole sequence, so the detection after the gap is known.
   bool bridge_to_next_detection = true;
   // Only gaps of at most this many frames are output. A longer gap is more often the target
