@@ -137,6 +137,10 @@ void AddDatasetCommand(CLI::App& app) {
       ->capture_default_str();
   reid->add_option("--vehicle-fraction", o->vehicle_fraction, "share of cars and trucks")
       ->capture_default_str();
+  reid->add_option("--looks", o->looks,
+                   "rich (garments from neutrals and hues, sleeves, backpacks, hair, shoes) or "
+                   "basic (the first datasets' looks)")
+      ->capture_default_str();
   reid->add_option("--assets", o->assets_dir, "folder of the meshes")->capture_default_str();
   auto quiet = std::make_shared<bool>(false);
   reid->add_flag("--quiet", *quiet, "No progress on stderr (default: a bar on a terminal, a line "

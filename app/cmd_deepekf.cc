@@ -226,7 +226,7 @@ void RunEvalDeepEkf(EvalArgs a) {
 
 void AddTrainDeepEkfSubcommand(CLI::App& train) {
   auto o = std::make_shared<learn::DeepEkfTrainOptions>();
-  o->reid_model = "reid-attn.pt";
+  o->reid_model = "deepekf-reid.pt";  // what the shipped deepekf.pt reads
   CLI::App* cmd = train.add_subcommand(
       "deepekf",
       "Train DeepEKF (LSTM encoder-decoder with attention, latent-space likelihood) on a tracklet "

@@ -76,8 +76,9 @@ std::string DatasetCommand(const std::string& data_dir) {
            {"--group-size", "group_size"}, {"--frames", "frames"},
            {"--chips-per-camera", "chips_per_camera"}, {"--width", "width_px"},
            {"--height", "height_px"}, {"--lookalike-fraction", "lookalike_fraction"},
-           {"--vehicle-fraction", "vehicle_fraction"}})
-    if (op.contains(key)) cmd += " " + flag + " " + op[key].dump();
+           {"--vehicle-fraction", "vehicle_fraction"}, {"--looks", "looks"}})
+    if (op.contains(key))
+      cmd += " " + flag + " " + (op[key].is_string() ? op[key].get<std::string>() : op[key].dump());
   return cmd;
 }
 
@@ -152,7 +153,7 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
     learn::GenerateReidDataset(check);
     const learn::ReidEvaluation e = learn::EvaluateReidModel(*embedder, check_dir);
     card["check"] = {{"dataset", {{"identities", check.identities}, {"seed", check.seed},
-                                  {"cameras", check.cameras}}},
+                                  {"cameras", check.cameras}, {"looks", check.looks}}},
                      {"rank1", e.all.rank1}, {"mAP", e.all.mAP}};
     std::error_code ec;
     fs::remove_all(check_dir, ec);

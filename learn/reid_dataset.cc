@@ -53,18 +53,18 @@ struct Camera {
   GroundDraw ground;
 };
 
-Identity DrawIdentity(Rng& rng, int id, double vehicle_fraction) {
+Identity DrawIdentity(Rng& rng, int id, double vehicle_fraction, LookStyle style) {
   Identity p;
   p.id = id;
-  p.look = DrawLook(rng, vehicle_fraction);
+  p.look = DrawLook(rng, vehicle_fraction, style);
   return p;
 }
 
-Identity LookAlikeIdentity(Rng& rng, const Identity& a, int id) {
+Identity LookAlikeIdentity(Rng& rng, const Identity& a, int id, LookStyle style) {
   Identity b = a;
   b.id = id;
   b.lookalike_of = a.id;
-  b.look = LookAlike(rng, a.look);
+  b.look = LookAlike(rng, a.look, style);
   return b;
 }
 
@@ -140,7 +140,7 @@ scenario::Scenario BuildScene(const ReidDatasetOptions& o, const Camera& cam,
 
 json ColourJson(const Colour& c) { return json::array({c[0], c[1], c[2]}); }
 
-json IdentityJson(const Identity& p) {
+json IdentityJson(const Identity& p, bool rich) {
   const scenario::Appearance& a = p.look.appearance;
   json j = {{"id", p.id}, {"kind", scenario::ToString(p.look.kind)}, {"split", p.test ? "test" : "train"},
             {"group", p.group}, {"lookalike_of", p.lookalike_of}};
@@ -153,6 +153,14 @@ json IdentityJson(const Identity& p) {
     j["skin"] = ColourJson(a.skin);
     j["hat"] = a.hat;
     if (a.hat) j["hat_colour"] = ColourJson(a.hat_colour);
+    if (rich) {
+      j["long_sleeves"] = a.long_sleeves;
+      j["bag"] = a.bag;
+      if (a.bag) j["bag_colour"] = ColourJson(a.bag_colour);
+      j["hair"] = a.hair;
+      if (a.hair) j["hair_colour"] = ColourJson(a.hair_colour);
+      j["shoes"] = ColourJson(a.shoes);
+    }
     j["height_m"] = a.height_m;
     j["build"] = a.build;
   }
@@ -237,6 +245,8 @@ bool ReidDatasetOptions::IsValid(std::string* error) const {
     return fail("lookalike_fraction", num(lookalike_fraction), "must be in [0, 1]");
   if (!(vehicle_fraction >= 0 && vehicle_fraction <= 1))
     return fail("vehicle_fraction", num(vehicle_fraction), "must be in [0, 1]");
+  LookStyle style;
+  if (!ParseLookStyle(looks, &style)) return fail("--looks", "\"" + looks + "\"", "must be basic or rich");
   if (assets_dir.empty() || !fs::is_directory(assets_dir))
     return fail("assets_dir", "\"" + assets_dir + "\"", "must be a folder with the meshes");
   return true;
@@ -258,6 +268,8 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
   if (!o.IsValid(&error)) throw InputError("skytrack dataset reid", error);
   std::seed_seq seq{o.seed, uint64_t{0x5e1d}};
   Rng rng(seq);
+  LookStyle style = LookStyle::kRich;
+  ParseLookStyle(o.looks, &style);
 
   // 1. Identities, look-alike pairs as consecutive ids among the people.
   const int pairs = static_cast<int>(std::floor(o.identities * o.lookalike_fraction / 2));
@@ -265,11 +277,11 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
   int made_pairs = 0;
   while (static_cast<int>(ids.size()) < o.identities) {
     const int id = static_cast<int>(ids.size()) + 1;
-    Identity p = DrawIdentity(rng, id, o.vehicle_fraction);
+    Identity p = DrawIdentity(rng, id, o.vehicle_fraction, style);
     ids.push_back(p);
     if (made_pairs < pairs && p.look.kind != EntityKind::kVehicle &&
         static_cast<int>(ids.size()) < o.identities) {
-      ids.push_back(LookAlikeIdentity(rng, p, id + 1));
+      ids.push_back(LookAlikeIdentity(rng, p, id + 1, style));
       ++made_pairs;
     }
   }
@@ -382,7 +394,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
     std::set<int> cams;
     if (it != kept.end())
       for (const Chip& c : it->second) cams.insert(c.camera);
-    json j = IdentityJson(p);
+    json j = IdentityJson(p, style == LookStyle::kRich);
     j["cameras_seen"] = static_cast<int>(cams.size());
     j["chips"] = it == kept.end() ? 0 : static_cast<int>(it->second.size());
     if (!p.test) {
@@ -400,7 +412,9 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
         for (const Chip& c : it->second)
           if (c.camera == cam) mine.push_back(&c);
         for (size_t i = 0; i < mine.size(); ++i) {
-          const bool query = i == mine.size() / 2;
+          // A camera with one chip gives it to the gallery: every query then has its identity in
+          // the gallery of another camera.
+          const bool query = mine.size() >= 2 && i == mine.size() / 2;
           WriteChip(out / (query ? kQueryDir : kGalleryDir), *mine[i]);
           ++(query ? sum.query_chips : sum.gallery_chips);
         }
@@ -421,7 +435,8 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
         {"group_size", o.group_size}, {"frames", o.frames}, {"frame_rate_hz", 1},
         {"chips_per_camera", o.chips_per_camera}, {"width_px", o.width_px},
         {"height_px", o.height_px}, {"lookalike_fraction", o.lookalike_fraction},
-        {"vehicle_fraction", o.vehicle_fraction}, {"min_visibility", kMinVisibility},
+        {"vehicle_fraction", o.vehicle_fraction}, {"looks", o.looks},
+        {"min_visibility", kMinVisibility},
         {"min_chip_height_px", kMinChipHeight_px}, {"chip_jpeg_quality", kChipJpegQuality},
         {"chip_size_px", tracker::kChipSizePx}, {"reference_height_m", kReferenceHeight_m},
         {"train_masks_dir", kMaskDir}}},

@@ -6,9 +6,11 @@
 //
 // How it is made (all draws from one std::mt19937_64 seeded by `seed`, explicit algorithms of
 // sim/pipeline/random.h, so the same options give byte-identical files):
-//   1. Identities 1..N: kind (walker, runner, car, truck), appearance (clothing colours, skin,
-//      hat, height, build, paint). Look-alike pairs: the second of a pair copies the first's
-//      appearance with each colour channel, the height and the build moved by at most 0.04.
+//   1. Identities 1..N: kind (walker, runner, car, truck), appearance (`looks` rich: clothing
+//      colours from a palette of neutrals and hues, sleeves, backpack, hair, shoes, skin, hat,
+//      height, build, paint; basic: the first datasets' colours, skin, hat, height, build, paint;
+//      learn::LookStyle). Look-alike pairs: the second of a pair copies the first's appearance
+//      with each colour channel, the height and the build moved by at most 0.04.
 //   2. Split: units (a single identity or a look-alike pair) alternate between train and test
 //      in a shuffled order, so both splits hold look-alikes and no identity is in both.
 //   3. Scenes: the units of a split, shuffled, fill groups of about `group_size` identities that
@@ -21,7 +23,8 @@
 //      every truth box with visibility >= 0.6, inside the image and at least 6 px tall is cut;
 //      per identity and camera `chips_per_camera` of them are kept, evenly spread in time.
 //      Test identities seen by fewer than 2 cameras are dropped (counted); per test identity and
-//      camera the middle chip is the query, the others are the gallery.
+//      camera with at least 2 chips the middle chip is the query, the others are the gallery
+//      (so every query has its identity in the gallery of another camera).
 //   5. DIR/manifest.json records every option, every identity and every camera drawn, and the
 //      look-alike identities (what `skytrack eval-reid` scores as the look-alike subset).
 #include <cstdint>
@@ -43,6 +46,7 @@ struct ReidDatasetOptions {
   int height_px = 480;
   double lookalike_fraction = 0.2;  // share of identities in look-alike pairs, [0, 1]
   double vehicle_fraction = 0.2;    // share of vehicles (cars and trucks), [0, 1]
+  std::string looks = "rich";       // "rich" or "basic" (learn::LookStyle)
 
   // Checks every field; on failure writes "FIELD: VALUE: RULE" to *error.
   bool IsValid(std::string* error) const;

@@ -43,7 +43,71 @@ Colour Nudge(Rng& rng, const Colour& c) {
   return o;
 }
 
-void DrawPersonAppearance(Rng& rng, scenario::Appearance* look) {
+bool ParseLookStyle(const std::string& name, LookStyle* style) {
+  if (name == "basic") *style = LookStyle::kBasic;
+  else if (name == "rich") *style = LookStyle::kRich;
+  else return false;
+  return true;
+}
+
+const char* LookStyleName(LookStyle style) { return style == LookStyle::kRich ? "rich" : "basic"; }
+
+namespace {
+// HSV (each in [0, 1]) to RGB.
+Colour HsvColour(double h, double s, double v) {
+  const double h6 = 6 * (h - std::floor(h));
+  const int sector = std::min(5, static_cast<int>(h6));
+  const double f = h6 - sector, p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
+  switch (sector) {
+    case 0: return {v, t, p};
+    case 1: return {q, v, p};
+    case 2: return {p, v, t};
+    case 3: return {p, q, v};
+    case 4: return {t, p, v};
+    default: return {v, p, q};
+  }
+}
+
+Colour HairColour(Rng& rng) {
+  static const Colour kHair[] = {{0.05, 0.04, 0.03}, {0.18, 0.11, 0.06}, {0.35, 0.22, 0.12},
+                                 {0.75, 0.60, 0.35}, {0.50, 0.20, 0.08}, {0.60, 0.60, 0.60}};
+  const Colour& base = kHair[UniformIndex(rng, 6)];
+  const double k = U(rng, 0.85, 1.15);
+  return {std::min(1.0, base[0] * k), std::min(1.0, base[1] * k), std::min(1.0, base[2] * k)};
+}
+}  // namespace
+
+Colour ClothingColour(Rng& rng) {
+  const bool neutral = Uniform01(rng) < 0.3;
+  const double h = Uniform01(rng);
+  const double s = neutral ? U(rng, 0.0, 0.1) : U(rng, 0.3, 0.95);
+  const double v = neutral ? U(rng, 0.04, 0.95) : U(rng, 0.15, 0.95);
+  return HsvColour(h, s, v);
+}
+
+void DrawPersonAppearance(Rng& rng, scenario::Appearance* look, LookStyle style) {
+  if (style == LookStyle::kRich) {
+    look->shirt = ClothingColour(rng);
+    look->trousers = ClothingColour(rng);
+    const double tone = Uniform01(rng);
+    look->skin = {0.35 + 0.5 * tone, 0.22 + 0.42 * tone, 0.15 + 0.37 * tone};
+    look->hat = Uniform01(rng) < 0.25;
+    look->hat_colour = ClothingColour(rng);
+    look->long_sleeves = Uniform01(rng) < 0.5;
+    look->bag = Uniform01(rng) < 0.35;
+    look->bag_colour = ClothingColour(rng);
+    look->hair = Uniform01(rng) < 0.85;
+    look->hair_colour = HairColour(rng);
+    if (Uniform01(rng) < 0.6) {
+      const double v = U(rng, 0.03, 0.2);
+      look->shoes = {v, v, v};
+    } else {
+      look->shoes = ClothingColour(rng);
+    }
+    look->height_m = U(rng, 1.5, 1.95);
+    look->build = U(rng, 0.8, 1.25);
+    return;
+  }
   look->shirt = RandomColour(rng);
   look->trousers = RandomColour(rng);
   const double tone = Uniform01(rng);  // skin: dark to light
@@ -54,25 +118,25 @@ void DrawPersonAppearance(Rng& rng, scenario::Appearance* look) {
   look->build = U(rng, 0.8, 1.25);
 }
 
-void DrawVehicleLook(Rng& rng, EntityLook* look) {
+void DrawVehicleLook(Rng& rng, EntityLook* look, LookStyle style) {
   look->kind = EntityKind::kVehicle;
   look->mesh = Uniform01(rng) < 0.3 ? "truck.gltf" : "car.gltf";
-  look->appearance.body = RandomColour(rng);
+  look->appearance.body = style == LookStyle::kRich ? ClothingColour(rng) : RandomColour(rng);
 }
 
-EntityLook DrawLook(Rng& rng, double vehicle_fraction) {
+EntityLook DrawLook(Rng& rng, double vehicle_fraction, LookStyle style) {
   EntityLook p;
   const double u = Uniform01(rng);
   if (u < vehicle_fraction) {
-    DrawVehicleLook(rng, &p);
+    DrawVehicleLook(rng, &p, style);
   } else {
     p.kind = Uniform01(rng) < 0.5 ? EntityKind::kWalker : EntityKind::kRunner;
-    DrawPersonAppearance(rng, &p.appearance);
+    DrawPersonAppearance(rng, &p.appearance, style);
   }
   return p;
 }
 
-EntityLook LookAlike(Rng& rng, const EntityLook& a) {
+EntityLook LookAlike(Rng& rng, const EntityLook& a, LookStyle style) {
   EntityLook b = a;
   scenario::Appearance& l = b.appearance;
   const scenario::Appearance& o = a.appearance;
@@ -83,6 +147,11 @@ EntityLook LookAlike(Rng& rng, const EntityLook& a) {
   l.body = Nudge(rng, o.body);
   l.height_m = std::clamp(o.height_m + U(rng, -0.04, 0.04), 1.0, 2.3);
   l.build = std::clamp(o.build + U(rng, -0.04, 0.04), 0.6, 1.5);
+  if (style == LookStyle::kRich) {
+    l.bag_colour = Nudge(rng, o.bag_colour);
+    l.hair_colour = Nudge(rng, o.hair_colour);
+    l.shoes = Nudge(rng, o.shoes);
+  }
   return b;
 }
 

@@ -42,6 +42,21 @@ scenario::Colour RandomColour(Rng& rng);
 // Each channel moved by at most 0.04, clamped to [0, 1] (3 draws).
 scenario::Colour Nudge(Rng& rng, const scenario::Colour& c);
 
+// How varied the drawn looks are.
+//   kBasic: the first datasets' looks (the DeepEKF training sequences keep them): RandomColour
+//     garments and paint, hat, skin, height, build.
+//   kRich: what the re-identification dataset draws by default: garments and paint from a
+//     palette of neutrals and saturated hues (ClothingColour), long or short sleeves, backpacks,
+//     hair and its colour, shoes.
+enum class LookStyle { kBasic, kRich };
+// "basic" / "rich"; false for another name.
+bool ParseLookStyle(const std::string& name, LookStyle* style);
+const char* LookStyleName(LookStyle style);
+
+// A garment or paint colour of the rich looks: 30 % neutral (black, greys, white: saturation
+// below 0.1), else a uniform hue at saturation [0.3, 0.95) and value [0.15, 0.95) (4 draws).
+scenario::Colour ClothingColour(Rng& rng);
+
 // What an entity looks like: kind, mesh ("" = the kind's default) and appearance.
 struct EntityLook {
   scenario::EntityKind kind = scenario::EntityKind::kWalker;
@@ -51,15 +66,20 @@ struct EntityLook {
 
 // A vehicle with probability vehicle_fraction (truck 30 %, car 70 %, a paint colour), else a
 // walker or runner (50 / 50) with DrawPersonAppearance.
-EntityLook DrawLook(Rng& rng, double vehicle_fraction);
-// Shirt, trousers, skin tone (dark to light), hat (30 %) and its colour, height [1.5, 1.95] m,
-// build [0.8, 1.25].
-void DrawPersonAppearance(Rng& rng, scenario::Appearance* look);
-// Truck (30 %) or car and a paint colour; sets kind, mesh and body.
-void DrawVehicleLook(Rng& rng, EntityLook* look);
-// The look-alike of `a`: the same kind and mesh, every colour nudged (Nudge), height and build
-// moved by at most 0.04 (17 draws).
-EntityLook LookAlike(Rng& rng, const EntityLook& a);
+EntityLook DrawLook(Rng& rng, double vehicle_fraction, LookStyle style = LookStyle::kBasic);
+// Basic: shirt, trousers, skin tone (dark to light), hat (30 %) and its colour, height
+// [1.5, 1.95] m, build [0.8, 1.25]. Rich: the same skin, height and build, ClothingColour
+// garments, hat (25 %), long sleeves (50 %), a backpack (35 %) in a ClothingColour, hair (85 %)
+// in a natural colour (black, browns, blond, red, grey), shoes dark (60 %) or a ClothingColour.
+void DrawPersonAppearance(Rng& rng, scenario::Appearance* look,
+                          LookStyle style = LookStyle::kBasic);
+// Truck (30 %) or car and a paint colour (RandomColour, or ClothingColour when rich); sets kind,
+// mesh and body.
+void DrawVehicleLook(Rng& rng, EntityLook* look, LookStyle style = LookStyle::kBasic);
+// The look-alike of `a`: the same kind, mesh, hat, sleeves, bag and hair, every colour nudged
+// (Nudge), height and build moved by at most 0.04 (17 draws; rich: 26, the bag, hair and shoe
+// colours too).
+EntityLook LookAlike(Rng& rng, const EntityLook& a, LookStyle style = LookStyle::kBasic);
 
 // Sun azimuth [0, 360), elevation [20, 80) deg, intensity [0.6, 1.4), ambient [0.2, 0.6)
 // (4 draws).

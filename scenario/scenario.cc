@@ -195,9 +195,10 @@ bool operator==(const OccluderSpec& a, const OccluderSpec& b) {
          std::tie(b.id, b.kind, b.position_m, b.yaw_deg, b.size_m, b.colour, b.mesh);
 }
 bool operator==(const Appearance& a, const Appearance& b) {
-  return std::tie(a.shirt, a.trousers, a.skin, a.hat, a.hat_colour, a.height_m, a.build,
-                  a.body) == std::tie(b.shirt, b.trousers, b.skin, b.hat, b.hat_colour,
-                                      b.height_m, b.build, b.body);
+  return std::tie(a.shirt, a.trousers, a.skin, a.hat, a.hat_colour, a.long_sleeves, a.bag,
+                  a.bag_colour, a.hair, a.hair_colour, a.shoes, a.height_m, a.build, a.body) ==
+         std::tie(b.shirt, b.trousers, b.skin, b.hat, b.hat_colour, b.long_sleeves, b.bag,
+                  b.bag_colour, b.hair, b.hair_colour, b.shoes, b.height_m, b.build, b.body);
 }
 bool operator==(const Waypoint& a, const Waypoint& b) {
   return std::tie(a.position_m, a.t_s, a.speed_mps, a.pause_s) ==

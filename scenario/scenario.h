@@ -69,13 +69,20 @@ struct OccluderSpec {
 
 enum class EntityKind { kWalker, kRunner, kVehicle };
 
-// How the entity looks. People use shirt/trousers/skin/hat/height/build; vehicles use body.
+// How the entity looks. People use shirt/trousers/skin/hat/sleeves/bag/hair/shoes/height/build;
+// vehicles use body.
 struct Appearance {
   Colour shirt = {0.2, 0.3, 0.7};
   Colour trousers = {0.15, 0.15, 0.2};
   Colour skin = {0.80, 0.62, 0.50};
   bool hat = false;
   Colour hat_colour = {0.8, 0.1, 0.1};
+  bool long_sleeves = false;         // forearms in the shirt's colour (else bare skin)
+  bool bag = false;                  // a backpack
+  Colour bag_colour = {0.25, 0.20, 0.15};
+  bool hair = false;                 // a cap of hair over the top and back of the head
+  Colour hair_colour = {0.15, 0.10, 0.06};
+  Colour shoes = {0.08, 0.08, 0.08};
   double height_m = 1.75;            // people: [1.0, 2.3]; vehicles: ignored (mesh scale)
   double build = 1.0;                // girth scale, [0.6, 1.5]
   Colour body = {0.7, 0.1, 0.1};     // vehicle paint

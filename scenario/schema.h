@@ -105,6 +105,12 @@ void Serialize(A& a, Appearance& v) {
   a.Field("skin", v.skin, Unit());
   a.Field("hat", v.hat);
   a.Field("hat_colour", v.hat_colour, Unit());
+  a.Field("long_sleeves", v.long_sleeves);
+  a.Field("bag", v.bag);
+  a.Field("bag_colour", v.bag_colour, Unit());
+  a.Field("hair", v.hair);
+  a.Field("hair_colour", v.hair_colour, Unit());
+  a.Field("shoes", v.shoes, Unit());
   a.Field("height_m", v.height_m, Closed(1.0, 2.3));
   a.Field("build", v.build, Closed(0.6, 1.5));
   a.Field("body", v.body, Unit());

@@ -19,6 +19,11 @@ void SetMaterial(const Model& model, Look* look, const std::string& name, const 
   if (i >= 0) look->material_rgb[i] = ToRgb(c);
 }
 
+void Show(const Model& model, Look* look, const std::string& node, bool visible) {
+  const int i = model.FindNode(node);
+  if (i >= 0 && !visible) look->node_visible[i] = false;
+}
+
 }  // namespace
 
 Look PersonLook(const Model& model, const scenario::Appearance& appearance) {
@@ -27,8 +32,13 @@ Look PersonLook(const Model& model, const scenario::Appearance& appearance) {
   SetMaterial(model, &look, "trousers", appearance.trousers);
   SetMaterial(model, &look, "skin", appearance.skin);
   SetMaterial(model, &look, "hat", appearance.hat_colour);
-  const int hat = model.FindNode("hat");
-  if (hat >= 0 && !appearance.hat) look.node_visible[hat] = false;
+  SetMaterial(model, &look, "sleeves", appearance.long_sleeves ? appearance.shirt : appearance.skin);
+  SetMaterial(model, &look, "bag", appearance.bag_colour);
+  SetMaterial(model, &look, "hair", appearance.hair_colour);
+  SetMaterial(model, &look, "shoes", appearance.shoes);
+  Show(model, &look, "hat", appearance.hat);
+  Show(model, &look, "bag", appearance.bag);
+  Show(model, &look, "hair", appearance.hair);
   look.scale = Eigen::Vector3d(appearance.build, appearance.build,
                                appearance.height_m / kPersonModelHeight_m);
   return look;

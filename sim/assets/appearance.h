@@ -19,8 +19,9 @@ struct Look {
 // The height of person.gltf standing, metres (scale z = height_m / this).
 constexpr double kPersonModelHeight_m = 1.75;
 
-// A person: materials shirt, trousers, skin, hat, shoes take the appearance's colours
-// (shoes stay as in the file); the "hat" node is hidden unless appearance.hat; scale is
+// A person: materials shirt, trousers, skin, hat, bag, hair, shoes take the appearance's colours;
+// "sleeves" (the forearms) takes the shirt's with long_sleeves, else the skin's; the "hat", "bag"
+// and "hair" nodes are hidden unless the appearance shows them; scale is
 // {build, build, height_m / 1.75}. Materials with other names keep their file colour.
 Look PersonLook(const Model& model, const scenario::Appearance& appearance);
 

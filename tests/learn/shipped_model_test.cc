@@ -3,6 +3,7 @@
 // (learn::CheckDatasetOptions), which `skytrack train reid` scored them on.
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -21,13 +22,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string& CheckDataset() {
-  static const std::string dir = [] {
-    const std::string d = testing::FreshDir("check");
-    GenerateReidDataset(CheckDatasetOptions(d, SKYTRACK_SCENES_DIR));
-    return d;
-  }();
-  return dir;
+// The check dataset in the looks the card names (cards before the rich looks: basic).
+const std::string& CheckDataset(const std::string& looks) {
+  static std::map<std::string, std::string> dirs;
+  auto it = dirs.find(looks);
+  if (it == dirs.end()) {
+    const std::string d = testing::FreshDir("check_" + looks);
+    ReidDatasetOptions o = CheckDatasetOptions(d, SKYTRACK_SCENES_DIR);
+    o.looks = looks;
+    GenerateReidDataset(o);
+    it = dirs.emplace(looks, d).first;
+  }
+  return it->second;
 }
 
 void ExpectReproducesCard(const std::string& name, const std::string& arch) {
@@ -44,7 +50,8 @@ void ExpectReproducesCard(const std::string& name, const std::string& arch) {
   EXPECT_EQ(check.at("dataset").at("seed"), o.seed);
   const auto embedder = tracker::learned::ChipEmbedder::Load(model.string());
   EXPECT_EQ(embedder->arch(), arch);
-  const ReidEvaluation e = EvaluateReidModel(*embedder, CheckDataset());
+  const std::string looks = check.at("dataset").value("looks", std::string("basic"));
+  const ReidEvaluation e = EvaluateReidModel(*embedder, CheckDataset(looks));
   // The same numbers up to BLAS and CPU differences in the last bits of a distance.
   EXPECT_NEAR(e.all.rank1, check.at("rank1").get<double>(), 0.035) << name;  // 2 of ~60 queries
   EXPECT_NEAR(e.all.mAP, check.at("mAP").get<double>(), 0.035) << name;
@@ -54,6 +61,10 @@ void ExpectReproducesCard(const std::string& name, const std::string& arch) {
 
 TEST(ShippedModels, PlainReproducesItsCard) { ExpectReproducesCard("reid-plain", "plain"); }
 TEST(ShippedModels, AttentionReproducesItsCard) { ExpectReproducesCard("reid-attn", "attention"); }
+// The embedding DeepEKF was trained with (a copy of the attention model of before the rich looks).
+TEST(ShippedModels, DeepEkfsEmbedderReproducesItsCard) {
+  ExpectReproducesCard("deepekf-reid", "attention");
+}
 
 // DeepEKF: models/deepekf.pt reproduces its card's association accuracy on the small fixed
 // check set (learn::DeepEkfCheckDatasetOptions, the figure `skytrack train deepekf` recorded).

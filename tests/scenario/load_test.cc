@@ -122,7 +122,8 @@ TEST_F(ScenarioFiles, UnknownNestedKeyNamesItsPath) {
             "latitude_deg, longitude_deg, altitude_m)");
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "    appearance: {shirt_colour: [0, 0, 0]}\n"),
             "x.yaml:6:18: error: entities[0].appearance.shirt_colour: [...]: unknown key (known keys "
-            "here: shirt, trousers, skin, hat, hat_colour, height_m, build, body)");
+            "here: shirt, trousers, skin, hat, hat_colour, long_sleeves, bag, bag_colour, hair, hair_colour, "
+            "shoes, height_m, build, body)");
 }
 
 TEST_F(ScenarioFiles, DuplicateKeyIsAnError) {

@@ -37,10 +37,13 @@ constexpr V3 kUp = {0, 0, 1};
 // usual anthropometric fractions of stature (hip 0.53 H, shoulder 0.82 H, knee 0.27 H).
 GltfAsset Person() {
   GltfAsset a;
-  enum { kShirt, kTrousers, kSkin, kHat, kShoes };
+  enum { kShirt, kTrousers, kSkin, kHat, kShoes, kSleeves, kBag, kHair };
+  // "sleeves" (the forearms) is skin-coloured in the file: short sleeves unless a look says
+  // otherwise. The "bag" and "hair" nodes are hidden unless a look shows them.
   a.materials = {{"shirt", {0.2, 0.3, 0.7}},  {"trousers", {0.15, 0.15, 0.2}},
                  {"skin", {0.8, 0.62, 0.5}},  {"hat", {0.8, 0.1, 0.1}},
-                 {"shoes", {0.08, 0.08, 0.08}}};
+                 {"shoes", {0.08, 0.08, 0.08}}, {"sleeves", {0.8, 0.62, 0.5}},
+                 {"bag", {0.25, 0.2, 0.15}},  {"hair", {0.15, 0.1, 0.06}}};
   const int root = AddNode(&a, -1, "person", {0, 0, 0});
   const int pelvis = AddNode(&a, root, "pelvis", {0, 0, 0.93});
   AddBox(&Prim(&a, pelvis, kTrousers), {-0.11, -0.17, -0.08}, {0.11, 0.17, 0.10});
@@ -72,9 +75,8 @@ GltfAsset Person() {
     const int upper_arm = AddNode(&a, torso, "upper_arm" + suffix, {0, s * 0.215, 0.43});
     AddCylinder(&Prim(&a, upper_arm, kShirt), {0, 0, 0.03}, kDown, 0.33, 0.055, 0.045, 12);
     const int lower_arm = AddNode(&a, upper_arm, "lower_arm" + suffix, {0, 0, -0.29});
-    Primitive& arm = Prim(&a, lower_arm, kSkin);
-    AddCylinder(&arm, {0, 0, 0.01}, kDown, 0.26, 0.04, 0.032, 10);
-    AddEllipsoid(&arm, {0.005, 0, -0.30}, {0.03, 0.022, 0.055}, 8, 6);
+    AddCylinder(&Prim(&a, lower_arm, kSleeves), {0, 0, 0.01}, kDown, 0.26, 0.04, 0.032, 10);
+    AddEllipsoid(&Prim(&a, lower_arm, kSkin), {0.005, 0, -0.30}, {0.03, 0.022, 0.055}, 8, 6);
 
     const int upper_leg = AddNode(&a, pelvis, "upper_leg" + suffix, {0, s * 0.095, -0.02});
     AddCylinder(&Prim(&a, upper_leg, kTrousers), {0, 0, 0.04}, kDown, 0.47, 0.085, 0.06, 12);
@@ -82,6 +84,11 @@ GltfAsset Person() {
     AddCylinder(&Prim(&a, lower_leg, kTrousers), {0, 0, 0.02}, kDown, 0.42, 0.056, 0.045, 12);
     AddBox(&Prim(&a, lower_leg, kShoes), {-0.05, -0.045, -0.47}, {0.17, 0.045, -0.39}, 0x2f);
   }
+  // A backpack on the torso's back (-x) and a cap of hair over the top and back of the head.
+  const int bag = AddNode(&a, torso, "bag", {-0.12, 0, 0});
+  AddBox(&Prim(&a, bag, kBag), {-0.15, -0.14, 0.06}, {0.005, 0.14, 0.40});
+  const int hair = AddNode(&a, head, "hair", {0, 0, 0});
+  AddEllipsoid(&Prim(&a, hair, kHair), {-0.02, 0, 0.105}, {0.1, 0.092, 0.085}, 16, 10);
   return a;
 }
 

@@ -41,7 +41,9 @@ namespace skytrack::tracker::learned {
 
 struct DeepEkfOptions {
   std::string model = "deepekf.pt";        // its card MODEL.json beside it (calibration)
-  std::string reid_model = "reid-attn.pt";  // the chip embedding the model was trained with
+  // The chip embedding the model was trained with (its card's reid_model): deepekf-reid.pt is
+  // the attention re-identification model shipped before the rich looks, kept for deepekf.pt.
+  std::string reid_model = "deepekf-reid.pt";
   double gate_chi2 = 13.82;                 // 2 dof, p = 0.999
   double gate_floor = 0.25;                 // box heights added (squared) to the gate's variance
   double max_abs_llr = 15;

@@ -33,7 +33,8 @@ TEST(LoadModel, PersonHasTheArticulatedNodesAndMaterials) {
   for (const char* n : {"pelvis", "torso", "head", "hat", "upper_arm_l", "lower_arm_l", "upper_arm_r",
                         "lower_arm_r", "upper_leg_l", "lower_leg_l", "upper_leg_r", "lower_leg_r"})
     EXPECT_EQ(names.count(n), 1u) << n;
-  EXPECT_EQ(MaterialNames(*m), (std::set<std::string>{"shirt", "trousers", "skin", "hat", "shoes"}));
+  EXPECT_EQ(MaterialNames(*m), (std::set<std::string>{"shirt", "trousers", "skin", "hat", "shoes",
+                                                   "sleeves", "bag", "hair"}));
   EXPECT_LE(m->triangle_count(), 1500u);
   // Parents come first, and the limbs hang from the right parents.
   for (size_t i = 0; i < m->nodes.size(); ++i) EXPECT_LT(m->nodes[i].parent, static_cast<int>(i));
