@@ -18,7 +18,7 @@ struct EvalReidArgs {
   int threads = 1;
 };
 
-void Print(const char* label, const eval::ReidScores& s) {
+void Print(const std::string& label, const eval::ReidScores& s) {
   std::cout << std::fixed << std::setprecision(4) << label << ": rank1 " << s.rank1 << "  rank5 "
             << s.rank5 << "  rank10 " << s.rank10 << "  mAP " << s.mAP << "  (" << s.queries
             << " queries)\n";
@@ -29,6 +29,7 @@ void RunEvalReid(const EvalReidArgs& a) {
   const learn::ReidEvaluation e = learn::EvaluateReidModel(*embedder, a.data);
   Print("all", e.all);
   if (e.lookalike) Print("lookalike", *e.lookalike);
+  for (const auto& [band, scores] : e.by_size) Print("size " + band, scores);
   if (!a.json.empty()) {
     nlohmann::json j = learn::ToJson(e);
     j["model"] = a.model;

@@ -2,7 +2,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
+#include <utility>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -20,10 +22,10 @@ nlohmann::json ScoresJson(const eval::ReidScores& s) {
           {"queries", s.queries}, {"skipped_queries", s.skipped_queries}};
 }
 
-// Identities of the look-alike pairs of DIR/manifest.json; empty without one.
-std::optional<std::set<int>> LookAlikes(const std::string& data_dir) {
+// DIR/manifest.json, or null without one.
+nlohmann::json ReadManifest(const std::string& data_dir) {
   const std::string path = (std::filesystem::path(data_dir) / "manifest.json").string();
-  if (!std::filesystem::is_regular_file(path)) return std::nullopt;
+  if (!std::filesystem::is_regular_file(path)) return nullptr;
   std::ifstream in(path);
   nlohmann::json m;
   try {
@@ -31,7 +33,13 @@ std::optional<std::set<int>> LookAlikes(const std::string& data_dir) {
   } catch (const std::exception& e) {
     throw InputError(path, std::string("not valid JSON: ") + e.what());
   }
-  if (!m.contains("lookalike_pairs") || !m["lookalike_pairs"].is_array()) return std::nullopt;
+  return m;
+}
+
+// Identities of the look-alike pairs of the manifest; none without them.
+std::optional<std::set<int>> LookAlikes(const nlohmann::json& m, const std::string& path) {
+  if (!m.is_object() || !m.contains("lookalike_pairs") || !m["lookalike_pairs"].is_array())
+    return std::nullopt;
   std::set<int> ids;
   for (const auto& pair : m["lookalike_pairs"]) {
     if (!pair.is_array()) throw InputError(path, "lookalike_pairs: each entry must be [id, id]");
@@ -43,7 +51,34 @@ std::optional<std::set<int>> LookAlikes(const std::string& data_dir) {
   return ids;
 }
 
+// The drawn person height of each (identity, camera) of a skytrack manifest (identities[].group,
+// cameras[].group / camera / person_height_px); empty for other manifests.
+std::map<std::pair<int, int>, double> DrawnHeights(const nlohmann::json& m) {
+  std::map<std::pair<int, int>, double> out;
+  if (!m.is_object() || !m.contains("identities") || !m.contains("cameras")) return out;
+  std::map<int, int> group_of;
+  std::map<std::pair<int, int>, double> height_of;  // (group, camera)
+  try {
+    for (const auto& p : m["identities"]) group_of[p.at("id").get<int>()] = p.at("group").get<int>();
+    for (const auto& c : m["cameras"])
+      height_of[{c.at("group").get<int>(), c.at("camera").get<int>()}] =
+          c.at("person_height_px").get<double>();
+  } catch (const std::exception&) {
+    return {};
+  }
+  for (const auto& [id, group] : group_of)
+    for (const auto& [gc, h] : height_of)
+      if (gc.first == group) out[{id, gc.second}] = h;
+  return out;
+}
+
 }  // namespace
+
+const std::vector<SizeBand>& ReidSizeBands() {
+  static const std::vector<SizeBand> bands = {
+      {"under_20px", 0, 20}, {"20_to_30px", 20, 30}, {"30px_and_over", 30, 1e9}};
+  return bands;
+}
 
 tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& embedder,
                                          const std::vector<std::string>& paths, int batch) {
@@ -82,10 +117,24 @@ ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
   r.query_images = static_cast<int>(qe.size());
   r.gallery_images = static_cast<int>(ge.size());
   r.all = eval::EvaluateReid(qe, ge, d);
-  if (const auto look = LookAlikes(data_dir); look && !look->empty()) {
+  const nlohmann::json manifest = ReadManifest(data_dir);
+  const std::string manifest_path = (std::filesystem::path(data_dir) / "manifest.json").string();
+  if (const auto look = LookAlikes(manifest, manifest_path); look && !look->empty()) {
     std::vector<bool> use(qe.size());
     for (size_t q = 0; q < qe.size(); ++q) use[q] = look->count(qe[q].identity) > 0;
     r.lookalike = eval::EvaluateReid(qe, ge, d, use);
+  }
+  if (const auto heights = DrawnHeights(manifest); !heights.empty()) {
+    for (const SizeBand& band : ReidSizeBands()) {
+      std::vector<bool> use(qe.size());
+      int n = 0;
+      for (size_t q = 0; q < qe.size(); ++q) {
+        const auto it = heights.find({qe[q].identity, qe[q].camera});
+        use[q] = it != heights.end() && it->second >= band.min_px && it->second < band.max_px;
+        n += use[q];
+      }
+      if (n > 0) r.by_size.emplace_back(band.name, eval::EvaluateReid(qe, ge, d, use));
+    }
   }
   return r;
 }
@@ -95,6 +144,11 @@ nlohmann::json ToJson(const ReidEvaluation& e) {
   j["query_images"] = e.query_images;
   j["gallery_images"] = e.gallery_images;
   j["lookalike"] = e.lookalike ? ScoresJson(*e.lookalike) : nlohmann::json(nullptr);
+  if (!e.by_size.empty()) {
+    nlohmann::json s = nlohmann::json::object();
+    for (const auto& [name, scores] : e.by_size) s[name] = ScoresJson(scores);
+    j["by_size"] = s;
+  }
   return j;
 }
 

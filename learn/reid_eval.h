@@ -4,6 +4,7 @@
 // model runs through tracker/learned/embedder.h).
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,8 +19,19 @@ namespace skytrack::learn {
 struct ReidEvaluation {
   eval::ReidScores all;
   std::optional<eval::ReidScores> lookalike;  // when DIR/manifest.json names look-alike pairs
+  // The queries whose camera drew a 1.75 m person in each of ReidSizeBands() (against the whole
+  // gallery), when DIR/manifest.json is a skytrack dataset's; bands without queries left out.
+  std::vector<std::pair<std::string, eval::ReidScores>> by_size;
   int query_images = 0, gallery_images = 0;
 };
+
+// A band of the drawn person height, [min_px, max_px).
+struct SizeBand {
+  std::string name;
+  double min_px = 0, max_px = 0;
+};
+// under_20px, 20_to_30px, 30px_and_over.
+const std::vector<SizeBand>& ReidSizeBands();
 
 // Reads every image (InputError naming an unreadable one), cuts the whole image with
 // tracker::CutChipPixels (resize to 100x100, 8-bit: the tracker's Observation::chip_pixels) and
@@ -28,7 +40,8 @@ tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& e
                                          const std::vector<std::string>& paths, int batch = 32);
 
 // query/ against bounding_box_test/ under the Market-1501 protocol (eval/reid.h), Euclidean
-// distance; and the same restricted to the queries of look-alike identities.
+// distance; and the same restricted to the queries of look-alike identities, and to those of
+// each size band.
 ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
                                  const std::string& data_dir);
 nlohmann::json ToJson(const ReidEvaluation& e);

@@ -85,6 +85,14 @@ TEST(TrainReid, AttentionLossFallsAndTheModelEmbedsBatchAsOneByOne) {
   EXPECT_GE(e.all.rank5, e.all.rank1);
   ASSERT_TRUE(e.lookalike.has_value());
   EXPECT_LT(e.lookalike->queries, e.all.queries);
+  // And by the size its camera drew a person at: the bands split the queries.
+  ASSERT_FALSE(e.by_size.empty());
+  int in_bands = 0;
+  for (const auto& [band, scores] : e.by_size) {
+    EXPECT_GT(scores.queries, 0) << band;
+    in_bands += scores.queries + scores.skipped_queries;
+  }
+  EXPECT_EQ(in_bands, e.all.queries + e.all.skipped_queries);
 }
 
 TEST(TrainReid, TheSameSeedAndThreadsGiveTheSameWeights) {
