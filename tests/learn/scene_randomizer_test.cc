@@ -2,6 +2,7 @@
 // the variations the dataset promises, and the same generator state gives the same scene.
 #include "learn/scene_randomizer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -112,6 +113,51 @@ TEST(SceneRandomizer, HfovShowsAReferencePersonAtTheDrawnHeight) {
   EXPECT_NEAR(kReferenceHeight_m * f_px / 300, 20, 1e-9);
   EXPECT_EQ(HfovForPersonHeight_deg(1e-6, 300, 640), 119.0);
   EXPECT_EQ(HfovForPersonHeight_deg(1e6, 300, 640), 0.6);
+}
+
+}  // namespace
+}  // namespace skytrack::learn
+
+namespace skytrack::learn {
+namespace {
+
+// The rich looks draw every part (sleeves, backpacks, hair, saturated and neutral garments);
+// the basic ones none of the new parts, and the same draws as before them.
+TEST(SceneRandomizer, RichLooksVaryEveryPartAndBasicLooksKeepTheFirstDraws) {
+  Rng rich(5);
+  int sleeves = 0, bags = 0, hair = 0, saturated = 0, neutral = 0;
+  const int n = 400;
+  for (int i = 0; i < n; ++i) {
+    scenario::Appearance a;
+    DrawPersonAppearance(rich, &a, LookStyle::kRich);
+    sleeves += a.long_sleeves;
+    bags += a.bag;
+    hair += a.hair;
+    const double hi = std::max({a.shirt[0], a.shirt[1], a.shirt[2]});
+    const double lo = std::min({a.shirt[0], a.shirt[1], a.shirt[2]});
+    for (double c : a.shirt) EXPECT_TRUE(c >= 0 && c <= 1) << c;
+    if (hi > 0 && (hi - lo) / hi >= 0.3) ++saturated;
+    if (hi > 0 && (hi - lo) / hi < 0.1) ++neutral;
+  }
+  EXPECT_NEAR(sleeves, n * 0.5, n * 0.1);
+  EXPECT_NEAR(bags, n * 0.35, n * 0.1);
+  EXPECT_NEAR(hair, n * 0.85, n * 0.1);
+  EXPECT_NEAR(saturated, n * 0.7, n * 0.1);
+  EXPECT_NEAR(neutral, n * 0.3, n * 0.1);
+
+  // Basic: 25 draws as before (shirt 7, trousers 7, skin, hat, hat colour 7, height, build: the
+  // first datasets' bytes depend on it), none of the new parts.
+  Rng basic(5), count(5);
+  scenario::Appearance b;
+  DrawPersonAppearance(basic, &b, LookStyle::kBasic);
+  for (int i = 0; i < 7 + 7 + 1 + 1 + 7 + 1 + 1; ++i) count();
+  EXPECT_EQ(basic(), count());
+  EXPECT_FALSE(b.long_sleeves || b.bag || b.hair);
+
+  LookStyle s;
+  EXPECT_TRUE(ParseLookStyle("rich", &s) && s == LookStyle::kRich);
+  EXPECT_TRUE(ParseLookStyle("basic", &s) && s == LookStyle::kBasic);
+  EXPECT_FALSE(ParseLookStyle("fancy", &s));
 }
 
 }  // namespace

@@ -109,6 +109,23 @@ TEST(Appearance, PersonColoursHatAndScale) {
   look = PersonLook(*m, app);
   EXPECT_TRUE(look.node_visible[m->FindNode("hat")]);
   EXPECT_EQ(look.material_rgb[m->FindMaterial("hat")], (Rgb{0, 1, 0}));
+  // Short sleeves, no backpack and no hair unless the appearance says so.
+  EXPECT_EQ(look.material_rgb[m->FindMaterial("sleeves")], look.material_rgb[m->FindMaterial("skin")]);
+  EXPECT_FALSE(look.node_visible[m->FindNode("bag")]);
+  EXPECT_FALSE(look.node_visible[m->FindNode("hair")]);
+  app.long_sleeves = true;
+  app.bag = true;
+  app.bag_colour = {0, 0, 1};
+  app.hair = true;
+  app.hair_colour = {0.5, 0.25, 0};
+  app.shoes = {1, 0, 0};
+  look = PersonLook(*m, app);
+  EXPECT_EQ(look.material_rgb[m->FindMaterial("sleeves")], (Rgb{1, 1, 1}));  // the shirt's
+  EXPECT_TRUE(look.node_visible[m->FindNode("bag")]);
+  EXPECT_EQ(look.material_rgb[m->FindMaterial("bag")], (Rgb{0, 0, 1}));
+  EXPECT_TRUE(look.node_visible[m->FindNode("hair")]);
+  EXPECT_EQ(look.material_rgb[m->FindMaterial("hair")], (Rgb{0.5f, 0.25f, 0}));
+  EXPECT_EQ(look.material_rgb[m->FindMaterial("shoes")], (Rgb{1, 0, 0}));
 
   ModelHandle car = LoadModel(kScenes + "/car.gltf");
   app.body = {0, 0, 1};
