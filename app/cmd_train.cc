@@ -83,12 +83,14 @@ std::string DatasetCommand(const std::string& data_dir) {
 }
 
 std::string TrainCommand(const learn::TrainOptions& o) {
-  std::ostringstream lr;
+  std::ostringstream lr, down;
   lr << o.learning_rate;
+  down << o.downscale_fraction;
   return "skytrack train reid --arch " + o.arch + " --data " + o.data_dir + " --out " + o.out_path +
          " --epochs " + std::to_string(o.epochs) + " --seed " + std::to_string(o.seed) +
          " --threads " + std::to_string(o.threads) + " --p " + std::to_string(o.p) + " --k " +
          std::to_string(o.k) + " --lr " + lr.str() + " --input-px " + std::to_string(o.input_px) +
+         (o.downscale_fraction != 0.2 ? " --downscale-fraction " + down.str() : "") +
          (o.max_steps > 0 ? " --max-steps " + std::to_string(o.max_steps) : "");
 }
 
@@ -126,6 +128,7 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
       {"parameters", embedder->parameters()},
       {"embedding_dim", o.embedding_dim},
       {"input_px", o.input_px},
+      {"downscale_fraction", o.downscale_fraction},
       {"heads", o.arch == "attention" ? nlohmann::json(o.heads) : nlohmann::json(nullptr)},
       {"distance", "euclidean"},
       {"input", "100x100 8-bit BGR chip, tracker::CutChipPixels, scaled (pixel / 255 - 0.45) / 0.25"},
@@ -204,6 +207,9 @@ void AddTrainCommand(CLI::App& app) {
   reid->add_option("--p", o->p, "identities per batch")->capture_default_str();
   reid->add_option("--k", o->k, "chips per identity in a batch")->capture_default_str();
   reid->add_option("--lr", o->learning_rate, "Adam learning rate")->capture_default_str();
+  reid->add_option("--downscale-fraction", o->downscale_fraction,
+                   "share of training chips shrunk to 12-40 px and back (a farther target)")
+      ->capture_default_str();
   reid->add_option("--input-px", o->input_px,
                    "side the 100x100 chip is area-averaged to inside the network (32-100)")
       ->capture_default_str();

@@ -62,7 +62,7 @@ cv::Mat SwapBackground(const cv::Mat& chip, const cv::Mat& mask, Rng& rng) {
 }
 
 // The augmented 8-bit chip of an 8-bit 100x100 chip (mask: its target's pixels, may be empty).
-cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, Rng& rng) {
+cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, double downscale_fraction, Rng& rng) {
   const cv::Mat chip = !mask.empty() && Uniform01(rng) < kBackgroundSwap ? SwapBackground(chip_in, mask, rng) : chip_in;
   cv::Mat img = chip;
   if (Uniform01(rng) < 0.5) cv::flip(chip, img, 1);
@@ -79,7 +79,7 @@ cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, Rng& rng) {
     const double sigma = U(rng, 0.5, 1.5);
     cv::GaussianBlur(out, out, cv::Size(0, 0), sigma);
   }
-  if (Uniform01(rng) < 0.2) {  // a farther target: down to 12-40 px and back
+  if (Uniform01(rng) < downscale_fraction) {  // a farther target: down to 12-40 px and back
     const int side = static_cast<int>(U(rng, 12, 40));
     cv::Mat small;
     cv::resize(out, small, cv::Size(side, side), 0, 0, cv::INTER_AREA);
@@ -120,6 +120,8 @@ bool TrainOptions::IsValid(std::string* error) const {
     return fail("validation_fraction", std::to_string(validation_fraction), "must be in [0, 0.5]");
   if (input_px < 32 || input_px > 100)
     return fail("--input-px", std::to_string(input_px), "must be in [32, 100]");
+  if (!(downscale_fraction >= 0 && downscale_fraction <= 1))
+    return fail("--downscale-fraction", std::to_string(downscale_fraction), "must be in [0, 1]");
   if (embedding_dim < 1 || heads < 1 || embedding_dim % heads != 0)
     return fail("embedding_dim", std::to_string(embedding_dim), "must be a positive multiple of heads");
   return true;
@@ -223,7 +225,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
         Shuffle(rng, &pick);
         for (int ki = 0; ki < o.k; ++ki) {
           const size_t at = ki < static_cast<int>(pick.size()) ? pick[size_t(ki)] : Pick(rng, mine.size());
-          batch_chips.push_back(Augment(mine[at], masks[size_t(cls)][at], rng));
+          batch_chips.push_back(Augment(mine[at], masks[size_t(cls)][at], o.downscale_fraction, rng));
           labels.push_back(cls);
         }
       }

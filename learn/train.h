@@ -43,6 +43,7 @@ struct TrainOptions {
   int embedding_dim = 128;
   int heads = 4;
   int input_px = 64;            // the chip's side inside the network (ReidNetConfig::input_px)
+  double downscale_fraction = 0.2;  // share of training chips shrunk to 12-40 px and back, [0, 1]
   bool IsValid(std::string* error) const;
 };
 
