@@ -120,13 +120,14 @@ void BM_TrackerFramesPerSecond(benchmark::State& state) {
 // steps, encoded afresh: the worst case of an MHT frame where every leaf took a detection) and
 // CompareBatch of every (leaf, detection) pair (all in the gate). 10 targets with MHT keep about
 // 10 x max_leaves_per_tree / 2 = 80 leaves. `with_siamese`: the whole learned ensemble of
-// mht-deepekf-siamese-attn, DeepEKF and siamese-attn side by side (they share one embedder, so a
-// frame's chips run through reid-attn once).
+// mht-deepekf-siamese-attn, DeepEKF and siamese-attn side by side (DeepEKF embeds the chips with
+// deepekf-reid.pt, the embedding it was trained with, and siamese-attn with reid-attn.pt: a
+// frame's chips run through both).
 void LearnedFrame(benchmark::State& state, bool with_siamese) {
   const std::string models = std::string(SKYTRACK_SOURCE_DIR) + "/models/";
   tracker::learned::DeepEkfOptions opt;
   opt.model = models + "deepekf.pt";
-  opt.reid_model = models + "reid-attn.pt";
+  opt.reid_model = models + "deepekf-reid.pt";
   opt.gate_chi2 = 1e9;
   std::vector<std::unique_ptr<tracker::SignatureComparator>> comparators;
   comparators.push_back(std::make_unique<tracker::learned::DeepEkfComparator>(opt));

@@ -143,6 +143,10 @@ TEST(ReidDataset, BadOptionsNameTheField) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "--cameras: 1: must be in [2, 9]");
   EXPECT_THROW(GenerateReidDataset(o), InputError);
+  o.cameras = 3;
+  o.looks = "fancy";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--looks: \"fancy\": must be basic or rich");
 }
 
 }  // namespace

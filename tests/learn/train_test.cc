@@ -139,6 +139,10 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   EXPECT_EQ(error, "--input-px: 101: must be in [32, 100]");
   o.input_px = 31;
   EXPECT_FALSE(o.IsValid(&error));
+  o.input_px = 64;
+  o.downscale_fraction = 1.5;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--downscale-fraction: 1.500000: must be in [0, 1]");
 }
 
 TEST(TrainReid, TheInputSideIsKeptInTheModelFile) {
