@@ -86,13 +86,16 @@ Colour ClothingColour(Rng& rng) {
 }
 
 void DrawPersonAppearance(Rng& rng, scenario::Appearance* look, LookStyle style) {
-  if (style == LookStyle::kRich) {
-    look->shirt = ClothingColour(rng);
-    look->trousers = ClothingColour(rng);
-    const double tone = Uniform01(rng);
-    look->skin = {0.35 + 0.5 * tone, 0.22 + 0.42 * tone, 0.15 + 0.37 * tone};
-    look->hat = Uniform01(rng) < 0.25;
-    look->hat_colour = ClothingColour(rng);
+  // The draw order is the datasets' bytes: basic draws none of the rich parts in between.
+  const bool rich = style == LookStyle::kRich;
+  auto garment = [&] { return rich ? ClothingColour(rng) : RandomColour(rng); };
+  look->shirt = garment();
+  look->trousers = garment();
+  const double tone = Uniform01(rng);  // skin: dark to light
+  look->skin = {0.35 + 0.5 * tone, 0.22 + 0.42 * tone, 0.15 + 0.37 * tone};
+  look->hat = Uniform01(rng) < (rich ? 0.25 : 0.3);
+  look->hat_colour = garment();
+  if (rich) {
     look->long_sleeves = Uniform01(rng) < 0.5;
     look->bag = Uniform01(rng) < 0.35;
     look->bag_colour = ClothingColour(rng);
@@ -104,16 +107,7 @@ void DrawPersonAppearance(Rng& rng, scenario::Appearance* look, LookStyle style)
     } else {
       look->shoes = ClothingColour(rng);
     }
-    look->height_m = U(rng, 1.5, 1.95);
-    look->build = U(rng, 0.8, 1.25);
-    return;
   }
-  look->shirt = RandomColour(rng);
-  look->trousers = RandomColour(rng);
-  const double tone = Uniform01(rng);  // skin: dark to light
-  look->skin = {0.35 + 0.5 * tone, 0.22 + 0.42 * tone, 0.15 + 0.37 * tone};
-  look->hat = Uniform01(rng) < 0.3;
-  look->hat_colour = RandomColour(rng);
   look->height_m = U(rng, 1.5, 1.95);
   look->build = U(rng, 0.8, 1.25);
 }
