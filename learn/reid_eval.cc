@@ -51,25 +51,33 @@ std::optional<std::set<int>> LookAlikes(const nlohmann::json& m, const std::stri
   return ids;
 }
 
-// The drawn person height of each (identity, camera) of a skytrack manifest (identities[].group,
-// cameras[].group / camera / person_height_px); empty for other manifests.
-std::map<std::pair<int, int>, double> DrawnHeights(const nlohmann::json& m) {
-  std::map<std::pair<int, int>, double> out;
-  if (!m.is_object() || !m.contains("identities") || !m.contains("cameras")) return out;
+// The height at which each (group, camera) of a skytrack dataset's manifest draws a 1.75 m
+// person, and each identity's group; both empty for other manifests (another format).
+struct DrawnHeights {
   std::map<int, int> group_of;
-  std::map<std::pair<int, int>, double> height_of;  // (group, camera)
-  try {
-    for (const auto& p : m["identities"]) group_of[p.at("id").get<int>()] = p.at("group").get<int>();
-    for (const auto& c : m["cameras"])
-      height_of[{c.at("group").get<int>(), c.at("camera").get<int>()}] =
-          c.at("person_height_px").get<double>();
-  } catch (const std::exception&) {
-    return {};
+  std::map<std::pair<int, int>, double> height_px;  // (group, camera)
+
+  const double* Find(int identity, int camera) const {
+    const auto g = group_of.find(identity);
+    if (g == group_of.end()) return nullptr;
+    const auto h = height_px.find({g->second, camera});
+    return h == height_px.end() ? nullptr : &h->second;
   }
-  for (const auto& [id, group] : group_of)
-    for (const auto& [gc, h] : height_of)
-      if (gc.first == group) out[{id, gc.second}] = h;
-  return out;
+};
+
+DrawnHeights ReadDrawnHeights(const nlohmann::json& m, const std::string& path) {
+  DrawnHeights d;
+  if (!m.is_object() || m.value("format", std::string()) != "skytrack-reid-dataset-1") return d;
+  try {
+    for (const auto& p : m.at("identities")) d.group_of[p.at("id").get<int>()] = p.at("group").get<int>();
+    for (const auto& c : m.at("cameras"))
+      d.height_px[{c.at("group").get<int>(), c.at("camera").get<int>()}] =
+          c.at("person_height_px").get<double>();
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("identities[].group or cameras[].group, camera, "
+                                       "person_height_px: ") + e.what());
+  }
+  return d;
 }
 
 }  // namespace
@@ -124,13 +132,13 @@ ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
     for (size_t q = 0; q < qe.size(); ++q) use[q] = look->count(qe[q].identity) > 0;
     r.lookalike = eval::EvaluateReid(qe, ge, d, use);
   }
-  if (const auto heights = DrawnHeights(manifest); !heights.empty()) {
+  if (const DrawnHeights heights = ReadDrawnHeights(manifest, manifest_path); !heights.height_px.empty()) {
     for (const SizeBand& band : ReidSizeBands()) {
       std::vector<bool> use(qe.size());
       int n = 0;
       for (size_t q = 0; q < qe.size(); ++q) {
-        const auto it = heights.find({qe[q].identity, qe[q].camera});
-        use[q] = it != heights.end() && it->second >= band.min_px && it->second < band.max_px;
+        const double* h = heights.Find(qe[q].identity, qe[q].camera);
+        use[q] = h && *h >= band.min_px && *h < band.max_px;
         n += use[q];
       }
       if (n > 0) r.by_size.emplace_back(band.name, eval::EvaluateReid(qe, ge, d, use));
