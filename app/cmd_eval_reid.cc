@@ -13,8 +13,10 @@
 namespace skytrack::app {
 namespace {
 
+constexpr int kRankedTop = 5;  // gallery entries per query in --ranked
+
 struct EvalReidArgs {
-  std::string model, data, json;
+  std::string model, data, json, ranked;
   int threads = 1;
 };
 
@@ -26,7 +28,9 @@ void Print(const std::string& label, const eval::ReidScores& s) {
 
 void RunEvalReid(const EvalReidArgs& a) {
   const auto embedder = tracker::learned::ChipEmbedder::Load(a.model, a.threads);
-  const learn::ReidEvaluation e = learn::EvaluateReidModel(*embedder, a.data);
+  std::vector<learn::RankedQuery> ranked;
+  const learn::ReidEvaluation e =
+      learn::EvaluateReidModel(*embedder, a.data, a.ranked.empty() ? nullptr : &ranked, kRankedTop);
   Print("all", e.all);
   if (e.lookalike) Print("lookalike", *e.lookalike);
   for (const auto& [band, scores] : e.by_size) Print("size " + band, scores);
@@ -39,6 +43,23 @@ void RunEvalReid(const EvalReidArgs& a) {
     out << j.dump(2) << '\n';
     out.flush();
     if (!out) throw InputError(a.json, "--json: write failed");
+  }
+  if (!a.ranked.empty()) {
+    std::ofstream out(a.ranked, std::ios::binary);
+    if (!out) throw InputError(a.ranked, "--ranked: cannot open file for writing");
+    out << "query,first_good_rank,average_precision";
+    for (int k = 1; k <= kRankedTop; ++k) out << ",top" << k << ",distance" << k;
+    out << '\n' << std::setprecision(6) << std::defaultfloat;
+    for (const auto& q : ranked) {
+      out << q.query << ',' << q.first_good_rank << ',' << q.average_precision;
+      for (int k = 0; k < kRankedTop; ++k) {
+        if (k < static_cast<int>(q.top.size())) out << ',' << q.top[size_t(k)].first << ',' << q.top[size_t(k)].second;
+        else out << ",,";
+      }
+      out << '\n';
+    }
+    out.flush();
+    if (!out) throw InputError(a.ranked, "--ranked: write failed");
   }
 }
 
@@ -54,6 +75,9 @@ void AddEvalReidCommand(CLI::App& app) {
   cmd->add_option("--model", a->model, "MODEL.pt")->required();
   cmd->add_option("--data", a->data, "dataset folder (Market-1501 layout)")->required();
   cmd->add_option("--json", a->json, "write the scores as JSON (fractions)");
+  cmd->add_option("--ranked", a->ranked,
+                  "write every query's ranking as CSV: first good rank, AP, and its 5 nearest "
+                  "non-junk gallery entries with their distances");
   cmd->add_option("--threads", a->threads, "libtorch threads")->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd->callback([a] { RunEvalReid(*a); });

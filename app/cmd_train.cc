@@ -83,14 +83,20 @@ std::string DatasetCommand(const std::string& data_dir) {
 }
 
 std::string TrainCommand(const learn::TrainOptions& o) {
-  std::ostringstream lr, down;
+  std::ostringstream lr, down, bmin, bmax;
   lr << o.learning_rate;
   down << o.downscale_fraction;
+  bmin << o.brightness_min;
+  bmax << o.brightness_max;
+  const learn::TrainOptions defaults;
   return "skytrack train reid --arch " + o.arch + " --data " + o.data_dir + " --out " + o.out_path +
          " --epochs " + std::to_string(o.epochs) + " --seed " + std::to_string(o.seed) +
          " --threads " + std::to_string(o.threads) + " --p " + std::to_string(o.p) + " --k " +
          std::to_string(o.k) + " --lr " + lr.str() + " --input-px " + std::to_string(o.input_px) +
-         (o.downscale_fraction != 0.2 ? " --downscale-fraction " + down.str() : "") +
+         (o.downscale_fraction != defaults.downscale_fraction ? " --downscale-fraction " + down.str() : "") +
+         (o.brightness_min != defaults.brightness_min ? " --brightness-min " + bmin.str() : "") +
+         (o.brightness_max != defaults.brightness_max ? " --brightness-max " + bmax.str() : "") +
+         (o.input_norm != defaults.input_norm ? " --input-norm " + o.input_norm : "") +
          (o.max_steps > 0 ? " --max-steps " + std::to_string(o.max_steps) : "");
 }
 
@@ -129,9 +135,14 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
       {"embedding_dim", o.embedding_dim},
       {"input_px", o.input_px},
       {"downscale_fraction", o.downscale_fraction},
+      {"brightness", {{"min", o.brightness_min}, {"max", o.brightness_max}}},
+      {"input_norm", o.input_norm},
       {"heads", o.arch == "attention" ? nlohmann::json(o.heads) : nlohmann::json(nullptr)},
       {"distance", "euclidean"},
-      {"input", "100x100 8-bit BGR chip, tracker::CutChipPixels, scaled (pixel / 255 - 0.45) / 0.25"},
+      {"input", o.input_norm == "fixed"
+                    ? "100x100 8-bit BGR chip, tracker::CutChipPixels, scaled (pixel / 255 - 0.45) / 0.25"
+                    : "100x100 8-bit BGR chip, tracker::CutChipPixels, pixel / 255 divided by the chip's "
+                      "mean, then (ratio - 1) * 1.8"},
       {"data", {{"dir", o.data_dir}, {"manifest", ReadDatasetManifest(o.data_dir)}}},
       {"epochs", o.epochs},
       {"seed", o.seed},
@@ -210,6 +221,13 @@ void AddTrainCommand(CLI::App& app) {
   reid->add_option("--downscale-fraction", o->downscale_fraction,
                    "share of training chips shrunk to 12-40 px and back (a farther target)")
       ->capture_default_str();
+  reid->add_option("--brightness-min", o->brightness_min,
+                   "lighting augmentation: smallest brightness factor")->capture_default_str();
+  reid->add_option("--brightness-max", o->brightness_max,
+                   "lighting augmentation: largest brightness factor")->capture_default_str();
+  reid->add_option("--input-norm", o->input_norm,
+                   "fixed (scaled chip) or chip-brightness (each chip divided by its mean "
+                   "brightness, invariant to a global change of light)")->capture_default_str();
   reid->add_option("--input-px", o->input_px,
                    "side the 100x100 chip is area-averaged to inside the network (32-100)")
       ->capture_default_str();

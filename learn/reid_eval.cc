@@ -3,7 +3,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <set>
+#include <algorithm>
 #include <utility>
 
 #include <opencv2/imgcodecs.hpp>
@@ -107,7 +109,8 @@ tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& e
 }
 
 ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
-                                 const std::string& data_dir) {
+                                 const std::string& data_dir, std::vector<RankedQuery>* ranked,
+                                 int top_k) {
   const std::vector<MarketImage> query = ReadMarketSplit(data_dir, kQueryDir);
   const std::vector<MarketImage> gallery = ReadMarketSplit(data_dir, kGalleryDir);
   if (query.empty()) throw InputError((std::filesystem::path(data_dir) / kQueryDir).string(), "no query images");
@@ -125,6 +128,24 @@ ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
   r.query_images = static_cast<int>(qe.size());
   r.gallery_images = static_cast<int>(ge.size());
   r.all = eval::EvaluateReid(qe, ge, d);
+  if (ranked) {
+    ranked->clear();
+    std::vector<int> order(ge.size());
+    for (size_t q = 0; q < qe.size(); ++q) {
+      const float* row = d.data() + q * ge.size();
+      const eval::QueryResult qr = eval::EvaluateQuery(qe[q], ge, row);
+      RankedQuery rq{std::filesystem::path(query[q].path).filename().string(), qr.first_good_rank, qr.average_precision, {}};
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return row[a] < row[b]; });
+      for (int g : order) {
+        if (static_cast<int>(rq.top.size()) >= top_k) break;
+        const eval::ReidEntry& e = ge[size_t(g)];
+        if (e.identity == -1 || (e.identity == qe[q].identity && e.camera == qe[q].camera)) continue;
+        rq.top.emplace_back(std::filesystem::path(gallery[size_t(g)].path).filename().string(), row[g]);
+      }
+      ranked->push_back(std::move(rq));
+    }
+  }
   const nlohmann::json manifest = ReadManifest(data_dir);
   const std::string manifest_path = (std::filesystem::path(data_dir) / "manifest.json").string();
   if (const auto look = LookAlikes(manifest, manifest_path); look && !look->empty()) {

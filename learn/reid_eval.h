@@ -25,6 +25,14 @@ struct ReidEvaluation {
   int query_images = 0, gallery_images = 0;
 };
 
+// One query's ranking, for a user looking at what it was confused with.
+struct RankedQuery {
+  std::string query;             // file name
+  int first_good_rank = 0;       // 1-based; 0 when no good gallery entry
+  double average_precision = 0;
+  std::vector<std::pair<std::string, float>> top;  // nearest non-junk gallery entries: name, distance
+};
+
 // A band of the drawn person height, [min_px, max_px).
 struct SizeBand {
   std::string name;
@@ -42,8 +50,11 @@ tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& e
 // query/ against bounding_box_test/ under the Market-1501 protocol (eval/reid.h), Euclidean
 // distance; and the same restricted to the queries of look-alike identities, and to those of
 // each size band.
+// With `ranked` given, also fills it with every query's ranking and its `top_k` nearest non-junk
+// gallery entries.
 ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
-                                 const std::string& data_dir);
+                                 const std::string& data_dir,
+                                 std::vector<RankedQuery>* ranked = nullptr, int top_k = 5);
 nlohmann::json ToJson(const ReidEvaluation& e);
 
 // Distances of every pair of the images: same identity vs different identity, then the fit.

@@ -62,7 +62,7 @@ cv::Mat SwapBackground(const cv::Mat& chip, const cv::Mat& mask, Rng& rng) {
 }
 
 // The augmented 8-bit chip of an 8-bit 100x100 chip (mask: its target's pixels, may be empty).
-cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, double downscale_fraction, Rng& rng) {
+cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, const TrainOptions& o, Rng& rng) {
   const cv::Mat chip = !mask.empty() && Uniform01(rng) < kBackgroundSwap ? SwapBackground(chip_in, mask, rng) : chip_in;
   cv::Mat img = chip;
   if (Uniform01(rng) < 0.5) cv::flip(chip, img, 1);
@@ -71,7 +71,7 @@ cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, double downscale_fr
   const BoundingBox crop{U(rng, 0, img.cols - w), U(rng, 0, img.rows - h), w, h};
   cv::Mat out = tracker::CutChipPixels(img, crop);
   // Lighting: overall brightness (sun, ambient, gain of the scenes) and a small per-channel tint.
-  const double bright = U(rng, 0.6, 1.4);
+  const double bright = U(rng, o.brightness_min, o.brightness_max);
   const cv::Scalar gain(bright * U(rng, 0.92, 1.08), bright * U(rng, 0.92, 1.08),
                         bright * U(rng, 0.92, 1.08));
   cv::multiply(out, gain, out);  // saturating on 8 bits
@@ -79,7 +79,7 @@ cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, double downscale_fr
     const double sigma = U(rng, 0.5, 1.5);
     cv::GaussianBlur(out, out, cv::Size(0, 0), sigma);
   }
-  if (Uniform01(rng) < downscale_fraction) {  // a farther target: down to 12-40 px and back
+  if (Uniform01(rng) < o.downscale_fraction) {  // a farther target: down to 12-40 px and back
     const int side = static_cast<int>(U(rng, 12, 40));
     cv::Mat small;
     cv::resize(out, small, cv::Size(side, side), 0, 0, cv::INTER_AREA);
@@ -122,6 +122,12 @@ bool TrainOptions::IsValid(std::string* error) const {
     return fail("--input-px", std::to_string(input_px), "must be in [32, 100]");
   if (!(downscale_fraction >= 0 && downscale_fraction <= 1))
     return fail("--downscale-fraction", std::to_string(downscale_fraction), "must be in [0, 1]");
+  if (!(brightness_min > 0 && brightness_min <= brightness_max && brightness_max <= 10))
+    return fail("--brightness-min/--brightness-max",
+                std::to_string(brightness_min) + ", " + std::to_string(brightness_max),
+                "must satisfy 0 < min <= max <= 10");
+  if (!tracker::learned::IsReidInputNorm(input_norm))
+    return fail("--input-norm", input_norm, "must be fixed or chip-brightness");
   if (embedding_dim < 1 || heads < 1 || embedding_dim % heads != 0)
     return fail("embedding_dim", std::to_string(embedding_dim), "must be a positive multiple of heads");
   return true;
@@ -183,6 +189,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
   config.embedding_dim = o.embedding_dim;
   config.heads = o.heads;
   config.input_px = o.input_px;
+  config.input_norm = o.input_norm;
   config.num_classes = static_cast<int64_t>(train_ids.size());
   ReidNet net(config);
   net->train();
@@ -225,7 +232,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
         Shuffle(rng, &pick);
         for (int ki = 0; ki < o.k; ++ki) {
           const size_t at = ki < static_cast<int>(pick.size()) ? pick[size_t(ki)] : Pick(rng, mine.size());
-          batch_chips.push_back(Augment(mine[at], masks[size_t(cls)][at], o.downscale_fraction, rng));
+          batch_chips.push_back(Augment(mine[at], masks[size_t(cls)][at], o, rng));
           labels.push_back(cls);
         }
       }

@@ -44,6 +44,9 @@ struct TrainOptions {
   int heads = 4;
   int input_px = 64;            // the chip's side inside the network (ReidNetConfig::input_px)
   double downscale_fraction = 0.2;  // share of training chips shrunk to 12-40 px and back, [0, 1]
+  // Lighting augmentation: each chip's brightness times a factor drawn in [min, max].
+  double brightness_min = 0.6, brightness_max = 1.4;
+  std::string input_norm = "fixed";  // ReidNetConfig::input_norm
   bool IsValid(std::string* error) const;
 };
 

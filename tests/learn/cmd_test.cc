@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -61,7 +63,8 @@ TEST(LearnCommands, DatasetTrainAndEvalReidWriteTheModelTheCardAndTheScores) {
   EXPECT_EQ(card["check"]["dataset"]["identities"], 40);
   EXPECT_FALSE(fs::exists(dir + "/m.pt.check")) << "the check dataset is removed";
 
-  r = RunSkytrack(dir, "eval-reid --model '" + dir + "/m.pt' --data '" + data + "' --json '" + dir + "/s.json'");
+  r = RunSkytrack(dir, "eval-reid --model '" + dir + "/m.pt' --data '" + data + "' --json '" + dir +
+                           "/s.json' --ranked '" + dir + "/ranked.csv'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("rank1"), std::string::npos);
   const auto scores = nlohmann::json::parse(Slurp(dir + "/s.json"));
@@ -72,6 +75,25 @@ TEST(LearnCommands, DatasetTrainAndEvalReidWriteTheModelTheCardAndTheScores) {
     ASSERT_TRUE(scores["lookalike"][key].is_number()) << key;
   }
   EXPECT_EQ(scores["rank1"], card["eval"]["rank1"]);  // the card's score is reproduced
+
+  // --ranked: a row per query, and its Rank-1 hits are the queries whose nearest entry is theirs.
+  std::istringstream csv(Slurp(dir + "/ranked.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("query,first_good_rank,average_precision,top1,distance1,", 0), 0u) << line;
+  int rows = 0, hits = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::istringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    ASSERT_GE(f.size(), 5u) << line;
+    ++rows;
+    const bool hit = f[1] == "1";
+    hits += hit;
+    EXPECT_EQ(hit, f[3].substr(0, 4) == f[0].substr(0, 4)) << line;  // same identity digits
+  }
+  EXPECT_EQ(rows, scores["query_images"].get<int>());
+  EXPECT_NEAR(double(hits) / scores["queries"].get<int>(), scores["rank1"].get<double>(), 1e-9);
 }
 
 TEST(LearnCommands, AMissingOrCorruptModelExitsTwoNamingTheFile) {

@@ -143,6 +143,47 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   o.downscale_fraction = 1.5;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "--downscale-fraction: 1.500000: must be in [0, 1]");
+  o.downscale_fraction = 0.2;
+  o.brightness_min = 1.5;  // above the max
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error.rfind("--brightness-min/--brightness-max: 1.500000, 1.400000", 0), 0u) << error;
+  o.brightness_min = 0.6;
+  o.input_norm = "per-pixel";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--input-norm: per-pixel: must be fixed or chip-brightness");
+}
+
+// A chip-brightness model sees a chip under dimmer light (every pixel x 0.6, no clipping) as the
+// same chip; a fixed model does not. The choice is kept in the model file.
+TEST(TrainReid, ChipBrightnessInputIgnoresAGlobalChangeOfLight) {
+  const std::string dir = testing::FreshDir("input_norm");
+  auto data = testing::TinyOptions(dir);
+  data.identities = 12;
+  GenerateReidDataset(data);
+  const std::vector<cv::Mat> chips = QueryChips(dir);
+  std::vector<cv::Mat> dim;
+  for (const cv::Mat& c : chips) {
+    cv::Mat d;
+    c.convertTo(d, CV_8UC3, 0.6);
+    dim.push_back(d);
+  }
+  for (const char* norm : {"fixed", "chip-brightness"}) {
+    auto o = TinyTraining(dir, dir + "/" + std::string(norm) + ".pt", "attention");
+    o.max_steps = 3;
+    o.input_norm = norm;
+    TrainReid(o);
+    const auto embedder = ChipEmbedder::Load(o.out_path, 1);
+    const auto a = embedder->Embed(chips), b = embedder->Embed(dim);
+    ASSERT_GE(a.rows, 2);
+    double light = 0, between = 0;  // mean distance: chip to its dimmed self, chip to the next chip
+    for (int i = 0; i < a.rows; ++i) {
+      light += tracker::learned::EuclideanDistance(a.row(i), b.row(i), a.dim) / a.rows;
+      between += tracker::learned::EuclideanDistance(a.row(i), a.row((i + 1) % a.rows), a.dim) / a.rows;
+    }
+    if (std::string(norm) == "fixed") EXPECT_GT(light, 0.1 * between) << norm;
+    // 8-bit rounding of the dimmed chip is the only difference left.
+    else EXPECT_LT(light, 0.05 * between) << norm;
+  }
 }
 
 TEST(TrainReid, TheInputSideIsKeptInTheModelFile) {

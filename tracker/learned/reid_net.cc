@@ -22,6 +22,7 @@ namespace nn = torch::nn;
 constexpr int64_t kNeckDim = 64;
 constexpr const char* kFormat = "skytrack-reid-1";
 constexpr float kInputMean = 0.45f, kInputSd = 0.25f;  // of pixel / 255, every channel
+constexpr float kMinChipMean = 0.02f;  // of pixel / 255: the floor of a chip's mean brightness
 
 // 3x3 conv (no bias), batch norm, ReLU, appended to `seq` (nn::Sequential cannot nest).
 void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out, int64_t stride) {
@@ -31,6 +32,8 @@ void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out, int64_t stride) 
 }
 
 }  // namespace
+
+bool IsReidInputNorm(const std::string& name) { return name == "fixed" || name == "chip-brightness"; }
 
 int64_t FeatureMapSide(int64_t input_px) {
   const int64_t conv1 = (input_px - 1) / 2 + 1;  // 3x3, stride 2, padding 1
@@ -44,6 +47,8 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
   const int64_t side = FeatureMapSide(c.input_px), tokens = side * side;
   if (c.arch != "plain" && c.arch != "attention")
     throw std::invalid_argument("ReidNet: unknown arch " + c.arch);
+  if (!IsReidInputNorm(c.input_norm))
+    throw std::invalid_argument("ReidNet: unknown input_norm " + c.input_norm);
   if (c.embedding_dim < 1 || c.heads < 1 || c.embedding_dim % c.heads != 0)
     throw std::invalid_argument("ReidNet: embedding_dim must be a positive multiple of heads");
   nn::Sequential backbone;
@@ -82,6 +87,13 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
 }
 
 torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
+  if (config_.input_norm == "chip-brightness") {
+    // Back to pixel / 255, divided by the chip's mean (floored: a black chip stays finite), and
+    // centred at the typical ratio 1 with the fixed spread.
+    const torch::Tensor p = x * kInputSd + kInputMean;
+    const torch::Tensor mean = p.mean({1, 2, 3}, /*keepdim=*/true).clamp_min(kMinChipMean);
+    x = (p / mean - 1.0f) * (kInputMean / kInputSd);
+  }
   if (x.size(2) != config_.input_px || x.size(3) != config_.input_px)
     x = torch::adaptive_avg_pool2d(x, {config_.input_px, config_.input_px});
   x = backbone_->forward(x);  // [B, 128, S, S]
@@ -120,6 +132,7 @@ void SaveReidNet(ReidNet& net, const std::string& path) {
   archive.write("skytrack_num_classes", torch::IValue(c.num_classes));
   archive.write("skytrack_heads", torch::IValue(c.heads));
   archive.write("skytrack_input_px", torch::IValue(c.input_px));
+  archive.write("skytrack_input_norm", torch::IValue(c.input_norm));
   net->save(archive);
   const std::string tmp = path + ".tmp";
   archive.save_to(tmp);
@@ -146,6 +159,11 @@ ReidNet LoadReidNet(const std::string& path) {
     archive.read("skytrack_heads", v);
     c.heads = v.toInt();
     if (archive.try_read("skytrack_input_px", v)) c.input_px = v.toInt();
+    if (archive.try_read("skytrack_input_norm", v)) {
+      if (!v.isString() || !IsReidInputNorm(v.toStringRef()))
+        throw InputError(path, "skytrack_input_norm must be fixed or chip-brightness");
+      c.input_norm = v.toStringRef();
+    }
     if (c.input_px < kMinInputPx || c.input_px > kChipSizePx)
       throw InputError(path, "skytrack_input_px " + std::to_string(c.input_px) + " must be in [" +
                                  std::to_string(kMinInputPx) + ", " +

@@ -4,8 +4,9 @@
 // 1.2 GB to compile). Everything else uses tracker/learned/embedder.h.
 //
 // Input: [B, 3, 100, 100] chips (CutChipPixels, 8-bit BGR) scaled by fixed constants,
-// (pixel / 255 - 0.45) / 0.25, so absolute colour survives, then area-averaged to input_px square
-// (ReidNetConfig). Backbone (both): 4 conv blocks (3x3 conv, batch norm, ReLU): 3->32 stride 2,
+// (pixel / 255 - 0.45) / 0.25, so absolute colour survives (or, with input_norm
+// "chip-brightness", each chip first divided by its own mean brightness), then area-averaged to
+// input_px square (ReidNetConfig). Backbone (both): 4 conv blocks (3x3 conv, batch norm, ReLU): 3->32 stride 2,
 // max-pool, 32->64, max-pool, 64->128, 128->128, giving a 128 x S x S feature map (S = 12 for
 // input 100, 8 for 64; FeatureMapSide).
 //   plain:     backbone -> max-pool to S/2 -> flatten -> MLP 128 (S/2)^2 -> 256 (batch norm, ReLU)
@@ -36,7 +37,14 @@ struct ReidNetConfig {
   // 100 keeps the chip as cut; 64 costs ~2.3x fewer operations and loses nothing on people at
   // most 64 px tall, which is what the simulated scenes show. Models saved without it read 100.
   int64_t input_px = 100;
+  // "fixed": the scaled chip as it is. "chip-brightness": each chip divided by its own mean
+  // brightness (over pixels and channels) first, so a global change of light (sun, exposure gain)
+  // leaves the input unchanged while its colours (chromaticity, contrast to the ground) stay.
+  // Models saved without it read "fixed".
+  std::string input_norm = "fixed";
 };
+// The input normalisations ReidNetConfig::input_norm accepts.
+bool IsReidInputNorm(const std::string& name);
 inline constexpr int64_t kMinInputPx = 32;
 // The backbone's feature map side for an input of `input_px` (12 for 100, 8 for 64).
 int64_t FeatureMapSide(int64_t input_px);
