@@ -127,7 +127,7 @@ bool TrainOptions::IsValid(std::string* error) const {
                 std::to_string(brightness_min) + ", " + std::to_string(brightness_max),
                 "must satisfy 0 < min <= max <= 10");
   if (!tracker::learned::IsReidInputNorm(input_norm))
-    return fail("--input-norm", input_norm, "must be fixed or chip-brightness");
+    return fail("--input-norm", input_norm, "must be fixed, chip-brightness or chip-colour");
   if (embedding_dim < 1 || heads < 1 || embedding_dim % heads != 0)
     return fail("embedding_dim", std::to_string(embedding_dim), "must be a positive multiple of heads");
   return true;

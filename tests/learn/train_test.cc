@@ -150,39 +150,50 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   o.brightness_min = 0.6;
   o.input_norm = "per-pixel";
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_EQ(error, "--input-norm: per-pixel: must be fixed or chip-brightness");
+  EXPECT_EQ(error, "--input-norm: per-pixel: must be fixed, chip-brightness or chip-colour");
 }
 
-// A chip-brightness model sees a chip under dimmer light (every pixel x 0.6, no clipping) as the
-// same chip; a fixed model does not. The choice is kept in the model file.
-TEST(TrainReid, ChipBrightnessInputIgnoresAGlobalChangeOfLight) {
+// A chip-brightness model sees a chip under dimmer light (every pixel x 0.6) as the same chip, a
+// chip-colour model also one under a colour cast (each channel its own factor); a fixed model
+// sees neither as the same. The choice is kept in the model file.
+TEST(TrainReid, NormalisedInputsIgnoreAGlobalChangeOfLight) {
   const std::string dir = testing::FreshDir("input_norm");
   auto data = testing::TinyOptions(dir);
   data.identities = 12;
   GenerateReidDataset(data);
   const std::vector<cv::Mat> chips = QueryChips(dir);
-  std::vector<cv::Mat> dim;
+  std::vector<cv::Mat> dim, cast;
   for (const cv::Mat& c : chips) {
-    cv::Mat d;
+    cv::Mat d, t;
     c.convertTo(d, CV_8UC3, 0.6);
+    cv::multiply(c, cv::Scalar(0.75, 0.6, 0.5), t);
     dim.push_back(d);
+    cast.push_back(t);
   }
-  for (const char* norm : {"fixed", "chip-brightness"}) {
-    auto o = TinyTraining(dir, dir + "/" + std::string(norm) + ".pt", "attention");
+  // Mean distance of each chip to its changed self, and to the next chip.
+  auto distances = [](const tracker::learned::Embeddings& a, const tracker::learned::Embeddings& b) {
+    double self = 0, between = 0;
+    for (int i = 0; i < a.rows; ++i) {
+      self += tracker::learned::EuclideanDistance(a.row(i), b.row(i), a.dim) / a.rows;
+      between += tracker::learned::EuclideanDistance(a.row(i), a.row((i + 1) % a.rows), a.dim) / a.rows;
+    }
+    return std::pair{self, between};
+  };
+  for (const std::string norm : {"fixed", "chip-brightness", "chip-colour"}) {
+    auto o = TinyTraining(dir, dir + "/" + norm + ".pt", "attention");
     o.max_steps = 3;
     o.input_norm = norm;
     TrainReid(o);
     const auto embedder = ChipEmbedder::Load(o.out_path, 1);
-    const auto a = embedder->Embed(chips), b = embedder->Embed(dim);
-    ASSERT_GE(a.rows, 2);
-    double light = 0, between = 0;  // mean distance: chip to its dimmed self, chip to the next chip
-    for (int i = 0; i < a.rows; ++i) {
-      light += tracker::learned::EuclideanDistance(a.row(i), b.row(i), a.dim) / a.rows;
-      between += tracker::learned::EuclideanDistance(a.row(i), a.row((i + 1) % a.rows), a.dim) / a.rows;
-    }
-    if (std::string(norm) == "fixed") EXPECT_GT(light, 0.1 * between) << norm;
-    // 8-bit rounding of the dimmed chip is the only difference left.
-    else EXPECT_LT(light, 0.05 * between) << norm;
+    const auto e = embedder->Embed(chips);
+    ASSERT_GE(e.rows, 2);
+    const auto [dim_self, between] = distances(e, embedder->Embed(dim));
+    const double cast_self = distances(e, embedder->Embed(cast)).first;
+    // Invariant: only the 8-bit rounding of the changed chip is left.
+    if (norm == "fixed") EXPECT_GT(dim_self, 0.1 * between) << norm;
+    else EXPECT_LT(dim_self, 0.05 * between) << norm;
+    if (norm == "chip-colour") EXPECT_LT(cast_self, 0.05 * between) << norm;
+    else EXPECT_GT(cast_self, 0.1 * between) << norm;
   }
 }
 

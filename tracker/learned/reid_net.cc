@@ -33,7 +33,9 @@ void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out, int64_t stride) 
 
 }  // namespace
 
-bool IsReidInputNorm(const std::string& name) { return name == "fixed" || name == "chip-brightness"; }
+bool IsReidInputNorm(const std::string& name) {
+  return name == "fixed" || name == "chip-brightness" || name == "chip-colour";
+}
 
 int64_t FeatureMapSide(int64_t input_px) {
   const int64_t conv1 = (input_px - 1) / 2 + 1;  // 3x3, stride 2, padding 1
@@ -87,11 +89,14 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
 }
 
 torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
-  if (config_.input_norm == "chip-brightness") {
-    // Back to pixel / 255, divided by the chip's mean (floored: a black chip stays finite), and
-    // centred at the typical ratio 1 with the fixed spread.
+  if (config_.input_norm != "fixed") {
+    // Back to pixel / 255, divided by the chip's mean (of all channels, or of each; floored: a
+    // black chip stays finite), and centred at the typical ratio 1 with the fixed spread.
     const torch::Tensor p = x * kInputSd + kInputMean;
-    const torch::Tensor mean = p.mean({1, 2, 3}, /*keepdim=*/true).clamp_min(kMinChipMean);
+    const torch::Tensor mean = (config_.input_norm == "chip-brightness"
+                                    ? p.mean({1, 2, 3}, /*keepdim=*/true)
+                                    : p.mean({2, 3}, /*keepdim=*/true))
+                                   .clamp_min(kMinChipMean);
     x = (p / mean - 1.0f) * (kInputMean / kInputSd);
   }
   if (x.size(2) != config_.input_px || x.size(3) != config_.input_px)
@@ -161,7 +166,7 @@ ReidNet LoadReidNet(const std::string& path) {
     if (archive.try_read("skytrack_input_px", v)) c.input_px = v.toInt();
     if (archive.try_read("skytrack_input_norm", v)) {
       if (!v.isString() || !IsReidInputNorm(v.toStringRef()))
-        throw InputError(path, "skytrack_input_norm must be fixed or chip-brightness");
+        throw InputError(path, "skytrack_input_norm must be fixed, chip-brightness or chip-colour");
       c.input_norm = v.toStringRef();
     }
     if (c.input_px < kMinInputPx || c.input_px > kChipSizePx)
