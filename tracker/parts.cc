@@ -58,6 +58,11 @@ const OptionTable<MhtOptions>& MhtTable() {
            "leaves kept per track tree after branching")
       .Real("detection_probability", &MhtOptions::detection_probability, OptionRange::Open(0, 1),
             "P_D, probability that a target is detected in a frame")
+      .Bool("field_of_view_pd", &MhtOptions::field_of_view_pd,
+            "P_D times the share of a leaf's predicted box inside the image (a track that has "
+            "left the view neither pays for misses nor takes clutter at the edge)")
+      .Real("min_detection_probability", &MhtOptions::min_detection_probability,
+            OptionRange::Open(0, 1), "floor of that P_D (at most detection_probability)")
       .Real("log_new_target_vs_clutter", &MhtOptions::log_new_target_vs_clutter, OptionRange::Any(),
             "log(beta_NT / beta_FT): score of a new tree")
       .Real("confirm_score", &MhtOptions::confirm_score, OptionRange::Any(),

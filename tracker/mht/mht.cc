@@ -40,6 +40,10 @@ std::string MhtOptions::Validate() const {
   if (!(detection_probability > 0 && detection_probability < 1)) {
     return Bad("detection_probability", detection_probability, "must be in (0, 1)");
   }
+  if (!(min_detection_probability > 0 && min_detection_probability <= detection_probability)) {
+    return Bad("min_detection_probability", min_detection_probability,
+               "must be in (0, detection_probability]");
+  }
   if (!std::isfinite(log_new_target_vs_clutter)) {
     return Bad("log_new_target_vs_clutter", log_new_target_vs_clutter, "must be finite");
   }
@@ -162,6 +166,8 @@ class MhtAssociator final : public Associator {
   Hypothesiser hypothesiser_;  // predict / gate / score, on scorer_
   int window_ = 1;
   double log_pd_ = 0, log_miss_ = 0;
+  void InViewDetectionProbability(const SignatureState& predicted, const FrameContext& ctx,
+                                  double* log_pd, double* log_miss) const;
   int step_ = -1;           // index of the last processed frame (0-based)
   int next_tree_id_ = 1;
   std::vector<FrameRecord> ring_;
@@ -226,6 +232,23 @@ void MhtAssociator::ProcessFrame(const FrameInput& frame) {
   leaves_max_ = std::max(leaves_max_, n_leaves);
 }
 
+// log P_D and log(1 - P_D) of a predicted leaf (MhtOptions::field_of_view_pd); left as they are
+// when the predicted box is wholly inside the image, or there is no box or no image size.
+void MhtAssociator::InViewDetectionProbability(const SignatureState& predicted,
+                                               const FrameContext& ctx, double* log_pd,
+                                               double* log_miss) const {
+  if (!opt_.field_of_view_pd || ctx.image_width_px <= 0 || ctx.image_height_px <= 0) return;
+  BoundingBox b;
+  if (!scorer_->PredictedBox(predicted, &b) || !(b.w_px > 0 && b.h_px > 0)) return;
+  const double iw = std::max(0.0, std::min(b.x_px + b.w_px, double(ctx.image_width_px)) - std::max(b.x_px, 0.0));
+  const double ih = std::max(0.0, std::min(b.y_px + b.h_px, double(ctx.image_height_px)) - std::max(b.y_px, 0.0));
+  const double inside = iw * ih / (b.w_px * b.h_px);
+  if (!(inside < 1.0)) return;  // wholly inside (or NaN: leave P_D)
+  const double pd = std::max(opt_.min_detection_probability, opt_.detection_probability * inside);
+  *log_pd = std::log(pd);
+  *log_miss = std::log1p(-pd);
+}
+
 // Predict every leaf once, score it against every detection, keep the best children per tree.
 // Child score (Blackman 2004 eq. 9; Kim and Rehg 2015 eq. 2): parent + log P_D + llr for a
 // detection in the gate, parent + log(1 - P_D) for the missed-detection branch.
@@ -255,13 +278,15 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
         continue;
       }
       all_terminated = false;
+      double log_pd = log_pd_, log_miss = log_miss_;
+      InViewDetectionProbability(*leaf.state, ctx, &log_pd, &log_miss);
       for (; next_pair < gated_.size() && gated_[next_pair].state == state_index; ++next_pair) {
         const GatedPair& g = gated_[next_pair];
-        candidates_.push_back({l, g.observation, leaf.score + log_pd_ + g.score.llr()});
+        candidates_.push_back({l, g.observation, leaf.score + log_pd + g.score.llr()});
       }
       ++state_index;
       if (leaf.misses_run + 1 <= opt_.max_consecutive_misses) {
-        candidates_.push_back({l, kMiss, leaf.score + log_miss_});
+        candidates_.push_back({l, kMiss, leaf.score + log_miss});
       } else {
         // Out of misses: the track ends and keeps its score (track termination as a
         // hypothesis, Blackman 2004). Without it the tree's whole score would vanish from the

@@ -12,6 +12,7 @@
 //                                        the injected (fused kinematic + visual) comparator, whose
 //                                        log_likelihood_null carries the clutter density;
 //   L(k) = L(k-1) + log(1 - P_D)        when the leaf misses;
+//   (P_D lower where the leaf's predicted box leaves the image: MhtOptions::field_of_view_pd)
 //   L(k) = L(k-1)                        once the track has ended (max_consecutive_misses).
 // The best global hypothesis is the maximum weighted independent set (MWIS) of the conflict graph
 // whose nodes are the leaves with a positive score (a leaf with L <= 0 can never raise the weight
@@ -42,6 +43,15 @@ struct MhtOptions {
   int max_leaves_per_tree = 16;
   // Probability that a target is detected in a frame, P_D, in (0, 1).
   double detection_probability = 0.9;
+  // Field of view (Blackman 2004: P_D is zero outside the sensor's coverage): a leaf whose
+  // predicted box (the comparator's PredictedBox) lies partly outside the image has
+  //   P_D(leaf) = max(min_detection_probability, P_D * f),  f = share of the box inside the image,
+  // in both its detection and its miss branches. A track whose prediction has left the image then
+  // neither pays for its misses nor takes clutter near the edge for want of its own detection; a
+  // prediction wholly inside the image (or none) keeps P_D. false: P_D everywhere.
+  bool field_of_view_pd = true;
+  // The floor of that P_D, in (0, detection_probability].
+  double min_detection_probability = 0.01;
   // log(beta_NT / beta_FT): new-target density over clutter density; the score of a new tree.
   // 0 means a single detection is as likely a new target as clutter.
   double log_new_target_vs_clutter = 0.0;

@@ -132,6 +132,9 @@ TEST(Mht, OptionsAreValidatedWithFieldValueAndRule) {
   o.detection_probability = 1.0;
   EXPECT_EQ(o.Validate(), "detection_probability: 1: must be in (0, 1)");
   o = {};
+  o.min_detection_probability = 0.95;  // above detection_probability
+  EXPECT_EQ(o.Validate(), "min_detection_probability: 0.95: must be in (0, detection_probability]");
+  o = {};
   o.solver_budget_ms = -1;
   EXPECT_EQ(o.Validate(), "solver_budget_ms: -1: must be in [0, 1e9] (0: no wall-clock limit)");
   EXPECT_THROW(MakeMhtAssociator(o, std::make_unique<PixelEkfComparator>()), std::invalid_argument);
@@ -564,6 +567,38 @@ TEST(Mht, TrackOutOfMissesEndsInsteadOfTakingAnotherTargetsDetection) {
   EXPECT_NE(*m.ids_of_truth.at(1).begin(), *m.ids_of_truth.at(2).begin());
   EXPECT_EQ(m.rows_of_truth.at(1), 20);
   EXPECT_EQ(m.rows_of_truth.at(2), 60);
+}
+
+// A target runs right out of the image (its centre crosses the right edge on frame 35; detected
+// until frame 32); from frame 36 a clutter box flickers inside the image near where it left,
+// 40 px below its path. A track whose predicted box has left the image has a small P_D
+// (field_of_view_pd): it neither pays for its misses nor takes clutter that only beats a miss at
+// full P_D. (The pixel EKF's process noise is raised so that the clutter falls in the gate
+// with an llr in that window: above log(1 - P_D) - log P_D = -2.2 at P_D 0.9 and below
+// log(1 - 0.01) - log 0.01 = +4.6 at the floor.)
+TEST(Mht, ATrackThatLeftTheImageTakesNoClutterAtTheEdge) {
+  Scene scene(50);
+  for (int f = 1; f <= 50; ++f) {
+    if (f <= 32) scene[f - 1].push_back({Box(500 + 4 * f, 240), 1});
+    else if (f >= 36 && f % 2 == 0) scene[f - 1].push_back({Box(630, 280), 0});
+  }
+  auto clutter_rows_of_target = [&](bool field_of_view) {
+    MhtOptions o;
+    o.field_of_view_pd = field_of_view;
+    PixelEkfOptions ekf;
+    ekf.accel_pos_std_px_s2 = 1000;
+    auto mht = MakeMhtAssociator(o, std::make_unique<PixelEkfComparator>(ekf));
+    const auto rows = RunScene(*mht, scene);
+    const IdMap m = MapIds(scene, rows);
+    EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u);
+    EXPECT_EQ(m.rows_of_truth.at(1), 32);
+    int n = 0;
+    for (const TrackBox& r : rows)
+      if (r.id == *m.ids_of_truth.at(1).begin() && TruthOf(scene, r) == 0) ++n;
+    return n;
+  };
+  EXPECT_EQ(clutter_rows_of_target(true), 0);
+  EXPECT_GT(clutter_rows_of_target(false), 5);
 }
 
 }  // namespace
