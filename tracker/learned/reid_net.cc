@@ -90,14 +90,15 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
 
 torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
   if (config_.input_norm != "fixed") {
-    // Back to pixel / 255, divided by the chip's mean (of all channels, or of each; floored: a
-    // black chip stays finite), and centred at the typical ratio 1 with the fixed spread.
-    const torch::Tensor p = x * kInputSd + kInputMean;
-    const torch::Tensor mean = (config_.input_norm == "chip-brightness"
-                                    ? p.mean({1, 2, 3}, /*keepdim=*/true)
-                                    : p.mean({2, 3}, /*keepdim=*/true))
-                                   .clamp_min(kMinChipMean);
-    x = (p / mean - 1.0f) * (kInputMean / kInputSd);
+    // Back to p = pixel / 255 = sd x + mean, divided by the chip's mean m (of all channels, or of
+    // each; floored: a black chip stays finite), centred at the typical ratio 1 with the fixed
+    // spread: k (p / m - 1), k = mean / sd. As one multiply-add, x (k sd / m) + (k mean / m - k),
+    // with m = sd mean(x) + mean.
+    constexpr float k = kInputMean / kInputSd;
+    const torch::Tensor mx = config_.input_norm == "chip-brightness" ? x.mean({1, 2, 3}, /*keepdim=*/true)
+                                                                     : x.mean({2, 3}, /*keepdim=*/true);
+    const torch::Tensor inv_m = (mx * kInputSd + kInputMean).clamp_min(kMinChipMean).reciprocal();
+    x = torch::addcmul(inv_m * (k * kInputMean) - k, x, inv_m * (k * kInputSd));
   }
   if (x.size(2) != config_.input_px || x.size(3) != config_.input_px)
     x = torch::adaptive_avg_pool2d(x, {config_.input_px, config_.input_px});
