@@ -46,6 +46,15 @@ std::vector<cv::Mat> QueryChips(const std::string& dir) {
   return chips;
 }
 
+// A fresh folder NAME with a tiny generated dataset of 12 identities.
+std::string TwelveIdentities(const std::string& name) {
+  const std::string dir = testing::FreshDir(name);
+  auto data = testing::TinyOptions(dir);
+  data.identities = 12;
+  GenerateReidDataset(data);
+  return dir;
+}
+
 TEST(TrainReid, AttentionLossFallsAndTheModelEmbedsBatchAsOneByOne) {
   const std::string dir = testing::FreshDir("train");
   GenerateReidDataset(testing::TinyOptions(dir));
@@ -96,10 +105,7 @@ TEST(TrainReid, AttentionLossFallsAndTheModelEmbedsBatchAsOneByOne) {
 }
 
 TEST(TrainReid, TheSameSeedAndThreadsGiveTheSameWeights) {
-  const std::string dir = testing::FreshDir("seed");
-  auto data = testing::TinyOptions(dir);
-  data.identities = 12;
-  GenerateReidDataset(data);
+  const std::string dir = TwelveIdentities("seed");
   auto o = TinyTraining(dir, dir + "/a.pt", "plain");
   o.max_steps = 3;
   TrainReid(o);
@@ -157,10 +163,7 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
 // chip-colour model also one under a colour cast (each channel its own factor); a fixed model
 // sees neither as the same. The choice is kept in the model file.
 TEST(TrainReid, NormalisedInputsIgnoreAGlobalChangeOfLight) {
-  const std::string dir = testing::FreshDir("input_norm");
-  auto data = testing::TinyOptions(dir);
-  data.identities = 12;
-  GenerateReidDataset(data);
+  const std::string dir = TwelveIdentities("input_norm");
   const std::vector<cv::Mat> chips = QueryChips(dir);
   std::vector<cv::Mat> dim, cast;
   for (const cv::Mat& c : chips) {
@@ -198,10 +201,7 @@ TEST(TrainReid, NormalisedInputsIgnoreAGlobalChangeOfLight) {
 }
 
 TEST(TrainReid, TheInputSideIsKeptInTheModelFile) {
-  const std::string dir = testing::FreshDir("input_px");
-  auto data = testing::TinyOptions(dir);
-  data.identities = 12;
-  GenerateReidDataset(data);
+  const std::string dir = TwelveIdentities("input_px");
   const std::vector<cv::Mat> chips = QueryChips(dir);
   for (const char* arch : {"plain", "attention"})
     for (int side : {100, 48}) {
