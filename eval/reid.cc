@@ -7,7 +7,7 @@
 namespace skytrack::eval {
 
 QueryResult EvaluateQuery(const ReidEntry& query, const std::vector<ReidEntry>& gallery,
-                          const float* distance_row) {
+                          const float* distance_row, int top_k) {
   std::vector<int> order(gallery.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -20,6 +20,7 @@ QueryResult EvaluateQuery(const ReidEntry& query, const std::vector<ReidEntry>& 
     const bool same_id = e.identity == query.identity;
     if (e.identity == -1 || (same_id && e.camera == query.camera)) continue;  // junk
     ++rank;
+    if (rank <= top_k) r.nearest.push_back(g);
     if (!same_id) continue;
     ++r.good;
     if (r.first_good_rank == 0) r.first_good_rank = rank;

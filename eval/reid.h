@@ -39,12 +39,15 @@ ReidScores EvaluateReid(const std::vector<ReidEntry>& query, const std::vector<R
 
 // The 1-based CMC rank of the first good entry and the AP of one query (rank 0 and AP 0 when it
 // has no good entry); the building block of EvaluateReid.
+// With top_k > 0, `nearest` holds the gallery indices of the query's top_k first ranked
+// (non-junk) entries, nearest first.
 struct QueryResult {
   int first_good_rank = 0;
   double average_precision = 0;
   int good = 0;
+  std::vector<int> nearest;
 };
 QueryResult EvaluateQuery(const ReidEntry& query, const std::vector<ReidEntry>& gallery,
-                          const float* distance_row);
+                          const float* distance_row, int top_k = 0);
 
 }  // namespace skytrack::eval

@@ -3,9 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <numeric>
 #include <set>
-#include <algorithm>
 #include <utility>
 
 #include <opencv2/imgcodecs.hpp>
@@ -130,19 +128,12 @@ ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
   r.all = eval::EvaluateReid(qe, ge, d);
   if (ranked) {
     ranked->clear();
-    std::vector<int> order(ge.size());
+    const auto file_name = [](const MarketImage& im) { return std::filesystem::path(im.path).filename().string(); };
     for (size_t q = 0; q < qe.size(); ++q) {
       const float* row = d.data() + q * ge.size();
-      const eval::QueryResult qr = eval::EvaluateQuery(qe[q], ge, row);
-      RankedQuery rq{std::filesystem::path(query[q].path).filename().string(), qr.first_good_rank, qr.average_precision, {}};
-      std::iota(order.begin(), order.end(), 0);
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return row[a] < row[b]; });
-      for (int g : order) {
-        if (static_cast<int>(rq.top.size()) >= top_k) break;
-        const eval::ReidEntry& e = ge[size_t(g)];
-        if (e.identity == -1 || (e.identity == qe[q].identity && e.camera == qe[q].camera)) continue;
-        rq.top.emplace_back(std::filesystem::path(gallery[size_t(g)].path).filename().string(), row[g]);
-      }
+      const eval::QueryResult qr = eval::EvaluateQuery(qe[q], ge, row, top_k);
+      RankedQuery rq{file_name(query[q]), qr.first_good_rank, qr.average_precision, {}};
+      for (int g : qr.nearest) rq.top.emplace_back(file_name(gallery[size_t(g)]), row[g]);
       ranked->push_back(std::move(rq));
     }
   }

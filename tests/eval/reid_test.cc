@@ -19,6 +19,10 @@ TEST(ReidQuery, SameIdentitySameCameraAndJunkIdentityAreLeftOut) {
   EXPECT_EQ(r.first_good_rank, 2);
   EXPECT_EQ(r.good, 2);
   EXPECT_DOUBLE_EQ(r.average_precision, (1.0 / 2 + 2.0 / 4) / 2);
+  EXPECT_TRUE(r.nearest.empty());  // not asked for
+  // The three nearest ranked entries, junk left out as in the ranking.
+  EXPECT_EQ(EvaluateQuery({1, 1}, kGallery, d, 3).nearest, (std::vector<int>{1, 2, 4}));
+  EXPECT_EQ(EvaluateQuery({1, 1}, kGallery, d, 10).nearest, (std::vector<int>{1, 2, 4, 5}));
 }
 
 TEST(ReidQuery, AQueryFromAnotherCameraCountsTheSameCameraEntriesAsGood) {
