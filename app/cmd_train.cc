@@ -97,6 +97,8 @@ std::string TrainCommand(const learn::TrainOptions& o) {
          (o.brightness_min != defaults.brightness_min ? " --brightness-min " + bmin.str() : "") +
          (o.brightness_max != defaults.brightness_max ? " --brightness-max " + bmax.str() : "") +
          (o.input_norm != defaults.input_norm ? " --input-norm " + o.input_norm : "") +
+         (o.base_channels != defaults.base_channels ? " --base-channels " + std::to_string(o.base_channels) : "") +
+         (o.extra_blocks != defaults.extra_blocks ? " --extra-blocks " + std::to_string(o.extra_blocks) : "") +
          (o.max_steps > 0 ? " --max-steps " + std::to_string(o.max_steps) : "");
 }
 
@@ -137,6 +139,7 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
       {"downscale_fraction", o.downscale_fraction},
       {"brightness", {{"min", o.brightness_min}, {"max", o.brightness_max}}},
       {"input_norm", o.input_norm},
+      {"backbone", {{"base_channels", o.base_channels}, {"extra_blocks", o.extra_blocks}}},
       {"heads", o.arch == "attention" ? nlohmann::json(o.heads) : nlohmann::json(nullptr)},
       {"distance", "euclidean"},
       {"input", o.input_norm == "fixed"
@@ -230,6 +233,11 @@ void AddTrainCommand(CLI::App& app) {
                    "brightness, invariant to a global change of light)")->capture_default_str();
   reid->add_option("--input-px", o->input_px,
                    "side the 100x100 chip is area-averaged to inside the network (32-100)")
+      ->capture_default_str();
+  reid->add_option("--base-channels", o->base_channels,
+                   "backbone width: blocks of N, 2N, 4N, 4N channels (8-128)")->capture_default_str();
+  reid->add_option("--extra-blocks", o->extra_blocks,
+                   "backbone depth: more 4N-channel blocks at the last resolution (0-4)")
       ->capture_default_str();
   reid->add_option("--max-steps", o->max_steps, "stop after this many steps (0: no limit)")
       ->capture_default_str();

@@ -128,6 +128,13 @@ bool TrainOptions::IsValid(std::string* error) const {
                 "must satisfy 0 < min <= max <= 10");
   if (!tracker::learned::IsReidInputNorm(input_norm))
     return fail("--input-norm", input_norm, "must be fixed, chip-brightness or chip-colour");
+  if (base_channels < tracker::learned::kMinBaseChannels || base_channels > tracker::learned::kMaxBaseChannels)
+    return fail("--base-channels", std::to_string(base_channels),
+                "must be in [" + std::to_string(tracker::learned::kMinBaseChannels) + ", " +
+                    std::to_string(tracker::learned::kMaxBaseChannels) + "]");
+  if (extra_blocks < 0 || extra_blocks > tracker::learned::kMaxExtraBlocks)
+    return fail("--extra-blocks", std::to_string(extra_blocks),
+                "must be in [0, " + std::to_string(tracker::learned::kMaxExtraBlocks) + "]");
   if (embedding_dim < 1 || heads < 1 || embedding_dim % heads != 0)
     return fail("embedding_dim", std::to_string(embedding_dim), "must be a positive multiple of heads");
   return true;
@@ -190,6 +197,8 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
   config.heads = o.heads;
   config.input_px = o.input_px;
   config.input_norm = o.input_norm;
+  config.base_channels = o.base_channels;
+  config.extra_blocks = o.extra_blocks;
   config.num_classes = static_cast<int64_t>(train_ids.size());
   ReidNet net(config);
   net->train();

@@ -47,6 +47,8 @@ struct TrainOptions {
   // Lighting augmentation: each chip's brightness times a factor drawn in [min, max].
   double brightness_min = 0.6, brightness_max = 1.4;
   std::string input_norm = "fixed";  // ReidNetConfig::input_norm
+  int base_channels = 32;       // ReidNetConfig::base_channels, [8, 128]
+  int extra_blocks = 0;         // ReidNetConfig::extra_blocks, [0, 4]
   bool IsValid(std::string* error) const;
 };
 

@@ -13,6 +13,7 @@
 #include "learn/reid_dataset.h"
 #include "learn/tracklets.h"
 #include "learn/reid_eval.h"
+#include "tests/learn/embedding_checks.h"
 #include "tests/learn/test_data.h"
 #include "tracker/learned/deepekf_model.h"
 #include "tracker/learned/embedder.h"
@@ -21,6 +22,8 @@ namespace skytrack::learn {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ExpectFastPathEqualsTraining;
+using testing::QueryChips;
 
 // The check dataset in the looks the card names (cards before the rich looks: basic).
 const std::string& CheckDataset(const std::string& looks) {
@@ -55,6 +58,8 @@ void ExpectReproducesCard(const std::string& name, const std::string& arch) {
   // The same numbers up to BLAS and CPU differences in the last bits of a distance.
   EXPECT_NEAR(e.all.rank1, check.at("rank1").get<double>(), 0.035) << name;  // 2 of ~60 queries
   EXPECT_NEAR(e.all.mAP, check.at("mAP").get<double>(), 0.035) << name;
+  // The fast inference path embeds the check chips as the arithmetic of training does.
+  ExpectFastPathEqualsTraining(*embedder, QueryChips(CheckDataset(looks)), name);
   // The card's calibration is what the comparator reads: a larger distance is less likely.
   EXPECT_LT(card.at("calibration").at("llr").at("b").get<double>(), 0) << name;
 }

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -14,6 +16,7 @@
 #include "learn/market.h"
 #include "learn/reid_eval.h"
 #include "learn/train.h"
+#include "tests/learn/embedding_checks.h"
 #include "tests/learn/test_data.h"
 #include "tracker/learned/embedder.h"
 #include "tracker/sequence.h"
@@ -23,6 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using tracker::learned::ChipEmbedder;
+using testing::ExpectFastPathEqualsTraining;
+using testing::QueryChips;
 
 TrainOptions TinyTraining(const std::string& data, const std::string& out, const std::string& arch) {
   TrainOptions o;
@@ -35,15 +40,6 @@ TrainOptions TinyTraining(const std::string& data, const std::string& out, const
   o.learning_rate = 1e-3;
   o.embedding_dim = 32;
   return o;
-}
-
-std::vector<cv::Mat> QueryChips(const std::string& dir) {
-  std::vector<cv::Mat> chips;
-  for (const auto& im : ReadMarketSplit(dir, kQueryDir)) {
-    const cv::Mat img = cv::imread(im.path, cv::IMREAD_COLOR);
-    chips.push_back(tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)}));
-  }
-  return chips;
 }
 
 // A fresh folder NAME with a tiny generated dataset of 12 identities.
@@ -157,6 +153,14 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   o.input_norm = "per-pixel";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "--input-norm: per-pixel: must be fixed, chip-brightness or chip-colour");
+  o.input_norm = "fixed";
+  o.base_channels = 4;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--base-channels: 4: must be in [8, 128]");
+  o.base_channels = 32;
+  o.extra_blocks = 5;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--extra-blocks: 5: must be in [0, 4]");
 }
 
 // A chip-brightness model sees a chip under dimmer light (every pixel x 0.6) as the same chip, a
@@ -200,20 +204,34 @@ TEST(TrainReid, NormalisedInputsIgnoreAGlobalChangeOfLight) {
   }
 }
 
-TEST(TrainReid, TheInputSideIsKeptInTheModelFile) {
+// The input side and the backbone's width and depth are kept in the model file: a model loads
+// with the network it was trained with (a wrong one would not take its weights).
+TEST(TrainReid, TheInputSideAndTheBackboneAreKeptInTheModelFile) {
   const std::string dir = TwelveIdentities("input_px");
   const std::vector<cv::Mat> chips = QueryChips(dir);
-  for (const char* arch : {"plain", "attention"})
-    for (int side : {100, 48}) {
-      auto o = TinyTraining(dir, dir + "/" + arch + std::to_string(side) + ".pt", arch);
+  for (const char* arch : {"plain", "attention"}) {
+    std::map<std::pair<int, int>, int> parameters;  // (base channels, extra blocks) -> weights
+    for (const auto& [side, base, extra] : {std::tuple{100, 32, 0}, {48, 32, 0}, {48, 16, 0}, {48, 16, 1}}) {
+      const std::string what = std::string(arch) + " " + std::to_string(side) + " " +
+                               std::to_string(base) + "/" + std::to_string(extra);
+      auto o = TinyTraining(dir, dir + "/" + arch + std::to_string(side) + "_" + std::to_string(base) +
+                                     "_" + std::to_string(extra) + ".pt", arch);
       o.max_steps = 1;
       o.input_px = side;
+      o.base_channels = base;
+      o.extra_blocks = extra;
       TrainReid(o);
       const auto embedder = ChipEmbedder::Load(o.out_path, 1);
-      EXPECT_EQ(embedder->input_px(), side) << arch;
+      EXPECT_EQ(embedder->input_px(), side) << what;
+      if (side == 48) parameters[{base, extra}] = embedder->parameters();
       const auto e = embedder->Embed(chips);  // 100x100 chips in, whatever the side inside
       EXPECT_EQ(e.rows, int(chips.size()));
+      ExpectFastPathEqualsTraining(*embedder, chips, what);
     }
+    const int narrow = parameters[{16, 0}], deeper = parameters[{16, 1}], wide = parameters[{32, 0}];
+    EXPECT_LT(narrow, wide) << arch;
+    EXPECT_LT(narrow, deeper) << arch;
+  }
 }
 
 TEST(ChipEmbedderLoad, MissingAndCorruptFilesAreInputErrorsNamingThem) {

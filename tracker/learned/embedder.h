@@ -54,6 +54,10 @@ class ChipEmbedder final {
   // without running the network again (counted by reused_batches()). Thread-safe.
   Embeddings Embed(const std::vector<cv::Mat>& chips) const;
   long reused_batches() const;
+  // The same rows through the arithmetic of training (NCHW memory, torch's adaptive average
+  // pooling) instead of the fast inference path; equal to Embed's within float rounding. For
+  // checking the fast path; never reused, never counted.
+  Embeddings EmbedAsTrained(const std::vector<cv::Mat>& chips) const;
 
  private:
   struct Impl;

@@ -53,20 +53,26 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
     throw std::invalid_argument("ReidNet: unknown input_norm " + c.input_norm);
   if (c.embedding_dim < 1 || c.heads < 1 || c.embedding_dim % c.heads != 0)
     throw std::invalid_argument("ReidNet: embedding_dim must be a positive multiple of heads");
+  if (c.base_channels < kMinBaseChannels || c.base_channels > kMaxBaseChannels)
+    throw std::invalid_argument("ReidNet: base_channels must be in [" + std::to_string(kMinBaseChannels) +
+                                ", " + std::to_string(kMaxBaseChannels) + "]");
+  if (c.extra_blocks < 0 || c.extra_blocks > kMaxExtraBlocks)
+    throw std::invalid_argument("ReidNet: extra_blocks must be in [0, " + std::to_string(kMaxExtraBlocks) + "]");
+  const int64_t n = c.base_channels, top = 4 * n;
   nn::Sequential backbone;
-  AddConvBlock(backbone, 3, 32, 2);
+  AddConvBlock(backbone, 3, n, 2);
   backbone->push_back(nn::MaxPool2d(2));
-  AddConvBlock(backbone, 32, 64, 1);
+  AddConvBlock(backbone, n, 2 * n, 1);
   backbone->push_back(nn::MaxPool2d(2));
-  AddConvBlock(backbone, 64, 128, 1);
-  AddConvBlock(backbone, 128, 128, 1);
+  AddConvBlock(backbone, 2 * n, top, 1);
+  for (int64_t i = 0; i <= c.extra_blocks; ++i) AddConvBlock(backbone, top, top, 1);
   backbone_ = register_module("backbone", backbone);
   if (c.arch == "plain") {
     mlp_ = register_module(
-        "mlp", nn::Sequential(nn::MaxPool2d(2), nn::Flatten(), nn::Linear(128 * (side / 2) * (side / 2), 256),
+        "mlp", nn::Sequential(nn::MaxPool2d(2), nn::Flatten(), nn::Linear(top * (side / 2) * (side / 2), 256),
                               nn::BatchNorm1d(256), nn::ReLU(), nn::Linear(256, c.embedding_dim)));
   } else {
-    neck_ = register_module("neck", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(128, kNeckDim, 1)),
+    neck_ = register_module("neck", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(top, kNeckDim, 1)),
                                                    nn::BatchNorm2d(kNeckDim), nn::ReLU()));
     position_ = register_parameter("position", torch::randn({1, tokens, kNeckDim}) * 0.02);
     qkv_ = register_module("qkv", nn::Linear(kNeckDim, 3 * kNeckDim));
@@ -88,21 +94,82 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
   }
 }
 
+torch::Tensor AreaAverageChannelsLast(const torch::Tensor& x_in, int64_t out_px) {
+  const torch::Tensor x = x_in.contiguous();
+  const int64_t b = x.size(0), c = x.size(1), h = x.size(2), w = x.size(3), p = out_px;
+  // adaptive_avg_pool2d's windows: [floor(i in / out), ceil((i + 1) in / out)).
+  auto windows = [p](int64_t in) {
+    std::vector<std::pair<int64_t, int64_t>> win(static_cast<size_t>(p));
+    for (int64_t i = 0; i < p; ++i) win[size_t(i)] = {i * in / p, ((i + 1) * in + p - 1) / p};
+    return win;
+  };
+  const auto rows = windows(h), cols = windows(w);
+  torch::Tensor out = torch::empty({b, c, p, p}, x.options().memory_format(torch::MemoryFormat::ChannelsLast));
+  const float* src = x.data_ptr<float>();
+  float* dst = out.data_ptr<float>();  // [b][y][x][c]
+  std::vector<float> across(size_t(h * p));  // one plane averaged along its rows: [y][ox]
+  for (int64_t bi = 0; bi < b; ++bi)
+    for (int64_t ci = 0; ci < c; ++ci) {
+      const float* plane = src + (bi * c + ci) * h * w;
+      for (int64_t y = 0; y < h; ++y)
+        for (int64_t ox = 0; ox < p; ++ox) {
+          const auto [x0, x1] = cols[size_t(ox)];
+          float s = 0;
+          for (int64_t xx = x0; xx < x1; ++xx) s += plane[y * w + xx];
+          across[size_t(y * p + ox)] = s / float(x1 - x0);
+        }
+      for (int64_t oy = 0; oy < p; ++oy) {
+        const auto [y0, y1] = rows[size_t(oy)];
+        for (int64_t ox = 0; ox < p; ++ox) {
+          float s = 0;
+          for (int64_t y = y0; y < y1; ++y) s += across[size_t(y * p + ox)];
+          dst[((bi * p + oy) * p + ox) * c + ci] = s / float(y1 - y0);
+        }
+      }
+    }
+  return out;
+}
+
 torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
-  if (config_.input_norm != "fixed") {
-    // Back to p = pixel / 255 = sd x + mean, divided by the chip's mean m (of all channels, or of
-    // each; floored: a black chip stays finite), centred at the typical ratio 1 with the fixed
-    // spread: k (p / m - 1), k = mean / sd. As one multiply-add, x (k sd / m) + (k mean / m - k),
-    // with m = sd mean(x) + mean.
-    constexpr float k = kInputMean / kInputSd;
-    const torch::Tensor mx = config_.input_norm == "chip-brightness" ? x.mean({1, 2, 3}, /*keepdim=*/true)
-                                                                     : x.mean({2, 3}, /*keepdim=*/true);
-    const torch::Tensor inv_m = (mx * kInputSd + kInputMean).clamp_min(kMinChipMean).reciprocal();
-    x = torch::addcmul(inv_m * (k * kInputMean) - k, x, inv_m * (k * kInputSd));
+  if (!is_training()) {
+    // Inference: the same arithmetic in channels-last memory (libtorch's CPU max-pooling is ~15x
+    // faster there), the area average by AreaAverageChannelsLast instead of adaptive_avg_pool2d,
+    // and the input normalisation, an affine map per chip, after the average (they commute; the
+    // chip's mean is still taken over the chip as cut). 10 chips of the shipped attention model:
+    // 8.2 -> 5.3 ms. Training keeps EmbedAsTrained, so its numerics and speed do not change.
+    const torch::Tensor mx = config_.input_norm != "fixed" ? ChipMean(x) : torch::Tensor();
+    x = x.size(2) != config_.input_px || x.size(3) != config_.input_px
+            ? AreaAverageChannelsLast(x, config_.input_px)
+            : x.contiguous(torch::MemoryFormat::ChannelsLast);
+    if (mx.defined()) x = NormaliseByChipMean(x, mx);
+    return Head(backbone_->forward(x));
   }
+  return EmbedAsTrained(x);
+}
+
+torch::Tensor ReidNetImpl::EmbedAsTrained(torch::Tensor x) {
+  if (config_.input_norm != "fixed") x = NormaliseByChipMean(x, ChipMean(x));
   if (x.size(2) != config_.input_px || x.size(3) != config_.input_px)
     x = torch::adaptive_avg_pool2d(x, {config_.input_px, config_.input_px});
-  x = backbone_->forward(x);  // [B, 128, S, S]
+  return Head(backbone_->forward(x));
+}
+
+torch::Tensor ReidNetImpl::ChipMean(const torch::Tensor& x) const {
+  return config_.input_norm == "chip-brightness" ? x.mean({1, 2, 3}, /*keepdim=*/true)
+                                                 : x.mean({2, 3}, /*keepdim=*/true);
+}
+
+torch::Tensor ReidNetImpl::NormaliseByChipMean(const torch::Tensor& x, const torch::Tensor& mx) const {
+  // Back to p = pixel / 255 = sd x + mean, divided by the chip's mean m (of all channels, or of
+  // each; floored: a black chip stays finite), centred at the typical ratio 1 with the fixed
+  // spread: k (p / m - 1), k = mean / sd. As one multiply-add, x (k sd / m) + (k mean / m - k),
+  // with m = sd mean(x) + mean.
+  constexpr float k = kInputMean / kInputSd;
+  const torch::Tensor inv_m = (mx * kInputSd + kInputMean).clamp_min(kMinChipMean).reciprocal();
+  return torch::addcmul(inv_m * (k * kInputMean) - k, x, inv_m * (k * kInputSd));
+}
+
+torch::Tensor ReidNetImpl::Head(torch::Tensor x) {  // x: the backbone's [B, 4 base, S, S]
   if (config_.arch == "plain") return mlp_->forward(x);
   const int64_t b = x.size(0), heads = config_.heads, d = kNeckDim, dh = kNeckDim / heads;
   // Neck: project, tokens [B, L, d] with positions.
@@ -139,6 +206,8 @@ void SaveReidNet(ReidNet& net, const std::string& path) {
   archive.write("skytrack_heads", torch::IValue(c.heads));
   archive.write("skytrack_input_px", torch::IValue(c.input_px));
   archive.write("skytrack_input_norm", torch::IValue(c.input_norm));
+  archive.write("skytrack_base_channels", torch::IValue(c.base_channels));
+  archive.write("skytrack_extra_blocks", torch::IValue(c.extra_blocks));
   net->save(archive);
   const std::string tmp = path + ".tmp";
   archive.save_to(tmp);
@@ -170,6 +239,15 @@ ReidNet LoadReidNet(const std::string& path) {
         throw InputError(path, "skytrack_input_norm must be fixed, chip-brightness or chip-colour");
       c.input_norm = v.toStringRef();
     }
+    if (archive.try_read("skytrack_base_channels", v)) c.base_channels = v.toInt();
+    if (archive.try_read("skytrack_extra_blocks", v)) c.extra_blocks = v.toInt();
+    if (c.base_channels < kMinBaseChannels || c.base_channels > kMaxBaseChannels ||
+        c.extra_blocks < 0 || c.extra_blocks > kMaxExtraBlocks)
+      throw InputError(path, "skytrack_base_channels " + std::to_string(c.base_channels) +
+                                 " must be in [" + std::to_string(kMinBaseChannels) + ", " +
+                                 std::to_string(kMaxBaseChannels) + "] and skytrack_extra_blocks " +
+                                 std::to_string(c.extra_blocks) + " in [0, " +
+                                 std::to_string(kMaxExtraBlocks) + "]");
     if (c.input_px < kMinInputPx || c.input_px > kChipSizePx)
       throw InputError(path, "skytrack_input_px " + std::to_string(c.input_px) + " must be in [" +
                                  std::to_string(kMinInputPx) + ", " +
@@ -294,6 +372,18 @@ const std::string& ChipEmbedder::arch() const { return impl_->net->config().arch
 int ChipEmbedder::dim() const { return static_cast<int>(impl_->net->config().embedding_dim); }
 int ChipEmbedder::parameters() const { return impl_->parameters; }
 int ChipEmbedder::input_px() const { return static_cast<int>(impl_->net->config().input_px); }
+
+Embeddings ChipEmbedder::EmbedAsTrained(const std::vector<cv::Mat>& chips) const {
+  Embeddings e;
+  e.dim = dim();
+  e.rows = static_cast<int>(chips.size());
+  if (chips.empty()) return e;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor out = impl_->net->EmbedAsTrained(ChipsToTensor(chips)).contiguous();
+  e.data.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+  return e;
+}
 
 Embeddings ChipEmbedder::Embed(const std::vector<cv::Mat>& chips) const {
   Embeddings e;

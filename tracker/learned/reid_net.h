@@ -7,8 +7,9 @@
 // (pixel / 255 - 0.45) / 0.25, so absolute colour survives (or, with input_norm
 // "chip-brightness", each chip first divided by its own mean brightness), then area-averaged to
 // input_px square (ReidNetConfig). Backbone (both): 4 conv blocks (3x3 conv, batch norm, ReLU): 3->32 stride 2,
-// max-pool, 32->64, max-pool, 64->128, 128->128, giving a 128 x S x S feature map (S = 12 for
-// input 100, 8 for 64; FeatureMapSide).
+// max-pool, 32->64, max-pool, 64->128, 128->128 (with the default base_channels 32; then
+// extra_blocks more 128->128), giving a 128 x S x S feature map (S = 12 for input 100, 8 for 64;
+// FeatureMapSide).
 //   plain:     backbone -> max-pool to S/2 -> flatten -> MLP 128 (S/2)^2 -> 256 (batch norm, ReLU)
 //              -> embedding_dim. (Without the batch norm the ReLU layer died on 720 identities:
 //              every embedding alike, loss stuck at ln(classes) + margin.)
@@ -42,7 +43,12 @@ struct ReidNetConfig {
   // leaves the input unchanged while its colours (chromaticity, contrast to the ground) stay.
   // Models saved without it read "fixed".
   std::string input_norm = "fixed";
+  // The backbone's width and depth: blocks of base, 2 base, 4 base and 4 base channels, then
+  // extra_blocks more of 4 base at the last resolution. Models saved without them read 32 and 0.
+  int64_t base_channels = 32;
+  int64_t extra_blocks = 0;
 };
+inline constexpr int64_t kMinBaseChannels = 8, kMaxBaseChannels = 128, kMaxExtraBlocks = 4;
 // The input normalisations ReidNetConfig::input_norm accepts.
 bool IsReidInputNorm(const std::string& name);
 inline constexpr int64_t kMinInputPx = 32;
@@ -52,11 +58,18 @@ int64_t FeatureMapSide(int64_t input_px);
 class ReidNetImpl : public torch::nn::Module {
  public:
   explicit ReidNetImpl(const ReidNetConfig& config);
-  torch::Tensor Embed(torch::Tensor x);                 // [B, embedding_dim]
+  // [B, embedding_dim]. In eval mode through the fast inference path (channels-last memory,
+  // AreaAverageChannelsLast), otherwise EmbedAsTrained; the two agree within float rounding.
+  torch::Tensor Embed(torch::Tensor x);
+  // The arithmetic of training, in any mode: NCHW memory, adaptive_avg_pool2d.
+  torch::Tensor EmbedAsTrained(torch::Tensor x);
   torch::Tensor Classify(const torch::Tensor& embedding);  // [B, num_classes]
   const ReidNetConfig& config() const { return config_; }
 
  private:
+  torch::Tensor ChipMean(const torch::Tensor& x) const;  // [B, 1 or 3, 1, 1]
+  torch::Tensor NormaliseByChipMean(const torch::Tensor& x, const torch::Tensor& mean) const;
+  torch::Tensor Head(torch::Tensor backbone_features);   // neck, decoder, head or MLP
   ReidNetConfig config_;
   torch::nn::Sequential backbone_{nullptr};
   // plain
@@ -76,6 +89,11 @@ TORCH_MODULE(ReidNet);
 // Written to PATH.tmp and renamed. Load throws InputError naming the file.
 void SaveReidNet(ReidNet& net, const std::string& path);
 ReidNet LoadReidNet(const std::string& path);
+
+// x [B, C, H, W] float area-averaged to [B, C, out_px, out_px] in channels-last memory: the
+// windows and arithmetic of torch::adaptive_avg_pool2d (equal within float rounding), ~10x faster
+// on this CPU build. No gradient (the inference path).
+torch::Tensor AreaAverageChannelsLast(const torch::Tensor& x, int64_t out_px);
 
 // [B, 3, H, W] float tensor from CutChipPixels chips (CV_8UC3, checked).
 torch::Tensor ChipsToTensor(const std::vector<cv::Mat>& chips);
