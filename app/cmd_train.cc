@@ -83,7 +83,9 @@ std::string DatasetCommand(const std::string& data_dir) {
 }
 
 std::string TrainCommand(const learn::TrainOptions& o) {
-  std::ostringstream lr, down, bmin, bmax;
+  std::ostringstream lr, down, bmin, bmax, smooth, erase;
+  smooth << o.label_smoothing;
+  erase << o.random_erasing;
   lr << o.learning_rate;
   down << o.downscale_fraction;
   bmin << o.brightness_min;
@@ -99,6 +101,9 @@ std::string TrainCommand(const learn::TrainOptions& o) {
          (o.input_norm != defaults.input_norm ? " --input-norm " + o.input_norm : "") +
          (o.base_channels != defaults.base_channels ? " --base-channels " + std::to_string(o.base_channels) : "") +
          (o.extra_blocks != defaults.extra_blocks ? " --extra-blocks " + std::to_string(o.extra_blocks) : "") +
+         (o.label_smoothing != defaults.label_smoothing ? " --label-smoothing " + smooth.str() : "") +
+         (o.random_erasing != defaults.random_erasing ? " --random-erasing " + erase.str() : "") +
+         (o.camera_balanced ? " --camera-balanced" : "") +
          (o.max_steps > 0 ? " --max-steps " + std::to_string(o.max_steps) : "");
 }
 
@@ -154,7 +159,8 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
       {"batch", {{"p", o.p}, {"k", o.k}}},
       {"optimizer", {{"name", "adam"}, {"learning_rate", o.learning_rate},
                      {"weight_decay", o.weight_decay}, {"decay", "x0.1 after 70 % of epochs"}}},
-      {"loss", {{"triplet_margin", o.margin}, {"epoch_mean", r.epoch_loss},
+      {"augmentation", {{"random_erasing", o.random_erasing}, {"camera_balanced", o.camera_balanced}}},
+      {"loss", {{"triplet_margin", o.margin}, {"label_smoothing", o.label_smoothing}, {"epoch_mean", r.epoch_loss},
                 {"first_step", r.step_loss.empty() ? 0.0 : r.step_loss.front()},
                 {"last_step", r.step_loss.empty() ? 0.0 : r.step_loss.back()}}},
       {"training", {{"steps", r.steps}, {"identities", r.training_identities},
@@ -239,6 +245,13 @@ void AddTrainCommand(CLI::App& app) {
   reid->add_option("--extra-blocks", o->extra_blocks,
                    "backbone depth: more 4N-channel blocks at the last resolution (0-4)")
       ->capture_default_str();
+  reid->add_option("--label-smoothing", o->label_smoothing,
+                   "label smoothing of the identity cross-entropy, [0, 0.5)")->capture_default_str();
+  reid->add_option("--random-erasing", o->random_erasing,
+                   "share of training chips with a random rectangle erased (an occluder), [0, 1]")
+      ->capture_default_str();
+  reid->add_flag("--camera-balanced", o->camera_balanced,
+                 "an identity's K chips of a batch from as many of its cameras as it has");
   reid->add_option("--max-steps", o->max_steps, "stop after this many steps (0: no limit)")
       ->capture_default_str();
   auto quiet = std::make_shared<bool>(false);

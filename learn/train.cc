@@ -79,6 +79,16 @@ cv::Mat Augment(const cv::Mat& chip_in, const cv::Mat& mask, const TrainOptions&
     const double sigma = U(rng, 0.5, 1.5);
     cv::GaussianBlur(out, out, cv::Size(0, 0), sigma);
   }
+  if (o.random_erasing > 0 && Uniform01(rng) < o.random_erasing) {  // no draw when off: old runs reproduce
+    // Random erasing (Zhong et al. 2020): a rectangle of 2-40 % of the chip, aspect 0.3-3.3,
+    // filled with one random colour (an occluder).
+    const double area = U(rng, 0.02, 0.4) * out.rows * out.cols, aspect = std::exp(U(rng, std::log(0.3), std::log(3.3)));
+    const int h = std::min(out.rows, std::max(1, int(std::lround(std::sqrt(area * aspect)))));
+    const int w = std::min(out.cols, std::max(1, int(std::lround(std::sqrt(area / aspect)))));
+    const int x0 = int(Pick(rng, size_t(out.cols - w + 1))), y0 = int(Pick(rng, size_t(out.rows - h + 1)));
+    const cv::Scalar fill(U(rng, 0, 255), U(rng, 0, 255), U(rng, 0, 255));
+    out(cv::Rect(x0, y0, w, h)).setTo(fill);
+  }
   if (Uniform01(rng) < o.downscale_fraction) {  // a farther target: down to 12-40 px and back
     const int side = static_cast<int>(U(rng, 12, 40));
     cv::Mat small;
@@ -100,6 +110,22 @@ torch::Tensor BatchHardTriplet(const torch::Tensor& e, const torch::Tensor& labe
 }
 
 }  // namespace
+
+std::vector<size_t> RoundRobinOverCameras(const std::vector<size_t>& shuffled,
+                                          const std::vector<int>& camera_of) {
+  std::vector<int> order_of_cameras;
+  std::map<int, std::vector<size_t>> by_camera;
+  for (size_t i : shuffled) {
+    if (i >= camera_of.size()) throw std::invalid_argument("RoundRobinOverCameras: chip index out of range");
+    if (by_camera[camera_of[i]].empty()) order_of_cameras.push_back(camera_of[i]);
+    by_camera[camera_of[i]].push_back(i);
+  }
+  std::vector<size_t> out;
+  for (size_t round = 0; out.size() < shuffled.size(); ++round)
+    for (int c : order_of_cameras)
+      if (round < by_camera[c].size()) out.push_back(by_camera[c][round]);
+  return out;
+}
 
 bool TrainOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& f, const std::string& v, const std::string& rule) {
@@ -128,6 +154,10 @@ bool TrainOptions::IsValid(std::string* error) const {
                 "must satisfy 0 < min <= max <= 10");
   if (!tracker::learned::IsReidInputNorm(input_norm))
     return fail("--input-norm", input_norm, "must be fixed, chip-brightness or chip-colour");
+  if (!(label_smoothing >= 0 && label_smoothing < 0.5))
+    return fail("--label-smoothing", std::to_string(label_smoothing), "must be in [0, 0.5)");
+  if (!(random_erasing >= 0 && random_erasing <= 1))
+    return fail("--random-erasing", std::to_string(random_erasing), "must be in [0, 1]");
   if (base_channels < tracker::learned::kMinBaseChannels || base_channels > tracker::learned::kMaxBaseChannels)
     return fail("--base-channels", std::to_string(base_channels),
                 "must be in [" + std::to_string(tracker::learned::kMinBaseChannels) + ", " +
@@ -170,6 +200,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
                      "has " + std::to_string(train_ids.size()) +
                          " training identities, fewer than P = " + std::to_string(o.p));
   std::vector<std::vector<cv::Mat>> chips(train_ids.size()), masks(train_ids.size());
+  std::vector<std::vector<int>> cameras(train_ids.size());  // each chip's camera
   const std::filesystem::path mask_dir = std::filesystem::path(o.data_dir) / kMaskDir;
   for (size_t c = 0; c < train_ids.size(); ++c)
     for (const MarketImage& im : by_id[train_ids[c]]) {
@@ -177,6 +208,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
       if (img.empty()) throw InputError(im.path, "cannot read the image");
       const cv::Mat chip = tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)});
       chips[c].push_back(chip);
+      cameras[c].push_back(im.name.camera);
       // Its mask, when the dataset has one (a bad one is bad input, named).
       cv::Mat mask;
       const std::filesystem::path mp = mask_dir / (std::filesystem::path(im.path).stem().string() + ".png");
@@ -239,6 +271,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
         std::vector<size_t> pick(mine.size());
         for (size_t i = 0; i < pick.size(); ++i) pick[i] = i;
         Shuffle(rng, &pick);
+        if (o.camera_balanced) pick = RoundRobinOverCameras(pick, cameras[size_t(cls)]);
         for (int ki = 0; ki < o.k; ++ki) {
           const size_t at = ki < static_cast<int>(pick.size()) ? pick[size_t(ki)] : Pick(rng, mine.size());
           batch_chips.push_back(Augment(mine[at], masks[size_t(cls)][at], o, rng));
@@ -254,7 +287,9 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
       optimizer.zero_grad();
       const torch::Tensor e = net->Embed(x);
       const torch::Tensor loss =
-          BatchHardTriplet(e, y, o.margin) + torch::nn::functional::cross_entropy(net->Classify(e), y);
+          BatchHardTriplet(e, y, o.margin) +
+          torch::nn::functional::cross_entropy(
+              net->Classify(e), y, torch::nn::functional::CrossEntropyFuncOptions().label_smoothing(o.label_smoothing));
       loss.backward();
       optimizer.step();
       const double l = loss.item<double>();

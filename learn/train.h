@@ -49,8 +49,16 @@ struct TrainOptions {
   std::string input_norm = "fixed";  // ReidNetConfig::input_norm
   int base_channels = 32;       // ReidNetConfig::base_channels, [8, 128]
   int extra_blocks = 0;         // ReidNetConfig::extra_blocks, [0, 4]
+  double label_smoothing = 0;   // of the identity cross-entropy, [0, 0.5)
+  double random_erasing = 0;    // share of training chips with a random rectangle erased, [0, 1]
+  bool camera_balanced = false; // an identity's K chips of a batch from as many cameras as it has
   bool IsValid(std::string* error) const;
 };
+
+// The shuffled chip indices of one identity reordered round-robin over their cameras (each
+// camera in the order it first appears, its chips in their shuffled order): the first K of them
+// come from min(K, cameras) different cameras (--camera-balanced). camera_of: each chip's camera.
+std::vector<size_t> RoundRobinOverCameras(const std::vector<size_t>& shuffled, const std::vector<int>& camera_of);
 
 struct TrainProgress {
   int epoch = 0, epochs = 0, step = 0, steps_per_epoch = 0;

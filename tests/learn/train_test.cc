@@ -161,6 +161,28 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   o.extra_blocks = 5;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "--extra-blocks: 5: must be in [0, 4]");
+  o.extra_blocks = 0;
+  o.label_smoothing = 0.5;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--label-smoothing: 0.500000: must be in [0, 0.5)");
+  o.label_smoothing = 0.1;
+  o.random_erasing = -0.1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--random-erasing: -0.100000: must be in [0, 1]");
+  o.random_erasing = 0.5;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+}
+
+// --camera-balanced: an identity's chips round-robin over its cameras, so the first K of a
+// batch span as many cameras as it has; each chip once, in its shuffled order within a camera.
+TEST(TrainReid, CameraBalancedPicksTakeTheCamerasInTurn) {
+  //                              chip: 0  1  2  3  4  5  6
+  const std::vector<int> camera_of = {1, 1, 1, 2, 2, 3, 1};
+  EXPECT_EQ(RoundRobinOverCameras({6, 0, 3, 1, 5, 4, 2}, camera_of),
+            (std::vector<size_t>{6, 3, 5, 0, 4, 1, 2}));
+  EXPECT_EQ(RoundRobinOverCameras({4, 3, 2}, camera_of), (std::vector<size_t>{4, 2, 3}));
+  EXPECT_TRUE(RoundRobinOverCameras({}, camera_of).empty());
+  EXPECT_THROW(RoundRobinOverCameras({7}, camera_of), std::invalid_argument);
 }
 
 // A chip-brightness model sees a chip under dimmer light (every pixel x 0.6) as the same chip, a
