@@ -62,6 +62,7 @@ class ChipEmbedder final {
  private:
   struct Impl;
   explicit ChipEmbedder(std::unique_ptr<Impl> impl);
+  Embeddings Run(const std::vector<cv::Mat>& chips, bool as_trained) const;
   std::unique_ptr<Impl> impl_;
 };
 

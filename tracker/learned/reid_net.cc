@@ -373,36 +373,28 @@ int ChipEmbedder::dim() const { return static_cast<int>(impl_->net->config().emb
 int ChipEmbedder::parameters() const { return impl_->parameters; }
 int ChipEmbedder::input_px() const { return static_cast<int>(impl_->net->config().input_px); }
 
-Embeddings ChipEmbedder::EmbedAsTrained(const std::vector<cv::Mat>& chips) const {
+Embeddings ChipEmbedder::Run(const std::vector<cv::Mat>& chips, bool as_trained) const {
   Embeddings e;
   e.dim = dim();
   e.rows = static_cast<int>(chips.size());
   if (chips.empty()) return e;
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  torch::NoGradGuard no_grad;
-  const torch::Tensor out = impl_->net->EmbedAsTrained(ChipsToTensor(chips)).contiguous();
-  e.data.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
-  return e;
-}
-
-Embeddings ChipEmbedder::Embed(const std::vector<cv::Mat>& chips) const {
-  Embeddings e;
-  e.dim = dim();
-  e.rows = static_cast<int>(chips.size());
-  if (chips.empty()) return e;
-  std::lock_guard<std::mutex> lock(impl_->mutex);
-  if (SameChips(chips, impl_->last_chips)) {
+  if (!as_trained && SameChips(chips, impl_->last_chips)) {
     ++impl_->reused;
     return impl_->last;
   }
   torch::NoGradGuard no_grad;
-  const torch::Tensor out = impl_->net->Embed(ChipsToTensor(chips)).contiguous();
-  e.data.resize(size_t(e.rows) * size_t(e.dim));
-  std::memcpy(e.data.data(), out.data_ptr<float>(), e.data.size() * sizeof(float));
+  const torch::Tensor x = ChipsToTensor(chips);
+  const torch::Tensor out = (as_trained ? impl_->net->EmbedAsTrained(x) : impl_->net->Embed(x)).contiguous();
+  e.data.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+  if (as_trained) return e;  // never kept for reuse
   impl_->last_chips.clear();
   for (const cv::Mat& c : chips) impl_->last_chips.push_back(c.clone());
   impl_->last = e;
   return e;
 }
+
+Embeddings ChipEmbedder::Embed(const std::vector<cv::Mat>& chips) const { return Run(chips, false); }
+Embeddings ChipEmbedder::EmbedAsTrained(const std::vector<cv::Mat>& chips) const { return Run(chips, true); }
 
 }  // namespace skytrack::tracker::learned
