@@ -136,7 +136,7 @@ torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
     // faster there), the area average by AreaAverageChannelsLast instead of adaptive_avg_pool2d,
     // and the input normalisation, an affine map per chip, after the average (they commute; the
     // chip's mean is still taken over the chip as cut). 10 chips of the shipped attention model:
-    // 8.2 -> 5.3 ms. Training keeps EmbedAsTrained, so its numerics and speed do not change.
+    // 0.64x the time (bench/README.md). Training keeps EmbedAsTrained: its numerics stay.
     const torch::Tensor mx = config_.input_norm != "fixed" ? ChipMean(x) : torch::Tensor();
     x = x.size(2) != config_.input_px || x.size(3) != config_.input_px
             ? AreaAverageChannelsLast(x, config_.input_px)
