@@ -31,6 +31,7 @@ bool GeoEkfOptions::IsValid(std::string* error) const {
   } fields[] = {{"accel_std_m_s2", accel_std_m_s2, false},
                 {"size_rate_std_m_sqrt_s", size_rate_std_m_sqrt_s, false},
                 {"init_speed_std_m_s", init_speed_std_m_s, true},
+                {"init_speed_std_vehicle_m_s", init_speed_std_vehicle_m_s, true},
                 {"max_range_m", max_range_m, true},
                 {"meas_pos_std_px", meas_pos_std_px, true},
                 {"meas_pos_std_frac", meas_pos_std_frac, false},
@@ -46,6 +47,8 @@ bool GeoEkfOptions::IsValid(std::string* error) const {
   }
   return true;
 }
+
+bool IsVehicleClass(int class_id) { return class_id >= 3 && class_id <= 6; }
 
 Vector4d BoxToFootMeasurement(const BoundingBox& box) {
   return Vector4d(box.x_px + 0.5 * box.w_px, box.y_px + box.h_px, box.w_px, box.h_px);
@@ -205,7 +208,9 @@ std::unique_ptr<SignatureState> GeoEkfComparator::Initiate(const Observation& ob
     }
   }
   s->P.block<2, 2>(0, 0) = Pp;
-  const double v2 = options_.init_speed_std_m_s * options_.init_speed_std_m_s;
+  const double v = IsVehicleClass(obs.detection.class_id) ? options_.init_speed_std_vehicle_m_s
+                                                          : options_.init_speed_std_m_s;
+  const double v2 = v * v;
   s->P(2, 2) = s->P(3, 3) = v2;
   s->P(4, 4) = (d / fx) * (d / fx) * R(2, 2);
   s->P(5, 5) = (d / fy) * (d / fy) * R(3, 3);

@@ -56,7 +56,12 @@ using Matrix46d = Eigen::Matrix<double, 4, 6>;
 struct GeoEkfOptions {
   double accel_std_m_s2 = 1.0;            // white acceleration on the ground
   double size_rate_std_m_sqrt_s = 0.1;    // random walk of w_m, h_m
-  double init_speed_std_m_s = 2.0;        // per axis, new tracks
+  double init_speed_std_m_s = 2.0;        // per axis, new tracks of people (walkers, runners)
+  // Per axis, new tracks from a vehicle-class detection (MOT17 classes 3-6: car, bicycle,
+  // motorbike, non-motorised vehicle). 15 m/s is about the per-axis std of a 20 m/s speed in an
+  // unknown direction; with the people's 2 m/s a road vehicle (20-30 m/s at 10 frames/s) left the
+  // gate of its second detection and was never confirmed (MOTA 0.65-0.69 against 0.997 with it).
+  double init_speed_std_vehicle_m_s = 15.0;
   double max_range_m = 5000;              // placement when the foot ray misses the ground
   // Measurement noise and gate, as in the pixel EKF.
   double meas_pos_std_px = 1.0, meas_pos_std_frac = 0.05;
@@ -84,6 +89,9 @@ class GeoEkfState final : public SignatureState {
   Matrix4d S = Matrix4d::Identity();
   FactoredCovariance<4> S_factor;
 };
+
+// True for the MOT17 vehicle classes (3 car, 4 bicycle, 5 motorbike, 6 non-motorised vehicle).
+bool IsVehicleClass(int class_id);
 
 // Foot point and size of a box: [x + w/2, y + h, w, h].
 Vector4d BoxToFootMeasurement(const BoundingBox& box);

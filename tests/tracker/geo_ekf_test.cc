@@ -164,6 +164,48 @@ TEST(GeoEkf, PlatformMotionGimbalSlewAndZoomAreExplainedNotMistakenForTargetMoti
   EXPECT_GT(IoU(b, o40.detection.box), 0.95);
 }
 
+// A car at road speed (25 m/s east, 10 frames/s, 2.5 m between frames): started by a car-class
+// detection, its second detection is inside the gate and the velocity is learned from it; the
+// same detections labelled pedestrian (a person's initial speed std of 2 m/s) leave the gate.
+TEST(GeoEkf, AVehicleClassDetectionStartsATrackThatGatesRoadSpeeds) {
+  EXPECT_TRUE(IsVehicleClass(3));
+  EXPECT_TRUE(IsVehicleClass(6));
+  EXPECT_FALSE(IsVehicleClass(1));
+  EXPECT_FALSE(IsVehicleClass(2));
+  EXPECT_FALSE(IsVehicleClass(7));
+  const FrameMetadata md1 = Row(1, {0, -400, 300}, 0, 0, -36, 10);
+  FrameMetadata md2 = md1;
+  md2.frame = 2;
+  const GeoEkfOptions options;
+  for (const int class_id : {3, 1}) {
+    GeoEkfComparator geo(options, geometry::Geodetic{47.0, 8.0, 400.0});
+    const FrameContext c1 = Ctx(1, &md1, 10), c2 = Ctx(2, &md2, 10), c3 = Ctx(3, &md2, 10);
+    const auto& cam = *geo.CameraFor(c1);
+    Observation o1 = Detect(cam, {0, 0, 0}, 1.8, 1.5);
+    Observation o2 = Detect(cam, {2.5, 0, 0}, 1.8, 1.5);
+    Observation o3 = Detect(cam, {5.0, 0, 0}, 1.8, 1.5);
+    o1.detection.class_id = o2.detection.class_id = o3.detection.class_id = class_id;
+    auto st = geo.Initiate(o1, c1);
+    const auto& s0 = static_cast<const GeoEkfState&>(*st);
+    const double v = class_id == 3 ? options.init_speed_std_vehicle_m_s : options.init_speed_std_m_s;
+    EXPECT_DOUBLE_EQ(s0.P(2, 2), v * v);
+    EXPECT_DOUBLE_EQ(s0.P(3, 3), v * v);
+    geo.Predict(*st, c2);
+    const bool in_gate = geo.Compare(*st, o2, c2).in_gate;
+    if (class_id == 1) {
+      EXPECT_FALSE(in_gate) << "a person's 2 m/s std should not reach 25 m/s in one frame";
+      continue;
+    }
+    ASSERT_TRUE(in_gate);
+    st = geo.Update(*st, o2, c2);
+    geo.Predict(*st, c3);
+    const auto& s = static_cast<const GeoEkfState&>(*st);
+    EXPECT_GT(s.x(2), 15) << "the east speed is taken from the two detections";
+    const Vector4d nu = BoxToFootMeasurement(o3.detection.box) - s.z_pred;
+    EXPECT_LT(s.S_factor.Mahalanobis2(nu), 4.0);
+  }
+}
+
 TEST(GeoEkf, AFrameWithoutMetadataIsCountedAndGatesNothing) {
   GeoEkfComparator geo({}, geometry::Geodetic{47.0, 8.0, 400.0});
   Observation o;
