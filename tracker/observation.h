@@ -28,6 +28,10 @@ struct Observation {
   // The scene around the detection: kContextSizePx square, CV_8UC3, BGR (CutContextPixels).
   // Empty when `chip` is.
   cv::Mat context_pixels;
+  // The detection's local background (BackgroundBoxBeside, tracker/sequence.h) cut like
+  // chip_pixels: a chip of the ground beside the detection. Empty when `chip` is or when no such
+  // box fits.
+  cv::Mat background_pixels;
   // Position of this observation in its FrameInput::observations (0-based), so comparators can
   // look up what they computed for it in SignatureComparator::BeginFrame (e.g. a CNN embedding
   // cached per detection). Set by SequenceReader; -1 when unknown (hand-made frames), in which

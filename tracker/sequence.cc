@@ -48,6 +48,31 @@ cv::Mat CutChipPixels(const cv::Mat& image, const BoundingBox& box) {
   return resized;
 }
 
+bool BackgroundBoxBeside(const BoundingBox& box, const std::vector<BoundingBox>& frame_boxes,
+                         int width_px, int height_px, BoundingBox* background) {
+  if (!(box.w_px > 0 && box.h_px > 0) || !std::isfinite(box.x_px) || !std::isfinite(box.y_px))
+    return false;
+  const double dx = 1.5 * box.w_px, dy = 1.5 * box.h_px;
+  const BoundingBox candidates[] = {{box.x_px + dx, box.y_px, box.w_px, box.h_px},
+                                    {box.x_px - dx, box.y_px, box.w_px, box.h_px},
+                                    {box.x_px, box.y_px + dy, box.w_px, box.h_px},
+                                    {box.x_px, box.y_px - dy, box.w_px, box.h_px}};
+  auto overlaps = [](const BoundingBox& a, const BoundingBox& b) {
+    return a.x_px < b.x_px + b.w_px && b.x_px < a.x_px + a.w_px && a.y_px < b.y_px + b.h_px &&
+           b.y_px < a.y_px + a.h_px;
+  };
+  for (const BoundingBox& c : candidates) {
+    if (c.x_px < 0 || c.y_px < 0 || c.x_px + c.w_px > width_px || c.y_px + c.h_px > height_px)
+      continue;
+    bool free = true;
+    for (const BoundingBox& o : frame_boxes) free = free && !overlaps(c, o);
+    if (!free) continue;
+    *background = c;
+    return true;
+  }
+  return false;
+}
+
 cv::Mat CutContextPixels(const cv::Mat& image, const BoundingBox& box) {
   if (image.empty() || !std::isfinite(box.x_px) || !std::isfinite(box.y_px) ||
       !std::isfinite(box.w_px) || !std::isfinite(box.h_px))
@@ -239,6 +264,9 @@ FrameInput SequenceReader::ReadFrame(int frame) const {
                         : kNone;
   if (has_images_ && !idx.empty()) image = ReadImage(frame);
   in.observations.reserve(idx.size());
+  std::vector<BoundingBox> boxes;
+  if (!image.empty())
+    for (int i : idx) boxes.push_back(detections_[i].box);
   for (int i : idx) {
     Observation o;
     o.detection = detections_[i];
@@ -247,6 +275,9 @@ FrameInput SequenceReader::ReadFrame(int frame) const {
       if (!o.chip_pixels.empty()) {
         o.chip = NormalizeChip(o.chip_pixels);
         o.context_pixels = CutContextPixels(image, o.detection.box);
+        BoundingBox bg;
+        if (BackgroundBoxBeside(o.detection.box, boxes, image.cols, image.rows, &bg))
+          o.background_pixels = CutChipPixels(image, bg);
       }
     }
     o.index = static_cast<int>(in.observations.size());

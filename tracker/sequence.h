@@ -39,6 +39,14 @@ inline constexpr double kContextScale = 3.0;
 inline constexpr double kContextMinSide_px = 32.0;
 cv::Mat CutContextPixels(const cv::Mat& image, const BoundingBox& box);
 
+// The detection's local background: a box of the same size beside `box`, 1.5 box widths to the
+// right, else to the left, else 1.5 box heights below, else above: the first that lies wholly
+// inside the width x height image and overlaps none of `frame_boxes` (the frame's detections,
+// `box` among them). False when none does (a crowded frame, or a box as large as a third of the
+// image). What the Siamese comparators embed as the frame's background (tracker/learned/siamese.h).
+bool BackgroundBoxBeside(const BoundingBox& box, const std::vector<BoundingBox>& frame_boxes,
+                         int width_px, int height_px, BoundingBox* background);
+
 class SequenceReader final {
  public:
   // Reads seqinfo.ini, det/det.txt and metadata.csv (images are read frame by frame).

@@ -25,6 +25,8 @@ void CheckOptions(const SiameseOptions& o) {
     throw std::invalid_argument("SiameseOptions: max_abs_llr must be finite and > 0");
   if (o.threads < 1 || o.threads > 64)
     throw std::invalid_argument("SiameseOptions: threads must be in [1, 64]");
+  if (o.background_patches < 0 || o.background_patches > 100)
+    throw std::invalid_argument("SiameseOptions: background_patches must be in [0, 100]");
 }
 
 // Option structs whose default model differs (the table reads defaults from T{}).
@@ -44,6 +46,9 @@ const OptionTable<T>& SiameseTable() {
            "most recent embeddings kept per hypothesis")
       .Real("max_abs_llr", &T::max_abs_llr, OptionRange::Above(0),
             "clamp of the calibrated log-likelihood ratio")
+      .Int("background_patches", &T::background_patches, OptionRange::Closed(0, 100),
+           "local background chips embedded per frame, of the lowest-scored detections; a score "
+           "counts only what it matches better than they do (0: off)")
       .Int("threads", &T::threads, OptionRange::Closed(1, 64), "libtorch threads for the embedding");
   return t;
 }
@@ -128,6 +133,7 @@ void SiameseComparator::BeginFrame(const FrameInput& frame) {
   frame_number_ = frame.context.frame;
   frame_chips_.assign(frame.observations.size(), nullptr);
   frame_embeddings_.assign(frame.observations.size(), nullptr);
+  frame_background_.clear();
   std::vector<cv::Mat> chips;
   std::vector<size_t> at;
   for (size_t i = 0; i < frame.observations.size(); ++i) {
@@ -138,11 +144,27 @@ void SiameseComparator::BeginFrame(const FrameInput& frame) {
     at.push_back(i);
   }
   if (chips.empty()) return;
+  // The background cohort: the local background of the lowest-scored detections.
+  std::vector<size_t> with_background;
+  for (size_t i : at)
+    if (!frame.observations[i].background_pixels.empty()) with_background.push_back(i);
+  std::stable_sort(with_background.begin(), with_background.end(), [&](size_t a, size_t b) {
+    return frame.observations[a].detection.score < frame.observations[b].detection.score;
+  });
+  const size_t n_background =
+      std::min(with_background.size(), static_cast<size_t>(options_.background_patches));
+  for (size_t k = 0; k < n_background; ++k)
+    chips.push_back(frame.observations[with_background[k]].background_pixels);
   const Embeddings e = embedder_->Embed(chips);
-  embedded_ += e.rows;
+  embedded_ += static_cast<long>(at.size());
+  background_embedded_ += static_cast<long>(n_background);
   for (size_t k = 0; k < at.size(); ++k)
     frame_embeddings_[at[k]] = std::make_shared<const std::vector<float>>(
         e.row(static_cast<int>(k)), e.row(static_cast<int>(k)) + e.dim);
+  for (size_t k = 0; k < n_background; ++k) {
+    const int row = static_cast<int>(at.size() + k);
+    frame_background_.emplace_back(e.row(row), e.row(row) + e.dim);
+  }
 }
 
 std::shared_ptr<const std::vector<float>> SiameseComparator::EmbeddingOf(
@@ -176,10 +198,23 @@ Score SiameseComparator::Compare(const SignatureState& state, const Observation&
     return score;
   }
   ++compared_;
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& g : s.gallery)
-    best = std::min(best, double(EuclideanDistance(g->data(), e->data(), static_cast<int>(e->size()))));
-  score.log_likelihood = Llr(best);
+  const int dim = static_cast<int>(e->size());
+  auto nearest = [&](const float* x) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& g : s.gallery) best = std::min(best, double(EuclideanDistance(g->data(), x, dim)));
+    return best;
+  };
+  double llr = Llr(nearest(e->data()));
+  if (frame_begun_ && frame.frame == frame_number_ && !frame_background_.empty()) {
+    double ground = 0;  // the best the frame's ground matches this hypothesis, floored at 0
+    for (const auto& b : frame_background_)
+      if (static_cast<int>(b.size()) == dim) ground = std::max(ground, Llr(nearest(b.data())));
+    if (ground > 0) {
+      llr -= ground;
+      ++background_lowered_;
+    }
+  }
+  score.log_likelihood = llr;
   return score;
 }
 
@@ -198,7 +233,9 @@ std::map<std::string, double> SiameseComparator::Counters() const {
   return {{"siamese_embedded", static_cast<double>(embedded_ + embedded_outside_)},
           {"siamese_embedded_outside_frame", static_cast<double>(embedded_outside_)},
           {"siamese_compared", static_cast<double>(compared_)},
-          {"siamese_no_chip", static_cast<double>(no_chip_)}};
+          {"siamese_no_chip", static_cast<double>(no_chip_)},
+          {"siamese_background_embedded", static_cast<double>(background_embedded_)},
+          {"siamese_background_lowered", static_cast<double>(background_lowered_)}};
 }
 
 void RegisterLearnedParts() {

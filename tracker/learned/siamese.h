@@ -16,6 +16,19 @@
 // A detection without a chip (no images, or a box outside the image), or a hypothesis whose
 // gallery is empty, is scored neutral (llr 0) and counted in siamese_no_chip. The comparator
 // never gates (the kinematic part gates).
+//
+// The background cohort. The networks learned to tell people and vehicles apart, not to tell them
+// from the ground: two chips of bare ground (false alarms) embed close together, so without a
+// check a track that started on clutter gains the full +max_abs_llr from every further false
+// alarm and outlives the real targets (three_walkers_field with 4 false alarms per frame: MOTA
+// -2.09 against +0.35 with SSD). So the comparator also embeds, in the frame's batch, the local
+// background (Observation::background_pixels) of up to `background_patches` detections, those of
+// the lowest detector score first (the likeliest false alarms; ties by index). A hypothesis's
+// score then only counts what the detection matches better than the frame's ground does:
+//   llr = llr(d) - max(0, max_k llr(d_k)),   d_k = distance of background chip k to the gallery.
+// A track of a person or a vehicle lies far from the ground (llr(d_k) < 0): its scores are
+// unchanged. A track of ground patches gets ~0 from further ground patches. Pairs whose score was
+// lowered are counted in siamese_background_lowered.
 #include <deque>
 #include <map>
 #include <memory>
@@ -34,6 +47,7 @@ struct SiameseOptions {
   std::string model;         // MODEL.pt (its card MODEL.json beside it), required
   int gallery_size = 5;      // most recent embeddings kept per hypothesis, [1, 100]
   double max_abs_llr = 10;   // clamp of the calibrated llr, > 0
+  int background_patches = 3;  // background chips embedded per frame (cohort), [0, 100]; 0: none
   int threads = 1;           // libtorch threads for the embedding, [1, 64]
 };
 
@@ -103,7 +117,9 @@ class SiameseComparator final : public SignatureComparator {
   int frame_number_ = 0;
   std::vector<const unsigned char*> frame_chips_;  // identity check of an observation
   std::vector<std::shared_ptr<const std::vector<float>>> frame_embeddings_;
+  std::vector<std::vector<float>> frame_background_;  // the frame's background embeddings
   mutable long embedded_ = 0, embedded_outside_ = 0, no_chip_ = 0, compared_ = 0;
+  mutable long background_embedded_ = 0, background_lowered_ = 0;
 };
 
 // Registers the parts `siamese` (model reid-plain.pt) and `siamese-attn` (reid-attn.pt) and the
