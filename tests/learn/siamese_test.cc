@@ -1,6 +1,7 @@
 // The Siamese comparators (tracker/learned/siamese.h) on a tiny trained model: the comparator
 // contract (branch clones, per-frame batch = one by one, no-chip case), the model card's
 // calibration, bad model files, and the configurations built through the registry.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -159,6 +160,68 @@ TEST(SiameseComparator, ComparatorsOfOneModelShareItsEmbedderAndRunAFramesChipsO
   chips[1].at<cv::Vec3b>(50, 50)[0] ^= 0xff;
   shared->Embed(chips);
   EXPECT_EQ(shared->reused_batches(), before + 2);
+}
+
+// The background cohort: a hypothesis scores a detection only by what it matches better than the
+// frame's ground (the local background of the lowest-scored detections) does.
+TEST(SiameseComparator, TheFramesGroundLowersWhatItMatchesAsWellAsTheDetection) {
+  ASSERT_GE(Model().chips.size(), 4u);
+  // A chip of bare ground: a flat colour with a little texture.
+  cv::Mat ground(kChipSizePx, kChipSizePx, CV_8UC3, cv::Scalar(60, 110, 80));
+  cv::Mat noise(ground.size(), CV_8UC3);
+  cv::randu(noise, 0, 12);
+  ground += noise;
+  const SiameseComparator single("siamese", Options(Model().model));  // no frame: no cohort
+  SiameseComparator cohort("siamese", Options(Model().model));
+  FrameContext f1, f2;
+  f1.frame = 1;
+  f2.frame = 2;
+  const auto on_ground = single.Initiate(Obs(ground, -1), f1);   // a track that began on clutter
+  const auto on_person = single.Initiate(Obs(Model().chips[0], -1), f1);
+  FrameInput frame;
+  frame.context = f2;
+  for (int i = 0; i < 3; ++i) {
+    Observation o = Obs(i == 0 ? ground : Model().chips[size_t(i)], i);
+    o.detection.score = 0.9 - 0.1 * i;
+    o.background_pixels = i == 2 ? ground : Model().chips[3];  // the lowest-scored: ground
+    frame.observations.push_back(o);
+  }
+  SiameseOptions one = Options(Model().model);
+  one.background_patches = 1;
+  SiameseComparator lowest("siamese", one);
+  cohort.BeginFrame(frame);
+  lowest.BeginFrame(frame);
+  EXPECT_EQ(lowest.Counters().at("siamese_background_embedded"), 1);
+  EXPECT_EQ(cohort.Counters().at("siamese_background_embedded"), 3);
+  for (const auto* track : {on_ground.get(), on_person.get()}) {
+    // What each background chip scores against this track, one by one.
+    double ground_llr = 0;
+    for (const Observation& o : frame.observations)
+      ground_llr = std::max(ground_llr, single.Compare(*track, Obs(o.background_pixels, -1), f2).llr());
+    const double lowest_llr =
+        std::max(0.0, single.Compare(*track, Obs(frame.observations[2].background_pixels, -1), f2).llr());
+    for (const Observation& o : frame.observations) {
+      const double plain = single.Compare(*track, o, f2).llr();
+      EXPECT_NEAR(cohort.Compare(*track, o, f2).llr(), plain - ground_llr, 1e-4);
+      EXPECT_NEAR(lowest.Compare(*track, o, f2).llr(), plain - lowest_llr, 1e-4);
+    }
+  }
+  // The clutter track: the same ground again scored the calibrated maximum alone (distance 0);
+  // with the frame's ground beside it, nothing.
+  EXPECT_NEAR(single.Compare(*on_ground, frame.observations[0], f2).llr(), 4.0, 1e-4);
+  EXPECT_NEAR(cohort.Compare(*on_ground, frame.observations[0], f2).llr(), 0.0, 1e-4);
+  EXPECT_GT(cohort.Counters().at("siamese_background_lowered"), 0);
+  // Off (0 patches): the scores of before.
+  SiameseOptions off = Options(Model().model);
+  off.background_patches = 0;
+  SiameseComparator none("siamese", off);
+  none.BeginFrame(frame);
+  for (const Observation& o : frame.observations)
+    EXPECT_NEAR(none.Compare(*on_ground, o, f2).llr(), single.Compare(*on_ground, o, f2).llr(), 1e-4);
+  EXPECT_EQ(none.Counters().at("siamese_background_embedded"), 0);
+  SiameseOptions bad = Options(Model().model);
+  bad.background_patches = 101;
+  EXPECT_THROW(SiameseComparator("siamese", bad), std::invalid_argument);
 }
 
 TEST(SiameseComparator, NoChipIsNeutralAndCounted) {

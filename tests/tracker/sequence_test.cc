@@ -83,6 +83,49 @@ TEST(Sequence, ChipsAreCutResizedAndNormalisedPerChannel) {
   EXPECT_FALSE(CutChip(img, {-1e300, -1e300, 2e300, 2e300}).empty());  // the whole image
 }
 
+// The local background of a detection: the same size beside it, right, else left, else below,
+// else above, inside the image and clear of every detection of the frame.
+TEST(Sequence, TheBackgroundBoxLiesBesideTheDetectionClearOfTheOthers) {
+  const BoundingBox a{100, 100, 20, 40};
+  BoundingBox bg;
+  ASSERT_TRUE(BackgroundBoxBeside(a, {a}, 640, 480, &bg));
+  EXPECT_DOUBLE_EQ(bg.x_px, 130);
+  EXPECT_DOUBLE_EQ(bg.y_px, 100);
+  EXPECT_DOUBLE_EQ(bg.w_px, 20);
+  EXPECT_DOUBLE_EQ(bg.h_px, 40);
+  // Another detection on the right: the left.
+  const BoundingBox right{135, 110, 20, 40};
+  ASSERT_TRUE(BackgroundBoxBeside(a, {a, right}, 640, 480, &bg));
+  EXPECT_DOUBLE_EQ(bg.x_px, 70);
+  // At the right edge: the left; both sides taken: below; below off the image too: above.
+  ASSERT_TRUE(BackgroundBoxBeside({610, 100, 20, 40}, {}, 640, 480, &bg));
+  EXPECT_DOUBLE_EQ(bg.x_px, 580);
+  const BoundingBox left{75, 90, 20, 40};
+  ASSERT_TRUE(BackgroundBoxBeside(a, {a, right, left}, 640, 480, &bg));
+  EXPECT_DOUBLE_EQ(bg.x_px, 100);
+  EXPECT_DOUBLE_EQ(bg.y_px, 160);
+  ASSERT_TRUE(BackgroundBoxBeside(a, {a, right, left}, 640, 190, &bg));
+  EXPECT_DOUBLE_EQ(bg.y_px, 40);
+  // Nowhere free, a box too large for its image, a degenerate box: none.
+  const BoundingBox above{110, 45, 20, 40};
+  EXPECT_FALSE(BackgroundBoxBeside(a, {a, right, left, above}, 640, 150, &bg));
+  EXPECT_FALSE(BackgroundBoxBeside({10, 10, 300, 200}, {}, 640, 480, &bg));
+  EXPECT_FALSE(BackgroundBoxBeside({10, 10, 0, 20}, {}, 640, 480, &bg));
+  // The reader cuts it like the chip.
+  const fs::path dir = WriteSequence(FreshDir(), 1, {Det(1, 100, 100, 20, 40), Det(1, 330, 10, 300, 460)});
+  cv::Mat img(480, 640, CV_8UC3);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) img.at<cv::Vec3b>(y, x) = cv::Vec3b(x % 256, y % 256, 7);
+  fs::create_directories(dir / "img1");
+  ASSERT_TRUE(cv::imwrite((dir / "img1" / "000001.png").string(), img));
+  const FrameInput f = SequenceReader(dir.string()).ReadFrame(1);
+  ASSERT_EQ(f.observations.size(), 2u);
+  const cv::Mat expected = CutChipPixels(img, {130, 100, 20, 40});
+  ASSERT_FALSE(f.observations[0].background_pixels.empty());
+  EXPECT_EQ(cv::norm(f.observations[0].background_pixels, expected, cv::NORM_INF), 0);
+  EXPECT_TRUE(f.observations[1].background_pixels.empty());  // no room beside a full-height box
+}
+
 TEST(Sequence, MetadataRowsAttachToTheirFrames) {
   const fs::path dir = WriteSequence(FreshDir(), 3, {Det(2, 10, 10)});
   std::vector<FrameMetadata> rows(3);

@@ -153,18 +153,20 @@ void SiameseComparator::BeginFrame(const FrameInput& frame) {
   });
   const size_t n_background =
       std::min(with_background.size(), static_cast<size_t>(options_.background_patches));
-  for (size_t k = 0; k < n_background; ++k)
-    chips.push_back(frame.observations[with_background[k]].background_pixels);
+  // The detections in a batch of their own, so that another comparator of the same model file
+  // that embeds the frame's chips gets this batch's rows back (ChipEmbedder::Shared).
   const Embeddings e = embedder_->Embed(chips);
   embedded_ += static_cast<long>(at.size());
-  background_embedded_ += static_cast<long>(n_background);
   for (size_t k = 0; k < at.size(); ++k)
     frame_embeddings_[at[k]] = std::make_shared<const std::vector<float>>(
         e.row(static_cast<int>(k)), e.row(static_cast<int>(k)) + e.dim);
-  for (size_t k = 0; k < n_background; ++k) {
-    const int row = static_cast<int>(at.size() + k);
-    frame_background_.emplace_back(e.row(row), e.row(row) + e.dim);
-  }
+  if (n_background == 0) return;
+  std::vector<cv::Mat> background;
+  for (size_t k = 0; k < n_background; ++k)
+    background.push_back(frame.observations[with_background[k]].background_pixels);
+  const Embeddings b = embedder_->Embed(background);
+  background_embedded_ += static_cast<long>(n_background);
+  for (int k = 0; k < b.rows; ++k) frame_background_.emplace_back(b.row(k), b.row(k) + b.dim);
 }
 
 std::shared_ptr<const std::vector<float>> SiameseComparator::EmbeddingOf(

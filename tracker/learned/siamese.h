@@ -21,9 +21,10 @@
 // from the ground: two chips of bare ground (false alarms) embed close together, so without a
 // check a track that started on clutter gains the full +max_abs_llr from every further false
 // alarm and outlives the real targets (three_walkers_field with 4 false alarms per frame: MOTA
-// -2.09 against +0.35 with SSD). So the comparator also embeds, in the frame's batch, the local
-// background (Observation::background_pixels) of up to `background_patches` detections, those of
-// the lowest detector score first (the likeliest false alarms; ties by index). A hypothesis's
+// -2.09 against +0.35 with SSD). So the comparator also embeds, in a second batch per frame, the
+// local background (Observation::background_pixels) of up to `background_patches` detections,
+// those of the lowest detector score first (the likeliest false alarms; ties by index). A
+// hypothesis's
 // score then only counts what the detection matches better than the frame's ground does:
 //   llr = llr(d) - max(0, max_k llr(d_k)),   d_k = distance of background chip k to the gallery.
 // A track of a person or a vehicle lies far from the ground (llr(d_k) < 0): its scores are
