@@ -123,7 +123,9 @@ void BM_TrackerFramesPerSecond(benchmark::State& state) {
 // mht-deepekf-siamese-attn, DeepEKF and siamese-attn side by side (DeepEKF embeds the chips with
 // deepekf-reid.pt, the embedding it was trained with, and siamese-attn with reid-attn.pt: a
 // frame's chips run through both).
-void LearnedFrame(benchmark::State& state, bool with_siamese) {
+// `background_patches`: siamese-attn's background cohort (each observation carries a local
+// background chip, as SequenceReader cuts them; 0: the cohort off, the baseline of the same run).
+void LearnedFrame(benchmark::State& state, bool with_siamese, int background_patches = 3) {
   const std::string models = std::string(SKYTRACK_SOURCE_DIR) + "/models/";
   tracker::learned::DeepEkfOptions opt;
   opt.model = models + "deepekf.pt";
@@ -134,6 +136,7 @@ void LearnedFrame(benchmark::State& state, bool with_siamese) {
   if (with_siamese) {
     tracker::learned::SiameseOptions so;
     so.model = models + "reid-attn.pt";
+    so.background_patches = background_patches;
     comparators.push_back(
         std::make_unique<tracker::learned::SiameseComparator>("siamese-attn", so));
   }
@@ -155,6 +158,9 @@ void LearnedFrame(benchmark::State& state, bool with_siamese) {
     rng.fill(o.chip_pixels, cv::RNG::UNIFORM, 0, 255);
     o.context_pixels = cv::Mat(tracker::kContextSizePx, tracker::kContextSizePx, CV_8UC3);
     rng.fill(o.context_pixels, cv::RNG::UNIFORM, 0, 255);
+    o.background_pixels = cv::Mat(tracker::kChipSizePx, tracker::kChipSizePx, CV_8UC3);
+    rng.fill(o.background_pixels, cv::RNG::UNIFORM, 0, 255);
+    o.detection.score = 0.5 + 0.04 * i;
     o.index = index;
     return o;
   };
@@ -203,9 +209,11 @@ void LearnedFrame(benchmark::State& state, bool with_siamese) {
 
 void BM_DeepEkfComparatorFrame(benchmark::State& state) { LearnedFrame(state, false); }
 void BM_LearnedEnsembleFrame(benchmark::State& state) { LearnedFrame(state, true); }
+void BM_LearnedEnsembleFrameNoCohort(benchmark::State& state) { LearnedFrame(state, true, 0); }
 
 BENCHMARK(BM_DeepEkfComparatorFrame)->Arg(10)->Arg(80)->Arg(160)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LearnedEnsembleFrame)->Arg(10)->Arg(80)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LearnedEnsembleFrameNoCohort)->Arg(10)->Arg(80)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EmbedPerChip, plain, std::string("plain"))->Arg(1)->Arg(10)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EmbedPerChip, attention, std::string("attention"))->Arg(1)->Arg(10)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, plain, std::string("plain"))->Iterations(1)->Unit(benchmark::kSecond);
