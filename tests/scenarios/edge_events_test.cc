@@ -23,6 +23,7 @@ namespace fs = std::filesystem;
 // File stem -> the event kinds its events.csv must hold (no other kind).
 const std::map<std::string, std::set<std::string>>& Expected() {
   static const std::map<std::string, std::set<std::string>> kExpected = {
+      {"clutter", {}},  // false alarms are not an event kind
       {"convoy_overtake", {"overlap", "occlusion"}},
       {"crossing", {"overlap"}},
       {"detection_gap", {"detection_gap"}},
@@ -35,6 +36,7 @@ const std::map<std::string, std::set<std::string>>& Expected() {
       {"occlusion_occluder", {"occlusion"}},
       {"out_of_view", {"out_of_view"}},
       {"platform_turn", {"platform_turn"}},
+      {"road_speed", {}},  // fast cars: no event kind either
       {"sensor_noise", {"sensor_noise"}},
       {"stop", {"stop"}},
       {"zoom", {"zoom"}},
