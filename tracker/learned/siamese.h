@@ -24,8 +24,7 @@
 // -2.09 against +0.35 with SSD). So the comparator also embeds, in a second batch per frame, the
 // local background (Observation::background_pixels) of up to `background_patches` detections,
 // those of the lowest detector score first (the likeliest false alarms; ties by index). A
-// hypothesis's
-// score then only counts what the detection matches better than the frame's ground does:
+// hypothesis's score then only counts what the detection matches better than the frame's ground:
 //   llr = llr(d) - max(0, max_k llr(d_k)),   d_k = distance of background chip k to the gallery.
 // A track of a person or a vehicle lies far from the ground (llr(d_k) < 0): its scores are
 // unchanged. A track of ground patches gets ~0 from further ground patches. Pairs whose score was
