@@ -200,9 +200,14 @@ TEST(SiameseComparator, TheFramesGroundLowersWhatItMatchesAsWellAsTheDetection) 
       ground_llr = std::max(ground_llr, single.Compare(*track, Obs(o.background_pixels, -1), f2).llr());
     const double lowest_llr =
         std::max(0.0, single.Compare(*track, Obs(frame.observations[2].background_pixels, -1), f2).llr());
+    // Predict works the hypothesis's ground term out once for the frame: the same scores.
+    auto predicted = track->Clone();
+    cohort.Predict(*predicted, f2);
+    EXPECT_EQ(static_cast<const SiameseState&>(*predicted).ground_frame, 2);
     for (const Observation& o : frame.observations) {
       const double plain = single.Compare(*track, o, f2).llr();
       EXPECT_NEAR(cohort.Compare(*track, o, f2).llr(), plain - ground_llr, 1e-4);
+      EXPECT_NEAR(cohort.Compare(*predicted, o, f2).llr(), plain - ground_llr, 1e-4);
       EXPECT_NEAR(lowest.Compare(*track, o, f2).llr(), plain - lowest_llr, 1e-4);
     }
   }

@@ -188,7 +188,28 @@ std::unique_ptr<SignatureState> SiameseComparator::Initiate(const Observation& o
   return s;
 }
 
-void SiameseComparator::Predict(SignatureState&, const FrameContext&) const {}
+double SiameseComparator::GalleryLlr(const SiameseState& s, const float* x, int dim) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& g : s.gallery) best = std::min(best, double(EuclideanDistance(g->data(), x, dim)));
+  return Llr(best);
+}
+
+double SiameseComparator::GroundLlr(const SiameseState& s) const {
+  double ground = 0;  // floored at 0: ground that matches worse than chance changes nothing
+  if (s.gallery.empty()) return ground;
+  const int dim = static_cast<int>(s.gallery.front()->size());
+  for (const auto& b : frame_background_)
+    if (static_cast<int>(b.size()) == dim) ground = std::max(ground, GalleryLlr(s, b.data(), dim));
+  return ground;
+}
+
+// The hypothesis's ground term, once per frame (not once per detection it is compared with).
+void SiameseComparator::Predict(SignatureState& state, const FrameContext& frame) const {
+  auto& s = static_cast<SiameseState&>(state);
+  if (!frame_begun_ || frame.frame != frame_number_) return;
+  s.ground_llr = GroundLlr(s);
+  s.ground_frame = frame.frame;
+}
 
 Score SiameseComparator::Compare(const SignatureState& state, const Observation& obs,
                                  const FrameContext& frame) const {
@@ -200,17 +221,9 @@ Score SiameseComparator::Compare(const SignatureState& state, const Observation&
     return score;
   }
   ++compared_;
-  const int dim = static_cast<int>(e->size());
-  auto nearest = [&](const float* x) {
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& g : s.gallery) best = std::min(best, double(EuclideanDistance(g->data(), x, dim)));
-    return best;
-  };
-  double llr = Llr(nearest(e->data()));
+  double llr = GalleryLlr(s, e->data(), static_cast<int>(e->size()));
   if (frame_begun_ && frame.frame == frame_number_ && !frame_background_.empty()) {
-    double ground = 0;  // the best the frame's ground matches this hypothesis, floored at 0
-    for (const auto& b : frame_background_)
-      if (static_cast<int>(b.size()) == dim) ground = std::max(ground, Llr(nearest(b.data())));
+    const double ground = s.ground_frame == frame.frame ? s.ground_llr : GroundLlr(s);
     if (ground > 0) {
       llr -= ground;
       ++background_lowered_;
@@ -224,6 +237,7 @@ std::unique_ptr<SignatureState> SiameseComparator::Update(const SignatureState& 
                                                           const Observation& obs,
                                                           const FrameContext& frame) const {
   auto s = std::make_unique<SiameseState>(static_cast<const SiameseState&>(predicted));
+  s->ground_frame = 0;  // the gallery changes: the ground term is worked out again
   if (auto e = EmbeddingOf(obs, frame)) {
     s->gallery.push_back(std::move(e));
     while (static_cast<int>(s->gallery.size()) > options_.gallery_size) s->gallery.pop_front();

@@ -76,6 +76,10 @@ class SiameseState final : public SignatureState {
   }
   // Most recent last; shared (immutable) between the branches of a hypothesis.
   std::deque<std::shared_ptr<const std::vector<float>>> gallery;
+  // max(0, max_k llr(d_k)) of the frame's background chips against the gallery, worked out once
+  // per hypothesis and frame by Predict (valid while ground_frame is the frame being scored).
+  double ground_llr = 0;
+  int ground_frame = 0;
 };
 
 class SiameseComparator final : public SignatureComparator {
@@ -104,6 +108,10 @@ class SiameseComparator final : public SignatureComparator {
   double Llr(double distance) const;
 
  private:
+  // llr of the gallery embedding of s nearest to x (dim floats).
+  double GalleryLlr(const SiameseState& s, const float* x, int dim) const;
+  // max(0, max_k llr) of the begun frame's background chips against the gallery of s.
+  double GroundLlr(const SiameseState& s) const;
   // The embedding of obs (from the frame's batch when obs is one of its observations), null
   // without a chip.
   std::shared_ptr<const std::vector<float>> EmbeddingOf(const Observation& obs,
