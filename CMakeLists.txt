@@ -45,8 +45,6 @@ target_compile_options(skytrack_warnings INTERFACE -Wall -Wextra -Wpedantic)
 set(SKYTRACK_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(SKYTRACK_SCENES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
 set(SKYTRACK_SCENARIOS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
-set(SKYTRACK_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference CACHE PATH
-    "Reference data for metrics tests (tests skip when absent)")
 
 # Third-party dependencies, all Debian 12 packages installed by tools/install-deps.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -24,7 +24,6 @@ function(skytrack_add_test name)
     SKYTRACK_SOURCE_DIR="${SKYTRACK_ROOT}"
     SKYTRACK_SCENES_DIR="${SKYTRACK_SCENES_DIR}"
     SKYTRACK_SCENARIOS_DIR="${SKYTRACK_SCENARIOS_DIR}"
-    SKYTRACK_REFERENCE_DIR="${SKYTRACK_REFERENCE_DIR}"
     SKYTRACK_BINARY="$<TARGET_FILE:skytrack>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   # The environment is a list, which gtest_discover_tests' PROPERTIES would split into separate

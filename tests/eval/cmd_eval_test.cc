@@ -246,8 +246,7 @@ TEST_F(EvalCommand, TracksWithoutAClassAreScoredCombinedOnlyAndSaySo) {
 }
 
 TEST_F(EvalCommand, ReferenceSequencesThroughTheCommand) {
-  const fs::path ref = fs::path(SKYTRACK_REFERENCE_DIR) / "mot-metrics";
-  if (!fs::is_directory(ref)) GTEST_SKIP() << "reference data not found at " << ref << "; skipping";
+  const fs::path ref = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "eval" / "data" / "mot_reference";
   for (const char* s : {"TUD-Campus", "TUD-Stadtmitte"}) {
     fs::create_directories(dir_ / "gt" / s / "gt");
     fs::copy_file(ref / s / "gt.txt", dir_ / "gt" / s / "gt" / "gt.txt");

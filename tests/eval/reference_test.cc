@@ -11,7 +11,8 @@
 namespace skytrack::eval {
 namespace {
 
-const std::string kRefDir = std::string(SKYTRACK_REFERENCE_DIR) + "/mot-metrics";
+// The two TUD sequences vendored with their provenance (tests/eval/data/mot_reference/README.md).
+const std::string kRefDir = std::string(SKYTRACK_SOURCE_DIR) + "/tests/eval/data/mot_reference";
 
 // Relative tolerance 1e-9 (at least 9 significant digits).
 void ExpectRel(double actual, double expected, const char* what) {
@@ -25,7 +26,7 @@ struct Expected {
   long idtp, idfn, idfp;
 };
 
-// Values copied from ../shared/reference/mot-metrics/EXPECTED.md.
+// Values copied from tests/eval/data/mot_reference/EXPECTED.md.
 const Expected kCampus{0.3913974378451139, 0.418047030142763,  0.36912068120832836,
                        0.4415774813077262, 0.7140825035561879, 0.38322491394349667,
                        0.754049776587294,  0.770052227022172,  0.5264623955431755,
@@ -73,11 +74,6 @@ void ExpectMatches(const SequenceMetrics& m, const Expected& e) {
 
 class ReferenceSequences : public ::testing::Test {
  protected:
-  void SetUp() override {
-    if (!std::filesystem::is_directory(kRefDir))
-      GTEST_SKIP() << "reference data not found at " << kRefDir
-                   << " (set SKYTRACK_REFERENCE_DIR); skipping the TrackEval comparison";
-  }
   static SequenceMetrics Load(const std::string& seq) {
     SequenceInput in;
     in.name = seq;
