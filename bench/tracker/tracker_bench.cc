@@ -205,7 +205,8 @@ void BM_Mht(benchmark::State& state) {
   const Scene& scene = CachedScene(targets, clutter, ssd);
   mht::MhtOptions o;
   o.n_scan = n_scan;
-  // Default solver budget (20 ms per frame): what users get; "fallbacks" says when it tripped.
+  // Default solver budgets (MhtOptions: 5000 nodes per frame, no wall-clock budget): what users
+  // get; "fallbacks" says when the budget tripped.
   RunAssociator(state, scene, [&] { return mht::MakeMhtAssociator(o, MakeScorer(ssd)); });
 }
 

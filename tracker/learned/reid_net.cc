@@ -132,11 +132,11 @@ torch::Tensor AreaAverageChannelsLast(const torch::Tensor& x_in, int64_t out_px)
 
 torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
   if (!is_training()) {
-    // Inference: the same arithmetic in channels-last memory (libtorch's CPU max-pooling is ~15x
+    // Inference: the same arithmetic in channels-last memory (libtorch's CPU max-pooling is much
     // faster there), the area average by AreaAverageChannelsLast instead of adaptive_avg_pool2d,
     // and the input normalisation, an affine map per chip, after the average (they commute; the
-    // chip's mean is still taken over the chip as cut). 10 chips of the shipped attention model:
-    // 0.64x the time (bench/README.md). Training keeps EmbedAsTrained: its numerics stay.
+    // chip's mean is still taken over the chip as cut). BM_EmbedPerChip measures it
+    // (bench/README.md). Training keeps EmbedAsTrained: its numerics stay.
     const torch::Tensor mx = config_.input_norm != "fixed" ? ChipMean(x) : torch::Tensor();
     x = x.size(2) != config_.input_px || x.size(3) != config_.input_px
             ? AreaAverageChannelsLast(x, config_.input_px)

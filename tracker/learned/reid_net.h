@@ -91,9 +91,9 @@ void SaveReidNet(ReidNet& net, const std::string& path);
 ReidNet LoadReidNet(const std::string& path);
 
 // x [B, C, H, W] float area-averaged to [B, C, out_px, out_px] in channels-last memory: the
-// windows and arithmetic of torch::adaptive_avg_pool2d (equal within float rounding), 2.2x faster
-// on this CPU build (a 10-chip batch, 100 -> 64: 0.46-0.50 against 1.03-1.07 ms) and already in
-// the memory format the backbone runs in. No gradient (the inference path).
+// windows and arithmetic of torch::adaptive_avg_pool2d (equal within float rounding), faster than
+// it on the CPU and already in the memory format the backbone runs in (BM_EmbedPerChip measures
+// the inference path, bench/README.md). No gradient (the inference path).
 torch::Tensor AreaAverageChannelsLast(const torch::Tensor& x, int64_t out_px);
 
 // [B, 3, H, W] float tensor from CutChipPixels chips (CV_8UC3, checked).
