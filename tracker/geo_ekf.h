@@ -49,18 +49,17 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Matrix46d = Eigen::Matrix<double, 4, 6>;
 
-// Defaults chosen on simulated sequences (walkers and runners; 2 and 10 frames/s): accel 1 m/s^2
-// and initial speed std 2 m/s doubled EAO (original UID) on the shipped 2 frames/s scenarios
-// (a target unseen for seconds keeps a plausible gate) for a small loss (IDF1 -0.04) on 10 frames/s
-// orbits; the white-acceleration model lets the position gate grow with the square of a gap.
+// The white-acceleration model lets the position gate grow with the square of a gap, so a target
+// unseen for seconds keeps a plausible gate. The defaults were chosen on simulated sequences
+// (walkers and runners, 2 and 10 frames/s; the comparison: docs/experiments.md).
 struct GeoEkfOptions {
   double accel_std_m_s2 = 1.0;            // white acceleration on the ground
   double size_rate_std_m_sqrt_s = 0.1;    // random walk of w_m, h_m
   double init_speed_std_m_s = 2.0;        // per axis, new tracks of people (walkers, runners)
   // Per axis, new tracks from a vehicle-class detection (MOT17 classes 3-6: car, bicycle,
   // motorbike, non-motorised vehicle). 15 m/s is about the per-axis std of a 20 m/s speed in an
-  // unknown direction; with the people's 2 m/s a road vehicle (20-30 m/s at 10 frames/s) left the
-  // gate of its second detection and was never confirmed (MOTA 0.65-0.69 against 0.997 with it).
+  // unknown direction; with the people's 2 m/s a road vehicle leaves the gate of its second
+  // detection and is never confirmed (scenarios/edge/road_speed.yaml; docs/experiments.md).
   double init_speed_std_vehicle_m_s = 15.0;
   double max_range_m = 5000;              // placement when the foot ray misses the ground
   // Measurement noise and gate, as in the pixel EKF.

@@ -77,8 +77,8 @@ struct MhtOptions {
   // Two budgets, whichever trips first:
   //  - solver_node_budget: work, in branch-and-bound nodes per frame (> 0). This is the one that
   //    normally trips; it is deterministic, so the same sequence gives the same tracks on every
-  //    machine (5000 nodes: 30-60 ms on the hardest frames of the 100-target benchmark on this
-  //    project's 2-core machine, far less on typical frames).
+  //    machine. What 5000 nodes cost in time: bench_tracker's BM_Mht/targets:100 counters
+  //    solver_nodes_per_frame and solver_time_max_ms (bench/README.md).
   //  - solver_budget_ms: wall clock per frame, milliseconds ([0, 1e9]; 0, the default: none). An
   //    opt-in real-time safety net for live use: when it trips, outputs depend on machine speed
   //    (a sanitizer build, a loaded machine), so it is off unless asked for; the node budget
