@@ -31,7 +31,8 @@ struct IsVector<std::vector<T>> : std::true_type {};
 using MarkMap = std::map<std::string, std::pair<int, int>>;
 
 // Fills what the file left to be worked out: the name (stem of source_name), each entity's speed
-// and mesh by kind, each occluder's mesh by kind, and assets_dir as an absolute, normalised path
+// and mesh by kind, each occluder's mesh by kind, the pan_deg / tilt_deg of each angle keyframe
+// (one without aim_m: kKeyframePanDeg, kKeyframeTiltDeg), and assets_dir as an absolute, normalised path
 // (relative ones are taken from base_dir). When the file did not give assets_dir and the default
 // "../scenes" is not a folder there, the project's own scenes folder (ProjectScenesDir) is used.
 void Resolve(Scenario* scenario, const std::string& source_name, const std::string& base_dir,

@@ -242,6 +242,12 @@ void Resolve(Scenario* s, const std::string& source_name, const std::string& bas
   }
   for (OccluderSpec& o : s->occluders)
     if (o.mesh.empty()) o.mesh = DefaultMesh(o.kind);
+  // An angle keyframe's missing angles; an aim keyframe stays without (validate.cc refuses both).
+  for (GimbalKeyframe& k : s->gimbal.script) {
+    if (k.aim_m) continue;
+    if (!k.pan_deg) k.pan_deg = kKeyframePanDeg;
+    if (!k.tilt_deg) k.tilt_deg = kKeyframeTiltDeg;
+  }
   // assets_dir becomes absolute so the resolved scenario works from any folder.
   namespace fs = std::filesystem;
   fs::path dir(s->assets_dir.empty() ? "." : s->assets_dir);

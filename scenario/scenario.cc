@@ -225,8 +225,8 @@ bool operator==(const PlatformSpec& a, const PlatformSpec& b) {
                   b.max_bank_deg, b.initial_phase_deg, b.wind);
 }
 bool operator==(const GimbalKeyframe& a, const GimbalKeyframe& b) {
-  return std::tie(a.t_s, a.pan_deg, a.tilt_deg, a.roll_deg) ==
-         std::tie(b.t_s, b.pan_deg, b.tilt_deg, b.roll_deg);
+  return std::tie(a.t_s, a.pan_deg, a.tilt_deg, a.roll_deg, a.aim_m) ==
+         std::tie(b.t_s, b.pan_deg, b.tilt_deg, b.roll_deg, b.aim_m);
 }
 bool operator==(const GimbalSpec& a, const GimbalSpec& b) {
   return std::tie(a.mode, a.stare_point_m, a.follow_entity, a.follow_lag_s, a.script,

@@ -144,11 +144,20 @@ struct PlatformSpec {
 
 enum class GimbalMode { kStare, kFollow, kScripted };
 
+// A keyframe is one of two forms: an angle keyframe (pan_deg / tilt_deg, angles relative to the
+// aircraft body) or an aim keyframe (aim_m: a point in W the camera points at, whatever the
+// aircraft's heading and bank), never both. Resolve fills an angle keyframe's missing pan_deg /
+// tilt_deg with kKeyframePanDeg / kKeyframeTiltDeg; an aim keyframe has neither.
+inline constexpr double kKeyframePanDeg = 0;     // default pan of an angle keyframe
+inline constexpr double kKeyframeTiltDeg = -45;  // default tilt of an angle keyframe
+
 struct GimbalKeyframe {
   double t_s = 0;
-  double pan_deg = 0;                // relative azimuth, clockwise from the nose
-  double tilt_deg = -45;             // relative elevation, up positive, [-90, 30]
-  double roll_deg = 0;
+  std::optional<double> pan_deg;     // relative azimuth, clockwise from the nose, deg
+  std::optional<double> tilt_deg;    // relative elevation, up positive, [-90, 30]
+  double roll_deg = 0;               // about the line of sight (either form)
+  std::optional<std::vector<double>> aim_m;  // [e, n] (up: the terrain's height there) or
+                                             // [e, n, up]; inside the terrain extent
 };
 
 struct GimbalSpec {

@@ -173,6 +173,7 @@ void Serialize(A& a, GimbalKeyframe& v) {
   a.Field("pan_deg", v.pan_deg, Closed(-180, 180));
   a.Field("tilt_deg", v.tilt_deg, Closed(-90, 30));
   a.Field("roll_deg", v.roll_deg, Closed(-180, 180));
+  a.Field("aim_m", v.aim_m, Closed(-1e6, 1e6));
 }
 
 template <class A>

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -179,8 +180,8 @@ void CheckTerrainAndRoads(const Scenario& s, const Locator& at) {
   }
 }
 
-// Paths: waypoints or follow (not both); timed all-or-none with increasing times; loops of at
-// least 2 waypoints.
+// Paths: waypoints, follow, or both (the waypoints first, then the leader); timed all-or-none
+// with increasing times; loops of at least 2 waypoints and not with follow.
 void CheckEntityPaths(const Scenario& s, const Locator& at) {
   for (size_t i = 0; i < s.entities.size(); ++i) {
     const EntitySpec& e = s.entities[i];
@@ -188,14 +189,13 @@ void CheckEntityPaths(const Scenario& s, const Locator& at) {
     if (e.end_s && *e.end_s <= e.start_s)
       at.Fail(base + ".end_s", Num(*e.end_s), "must be greater than start_s (" + Num(e.start_s) + ")");
     if (e.follow) {
-      if (!e.waypoints.empty())
-        at.Fail(base + ".waypoints", "[...]",
-                "an entity with follow takes its path from the leader; give no waypoints");
-      if (e.loop) at.Fail(base + ".loop", "true", "loop needs waypoints, not follow");
+      if (e.loop)
+        at.Fail(base + ".loop", "true",
+                "an entity with follow cannot loop: it joins its leader after its last waypoint");
       if (e.follow->entity == e.id)
         at.Fail(base + ".follow.entity", e.follow->entity, "an entity cannot follow itself");
       CheckEntityRef(s, at, base + ".follow.entity", e.follow->entity);
-      continue;
+      if (e.waypoints.empty()) continue;
     }
     if (e.waypoints.empty())
       at.Fail(base + ".waypoints", "", "at least 1 waypoint is required unless follow is set");
@@ -277,6 +277,33 @@ void CheckPlatform(const Scenario& s, const Locator& at) {
   }
 }
 
+std::string List(const std::vector<double>& v) {
+  std::string text;
+  for (double x : v) text += (text.empty() ? "" : ", ") + Num(x);
+  return "[" + text + "]";
+}
+
+// An aim keyframe: aim_m is [e, n] or [e, n, up], inside the terrain extent (centred on the
+// origin), and the keyframe gives no pan_deg / tilt_deg (its angles come from the point).
+void CheckAimPoint(const Scenario& s, const Locator& at, const std::string& path,
+                   const GimbalKeyframe& f) {
+  const std::vector<double>& p = *f.aim_m;
+  if (p.size() != 2 && p.size() != 3)
+    at.Fail(path + ".aim_m", List(p), "must be a list of 2 numbers [e, n] or 3 [e, n, up]");
+  for (const char* key : {"pan_deg", "tilt_deg"}) {
+    const std::optional<double>& angle = key[0] == 'p' ? f.pan_deg : f.tilt_deg;
+    if (angle)
+      at.Fail(path + "." + key, Num(*angle),
+              "a keyframe gives either pan_deg/tilt_deg or aim_m, not both");
+  }
+  const double half_e = 0.5 * s.terrain.size_m[0], half_n = 0.5 * s.terrain.size_m[1];
+  if (std::abs(p[0]) > half_e || std::abs(p[1]) > half_n)
+    at.Fail(path + ".aim_m", List(p),
+            "must be inside the terrain extent: east in [" + Num(-half_e) + ", " + Num(half_e) +
+                "], north in [" + Num(-half_n) + ", " + Num(half_n) + "] (terrain.size_m " +
+                Point(s.terrain.size_m) + ")");
+}
+
 void CheckGimbalAndCamera(const Scenario& s, const Locator& at) {
   const GimbalSpec& g = s.gimbal;
   if (!(g.pan_min_deg < g.pan_max_deg))
@@ -297,12 +324,18 @@ void CheckGimbalAndCamera(const Scenario& s, const Locator& at) {
       at.Fail(path + ".t_s", Num(f.t_s),
               "must be greater than the previous keyframe's t_s (" + Num(g.script[k - 1].t_s) +
                   ")");
-    if (f.pan_deg < g.pan_min_deg || f.pan_deg > g.pan_max_deg)
-      at.Fail(path + ".pan_deg", Num(f.pan_deg),
+    if (f.aim_m) {
+      CheckAimPoint(s, at, path, f);
+      continue;
+    }
+    const double pan_deg = f.pan_deg.value_or(kKeyframePanDeg);
+    const double tilt_deg = f.tilt_deg.value_or(kKeyframeTiltDeg);
+    if (pan_deg < g.pan_min_deg || pan_deg > g.pan_max_deg)
+      at.Fail(path + ".pan_deg", Num(pan_deg),
               "must be within [pan_min_deg, pan_max_deg] = [" + Num(g.pan_min_deg) + ", " +
                   Num(g.pan_max_deg) + "]");
-    if (f.tilt_deg < g.tilt_min_deg || f.tilt_deg > g.tilt_max_deg)
-      at.Fail(path + ".tilt_deg", Num(f.tilt_deg),
+    if (tilt_deg < g.tilt_min_deg || tilt_deg > g.tilt_max_deg)
+      at.Fail(path + ".tilt_deg", Num(tilt_deg),
               "must be within [tilt_min_deg, tilt_max_deg] = [" + Num(g.tilt_min_deg) + ", " +
                   Num(g.tilt_max_deg) + "]");
   }

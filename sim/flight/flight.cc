@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "sim/world/terrain.h"
+
 namespace skytrack::sim::flight {
 namespace {
 
@@ -13,11 +15,23 @@ int FollowIndex(const scenario::Scenario& s) {
                               "' is not an entity of the scenario");
 }
 
+// Aim keyframes given as [e, n] point at the drawn ground: the terrain grid the world and the
+// renderer are built from (sim/world/terrain.h), sampled only when such a keyframe exists.
+GimbalModel MakeGimbal(const scenario::Scenario& s) {
+  bool needs_ground = false;
+  for (const scenario::GimbalKeyframe& f : s.gimbal.script)
+    needs_ground = needs_ground || (f.aim_m && f.aim_m->size() == 2);
+  if (!needs_ground) return GimbalModel::FromSpec(s.gimbal);
+  const world::TerrainGrid grid = world::MakeTerrainGrid(s.terrain);
+  return GimbalModel::FromSpec(
+      s.gimbal, [&grid](double east_m, double north_m) { return grid.Height_m(east_m, north_m); });
+}
+
 }  // namespace
 
 FlightModel::FlightModel(const scenario::Scenario& s)
     : platform(PlatformModel::FromSpec(s.platform)),
-      gimbal(GimbalModel::FromSpec(s.gimbal)),
+      gimbal(MakeGimbal(s)),
       zoom(s.camera),
       local_frame(s.origin.latitude_deg, s.origin.longitude_deg, s.origin.altitude_m),
       width_px(s.image.width_px),

@@ -34,7 +34,8 @@ double Toward(double from, double to, double max_step) {
 
 }  // namespace
 
-GimbalModel GimbalModel::FromSpec(const scenario::GimbalSpec& spec) {
+GimbalModel GimbalModel::FromSpec(const scenario::GimbalSpec& spec,
+                                  const GroundHeightFn& ground_height_m) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("gimbal: " + what); };
   if (!(spec.pan_min_deg < spec.pan_max_deg)) fail("pan_min_deg must be < pan_max_deg");
   if (!(spec.tilt_min_deg < spec.tilt_max_deg)) fail("tilt_min_deg must be < tilt_max_deg");
@@ -48,37 +49,74 @@ GimbalModel GimbalModel::FromSpec(const scenario::GimbalSpec& spec) {
       fail("script keyframe times must increase");
   GimbalModel m;
   m.spec = spec;
+  for (const scenario::GimbalKeyframe& f : spec.script) {
+    if (!f.aim_m) {
+      m.aim_W.emplace_back();
+      continue;
+    }
+    const std::vector<double>& p = *f.aim_m;
+    if (p.size() != 2 && p.size() != 3) fail("script aim_m must have 2 or 3 values");
+    if (f.pan_deg || f.tilt_deg) fail("a script keyframe gives either pan/tilt or aim_m");
+    const double up_m = p.size() == 3 ? p[2] : ground_height_m ? ground_height_m(p[0], p[1]) : 0.0;
+    const Eigen::Vector3d aim(p[0], p[1], up_m);
+    if (!aim.allFinite()) fail("script aim_m must be finite");
+    m.aim_W.emplace_back(aim);
+  }
   return m;
 }
 
-geometry::GimbalAngles ScriptedAngles(const GimbalModel& m, double t_s) {
+geometry::GimbalAngles LineOfSightAngles(const GimbalInputs& in, const Eigen::Vector3d& aim_W) {
+  // Line of sight in the body frame (x nose, y right, z down).
+  const Eigen::Vector3d d_B = in.R_WB.transpose() * (aim_W - in.p_WC);
+  geometry::GimbalAngles g;
+  g.azimuth_deg = Rad2Deg(std::atan2(d_B.y(), d_B.x()));
+  g.elevation_deg = Rad2Deg(std::atan2(-d_B.z(), std::hypot(d_B.x(), d_B.y())));
+  g.roll_deg = 0;
+  return g;
+}
+
+geometry::GimbalAngles ScriptedAngles(const GimbalModel& m, const GimbalInputs& in) {
   const auto& k = m.spec.script;
-  auto angles = [](const scenario::GimbalKeyframe& f) {
-    return geometry::GimbalAngles{f.pan_deg, f.tilt_deg, f.roll_deg};
+  const double t_s = in.t_s;
+  // Keyframe i's body angles at this pose.
+  auto angles = [&](size_t i) {
+    const scenario::GimbalKeyframe& f = k[i];
+    if (i < m.aim_W.size() && m.aim_W[i]) {
+      geometry::GimbalAngles g = LineOfSightAngles(in, *m.aim_W[i]);
+      g.roll_deg = f.roll_deg;
+      return g;
+    }
+    return geometry::GimbalAngles{f.pan_deg.value_or(scenario::kKeyframePanDeg),
+                                  f.tilt_deg.value_or(scenario::kKeyframeTiltDeg), f.roll_deg};
   };
-  if (t_s <= k.front().t_s) return angles(k.front());
-  if (t_s >= k.back().t_s) return angles(k.back());
-  const auto hi = std::upper_bound(k.begin(), k.end(), t_s,
-                                   [](double t, const scenario::GimbalKeyframe& f) { return t < f.t_s; });
-  const auto lo = hi - 1;
-  const double a = (t_s - lo->t_s) / (hi->t_s - lo->t_s);
-  return {lo->pan_deg + a * (hi->pan_deg - lo->pan_deg),
-          lo->tilt_deg + a * (hi->tilt_deg - lo->tilt_deg),
-          lo->roll_deg + a * (hi->roll_deg - lo->roll_deg)};
+  if (t_s <= k.front().t_s) return angles(0);
+  if (t_s >= k.back().t_s) return angles(k.size() - 1);
+  const auto hi_it = std::upper_bound(k.begin(), k.end(), t_s,
+                                      [](double t, const scenario::GimbalKeyframe& f) { return t < f.t_s; });
+  const size_t hi = static_cast<size_t>(hi_it - k.begin()), lo = hi - 1;
+  const double a = (t_s - k[lo].t_s) / (k[hi].t_s - k[lo].t_s);
+  const double roll_deg = k[lo].roll_deg + a * (k[hi].roll_deg - k[lo].roll_deg);
+  const bool aim_lo = lo < m.aim_W.size() && m.aim_W[lo].has_value();
+  const bool aim_hi = hi < m.aim_W.size() && m.aim_W[hi].has_value();
+  if (aim_lo && aim_hi) {
+    // The aim point moves along the ground from one point to the other.
+    geometry::GimbalAngles g = LineOfSightAngles(in, *m.aim_W[lo] + a * (*m.aim_W[hi] - *m.aim_W[lo]));
+    g.roll_deg = roll_deg;
+    return g;
+  }
+  const geometry::GimbalAngles g0 = angles(lo), g1 = angles(hi);
+  if (aim_lo || aim_hi)  // mixed: pan the short way (line-of-sight pan is in (-180, 180])
+    return {geometry::Wrap180(g0.azimuth_deg + a * geometry::Wrap180(g1.azimuth_deg - g0.azimuth_deg)),
+            g0.elevation_deg + a * (g1.elevation_deg - g0.elevation_deg), roll_deg};
+  return {g0.azimuth_deg + a * (g1.azimuth_deg - g0.azimuth_deg),
+          g0.elevation_deg + a * (g1.elevation_deg - g0.elevation_deg), roll_deg};
 }
 
 geometry::GimbalAngles DesiredAngles(const GimbalModel& m, const GimbalInputs& in,
                                      const Eigen::Vector3d& aim_W) {
-  geometry::GimbalAngles g;
-  if (m.spec.mode == scenario::GimbalMode::kScripted) {
-    g = ScriptedAngles(m, in.t_s);
-  } else {
-    // Line of sight in the body frame (x nose, y right, z down).
-    const Eigen::Vector3d d_B = in.R_WB.transpose() * (aim_W - in.p_WC);
-    g.azimuth_deg = Rad2Deg(std::atan2(d_B.y(), d_B.x()));
-    g.elevation_deg = Rad2Deg(std::atan2(-d_B.z(), std::hypot(d_B.x(), d_B.y())));
-    g.roll_deg = 0;
-  }
+  geometry::GimbalAngles g = m.spec.mode == scenario::GimbalMode::kScripted
+                                 ? ScriptedAngles(m, in)
+                                 : LineOfSightAngles(in, aim_W);
   g.azimuth_deg = ClampPan(m.spec, g.azimuth_deg);
   g.elevation_deg = std::clamp(g.elevation_deg, m.spec.tilt_min_deg, m.spec.tilt_max_deg);
   g.roll_deg = geometry::Wrap180(g.roll_deg);

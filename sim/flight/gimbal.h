@@ -8,8 +8,15 @@
 //      through a first-order lag T a' = target - a (T = follow_lag_s), stepped exactly for a
 //      target moving linearly over the step, so a target at constant velocity v is trailed by
 //      exactly v T;
-//      scripted -> keyframe angles, linearly interpolated in time (held before the first and
-//      after the last keyframe).
+//      scripted -> the keyframes, linearly interpolated in time (held before the first and
+//      after the last keyframe). An angle keyframe gives body-relative pan/tilt/roll; an aim
+//      keyframe gives a point in W (GimbalModel::aim_W) whose line-of-sight angles (step 2) at
+//      the current pose are its pan/tilt, so the camera keeps pointing at it however the
+//      aircraft turns. Between two aim keyframes the aim point moves linearly from one point to
+//      the other and the angles are those of the moving point; between an aim and an angle
+//      keyframe the two sets of body angles (the aim keyframe's at the current pose) are
+//      interpolated, pan the short way round; between two angle keyframes the angles are
+//      interpolated as numbers. Roll is interpolated linearly in every case.
 //   2. desired angles: the line of sight from the camera to the aim point expressed in the body
 //      frame, d_B = R_WB^T (aim - p_WC): pan = atan2(d_B.y, d_B.x), tilt = atan2(-d_B.z,
 //      |d_B.xy|), roll = 0 (stare and follow keep the relative roll at zero).
@@ -19,8 +26,10 @@
 //      (-180, 180]; otherwise it never crosses the limits.
 // Jitter is not part of the servo state: PointingWithJitter adds one N(0, jitter_deg) draw per
 // axis (per frame) from a generator the run owns, on top of the servo angles.
+#include <functional>
 #include <optional>
 #include <random>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -29,10 +38,18 @@
 
 namespace skytrack::sim::flight {
 
+// Ground height of the terrain at (east_m, north_m), for aim keyframes given as [e, n].
+using GroundHeightFn = std::function<double(double east_m, double north_m)>;
+
 struct GimbalModel {
   scenario::GimbalSpec spec;
-  // Throws std::invalid_argument on values the scenario validator must reject.
-  static GimbalModel FromSpec(const scenario::GimbalSpec& spec);
+  // One per script keyframe: the aim point in W of an aim keyframe (up from ground_height_m
+  // when aim_m has 2 values), nullopt for an angle keyframe.
+  std::vector<std::optional<Eigen::Vector3d>> aim_W;
+  // Throws std::invalid_argument on values the scenario validator must reject. ground_height_m:
+  // the terrain height for [e, n] aim points (empty: flat ground at up = 0).
+  static GimbalModel FromSpec(const scenario::GimbalSpec& spec,
+                              const GroundHeightFn& ground_height_m = {});
 };
 
 struct GimbalState {
@@ -55,8 +72,10 @@ struct GimbalInputs {
 // The servo target angles for the given aim (step 2 and the angle clamp of step 3).
 geometry::GimbalAngles DesiredAngles(const GimbalModel& model, const GimbalInputs& in,
                                      const Eigen::Vector3d& aim_W);
-// Scripted mode: the keyframe angles at t_s (before clamping).
-geometry::GimbalAngles ScriptedAngles(const GimbalModel& model, double t_s);
+// The line-of-sight angles of aim_W from the camera (step 2, no clamping; roll 0).
+geometry::GimbalAngles LineOfSightAngles(const GimbalInputs& in, const Eigen::Vector3d& aim_W);
+// Scripted mode: the keyframe angles at in.t_s and the pose of `in` (before clamping).
+geometry::GimbalAngles ScriptedAngles(const GimbalModel& model, const GimbalInputs& in);
 
 // Starts already pointing at the target (no initial slew).
 GimbalState InitialGimbalState(const GimbalModel& model, const GimbalInputs& in);

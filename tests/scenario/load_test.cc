@@ -296,10 +296,19 @@ TEST_F(ScenarioFiles, EntityPathRules) {
             "x.yaml:7:12: error: entities[0].end_s: 5: must be greater than start_s (5)");
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "    loop: true\n"),
             "x.yaml:6:11: error: entities[0].loop: true: loop needs at least 2 waypoints");
+  // Waypoints and follow: the waypoints first (checked as any path), then the leader.
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "  - {id: b, follow: {entity: a},\n"
                                             "     waypoints: [{position_m: [0, 0]}]}\n"),
-            "x.yaml:7:17: error: entities[1].waypoints: [...]: an entity with follow takes its "
-            "path from the leader; give no waypoints");
+            "");
+  EXPECT_EQ(ErrorOf(std::string(kMinimal) + "  - {id: b, follow: {entity: a},\n"
+                                            "     waypoints: [{position_m: [0, 0], t_s: 1},\n"
+                                            "                 {position_m: [5, 0]}]}\n"),
+            "x.yaml:8:18: error: entities[1].waypoints[1]: t_s is missing: either every waypoint "
+            "has t_s or none has");
+  EXPECT_EQ(ErrorOf(std::string(kMinimal) + "  - {id: b, follow: {entity: a}, loop: true,\n"
+                                            "     waypoints: [{position_m: [0, 0]}, {position_m: [1, 0]}]}\n"),
+            "x.yaml:6:40: error: entities[1].loop: true: an entity with follow cannot loop: it "
+            "joins its leader after its last waypoint");
   EXPECT_EQ(ErrorOf(std::string(kMinimal) + "  - {id: b, follow: {entity: b}}\n"),
             "x.yaml:6:30: error: entities[1].follow.entity: b: an entity cannot follow itself");
 }

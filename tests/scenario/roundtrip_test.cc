@@ -110,7 +110,8 @@ gimbal:
   stare_point_m: [1, 2, 0.5]
   follow_entity: ann
   follow_lag_s: 0.25
-  script: [{t_s: 0, pan_deg: 10, tilt_deg: -30, roll_deg: 1}, {t_s: 5, pan_deg: -10}]
+  script: [{t_s: 0, pan_deg: 10, tilt_deg: -30, roll_deg: 1}, {t_s: 5, pan_deg: -10},
+           {t_s: 7, aim_m: [20, -30, 1.5], roll_deg: 2}]
   pan_min_deg: -170
   pan_max_deg: 170
   tilt_min_deg: -85

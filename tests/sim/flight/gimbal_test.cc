@@ -29,12 +29,12 @@ scenario::GimbalSpec ScriptSpec() {
 
 TEST(GimbalTest, ScriptedAnglesInterpolateAndHold) {
   const GimbalModel m = GimbalModel::FromSpec(ScriptSpec());
-  const geometry::GimbalAngles mid = ScriptedAngles(m, 1.05);
+  const geometry::GimbalAngles mid = ScriptedAngles(m, LevelNorthAt(1.05, {0, 0, 200}));
   EXPECT_NEAR(mid.azimuth_deg, 45, 1e-9);
   EXPECT_NEAR(mid.elevation_deg, -55, 1e-9);
   EXPECT_NEAR(mid.roll_deg, 5, 1e-9);
-  EXPECT_NEAR(ScriptedAngles(m, -5).elevation_deg, -30, 1e-12);
-  EXPECT_NEAR(ScriptedAngles(m, 50).azimuth_deg, 90, 1e-12);
+  EXPECT_NEAR(ScriptedAngles(m, LevelNorthAt(-5, {0, 0, 200})).elevation_deg, -30, 1e-12);
+  EXPECT_NEAR(ScriptedAngles(m, LevelNorthAt(50, {0, 0, 200})).azimuth_deg, 90, 1e-12);
 }
 
 TEST(GimbalTest, SlewRateIsRespectedOnEveryAxis) {

@@ -149,6 +149,30 @@ TEST(WorldTest, FollowerKeepsItsSlot) {
   EXPECT_NEAR(st.entities[1].speed_mps, 1.4, 0.05);
 }
 
+// Waypoints and follow (sim/README.md): the entity walks its own waypoints first, then closes
+// on its slot beside the leader (at up to follow_speed_factor x its speed) and keeps it.
+TEST(WorldTest, FollowerWithWaypointsWalksThemThenJoinsItsLeader) {
+  Scenario s = Base();
+  s.entities.push_back(Entity("leader", EntityKind::kWalker, {Wp(0, 0), Wp(100, 0)}));
+  EntitySpec f = Entity("f", EntityKind::kWalker, {Wp(0, 6), Wp(3, 6)});
+  f.follow = scenario::FollowSpec{"leader", {-1.5, 0}};
+  s.entities.push_back(f);
+  const WorldModel m(s);
+  WorldState st = InitialState(m);
+  EXPECT_NEAR((Xy(st.entities[1]) - Eigen::Vector2d(0, 6)).norm(), 0.0, 1e-9);
+  RunTo(m, &st, 1.0);
+  // On its own route: 1.4 m along (0, 6) -> (3, 6), nowhere near the slot (-0.1, 0).
+  EXPECT_NEAR((Xy(st.entities[1]) - Eigen::Vector2d(1.4, 6)).norm(), 0.0, 0.05);
+  EXPECT_FALSE(st.entities[1].route_done);
+  RunTo(m, &st, 2.5);
+  EXPECT_TRUE(st.entities[1].route_done);  // reached (3, 6) at ~2.1 s
+  RunTo(m, &st, 20.0);
+  // Leader heads east (yaw 0): 1.5 m behind it.
+  const Eigen::Vector2d want = Xy(st.entities[0]) + Eigen::Vector2d(-1.5, 0);
+  EXPECT_NEAR((Xy(st.entities[1]) - want).norm(), 0.0, 0.05);
+  EXPECT_NEAR(st.entities[1].speed_mps, 1.4, 0.05);
+}
+
 TEST(WorldTest, VehicleTurnsNoTighterThanMinimumRadius) {
   Scenario s = Base();
   s.entities.push_back(Entity("car", EntityKind::kVehicle, {Wp(0, 0), Wp(60, 0), Wp(60, 60), Wp(0, 60)}));
