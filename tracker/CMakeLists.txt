@@ -1,10 +1,18 @@
 # tracker: sequence input, signature comparators, similarity fuser, associators, configurations.
 # Never links sim/: it runs on any MOTChallenge-format sequence, simulated or real.
+#   skytrack_tracker_options  the typed option tables (options.h): each part's table lives beside
+#                             its options struct and checks it (IsValid), so every part links it
 #   skytrack_tracker_hypothesiser  the gate-and-score step every associator calls, and the
 #                                 counters merge rule (counters.h)
 #   skytrack_tracker_base  comparators (pixel EKF, geo EKF, SSD), fuser, greedy, sequence input
 #   skytrack_tracker_mht   tracker/mht/: the MHT associator (its own library)
 #   skytrack_tracker       options, parts, configurations and RunTracker (links both; what app/ links)
+add_library(skytrack_tracker_options options.cc)
+target_include_directories(skytrack_tracker_options PUBLIC ${SKYTRACK_ROOT})
+target_link_libraries(skytrack_tracker_options
+  PUBLIC skytrack_core
+  PRIVATE skytrack_warnings)
+
 add_library(skytrack_tracker_hypothesiser hypothesiser.cc counters.cc)
 target_include_directories(skytrack_tracker_hypothesiser PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_hypothesiser
@@ -23,13 +31,14 @@ add_library(skytrack_tracker_base
 target_include_directories(skytrack_tracker_base PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_base
   PUBLIC skytrack_core skytrack_geometry skytrack_opencv Eigen3::Eigen skytrack_tracker_hypothesiser
+         skytrack_tracker_options
   PRIVATE skytrack_warnings)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mht/CMakeLists.txt)
   add_subdirectory(mht)
 endif()
 
-add_library(skytrack_tracker configurations.cc options.cc parts.cc tracker_file.cc)
+add_library(skytrack_tracker configurations.cc parts.cc tracker_file.cc)
 target_link_libraries(skytrack_tracker
   PUBLIC skytrack_tracker_base
   PRIVATE skytrack_warnings)

@@ -23,29 +23,27 @@ double ImageArea(const FrameContext& frame) {
 
 }  // namespace
 
+const OptionTable<GeoEkfOptions>& GeoEkfOptionTable() {
+  using O = GeoEkfOptions;
+  const OptionRange std_range = OptionRange::AtLeast(0), positive = OptionRange::Above(0);
+  static const auto t = OptionTable<O>()
+      .Real("accel_std_m_s2", &O::accel_std_m_s2, std_range, "white acceleration on the ground, m/s^2")
+      .Real("size_rate_std_m_sqrt_s", &O::size_rate_std_m_sqrt_s, std_range, "random walk of the size in metres, per sqrt(s)")
+      .Real("init_speed_std_m_s", &O::init_speed_std_m_s, positive, "initial speed std per axis of a new track of a person, m/s")
+      .Real("init_speed_std_vehicle_m_s", &O::init_speed_std_vehicle_m_s, positive, "the same for a track started by a vehicle-class detection (MOT17 classes 3-6), m/s")
+      .Real("max_range_m", &O::max_range_m, positive, "placement range when the foot ray misses the ground, m")
+      .Real("meas_pos_std_px", &O::meas_pos_std_px, positive, "measurement noise of the foot point, px")
+      .Real("meas_pos_std_frac", &O::meas_pos_std_frac, std_range, "... plus this fraction of the box height")
+      .Real("meas_size_std_px", &O::meas_size_std_px, positive, "measurement noise of the size, px")
+      .Real("meas_size_std_frac", &O::meas_size_std_frac, std_range, "... plus this fraction of the box height")
+      .RealVia("gate_probability", 0.99, GateProbabilityRange(), kGateProbabilityDoc,
+               [](O* o, double p) { o->gate_chi2 = GateChi2FromProbability(p); },
+               [](const O& o) { return GateProbabilityOfChi2(o.gate_chi2); });
+  return t;
+}
+
 bool GeoEkfOptions::IsValid(std::string* error) const {
-  const struct {
-    const char* name;
-    double v;
-    bool strictly_positive;
-  } fields[] = {{"accel_std_m_s2", accel_std_m_s2, false},
-                {"size_rate_std_m_sqrt_s", size_rate_std_m_sqrt_s, false},
-                {"init_speed_std_m_s", init_speed_std_m_s, true},
-                {"init_speed_std_vehicle_m_s", init_speed_std_vehicle_m_s, true},
-                {"max_range_m", max_range_m, true},
-                {"meas_pos_std_px", meas_pos_std_px, true},
-                {"meas_pos_std_frac", meas_pos_std_frac, false},
-                {"meas_size_std_px", meas_size_std_px, true},
-                {"meas_size_std_frac", meas_size_std_frac, false},
-                {"gate_chi2", gate_chi2, true}};
-  for (const auto& f : fields) {
-    if (!std::isfinite(f.v) || f.v < 0 || (f.strictly_positive && f.v == 0)) {
-      if (error)
-        *error = std::string(f.name) + ": must be finite and " + (f.strictly_positive ? "> 0" : ">= 0");
-      return false;
-    }
-  }
-  return true;
+  return GeoEkfOptionTable().Check(*this, error);
 }
 
 bool IsVehicleClass(int class_id) { return class_id >= 3 && class_id <= 6; }

@@ -65,10 +65,16 @@ struct GeoEkfOptions {
   // Measurement noise and gate, as in the pixel EKF.
   double meas_pos_std_px = 1.0, meas_pos_std_frac = 0.05;
   double meas_size_std_px = 2.0, meas_size_std_frac = 0.15;
-  double gate_chi2 = kChi2Dof4P99;
+  double gate_chi2 = kChi2Dof4P99;  // the gate_probability option, as in PixelEkfOptions
 
+  // Whether every option keeps its rule in GeoEkfOptionTable(); otherwise false and *error
+  // (when not null) is "KEY: VALUE: RULE" of the first that does not.
   bool IsValid(std::string* error) const;
 };
+
+// The options of the "geo-ekf" part (tracker/parts.h), what --set, a tracker file and IsValid
+// check.
+const OptionTable<GeoEkfOptions>& GeoEkfOptionTable();
 
 class GeoEkfState final : public SignatureState {
  public:

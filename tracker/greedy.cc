@@ -155,16 +155,20 @@ class GreedyAssociator final : public Associator {
 
 }  // namespace
 
+const OptionTable<GreedyOptions>& GreedyOptionTable() {
+  using O = GreedyOptions;
+  static const auto t = OptionTable<O>()
+      .Int("max_misses", &O::max_misses, OptionRange::Closed(0, 1000),
+           "missed frames a track survives; it ends on the next one")
+      .Int("min_hits", &O::min_hits, OptionRange::Closed(1, 1000),
+           "detections a track needs to be output")
+      .Bool("output_predicted_on_miss", &O::output_predicted_on_miss,
+            "also output the predicted box on bridged missed frames (confidence 0)");
+  return t;
+}
+
 bool GreedyOptions::IsValid(std::string* error) const {
-  if (max_misses < 0) {
-    if (error) *error = "max_misses: " + std::to_string(max_misses) + ": must be >= 0";
-    return false;
-  }
-  if (min_hits < 1) {
-    if (error) *error = "min_hits: " + std::to_string(min_hits) + ": must be >= 1";
-    return false;
-  }
-  return true;
+  return GreedyOptionTable().Check(*this, error);
 }
 
 std::unique_ptr<Associator> MakeGreedyAssociator(const GreedyOptions& options,

@@ -18,16 +18,24 @@
 
 #include "tracker/associator.h"
 #include "tracker/comparator.h"
+#include "tracker/options.h"
 
 namespace skytrack::tracker {
 
 struct GreedyOptions {
-  int max_misses = 10;                    // >= 0
-  int min_hits = 3;                       // >= 1
+  int max_misses = 10;
+  int min_hits = 3;
   bool output_predicted_on_miss = false;
 
+  // Whether every option keeps its rule in GreedyOptionTable() (max_misses in [0, 1000],
+  // min_hits in [1, 1000]); otherwise false and *error (when not null) is "KEY: VALUE: RULE" of
+  // the first that does not.
   bool IsValid(std::string* error) const;
 };
+
+// The options of the "greedy" part (tracker/parts.h), what --set, a tracker file and IsValid
+// check.
+const OptionTable<GreedyOptions>& GreedyOptionTable();
 
 // Throws std::invalid_argument when the options are invalid or scorer is null.
 // Stats(): "frames", "tracks_started", "tracks_output", "tracks_alive", "detections",

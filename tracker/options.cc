@@ -83,14 +83,37 @@ const std::string& OptionValues::File(const std::string& key) const {
   return std::get<std::string>(Get(key));
 }
 
-OptionValue ParseOptionValue(const OptionSpec& spec, const std::string& full_key,
-                             const std::string& text, const SourceLocation& where,
-                             const std::string& models_dir) {
-  const auto fail = [&](const std::string& rule) { return InputError(where, full_key, text, rule); };
+std::string OptionRule(const OptionSpec& spec, const OptionValue& value) {
   const auto range_rule = [&] {
     const OptionRange& r = spec.range;
     const bool interval = std::isfinite(r.min) && std::isfinite(r.max);
     return std::string(interval ? "must be in " : "must be ") + r.Text();
+  };
+  switch (spec.type) {
+    case OptionType::kInt: {
+      const int64_t v = std::get<int64_t>(value);
+      return spec.range.Contains(static_cast<double>(v)) ? "" : range_rule();
+    }
+    case OptionType::kReal: {
+      const double v = std::get<double>(value);
+      if (!std::isfinite(v)) return "must be a finite number";
+      return spec.range.Contains(v) ? "" : range_rule();
+    }
+    case OptionType::kBool:
+    case OptionType::kFile:
+      return "";
+  }
+  throw std::logic_error("OptionRule: unknown type");
+}
+
+OptionValue ParseOptionValue(const OptionSpec& spec, const std::string& full_key,
+                             const std::string& text, const SourceLocation& where,
+                             const std::string& models_dir) {
+  const auto fail = [&](const std::string& rule) { return InputError(where, full_key, text, rule); };
+  const auto checked = [&](OptionValue v) {
+    const std::string rule = OptionRule(spec, v);
+    if (!rule.empty()) throw fail(rule);
+    return v;
   };
   switch (spec.type) {
     case OptionType::kInt: {
@@ -101,17 +124,15 @@ OptionValue ParseOptionValue(const OptionSpec& spec, const std::string& full_key
       if (begin != text.data() && begin != end && *begin == '-') throw fail("must be an integer");
       const auto [ptr, ec] = std::from_chars(begin, end, v);
       if (text.empty() || ec != std::errc() || ptr != end) throw fail("must be an integer");
-      if (!spec.range.Contains(static_cast<double>(v))) throw fail(range_rule());
-      return v;
+      return checked(v);
     }
     case OptionType::kReal: {
       if (text.empty() || std::isspace(static_cast<unsigned char>(text[0])))
         throw fail("must be a finite number");
       char* end = nullptr;
       const double v = std::strtod(text.c_str(), &end);
-      if (end != text.c_str() + text.size() || !std::isfinite(v)) throw fail("must be a finite number");
-      if (!spec.range.Contains(v)) throw fail(range_rule());
-      return v;
+      if (end != text.c_str() + text.size()) throw fail("must be a finite number");
+      return checked(v);
     }
     case OptionType::kBool:
       if (text == "true") return true;

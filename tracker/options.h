@@ -5,6 +5,11 @@
 //   --set: error: mht.n_scan: 99: must be in [0, 15]                  (command line, --set)
 //   FILE:LINE:COL: error: mht.n_scan: 99: must be in [0, 15]          (a tracker file)
 // Defaults come from the options structs (GreedyOptions{}, MhtOptions{}, ...), never repeated.
+// The same table checks a struct the code built (OptionTable::Check, what each options struct's
+// IsValid calls before its rules between options), with the same rule text:
+//   n_scan: 99: must be in [0, 15]
+// Each part's table lives beside its options struct (e.g. MhtOptionTable() in tracker/mht/mht.h);
+// tracker/parts.cc registers the parts with them.
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -81,6 +86,11 @@ class OptionValues {
   std::map<std::string, OptionValue> values_;
 };
 
+// The rule `value` (of the spec's type) breaks: "must be a finite number" (kReal), "must be in
+// [0, 15]" or "must be >= 1" (kInt, kReal: its range); "" when it keeps them. kBool and kFile
+// values keep every rule here (a model file is checked where it is opened).
+std::string OptionRule(const OptionSpec& spec, const OptionValue& value);
+
 // Parses `text` as a value of `spec`. Errors throw InputError(where, full_key, text, rule), rule
 // e.g. "must be an integer", "must be in [0, 15]", "must be true or false". A kFile value that is
 // a relative path is resolved against `models_dir`; the file must exist ("model file not found:
@@ -90,54 +100,78 @@ OptionValue ParseOptionValue(const OptionSpec& spec, const std::string& full_key
                              const std::string& models_dir);
 
 // The table of a part whose options are the struct T: each option bound to a member (or set
-// through a function), its default read from T{}. Read() gives T with every value applied.
+// and read back through functions), its default read from T{}. Read() gives T with every value
+// applied; Check() tells whether a T keeps every option's rule.
 template <class T>
 class OptionTable {
  public:
   OptionTable& Int(std::string key, int T::*member, OptionRange range, std::string doc) {
     return Add({std::move(key), OptionType::kInt, range, int64_t{T{}.*member}, std::move(doc)},
-               [member](T* t, const OptionValue& v) { t->*member = static_cast<int>(std::get<int64_t>(v)); });
+               [member](T* t, const OptionValue& v) { t->*member = static_cast<int>(std::get<int64_t>(v)); },
+               [member](const T& t) { return OptionValue(int64_t{t.*member}); });
   }
   OptionTable& Int64(std::string key, int64_t T::*member, OptionRange range, std::string doc) {
     return Add({std::move(key), OptionType::kInt, range, int64_t{T{}.*member}, std::move(doc)},
-               [member](T* t, const OptionValue& v) { t->*member = std::get<int64_t>(v); });
+               [member](T* t, const OptionValue& v) { t->*member = std::get<int64_t>(v); },
+               [member](const T& t) { return OptionValue(int64_t{t.*member}); });
   }
   OptionTable& Real(std::string key, double T::*member, OptionRange range, std::string doc) {
     return Add({std::move(key), OptionType::kReal, range, double{T{}.*member}, std::move(doc)},
-               [member](T* t, const OptionValue& v) { t->*member = std::get<double>(v); });
+               [member](T* t, const OptionValue& v) { t->*member = std::get<double>(v); },
+               [member](const T& t) { return OptionValue(double{t.*member}); });
   }
   OptionTable& Bool(std::string key, bool T::*member, std::string doc) {
     return Add({std::move(key), OptionType::kBool, {}, bool{T{}.*member}, std::move(doc)},
-               [member](T* t, const OptionValue& v) { t->*member = std::get<bool>(v); });
+               [member](T* t, const OptionValue& v) { t->*member = std::get<bool>(v); },
+               [member](const T& t) { return OptionValue(bool{t.*member}); });
   }
   OptionTable& File(std::string key, std::string T::*member, std::string doc) {
     return Add({std::move(key), OptionType::kFile, {}, std::string(T{}.*member), std::move(doc)},
-               [member](T* t, const OptionValue& v) { t->*member = std::get<std::string>(v); });
+               [member](T* t, const OptionValue& v) { t->*member = std::get<std::string>(v); },
+               [member](const T& t) { return OptionValue(std::string(t.*member)); });
   }
-  // A real option that is not a member: its default is given, `set` writes it into T.
+  // A real option that is not a member: its default is given, `set` writes it into T and `get`
+  // reads it back from T (what Check checks).
   OptionTable& RealVia(std::string key, double default_value, OptionRange range, std::string doc,
-                       std::function<void(T*, double)> set) {
+                       std::function<void(T*, double)> set, std::function<double(const T&)> get) {
     return Add({std::move(key), OptionType::kReal, range, default_value, std::move(doc)},
-               [set](T* t, const OptionValue& v) { set(t, std::get<double>(v)); });
+               [set](T* t, const OptionValue& v) { set(t, std::get<double>(v)); },
+               [get](const T& t) { return OptionValue(get(t)); });
   }
 
   const std::vector<OptionSpec>& specs() const { return specs_; }
   T Read(const OptionValues& values) const {
     T t{};
     for (size_t i = 0; i < specs_.size(); ++i) {
-      if (values.Has(specs_[i].key)) apply_[i](&t, values.all().at(specs_[i].key));
+      if (values.Has(specs_[i].key)) set_[i](&t, values.all().at(specs_[i].key));
     }
     return t;
   }
+  // Whether every option of `t` keeps its rule (OptionRule), in table order; otherwise false and
+  // *error (when not null) is "KEY: VALUE: RULE" of the first that does not, e.g.
+  // "n_scan: 99: must be in [0, 15]" (the text of a --set error after its "PART.").
+  bool Check(const T& t, std::string* error) const {
+    for (size_t i = 0; i < specs_.size(); ++i) {
+      const OptionValue v = get_[i](t);
+      const std::string rule = OptionRule(specs_[i], v);
+      if (rule.empty()) continue;
+      if (error) *error = specs_[i].key + ": " + FormatOptionValue(v) + ": " + rule;
+      return false;
+    }
+    return true;
+  }
 
  private:
-  OptionTable& Add(OptionSpec spec, std::function<void(T*, const OptionValue&)> apply) {
+  OptionTable& Add(OptionSpec spec, std::function<void(T*, const OptionValue&)> set,
+                   std::function<OptionValue(const T&)> get) {
     specs_.push_back(std::move(spec));
-    apply_.push_back(std::move(apply));
+    set_.push_back(std::move(set));
+    get_.push_back(std::move(get));
     return *this;
   }
   std::vector<OptionSpec> specs_;
-  std::vector<std::function<void(T*, const OptionValue&)>> apply_;
+  std::vector<std::function<void(T*, const OptionValue&)>> set_;
+  std::vector<std::function<OptionValue(const T&)>> get_;
 };
 
 }  // namespace skytrack::tracker

@@ -74,7 +74,15 @@ std::vector<const PartDefinition*> ListParts();
 struct FuserWeights {
   double kinematic_weight = 0.5;
   double visual_weight = 0.5;
+
+  // Whether both weights keep their rule in FuserOptionTable() ([0, 1]); otherwise false and
+  // *error (when not null) is "KEY: VALUE: RULE".
+  bool IsValid(std::string* error) const;
 };
+// The options of the "fuser" part. The other built-in parts' tables live beside their options
+// structs: GreedyOptionTable (greedy.h), mht::MhtOptionTable (mht/mht.h), PixelEkfOptionTable
+// (pixel_ekf.h), GeoEkfOptionTable (geo_ekf.h), SsdOptionTable (ssd.h).
+const OptionTable<FuserWeights>& FuserOptionTable();
 
 // The typed options of the built-in parts from resolved values (what their factories build).
 GreedyOptions ReadGreedyOptions(const OptionValues& values);
@@ -84,9 +92,6 @@ GeoEkfOptions ReadGeoEkfOptions(const OptionValues& values);
 SsdOptions ReadSsdOptions(const OptionValues& values);
 FuserWeights ReadFuserWeights(const OptionValues& values);
 
-// The Mahalanobis gate (4-D measurement) of a gate probability p: the chi-square (4 dof)
-// quantile, P(chi2_4 <= q) = 1 - exp(-q/2) (1 + q/2) = p, rounded to 4 decimals as in the standard
-// tables, so p = 0.99 gives kChi2Dof4P99 = 13.2767 exactly.
-double GateChi2FromProbability(double p);
+// GateChi2FromProbability, the gate of the EKFs' gate_probability option: tracker/pixel_ekf.h.
 
 }  // namespace skytrack::tracker

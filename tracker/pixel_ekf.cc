@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace skytrack::tracker {
 namespace {
@@ -23,37 +24,51 @@ double ImageArea(const FrameContext& frame) {
 
 }  // namespace
 
+double GateChi2FromProbability(double p) {
+  if (!(p > 0 && p < 1)) throw std::invalid_argument("GateChi2FromProbability: p must be in (0, 1)");
+  // The CDF is increasing in q: bisection to double precision.
+  double lo = 0, hi = 1;
+  while (GateProbabilityOfChi2(hi) < p) hi *= 2;
+  for (int i = 0; i < 200 && lo < hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;
+    (GateProbabilityOfChi2(mid) < p ? lo : hi) = mid;
+  }
+  return std::round(hi * 1e4) / 1e4;
+}
+
+double GateProbabilityOfChi2(double q) { return 1 - std::exp(-q / 2) * (1 + q / 2); }
+
+OptionRange GateProbabilityRange() { return OptionRange::Closed(0.5, 0.999999); }
+const char kGateProbabilityDoc[] =
+    "probability that the target's detection falls in the gate; the Mahalanobis gate is its "
+    "chi-square (4 dof) quantile rounded to 4 decimals (0.99: 13.2767)";
+
+const OptionTable<PixelEkfOptions>& PixelEkfOptionTable() {
+  using O = PixelEkfOptions;
+  const OptionRange std_range = OptionRange::AtLeast(0), positive = OptionRange::Above(0);
+  static const auto t = OptionTable<O>()
+      .Real("meas_pos_std_px", &O::meas_pos_std_px, positive, "measurement noise of the centre, px")
+      .Real("meas_pos_std_frac", &O::meas_pos_std_frac, std_range, "... plus this fraction of the box height")
+      .Real("meas_size_std_px", &O::meas_size_std_px, positive, "measurement noise of the size, px")
+      .Real("meas_size_std_frac", &O::meas_size_std_frac, std_range, "... plus this fraction of the box height")
+      .Real("accel_pos_std_px_s2", &O::accel_pos_std_px_s2, std_range, "white acceleration of the centre, px/s^2")
+      .Real("accel_pos_std_frac_s2", &O::accel_pos_std_frac_s2, std_range, "... plus this fraction of the box height per s^2")
+      .Real("accel_size_std_px_s2", &O::accel_size_std_px_s2, std_range, "white acceleration of the size, px/s^2")
+      .Real("accel_size_std_frac_s2", &O::accel_size_std_frac_s2, std_range, "... plus this fraction of the box height per s^2")
+      .Real("init_vel_std_px_s", &O::init_vel_std_px_s, std_range, "initial velocity std of a new track, px/s")
+      .Real("init_vel_std_frac_s", &O::init_vel_std_frac_s, std_range, "... plus this fraction of the box height per s")
+      .Real("init_size_rate_std_px_s", &O::init_size_rate_std_px_s, std_range, "initial size-rate std, px/s")
+      .Real("init_size_rate_std_frac_s", &O::init_size_rate_std_frac_s, std_range, "... plus this fraction of the box height per s")
+      .Bool("per_axis_noise", &O::per_axis_noise, "horizontal axes scale with the width, vertical with the height")
+      .RealVia("gate_probability", 0.99, GateProbabilityRange(), kGateProbabilityDoc,
+               [](O* o, double p) { o->gate_chi2 = GateChi2FromProbability(p); },
+               [](const O& o) { return GateProbabilityOfChi2(o.gate_chi2); });
+  return t;
+}
+
 bool PixelEkfOptions::IsValid(std::string* error) const {
-  const struct {
-    const char* name;
-    double v;
-  } fields[] = {{"meas_pos_std_px", meas_pos_std_px},
-                {"meas_pos_std_frac", meas_pos_std_frac},
-                {"meas_size_std_px", meas_size_std_px},
-                {"meas_size_std_frac", meas_size_std_frac},
-                {"accel_pos_std_px_s2", accel_pos_std_px_s2},
-                {"accel_pos_std_frac_s2", accel_pos_std_frac_s2},
-                {"accel_size_std_px_s2", accel_size_std_px_s2},
-                {"accel_size_std_frac_s2", accel_size_std_frac_s2},
-                {"init_vel_std_px_s", init_vel_std_px_s},
-                {"init_vel_std_frac_s", init_vel_std_frac_s},
-                {"init_size_rate_std_px_s", init_size_rate_std_px_s},
-                {"init_size_rate_std_frac_s", init_size_rate_std_frac_s}};
-  for (const auto& f : fields) {
-    if (!std::isfinite(f.v) || f.v < 0) {
-      if (error) *error = std::string(f.name) + ": must be finite and >= 0";
-      return false;
-    }
-  }
-  if (meas_pos_std_px <= 0 || meas_size_std_px <= 0) {
-    if (error) *error = "meas_pos_std_px, meas_size_std_px: must be > 0";
-    return false;
-  }
-  if (!std::isfinite(gate_chi2) || gate_chi2 <= 0) {
-    if (error) *error = "gate_chi2: must be finite and > 0";
-    return false;
-  }
-  return true;
+  return PixelEkfOptionTable().Check(*this, error);
 }
 
 Vector4d BoxToMeasurement(const BoundingBox& box) {

@@ -32,6 +32,7 @@
 
 #include "tracker/comparator.h"
 #include "tracker/gaussian.h"
+#include "tracker/options.h"
 
 namespace skytrack::tracker {
 
@@ -53,12 +54,31 @@ struct PixelEkfOptions {
   // When true, the horizontal axes (cx, w) scale with the box width and the vertical ones (cy, h)
   // with the height; when false all four scale with the height.
   bool per_axis_noise = false;
-  // Gate on the squared Mahalanobis distance (chi-square, 4 dof).
+  // Gate on the squared Mahalanobis distance (chi-square, 4 dof). The option is its probability,
+  // gate_probability (GateChi2FromProbability); IsValid reads it back as
+  // GateProbabilityOfChi2(gate_chi2), so gate_chi2 must be in [3.3567, 33.3768], the gates of
+  // gate_probability in [0.5, 0.999999].
   double gate_chi2 = kChi2Dof4P99;
 
-  // True when every value is finite and positive where it must be; else *error says which.
+  // Whether every option keeps its rule in PixelEkfOptionTable(); otherwise false and *error
+  // (when not null) is "KEY: VALUE: RULE" of the first that does not.
   bool IsValid(std::string* error) const;
 };
+
+// The options of the "pixel-ekf" part (tracker/parts.h), what --set, a tracker file and IsValid
+// check.
+const OptionTable<PixelEkfOptions>& PixelEkfOptionTable();
+
+// The Mahalanobis gate (4-D measurement) of a gate probability p: the chi-square (4 dof)
+// quantile, P(chi2_4 <= q) = 1 - exp(-q/2) (1 + q/2) = p, rounded to 4 decimals as in the standard
+// tables, so p = 0.99 gives kChi2Dof4P99 = 13.2767 exactly. Throws std::invalid_argument unless p
+// is in (0, 1).
+double GateChi2FromProbability(double p);
+// Its inverse before rounding, P(chi2_4 <= q) (the gate_probability option of a gate_chi2).
+double GateProbabilityOfChi2(double q);
+// The gate_probability option of both EKFs: its range and text.
+OptionRange GateProbabilityRange();
+extern const char kGateProbabilityDoc[];
 
 // Per-hypothesis filter state. Public so that tests and other comparators can read it.
 class PixelEkfState final : public SignatureState {

@@ -7,21 +7,18 @@
 
 namespace skytrack::tracker {
 
-bool SsdOptions::IsValid(std::string* error) const {
-  if (gallery_size < 1) {
-    if (error) *error = "gallery_size: " + std::to_string(gallery_size) + ": must be >= 1";
-    return false;
-  }
-  if (!std::isfinite(sigma2) || sigma2 <= 0) {
-    if (error) *error = "sigma2: must be finite and > 0";
-    return false;
-  }
-  if (!std::isfinite(null_ssd_per_value) || null_ssd_per_value < 0) {
-    if (error) *error = "null_ssd_per_value: must be finite and >= 0";
-    return false;
-  }
-  return true;
+const OptionTable<SsdOptions>& SsdOptionTable() {
+  using O = SsdOptions;
+  static const auto t = OptionTable<O>()
+      .Int("gallery_size", &O::gallery_size, OptionRange::Closed(1, 100),
+           "most recent chips kept per track")
+      .Real("sigma2", &O::sigma2, OptionRange::Above(0), "scale of SSD/N in the likelihood")
+      .Real("null_ssd_per_value", &O::null_ssd_per_value, OptionRange::AtLeast(0),
+            "SSD/N at which the llr is 0");
+  return t;
 }
+
+bool SsdOptions::IsValid(std::string* error) const { return SsdOptionTable().Check(*this, error); }
 
 double ChipSsd(const cv::Mat& a, const cv::Mat& b) { return cv::norm(a, b, cv::NORM_L2SQR); }
 

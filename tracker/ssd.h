@@ -38,16 +38,23 @@
 #include <opencv2/core.hpp>
 
 #include "tracker/comparator.h"
+#include "tracker/options.h"
 
 namespace skytrack::tracker {
 
 struct SsdOptions {
-  int gallery_size = 5;             // most recent chips kept per track, >= 1
-  double sigma2 = 0.1;              // scale of SSD/N in the likelihood, > 0
-  double null_ssd_per_value = 1.3;  // SSD/N at which llr = 0, >= 0
+  int gallery_size = 5;             // most recent chips kept per track
+  double sigma2 = 0.1;              // scale of SSD/N in the likelihood
+  double null_ssd_per_value = 1.3;  // SSD/N at which llr = 0
 
+  // Whether every option keeps its rule in SsdOptionTable() (gallery_size in [1, 100], sigma2
+  // > 0, null_ssd_per_value >= 0); otherwise false and *error (when not null) is
+  // "KEY: VALUE: RULE" of the first that does not.
   bool IsValid(std::string* error) const;
 };
+
+// The options of the "ssd" part (tracker/parts.h), what --set, a tracker file and IsValid check.
+const OptionTable<SsdOptions>& SsdOptionTable();
 
 class SsdState final : public SignatureState {
  public:

@@ -187,7 +187,7 @@ TEST(PixelEkf, InvalidOptionsAreRejected) {
   opt.gate_chi2 = -1;
   std::string err;
   EXPECT_FALSE(opt.IsValid(&err));
-  EXPECT_NE(err.find("gate_chi2"), std::string::npos);
+  EXPECT_NE(err.find("gate_probability"), std::string::npos);  // the option gate_chi2 comes from
   EXPECT_THROW(PixelEkfComparator{opt}, std::invalid_argument);
 }
 

@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <limits>
 #include <numeric>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -25,46 +24,61 @@ constexpr int kMaxWindow = 16;
 constexpr int32_t kMiss = -1;    // the leaf missed on that frame
 constexpr int32_t kAbsent = -2;  // the tree did not exist yet on that frame
 
-template <typename T>
-std::string Bad(const char* field, T value, const char* rule) {
-  std::ostringstream s;
-  s << field << ": " << value << ": " << rule;
-  return s.str();
-}
-
 }  // namespace
 
-std::string MhtOptions::Validate() const {
-  if (n_scan < 0 || n_scan > kMaxWindow - 1) return Bad("n_scan", n_scan, "must be in [0, 15]");
-  if (max_leaves_per_tree < 1) return Bad("max_leaves_per_tree", max_leaves_per_tree, "must be >= 1");
-  if (!(detection_probability > 0 && detection_probability < 1)) {
-    return Bad("detection_probability", detection_probability, "must be in (0, 1)");
+const OptionTable<MhtOptions>& MhtOptionTable() {
+  using O = MhtOptions;
+  static const auto t = OptionTable<O>()
+      .Int("n_scan", &O::n_scan, OptionRange::Closed(0, kMaxWindow - 1),
+           "N-scan pruning depth in frames (decisions are fixed N frames back)")
+      .Int("max_leaves_per_tree", &O::max_leaves_per_tree, OptionRange::Closed(1, 10000),
+           "leaves kept per track tree after branching")
+      .Real("detection_probability", &O::detection_probability, OptionRange::Open(0, 1),
+            "P_D, probability that a target is detected in a frame")
+      .Bool("field_of_view_pd", &O::field_of_view_pd,
+            "P_D times the share of a leaf's predicted box inside the image (a track that has "
+            "left the view neither pays for misses nor takes clutter at the edge)")
+      .Real("min_detection_probability", &O::min_detection_probability,
+            OptionRange::Open(0, 1), "floor of that P_D (at most detection_probability)")
+      .Real("log_new_target_vs_clutter", &O::log_new_target_vs_clutter, OptionRange::Any(),
+            "log(beta_NT / beta_FT): score of a new tree")
+      .Real("confirm_score", &O::confirm_score, OptionRange::Any(),
+            "score a tree's selected leaf needs to be confirmed")
+      .Int("confirm_hits", &O::confirm_hits, OptionRange::Closed(1, 1000),
+           "detections a tree's selected leaf needs to be confirmed")
+      .Int("max_consecutive_misses", &O::max_consecutive_misses, OptionRange::Closed(0, 1000),
+           "misses after which a leaf's track ends")
+      .Real("tentative_delete_score", &O::tentative_delete_score, OptionRange::Any(),
+            "a never-confirmed tree is deleted below this best score")
+      .Int64("solver_node_budget", &O::solver_node_budget, OptionRange::Closed(1, 1e12),
+             "branch-and-bound nodes per frame for the exact global hypothesis (deterministic)")
+      .Real("solver_budget_ms", &O::solver_budget_ms, OptionRange::Closed(0, 1e9),
+            "opt-in wall-clock safety net per frame, milliseconds (0: none; outputs then depend "
+            "on machine speed)")
+      .Bool("output_missed_frames", &O::output_missed_frames,
+            "also output boxes on frames the best path missed between two of its detections "
+            "(confidence 0)")
+      .Int("max_bridged_misses", &O::max_bridged_misses, OptionRange::Closed(0, 1000),
+           "longest gap (frames) whose boxes are output")
+      .Bool("bridge_to_next_detection", &O::bridge_to_next_detection,
+            "those boxes: the comparator's prediction moved linearly to meet the detection "
+            "after the gap (true) or the prediction alone (false)");
+  return t;
+}
+
+bool MhtOptions::IsValid(std::string* error) const {
+  if (!MhtOptionTable().Check(*this, error)) return false;
+  // The one rule between options.
+  if (!(min_detection_probability <= detection_probability)) {
+    if (error) {
+      *error = "min_detection_probability, detection_probability: " +
+               FormatOptionValue(min_detection_probability) + ", " +
+               FormatOptionValue(detection_probability) +
+               ": min_detection_probability must be <= detection_probability";
+    }
+    return false;
   }
-  if (!(min_detection_probability > 0 && min_detection_probability <= detection_probability)) {
-    return Bad("min_detection_probability", min_detection_probability,
-               "must be in (0, detection_probability]");
-  }
-  if (!std::isfinite(log_new_target_vs_clutter)) {
-    return Bad("log_new_target_vs_clutter", log_new_target_vs_clutter, "must be finite");
-  }
-  if (!std::isfinite(confirm_score)) return Bad("confirm_score", confirm_score, "must be finite");
-  if (confirm_hits < 1) return Bad("confirm_hits", confirm_hits, "must be >= 1");
-  if (max_consecutive_misses < 0) {
-    return Bad("max_consecutive_misses", max_consecutive_misses, "must be >= 0");
-  }
-  if (max_bridged_misses < 0) {
-    return Bad("max_bridged_misses", max_bridged_misses, "must be >= 0");
-  }
-  if (!std::isfinite(tentative_delete_score)) {
-    return Bad("tentative_delete_score", tentative_delete_score, "must be finite");
-  }
-  if (!(solver_node_budget > 0)) {
-    return Bad("solver_node_budget", solver_node_budget, "must be > 0");
-  }
-  if (!(solver_budget_ms >= 0 && solver_budget_ms <= 1e9)) {
-    return Bad("solver_budget_ms", solver_budget_ms, "must be in [0, 1e9] (0: no wall-clock limit)");
-  }
-  return {};
+  return true;
 }
 
 namespace {
@@ -126,8 +140,8 @@ class MhtAssociator final : public Associator {
  public:
   MhtAssociator(const MhtOptions& options, std::unique_ptr<SignatureComparator> scorer)
       : opt_(options), scorer_(CheckScorer(std::move(scorer))), hypothesiser_(scorer_.get()) {
-    const std::string error = opt_.Validate();
-    if (!error.empty()) throw std::invalid_argument("MhtOptions: " + error);
+    std::string error;
+    if (!opt_.IsValid(&error)) throw std::invalid_argument("MhtOptions: " + error);
     window_ = opt_.n_scan + 1;
     log_pd_ = std::log(opt_.detection_probability);
     log_miss_ = std::log1p(-opt_.detection_probability);
@@ -147,11 +161,31 @@ class MhtAssociator final : public Associator {
     int key_offset = 0;  // first key id of this frame's detections in the current window
   };
 
+  // One frame's branching (Branch): the leaves' gated detections, each tree's candidate
+  // branches, the end of a tree whose leaves all ended, pruning to max_leaves_per_tree, the
+  // kept candidates made leaves.
   void Branch(const FrameInput& frame, int slot);
+  void HypothesiseLeaves(const FrameInput& frame);
+  bool CollectCandidates(const Tree& tree, const FrameContext& ctx, int* state_index,
+                         size_t* next_pair);
+  void EndTree(Tree& tree, int old_begin, int old_end);
+  void PruneCandidates();
+  void GrowLeaves(const FrameInput& frame, int slot);
+  Leaf DetectionChild(const Candidate& c, const FrameInput& frame, int slot);
+  Leaf MissChild(const Candidate& c, const FrameContext& ctx, int slot);
   void StartTrees(const FrameInput& frame, int slot);
   void UpdateTreeStatus();
   void Compact();
+  // The global hypothesis (SolveGlobalHypothesis): key ids of the window's detections, the
+  // conflict graph's clusters, each cluster solved and its selection applied, confirmation.
   void SolveGlobalHypothesis();
+  int NumberWindowKeys();
+  int BuildClusters(int num_keys);
+  void SolveClusters(int num_keys, std::chrono::steady_clock::time_point deadline);
+  void SelectBestLeaf(const Tree& tree);
+  void BuildClusterProblem(int tb, int te, std::vector<int>* local_key,
+                           std::vector<int>* touched_keys);
+  void ConfirmSelectedTrees();
   void Commit(int step);
   void RetireTree(Tree& tree);
   int KeyOf(int slot, int32_t det) const { return ring_[slot].key_offset + det; }
@@ -179,7 +213,7 @@ class MhtAssociator final : public Associator {
   // Scratch (kept between frames to avoid reallocation).
   std::vector<Candidate> candidates_;
   std::vector<int> order_;
-  std::vector<int> uf_parent_, key_first_tree_, cluster_of_tree_, cluster_ids_;
+  std::vector<int> uf_parent_, key_first_tree_, cluster_of_tree_, cluster_ids_, cluster_begin_;
   std::vector<int> tree_order_;
   std::vector<char> claimed_;
   mht::MwisProblem problem_;
@@ -253,11 +287,30 @@ void MhtAssociator::InViewDetectionProbability(const SignatureState& predicted,
 // Child score (Blackman 2004 eq. 9; Kim and Rehg 2015 eq. 2): parent + log P_D + llr for a
 // detection in the gate, parent + log(1 - P_D) for the missed-detection branch.
 void MhtAssociator::Branch(const FrameInput& frame, int slot) {
-  const FrameContext& ctx = frame.context;
-  const auto& obs = frame.observations;
   next_leaves_.clear();
-  // Predict, gate and score every leaf that has not ended (the shared step, hypothesiser.h), in
-  // tree and leaf order; the gated pairs come back grouped by leaf in that order.
+  HypothesiseLeaves(frame);
+  int state_index = 0;
+  size_t next_pair = 0;
+  for (Tree& tree : trees_) {
+    const bool all_terminated = CollectCandidates(tree, frame.context, &state_index, &next_pair);
+    const int old_begin = tree.leaf_begin, old_end = tree.leaf_end;
+    const int first = static_cast<int>(next_leaves_.size());
+    tree.leaf_begin = tree.leaf_end = first;
+    if (candidates_.empty() || all_terminated) {
+      EndTree(tree, old_begin, old_end);
+      continue;
+    }
+    PruneCandidates();
+    GrowLeaves(frame, slot);
+    tree.leaf_end = static_cast<int>(next_leaves_.size());
+  }
+  std::swap(leaves_, next_leaves_);
+  next_leaves_.clear();
+}
+
+// Predict, gate and score every leaf that has not ended (the shared step, hypothesiser.h), in
+// tree and leaf order; the gated pairs come back in gated_, grouped by leaf in that order.
+void MhtAssociator::HypothesiseLeaves(const FrameInput& frame) {
   step_states_.clear();
   for (const Tree& tree : trees_) {
     for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
@@ -265,134 +318,150 @@ void MhtAssociator::Branch(const FrameInput& frame, int slot) {
     }
   }
   hypothesiser_.Hypothesise(frame, step_states_, &gated_);
-  int state_index = 0;
-  size_t next_pair = 0;
-  for (Tree& tree : trees_) {
-    candidates_.clear();
-    bool all_terminated = true;
-    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
-      Leaf& leaf = leaves_[l];
-      if (leaf.terminated) {
-        // An ended track carries on unchanged until N-scan pruning decides it.
-        candidates_.push_back({l, kMiss, leaf.score, true});
-        continue;
-      }
-      all_terminated = false;
-      double log_pd = log_pd_, log_miss = log_miss_;
-      InViewDetectionProbability(*leaf.state, ctx, &log_pd, &log_miss);
-      for (; next_pair < gated_.size() && gated_[next_pair].state == state_index; ++next_pair) {
-        const GatedPair& g = gated_[next_pair];
-        candidates_.push_back({l, g.observation, leaf.score + log_pd + g.score.llr()});
-      }
-      ++state_index;
-      if (leaf.misses_run + 1 <= opt_.max_consecutive_misses) {
-        candidates_.push_back({l, kMiss, leaf.score + log_miss});
-      } else {
-        // Out of misses: the track ends and keeps its score (track termination as a
-        // hypothesis, Blackman 2004). Without it the tree's whole score would vanish from the
-        // global hypothesis, and the solver would rather hand it another tree's detection.
-        candidates_.push_back({l, kMiss, leaf.score, true});
-      }
-    }
-    const int old_begin = tree.leaf_begin, old_end = tree.leaf_end;
-    const int first = static_cast<int>(next_leaves_.size());
-    tree.leaf_begin = tree.leaf_end = first;
-    if (candidates_.empty() || all_terminated) {
-      // Every leaf ended (ran past max_consecutive_misses): the tree ends. Its best leaf's detections
-      // still in the window (only when max_consecutive_misses < n_scan) are kept for output.
-      int best = old_begin;
-      for (int l = old_begin; l < old_end; ++l) {
-        if (leaves_[l].score > leaves_[best].score) best = l;
-      }
-      for (int s = std::max(0, step_ - opt_.n_scan); s < step_; ++s) {
-        const int32_t d = leaves_[best].det[s % window_];
-        const FrameRecord& r = ring_[s % window_];
-        if (d >= 0) {
-          tree.committed.push_back(
-              {r.frame, tree.id, r.dets[d].box, r.dets[d].score, r.dets[d].class_id});
-          tree.committed_miss.push_back(kMissNone);
-          tree.committed_pred.push_back(kNoBox);
-        }
-      }
-      tree.alive = false;
+}
+
+// The branches of `tree`'s leaves into candidates_: each live leaf's gated detections (from
+// gated_ at *next_pair, the leaf being live state *state_index) and its miss or its track's end;
+// an ended leaf carries on. Whether every leaf of the tree had ended.
+bool MhtAssociator::CollectCandidates(const Tree& tree, const FrameContext& ctx, int* state_index,
+                                      size_t* next_pair) {
+  candidates_.clear();
+  bool all_terminated = true;
+  for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+    Leaf& leaf = leaves_[l];
+    if (leaf.terminated) {
+      // An ended track carries on unchanged until N-scan pruning decides it.
+      candidates_.push_back({l, kMiss, leaf.score, true});
       continue;
     }
-    // Keep every child of the tree's leaf in the last global hypothesis, then the best others up
-    // to max_leaves_per_tree (ties: parent, then detection, for determinism). The children of
-    // the selected leaf extend the last global hypothesis; without them, a tree whose own
-    // detection is missing keeps only branches that took a neighbour's detection (a few points
-    // better locally than its miss branch) and the global hypothesis is forced into a swap.
-    const auto better = [](const Candidate& a, const Candidate& b) {
-      if (a.score != b.score) return a.score > b.score;
-      if (a.parent != b.parent) return a.parent < b.parent;
-      return a.det < b.det;
-    };
-    const auto protected_end =
-        std::stable_partition(candidates_.begin(), candidates_.end(),
-                              [&](const Candidate& c) { return leaves_[c.parent].selected; });
-    const size_t n_protected = static_cast<size_t>(protected_end - candidates_.begin());
-    const size_t keep = std::max(
-        n_protected, std::min<size_t>(candidates_.size(), opt_.max_leaves_per_tree));
-    if (keep < candidates_.size()) {
-      std::nth_element(protected_end, candidates_.begin() + keep, candidates_.end(), better);
-      candidates_.resize(keep);
+    all_terminated = false;
+    double log_pd = log_pd_, log_miss = log_miss_;
+    InViewDetectionProbability(*leaf.state, ctx, &log_pd, &log_miss);
+    for (; *next_pair < gated_.size() && gated_[*next_pair].state == *state_index; ++*next_pair) {
+      const GatedPair& g = gated_[*next_pair];
+      candidates_.push_back({l, g.observation, leaf.score + log_pd + g.score.llr()});
     }
-    std::sort(candidates_.begin(), candidates_.end(), better);
-    // Detection children first (they read the parent state), then misses (they take it over).
-    for (const Candidate& c : candidates_) {
-      if (c.det == kMiss) continue;
-      const Leaf& parent = leaves_[c.parent];
-      Leaf child;
-      child.state = scorer_->Update(*parent.state, obs[c.det], ctx);
-      child.score = c.score;
-      child.tree = parent.tree;
-      child.hits = parent.hits + 1;
-      child.misses_run = 0;
-      child.det = parent.det;
-      child.miss_box = parent.miss_box;
-      child.det[slot] = c.det;
-      if (opt_.output_missed_frames) {
-        // Where a run of misses ends, the open-loop prediction here (the parent state is
-        // predicted to this frame; Update left it as it was) is what the gap is bridged to.
-        child.miss_box[slot] = kNoBox;
-        BoundingBox b;
-        if (parent.misses_run > 0 && opt_.bridge_to_next_detection &&
-            scorer_->PredictedBox(*parent.state, &b)) {
-          child.miss_box[slot] = ToArray(b);
-        }
-      }
-      next_leaves_.push_back(std::move(child));
+    ++*state_index;
+    if (leaf.misses_run + 1 <= opt_.max_consecutive_misses) {
+      candidates_.push_back({l, kMiss, leaf.score + log_miss});
+    } else {
+      // Out of misses: the track ends and keeps its score (track termination as a
+      // hypothesis, Blackman 2004). Without it the tree's whole score would vanish from the
+      // global hypothesis, and the solver would rather hand it another tree's detection.
+      candidates_.push_back({l, kMiss, leaf.score, true});
     }
-    for (const Candidate& c : candidates_) {
-      if (c.det != kMiss) continue;
-      Leaf& parent = leaves_[c.parent];
-      Leaf child;
-      if (c.terminal) {
-        child.miss_box[slot] = kNoBox;  // no box after the track ended
-      } else {
-        scorer_->Miss(*parent.state, ctx);
-      }
-      if (opt_.output_missed_frames && !c.terminal) {
-        BoundingBox b;
-        child.miss_box[slot] = scorer_->PredictedBox(*parent.state, &b) ? ToArray(b) : kNoBox;
-      }
-      child.state = std::move(parent.state);
-      child.score = c.score;
-      child.tree = parent.tree;
-      child.hits = parent.hits;
-      child.misses_run = parent.misses_run + 1;
-      child.terminated = c.terminal;
-      child.det = parent.det;
-      const auto mb = child.miss_box[slot];
-      child.miss_box = parent.miss_box;
-      child.miss_box[slot] = mb;
-      child.det[slot] = kMiss;
-      next_leaves_.push_back(std::move(child));
-    }
-    tree.leaf_end = static_cast<int>(next_leaves_.size());
   }
-  std::swap(leaves_, next_leaves_);
-  next_leaves_.clear();
+  return all_terminated;
+}
+
+// Every leaf ended (ran past max_consecutive_misses): the tree ends. Its best leaf (among the
+// old leaves [old_begin, old_end)) keeps its detections still in the window (only when
+// max_consecutive_misses < n_scan) for output.
+void MhtAssociator::EndTree(Tree& tree, int old_begin, int old_end) {
+  int best = old_begin;
+  for (int l = old_begin; l < old_end; ++l) {
+    if (leaves_[l].score > leaves_[best].score) best = l;
+  }
+  for (int s = std::max(0, step_ - opt_.n_scan); s < step_; ++s) {
+    const int32_t d = leaves_[best].det[s % window_];
+    const FrameRecord& r = ring_[s % window_];
+    if (d >= 0) {
+      tree.committed.push_back({r.frame, tree.id, r.dets[d].box, r.dets[d].score, r.dets[d].class_id});
+      tree.committed_miss.push_back(kMissNone);
+      tree.committed_pred.push_back(kNoBox);
+    }
+  }
+  tree.alive = false;
+}
+
+// Keep every child of the tree's leaf in the last global hypothesis, then the best others up
+// to max_leaves_per_tree (ties: parent, then detection, for determinism); candidates_ ends
+// sorted best first. The children of the selected leaf extend the last global hypothesis;
+// without them, a tree whose own detection is missing keeps only branches that took a
+// neighbour's detection (a few points better locally than its miss branch) and the global
+// hypothesis is forced into a swap.
+void MhtAssociator::PruneCandidates() {
+  const auto better = [](const Candidate& a, const Candidate& b) {
+    if (a.score != b.score) return a.score > b.score;
+    if (a.parent != b.parent) return a.parent < b.parent;
+    return a.det < b.det;
+  };
+  const auto protected_end =
+      std::stable_partition(candidates_.begin(), candidates_.end(),
+                            [&](const Candidate& c) { return leaves_[c.parent].selected; });
+  const size_t n_protected = static_cast<size_t>(protected_end - candidates_.begin());
+  const size_t keep =
+      std::max(n_protected, std::min<size_t>(candidates_.size(), opt_.max_leaves_per_tree));
+  if (keep < candidates_.size()) {
+    std::nth_element(protected_end, candidates_.begin() + keep, candidates_.end(), better);
+    candidates_.resize(keep);
+  }
+  std::sort(candidates_.begin(), candidates_.end(), better);
+}
+
+// The kept candidates become leaves in next_leaves_: detection children first (they read the
+// parent state), then misses (they take it over).
+void MhtAssociator::GrowLeaves(const FrameInput& frame, int slot) {
+  for (const Candidate& c : candidates_) {
+    if (c.det != kMiss) next_leaves_.push_back(DetectionChild(c, frame, slot));
+  }
+  for (const Candidate& c : candidates_) {
+    if (c.det == kMiss) next_leaves_.push_back(MissChild(c, frame.context, slot));
+  }
+}
+
+// The leaf of candidate `c` that takes its detection: the parent state updated with it.
+Leaf MhtAssociator::DetectionChild(const Candidate& c, const FrameInput& frame, int slot) {
+  const FrameContext& ctx = frame.context;
+  const Leaf& parent = leaves_[c.parent];
+  Leaf child;
+  child.state = scorer_->Update(*parent.state, frame.observations[c.det], ctx);
+  child.score = c.score;
+  child.tree = parent.tree;
+  child.hits = parent.hits + 1;
+  child.misses_run = 0;
+  child.det = parent.det;
+  child.miss_box = parent.miss_box;
+  child.det[slot] = c.det;
+  if (opt_.output_missed_frames) {
+    // Where a run of misses ends, the open-loop prediction here (the parent state is
+    // predicted to this frame; Update left it as it was) is what the gap is bridged to.
+    child.miss_box[slot] = kNoBox;
+    BoundingBox b;
+    if (parent.misses_run > 0 && opt_.bridge_to_next_detection &&
+        scorer_->PredictedBox(*parent.state, &b)) {
+      child.miss_box[slot] = ToArray(b);
+    }
+  }
+  return child;
+}
+
+// The leaf of miss candidate `c` (a missed detection, or the track's end when c.terminal): it
+// takes the parent state over.
+Leaf MhtAssociator::MissChild(const Candidate& c, const FrameContext& ctx, int slot) {
+  Leaf& parent = leaves_[c.parent];
+  Leaf child;
+  if (c.terminal) {
+    child.miss_box[slot] = kNoBox;  // no box after the track ended
+  } else {
+    scorer_->Miss(*parent.state, ctx);
+  }
+  if (opt_.output_missed_frames && !c.terminal) {
+    BoundingBox b;
+    child.miss_box[slot] = scorer_->PredictedBox(*parent.state, &b) ? ToArray(b) : kNoBox;
+  }
+  child.state = std::move(parent.state);
+  child.score = c.score;
+  child.tree = parent.tree;
+  child.hits = parent.hits;
+  child.misses_run = parent.misses_run + 1;
+  child.terminated = c.terminal;
+  child.det = parent.det;
+  const auto mb = child.miss_box[slot];
+  child.miss_box = parent.miss_box;
+  child.miss_box[slot] = mb;
+  child.det[slot] = kMiss;
+  return child;
 }
 
 // One new tree per detection (Kim and Rehg 2015 sec. 2.1), scored log(beta_NT / beta_FT).
@@ -517,7 +586,21 @@ void MhtAssociator::SolveGlobalHypothesis() {
           ? start + std::chrono::duration_cast<Clock::duration>(
                         std::chrono::duration<double, std::milli>(opt_.solver_budget_ms))
           : Clock::time_point::max();
-  // Key ids for every detection of the window.
+  const int num_keys = NumberWindowKeys();
+  for (Leaf& leaf : leaves_) leaf.selected = false;
+  const int n_clusters = BuildClusters(num_keys);
+  SolveClusters(num_keys, deadline);
+  ConfirmSelectedTrees();
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  solver_time_total_ms_ += ms;
+  solver_time_max_ms_ = std::max(solver_time_max_ms_, ms);
+  clusters_sum_ += n_clusters;
+  clusters_max_ = std::max(clusters_max_, static_cast<double>(n_clusters));
+
+}
+
+// Key ids for every detection of the window (FrameRecord::key_offset, KeyOf); their number.
+int MhtAssociator::NumberWindowKeys() {
   int num_keys = 0;
   for (int s = 0; s < window_; ++s) {
     ring_[s].key_offset = num_keys;
@@ -525,8 +608,16 @@ void MhtAssociator::SolveGlobalHypothesis() {
       num_keys += static_cast<int>(ring_[s].dets.size());
     }
   }
+  return num_keys;
+}
+
+// The conflict graph's connected components: trees whose positive leaves share a detection of
+// the window are one cluster. Numbers the clusters that have a positive leaf in order of their
+// first such leaf (cluster_of_tree_), counts their positive leaves (cluster_ids_), lists the
+// trees of cluster c at tree_order_[cluster_begin_[c], cluster_begin_[c + 1]) in tree order and
+// the clusters smallest first in order_. Returns the number of clusters.
+int MhtAssociator::BuildClusters(int num_keys) {
   const int n_trees = static_cast<int>(trees_.size());
-  for (Leaf& leaf : leaves_) leaf.selected = false;
   // Clusters: union the trees whose positive leaves share a detection.
   uf_parent_.resize(n_trees);
   std::iota(uf_parent_.begin(), uf_parent_.end(), 0);
@@ -561,7 +652,8 @@ void MhtAssociator::SolveGlobalHypothesis() {
   }
   const int n_clusters = static_cast<int>(cluster_size.size());
   // Trees of each cluster, contiguous (counting sort by cluster id keeps tree order).
-  std::vector<int> cluster_begin(n_clusters + 1, 0);
+  std::vector<int>& cluster_begin = cluster_begin_;
+  cluster_begin.assign(n_clusters + 1, 0);
   for (int t = 0; t < n_trees; ++t) {
     if (cluster_of_tree_[t] >= 0) ++cluster_begin[cluster_of_tree_[t] + 1];
   }
@@ -579,49 +671,29 @@ void MhtAssociator::SolveGlobalHypothesis() {
   std::sort(order_.begin(), order_.end(), [&](int a, int b) {
     return cluster_size[a] < cluster_size[b] || (cluster_size[a] == cluster_size[b] && a < b);
   });
+  return n_clusters;
+}
+
+// Selects each cluster's leaves of the global hypothesis (Leaf::selected), in order_: a
+// one-tree cluster its best positive leaf, any other the MWIS of its positive leaves, exact
+// within the frame's node budget and `deadline`, else greedy + 1-swap (counted).
+void MhtAssociator::SolveClusters(int num_keys,
+                                  std::chrono::steady_clock::time_point deadline) {
+  const std::vector<int>& cluster_size = cluster_ids_;
   std::vector<int> local_key(num_keys, -1);
   std::vector<int> touched_keys;
   bool budget_spent = false;
   int64_t nodes_left = opt_.solver_node_budget;
   for (int c : order_) {
     cluster_leaves_max_ = std::max(cluster_leaves_max_, static_cast<double>(cluster_size[c]));
-    const int tb = cluster_begin[c], te = cluster_begin[c + 1];
+    const int tb = cluster_begin_[c], te = cluster_begin_[c + 1];
     if (te - tb == 1) {
-      // One tree: its best positive leaf (leaves of one tree all conflict).
-      const Tree& tree = trees_[tree_order_[tb]];
-      int best = -1;
-      for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
-        if (leaves_[l].score > 0 && (best < 0 || leaves_[l].score > leaves_[best].score)) best = l;
-      }
-      leaves_[best].selected = true;
+      SelectBestLeaf(trees_[tree_order_[tb]]);
       ++mwis_exact_;
       continue;
     }
-    // Build the cluster's problem with local group and key ids.
-    problem_.Clear();
-    item_leaf_.clear();
-    touched_keys.clear();
-    for (int q = tb; q < te; ++q) {
-      const Tree& tree = trees_[tree_order_[q]];
-      for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
-        const Leaf& leaf = leaves_[l];
-        if (!(leaf.score > 0)) continue;
-        item_keys_.clear();
-        for (int s = 0; s < window_; ++s) {
-          if (leaf.det[s] < 0) continue;
-          int& lk = local_key[KeyOf(s, leaf.det[s])];
-          if (lk < 0) {
-            lk = static_cast<int>(touched_keys.size());
-            touched_keys.push_back(KeyOf(s, leaf.det[s]));
-          }
-          item_keys_.push_back(lk);
-        }
-        problem_.AddItem(leaf.score, q - tb, item_keys_.data(), static_cast<int>(item_keys_.size()));
-        item_leaf_.push_back(l);
-      }
-    }
-    for (int k : touched_keys) local_key[k] = -1;
-    if (!budget_spent && Clock::now() < deadline && nodes_left > 0) {
+    BuildClusterProblem(tb, te, &local_key, &touched_keys);
+    if (!budget_spent && std::chrono::steady_clock::now() < deadline && nodes_left > 0) {
       solver_.set_node_limit(nodes_left);
       solver_.Solve(problem_, deadline, &result_);
       nodes_left -= result_.nodes;
@@ -637,8 +709,50 @@ void MhtAssociator::SolveGlobalHypothesis() {
     }
     for (int i : result_.chosen) leaves_[item_leaf_[i]].selected = true;
   }
-  // Confirmation: a tree whose leaf in the global hypothesis has enough score and detections
-  // (trees outside it, e.g. duplicates started from an explained detection, stay tentative).
+}
+
+// One tree: its best positive leaf (leaves of one tree all conflict).
+void MhtAssociator::SelectBestLeaf(const Tree& tree) {
+  int best = -1;
+  for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+    if (leaves_[l].score > 0 && (best < 0 || leaves_[l].score > leaves_[best].score)) best = l;
+  }
+  leaves_[best].selected = true;
+}
+
+// The MWIS problem (problem_) of the cluster whose trees are tree_order_[tb, te): an item per
+// positive leaf (item_leaf_), its group the tree, its keys the leaf's detections in the window
+// numbered locally. `local_key` (all -1 on entry and on return) and `touched_keys` are scratch.
+void MhtAssociator::BuildClusterProblem(int tb, int te, std::vector<int>* local_key,
+                                        std::vector<int>* touched_keys) {
+  problem_.Clear();
+  item_leaf_.clear();
+  touched_keys->clear();
+  for (int q = tb; q < te; ++q) {
+    const Tree& tree = trees_[tree_order_[q]];
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l) {
+      const Leaf& leaf = leaves_[l];
+      if (!(leaf.score > 0)) continue;
+      item_keys_.clear();
+      for (int s = 0; s < window_; ++s) {
+        if (leaf.det[s] < 0) continue;
+        int& lk = (*local_key)[KeyOf(s, leaf.det[s])];
+        if (lk < 0) {
+          lk = static_cast<int>(touched_keys->size());
+          touched_keys->push_back(KeyOf(s, leaf.det[s]));
+        }
+        item_keys_.push_back(lk);
+      }
+      problem_.AddItem(leaf.score, q - tb, item_keys_.data(), static_cast<int>(item_keys_.size()));
+      item_leaf_.push_back(l);
+    }
+  }
+  for (int k : *touched_keys) (*local_key)[k] = -1;
+}
+
+// Confirmation: a tree whose leaf in the global hypothesis has enough score and detections
+// (trees outside it, e.g. duplicates started from an explained detection, stay tentative).
+void MhtAssociator::ConfirmSelectedTrees() {
   for (const Leaf& leaf : leaves_) {
     if (!leaf.selected) continue;
     Tree& tree = trees_[leaf.tree];
@@ -647,12 +761,6 @@ void MhtAssociator::SolveGlobalHypothesis() {
       ++trees_confirmed_;
     }
   }
-  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-  solver_time_total_ms_ += ms;
-  solver_time_max_ms_ = std::max(solver_time_max_ms_, ms);
-  clusters_sum_ += n_clusters;
-  clusters_max_ = std::max(clusters_max_, static_cast<double>(n_clusters));
-
 }
 
 // N-scan pruning at `step` (Kim and Rehg 2015 sec. 2.4): fix each tree's decision on that frame.

@@ -26,6 +26,7 @@
 
 #include "tracker/associator.h"
 #include "tracker/comparator.h"
+#include "tracker/options.h"
 
 namespace skytrack::tracker::mht {
 
@@ -34,14 +35,14 @@ struct MhtOptions {
   // frame k, each tree in it keeps only the leaves that share the selected leaf's ancestor at
   // frame k - N; a tree not in it keeps the leaves that share its best leaf's ancestor (MHT-DAM),
   // where "best" skips leaves whose frame k - N detection was already fixed by another tree (such
-  // a tree is deleted when no leaf is left). 0 decides every frame at once. Range [0, 15].
+  // a tree is deleted when no leaf is left). 0 decides every frame at once.
   int n_scan = 3;
   // At most this many leaves per tree; the lowest-scoring are dropped after branching, except
   // that every child of the tree's leaf in the last global hypothesis is kept (so the last
   // global hypothesis can always be extended, e.g. by a miss, rather than forced into a swap
-  // when the local cap fills with branches that take neighbours' detections). >= 1.
+  // when the local cap fills with branches that take neighbours' detections).
   int max_leaves_per_tree = 16;
-  // Probability that a target is detected in a frame, P_D, in (0, 1).
+  // Probability that a target is detected in a frame, P_D.
   double detection_probability = 0.9;
   // Field of view (Blackman 2004: P_D is zero outside the sensor's coverage): a leaf whose
   // predicted box (the comparator's PredictedBox) lies partly outside the image has
@@ -50,7 +51,7 @@ struct MhtOptions {
   // neither pays for its misses nor takes clutter near the edge for want of its own detection; a
   // prediction wholly inside the image (or none) keeps P_D. false: P_D everywhere.
   bool field_of_view_pd = true;
-  // The floor of that P_D, in (0, detection_probability].
+  // The floor of that P_D, at most detection_probability.
   double min_detection_probability = 0.01;
   // log(beta_NT / beta_FT): new-target density over clutter density; the score of a new tree.
   // 0 means a single detection is as likely a new target as clutter.
@@ -75,11 +76,11 @@ struct MhtOptions {
   // once a budget is spent, the current and the remaining clusters keep their greedy-by-weight +
   // 1-swap local-search solution; each such cluster counts one in Stats()["mwis_fallbacks"].
   // Two budgets, whichever trips first:
-  //  - solver_node_budget: work, in branch-and-bound nodes per frame (> 0). This is the one that
+  //  - solver_node_budget: work, in branch-and-bound nodes per frame. This is the one that
   //    normally trips; it is deterministic, so the same sequence gives the same tracks on every
   //    machine. What 5000 nodes cost in time: bench_tracker's BM_Mht/targets:100 counters
   //    solver_nodes_per_frame and solver_time_max_ms (bench/README.md).
-  //  - solver_budget_ms: wall clock per frame, milliseconds ([0, 1e9]; 0, the default: none). An
+  //  - solver_budget_ms: wall clock per frame, milliseconds (0, the default: none). An
   //    opt-in real-time safety net for live use: when it trips, outputs depend on machine speed
   //    (a sanitizer build, a loaded machine), so it is off unless asked for; the node budget
   //    already bounds the work per frame.
@@ -106,9 +107,17 @@ struct MhtOptions {
   // target) than a run of missed detections, so its boxes would be false positives.
   int max_bridged_misses = 10;
 
-  // Empty when valid; otherwise "field: value: rule" of the first bad field.
-  std::string Validate() const;
+  // Whether every option keeps its rule: its range in MhtOptionTable() (the ranges `skytrack
+  // trackers` lists), then min_detection_probability <= detection_probability. Otherwise false
+  // and *error (when not null) is the first broken rule, "n_scan: 99: must be in [0, 15]" or
+  // "min_detection_probability, detection_probability: 0.95, 0.9: min_detection_probability
+  // must be <= detection_probability".
+  bool IsValid(std::string* error) const;
 };
+
+// The options of the "mht" part (tracker/parts.h): key, type, range, default and text of each,
+// what --set, a tracker file and IsValid check.
+const OptionTable<MhtOptions>& MhtOptionTable();
 
 // The MHT associator. `scorer` is the (usually fused) signature comparator; throws
 // std::invalid_argument when the options are invalid or scorer is null. Predicting, gating and

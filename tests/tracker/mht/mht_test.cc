@@ -125,18 +125,24 @@ TEST(Mht, ClutterBoxesAreDrawnInAFixedOrder) {
 
 TEST(Mht, OptionsAreValidatedWithFieldValueAndRule) {
   MhtOptions o;
-  EXPECT_EQ(o.Validate(), "");
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
   o.n_scan = -1;
-  EXPECT_EQ(o.Validate(), "n_scan: -1: must be in [0, 15]");
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "n_scan: -1: must be in [0, 15]");
   o = {};
   o.detection_probability = 1.0;
-  EXPECT_EQ(o.Validate(), "detection_probability: 1: must be in (0, 1)");
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "detection_probability: 1: must be in (0, 1)");
   o = {};
   o.min_detection_probability = 0.95;  // above detection_probability
-  EXPECT_EQ(o.Validate(), "min_detection_probability: 0.95: must be in (0, detection_probability]");
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "min_detection_probability, detection_probability: 0.95, 0.9: "
+                   "min_detection_probability must be <= detection_probability");
   o = {};
   o.solver_budget_ms = -1;
-  EXPECT_EQ(o.Validate(), "solver_budget_ms: -1: must be in [0, 1e9] (0: no wall-clock limit)");
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "solver_budget_ms: -1: must be in [0, 1000000000]");
   EXPECT_THROW(MakeMhtAssociator(o, std::make_unique<PixelEkfComparator>()), std::invalid_argument);
   EXPECT_THROW(MakeMhtAssociator(MhtOptions{}, nullptr), std::invalid_argument);
 }
