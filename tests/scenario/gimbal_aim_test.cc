@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "scenario/load.h"
+#include "scenario/paths.h"
 #include "scenario/scenario.h"
 #include "tests/common/error_of.h"
 
@@ -120,6 +121,22 @@ TEST(GimbalAim, ValidateScenarioChecksAKeyframeBuiltInCode) {
   EXPECT_EQ(ErrorOf([&] { ValidateScenario(s); }),
             "x.yaml: error: gimbal.script[0].tilt_deg: -20: a keyframe gives either "
             "pan_deg/tilt_deg or aim_m, not both");
+}
+
+// A sweep can vary an aim point's coordinates by key path (docs/sweeps.md); an angle keyframe
+// has no aim point to vary.
+TEST(GimbalAim, AimCoordinatesAreNumericFieldsOfASweep) {
+  Scenario s = Parse("    - {t_s: 0, pan_deg: 5}\n    - {t_s: 1, aim_m: [10, -20]}\n");
+  std::string why;
+  const std::optional<NumericFieldInfo> f = FindNumericField(s, "gimbal.script[1].aim_m[1]", &why);
+  ASSERT_TRUE(f.has_value()) << why;
+  EXPECT_TRUE(f->has_range);
+  EXPECT_EQ(f->lo, -1e6);
+  EXPECT_EQ(f->hi, 1e6);
+  SetNumericField(&s, "gimbal.script[1].aim_m[1]", 35);
+  EXPECT_EQ(*s.gimbal.script[1].aim_m, (std::vector<double>{10, 35}));
+  EXPECT_FALSE(FindNumericField(s, "gimbal.script[0].aim_m[0]", &why).has_value());
+  EXPECT_EQ(why, "gimbal.script[0].aim_m is not set (~), so it has no items");
 }
 
 }  // namespace
