@@ -38,9 +38,7 @@ experiment::RunOptions ToOptions(const RunArgs& a) {
   if (a.seed >= 0) o.seed = static_cast<uint64_t>(a.seed);
   o.quiet = a.quiet;
   o.scorecard = a.scorecard;
-  ToTrackerSetup(a.setup);  // checks --set and --models
-  o.tracker_settings = a.setup.set;
-  o.models_dir = a.setup.models;
+  o.tracker_setup = ToTrackerSetup(a.setup);  // --tracker-file, then --set; --models
   return o;
 }
 
@@ -58,6 +56,7 @@ struct RegressArgs {
   bool update = false;
   int width = 0, height = 0;
   double margin = -1;  // < 0: not given
+  TrackerSetupArgs setup;
 };
 
 void RegressCommand(const RegressArgs& a) {
@@ -70,6 +69,7 @@ void RegressCommand(const RegressArgs& a) {
   if (a.width > 0) o.width_px = a.width;
   if (a.height > 0) o.height_px = a.height;
   if (a.margin >= 0) o.margin = a.margin;
+  o.tracker_setup = ToTrackerSetup(a.setup);
   if (!a.update && (o.width_px || o.height_px || o.margin))
     throw InputError("skytrack regress", "--width, --height and --margin are only for --update "
                                          "(a check runs at the baseline's own resolution)");
@@ -109,7 +109,7 @@ void AddRunCommand(CLI::App& app) {
                   "Comma-separated configurations (default: all registered)")
       ->delimiter(',');
   run->add_option("--out", args->out, "Output folder (sequence/, tracks/, scores.json, "
-                                      "timings.json, scenario.resolved.yaml, and run.json last: "
+                                      "timings.json, and run.json last: "
                                       "a folder without it is incomplete; docs/outputs.md)")
       ->required();
   run->add_flag("--quiet", args->quiet, "No progress on stderr (default: a bar on a terminal, a "
@@ -153,6 +153,9 @@ void AddRunCommand(CLI::App& app) {
   reg->add_option("--margin", rargs->margin,
                   "With --update: allowed drop below baseline (default: the file's, else 0.02)")
       ->check(NumberIn(0, 1));
+  AddTrackerSetupOptions(reg, &rargs->setup,
+                         "check mode only: the baseline's configurations run with them; each "
+                         "part must be in one");
   reg->callback([rargs] { RegressCommand(*rargs); });
 }
 

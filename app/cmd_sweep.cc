@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "app/commands.h"
+#include "app/tracker_setup.h"
 #include "cluster/slurm.h"
 #include "core/error.h"
 #include "experiment/family.h"
@@ -31,8 +32,7 @@ struct SweepArgs {
   std::vector<std::string> trackers;
   long long seed = -1;
   int width = 0, height = 0, frames = 0;
-  std::vector<std::string> set;
-  std::string models;
+  TrackerSetupArgs setup;
   bool keep_images = false;
   bool plan_only = false;
   bool quiet = false;
@@ -127,13 +127,10 @@ void SweepCommand(const SweepArgs& a) {
   if (a.width > 0) cl.width_px = a.width;
   if (a.height > 0) cl.height_px = a.height;
   if (a.frames > 0) cl.frames = a.frames;
-  cl.tracker_settings = a.set;
-  if (!a.models.empty()) {
-    std::error_code ec;
-    if (!fs::is_directory(a.models, ec))
-      throw InputError(SourceLocation{"--models", 0, 0}, "", a.models, "not a directory");
-    cl.models_dir = fs::absolute(a.models).lexically_normal().string();
-  }
+  cl.tracker_setup = ToTrackerSetup(a.setup);
+  // Workers (and Slurm tasks) may start elsewhere: the models directory as an absolute path.
+  if (!cl.tracker_setup.models_dir.empty())
+    cl.tracker_setup.models_dir = fs::absolute(cl.tracker_setup.models_dir).lexically_normal().string();
   cl.keep_images = a.keep_images;
   const experiment::SampleRunSettings run =
       experiment::ResolveRunSettings(family, cl, a.width > 0, a.height > 0);
@@ -240,9 +237,9 @@ void AddSweepCommand(CLI::App& app) {
       ->check(IntegerIn(16, 8192));
   cmd->add_option("--frames", a->frames, "Simulate only the first N frames of every sample")
       ->check(IntegerIn(1, 1000000));
-  cmd->add_option("--set", a->set, "PART.KEY=VALUE tracker option for every sample (as skytrack run)")
-      ->allow_extra_args(false);
-  cmd->add_option("--models", a->models, "Models directory of learned parts (as skytrack run)");
+  AddTrackerSetupOptions(cmd, &a->setup,
+                         "for every sample, as skytrack run: applies to every configuration that "
+                         "has the part; each part must be in one");
   cmd->add_flag("--keep-images", a->keep_images, "Keep each sample's frame images (default: removed)");
   cmd->add_flag("--plan-only", a->plan_only, "Write DIR/plan.json and stop (run samples with sweep-task)");
   cmd->add_option("--bin-metric", a->bin_metric, "Metric of the per-bin tables (default IDF1)");

@@ -56,8 +56,7 @@ void RemovePreviousRun(const fs::path& out, const std::vector<std::string>& trac
   RemoveFileIfPresent((out / kRunManifest).string());
   for (const std::string& f : listed)
     if (f.rfind("sequence/", 0) != 0) RemoveFileIfPresent((out / f).string());
-  for (const char* f : {"scores.json", "timings.json", "scenario.resolved.yaml"})
-    RemoveFileIfPresent((out / f).string());
+  for (const char* f : {"scores.json", "timings.json"}) RemoveFileIfPresent((out / f).string());
   for (const std::string& name : trackers)
     RemoveFileIfPresent((out / "tracks" / (name + ".txt")).string());
 }
@@ -85,16 +84,21 @@ double MetricValue(const nlohmann::json& metrics, const std::string& name) {
 
 }  // namespace
 
+nlohmann::json TrackerSetupToJson(const tracker::TrackerSetup& setup) {
+  nlohmann::json settings = nlohmann::json::array();
+  for (const tracker::OptionSetting& s : setup.settings)
+    settings.push_back({{"key", s.key}, {"value", s.value}, {"file", s.where.file},
+                        {"line", s.where.line}, {"column", s.where.column}});
+  return {{"settings", settings}, {"models_dir", setup.models_dir}};
+}
+
 RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& options,
                       const std::string& out_dir) {
   const std::vector<std::string> trackers = RequestedTrackers(options);
   std::string scorecard_error;
   if (!options.scorecard.IsValid(&scorecard_error))
     throw InputError("skytrack run", "scorecard options: " + scorecard_error);
-  tracker::TrackerSetup setup;
-  for (const std::string& s : options.tracker_settings)
-    setup.settings.push_back(tracker::ParseOptionSetting(s, SourceLocation{"--set", 0, 0}));
-  setup.models_dir = options.models_dir;
+  tracker::TrackerSetup setup = options.tracker_setup;
   setup.skip_absent_parts = true;
   tracker::CheckTrackerSetup(trackers, setup);  // before anything runs
   const ProgressStyle style = ProgressStyleFor(options.quiet);
@@ -115,8 +119,7 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   RemovePreviousRun(out, trackers);
   const fs::path seq = out / "sequence";
   const sim::pipeline::SimulateSummary summary =
-      sim::pipeline::SimulateToDirectory(scenario, sim_options, seq.string());
-  WriteText(out / "scenario.resolved.yaml", scenario::EmitScenario(resolved));
+      sim::pipeline::SimulateResolvedToDirectory(resolved, sim_options, seq.string());
 
   RunReport report;
   report.scenario_name = resolved.name;
@@ -164,11 +167,12 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   manifest["width_px"] = report.width_px;
   manifest["height_px"] = report.height_px;
   manifest["configurations"] = trackers;
+  manifest["tracker_setup"] = TrackerSetupToJson(options.tracker_setup);
   std::vector<std::string> files = {"sequence/seqinfo.ini", "sequence/gt/gt.txt",
                                     "sequence/det/det.txt", "sequence/metadata.csv",
                                     "sequence/events.csv", "sequence/scenario.resolved.yaml"};
   for (const std::string& name : trackers) files.push_back("tracks/" + name + ".txt");
-  for (const char* f : {"scores.json", "timings.json", "scenario.resolved.yaml"}) files.push_back(f);
+  for (const char* f : {"scores.json", "timings.json"}) files.push_back(f);
   manifest["files"] = files;
   WriteText(out / kRunManifest, manifest.dump(2) + "\n");
   return report;
@@ -373,12 +377,24 @@ RegressResult Regress(const std::vector<scenario::Scenario>& scenarios, const Re
     ValidateBaseline(baseline, "skytrack regress --update");
   }
   const int width = baseline["width_px"].get<int>(), height = baseline["height_px"].get<int>();
+  if (o.update) {
+    // A baseline holds the configurations as registered, with the shipped models.
+    constexpr const char* kRule = "--update records the configurations as registered: check with "
+                                  "tracker settings, or update without them";
+    if (!o.tracker_setup.settings.empty()) {
+      const tracker::OptionSetting& first = o.tracker_setup.settings.front();
+      throw InputError(first.where, first.key, first.value, kRule);
+    }
+    if (!o.tracker_setup.models_dir.empty())
+      throw InputError(SourceLocation{"--models", 0, 0}, "", o.tracker_setup.models_dir, kRule);
+  }
 
   for (const scenario::Scenario& s : scenarios) {
     RunOptions run;
     run.width_px = width;
     run.height_px = height;
     run.quiet = o.quiet;
+    run.tracker_setup = o.tracker_setup;
     const nlohmann::json* entry =
         baseline["scenarios"].contains(s.name) ? &baseline["scenarios"][s.name] : nullptr;
     if (o.update) {

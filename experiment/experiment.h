@@ -12,6 +12,7 @@
 #include "eval/results.h"
 #include "eval/scorecard.h"
 #include "scenario/scenario.h"
+#include "tracker/configurations.h"
 
 namespace skytrack::experiment {
 
@@ -20,10 +21,11 @@ struct RunOptions {
   std::optional<int> width_px, height_px, frames;  // simulation overrides (reduced-size runs)
   std::optional<uint64_t> seed;
   bool quiet = false;                  // no progress lines even on a terminal
-  // Tracker options "PART.KEY=VALUE" (--set; each applies to the configurations that have the
-  // part, and must be in one) and the models directory ("" the default) (docs/trackers.md).
-  std::vector<std::string> tracker_settings;
-  std::string models_dir;
+  // What the user adds to the configurations (docs/trackers.md): the settings of --tracker-file
+  // and --set in order, each with where it came from, and the models directory. Each setting
+  // applies to the configurations that have its part and must be in one of them
+  // (skip_absent_parts is set by RunScenario).
+  tracker::TrackerSetup tracker_setup;
   eval::ScorecardOptions scorecard;    // look-back / look-ahead of the per-event scorecard
 };
 
@@ -47,16 +49,22 @@ struct RunReport {
 // The run folder's manifest, written last (docs/outputs.md "Run folder").
 inline constexpr const char* kRunManifest = "run.json";
 
-// Simulates `scenario` into OUT/sequence, runs every requested configuration into
-// OUT/tracks/NAME.txt, evaluates, writes OUT/scores.json (deterministic: metrics only),
-// OUT/timings.json (frames/s, which vary run to run), OUT/scenario.resolved.yaml and last
-// OUT/run.json, the manifest (scenario, seed, frames, size, configurations, files) that marks
-// the folder complete. Before anything is written, a previous run's run.json is removed first,
+// Simulates `scenario` into OUT/sequence (its resolved form in OUT/sequence/scenario.resolved.yaml),
+// runs every requested configuration into OUT/tracks/NAME.txt, evaluates, writes OUT/scores.json
+// (deterministic: metrics only), OUT/timings.json (frames/s, which vary run to run) and last
+// OUT/run.json, the manifest (scenario, seed, frames, size, configurations, the tracker setup,
+// files) that marks the folder complete. Before anything is written, a previous run's run.json is removed first,
 // then the files it lists and this run's result files: a folder without run.json is incomplete.
 // Every file is written whole (temporary name + rename).
 // An unknown tracker name throws InputError listing the valid names before anything runs.
 RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& options,
                       const std::string& out_dir);
+
+// A tracker setup as recorded in run.json and a sweep's plan.json:
+//   {"settings": [{"key": "mht.n_scan", "value": "5", "file": "--set" or FILE, "line": L,
+//                  "column": C}, ...], "models_dir": DIR or ""}
+// (settings in the order they apply; skip_absent_parts is not recorded: runs set it).
+nlohmann::json TrackerSetupToJson(const tracker::TrackerSetup& setup);
 
 // The table of the paper's Tables 2 and 3, extended: a row per configuration with EAO oUID,
 // EAO aUID, HOTA, IDF1, MOTA, IDSW and tracker frames/s, each followed by a row per class; then
@@ -104,6 +112,10 @@ struct RegressOptions {
   std::optional<int> width_px, height_px;
   std::optional<double> margin;          // with update: replaces the margin (default 0.02)
   bool quiet = false;
+  // Check mode only: the configurations run with these settings (--tracker-file, --set,
+  // --models) and are compared with the baseline of the registered ones; with update it must be
+  // empty (a baseline records the configurations as registered), else InputError.
+  tracker::TrackerSetup tracker_setup;
 };
 
 struct RegressResult {

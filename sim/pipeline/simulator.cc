@@ -332,9 +332,14 @@ const world::WorldModel& Simulator::world() const { return *impl_->world; }
 const world::WorldState& Simulator::world_state() const { return impl_->ws; }
 const render::Renderer& Simulator::renderer() const { return *impl_->renderer; }
 
-SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario_in,
+SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario,
                                     const SimulateOptions& options, const std::string& out_dir) {
-  const scenario::Scenario sc = ApplyOverrides(scenario_in, options);
+  return SimulateResolvedToDirectory(ApplyOverrides(scenario, options), options, out_dir);
+}
+
+SimulateSummary SimulateResolvedToDirectory(const scenario::Scenario& sc,
+                                            const SimulateOptions& options,
+                                            const std::string& out_dir) {
   Simulator sim(sc, options.write_images || options.render_colour, options.backend);
 
   // Output folders. A path that should be a folder but is a file is bad input, named.

@@ -120,5 +120,11 @@ struct SimulateSummary {
 // throws InputError naming it. Same scenario and seed give byte-identical files.
 SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario,
                                     const SimulateOptions& options, const std::string& out_dir);
+// The same for a scenario already resolved by ApplyOverrides (its seed, frames and image size
+// are not overridden again: the options' overrides are ignored, the rest applies). For a caller
+// that needs the resolved scenario itself (skytrack run records and names the run from it).
+SimulateSummary SimulateResolvedToDirectory(const scenario::Scenario& resolved,
+                                            const SimulateOptions& options,
+                                            const std::string& out_dir);
 
 }  // namespace skytrack::sim::pipeline
