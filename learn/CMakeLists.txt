@@ -1,12 +1,15 @@
 # learn: what the learned comparators are trained on and with.
 #   skytrack_learn_data  the simulated re-identification dataset, the Market-1501 layout, the
+#                        scene randomizer, the tracklet dataset's writer, reader and sampler
 #                        (no torch)
 #   skytrack_learn       training (libtorch in train.cc only), scoring and distance calibration
 add_library(skytrack_learn_data
   market.cc
   scene_randomizer.cc
   reid_dataset.cc
-  tracklets.cc
+  tracklets_dataset.cc
+  tracklets_io.cc
+  tracklet_sampler.cc
 )
 target_include_directories(skytrack_learn_data PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_learn_data

@@ -1,13 +1,11 @@
-#include "learn/tracklets.h"
+#include "learn/tracklets_dataset.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <map>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,7 +17,6 @@
 #include "core/file_io.h"
 #include "core/mot_io.h"
 #include "learn/scene_randomizer.h"
-#include "sim/pipeline/random.h"
 #include "sim/pipeline/simulator.h"
 #include "tracker/observation.h"
 #include "tracker/sequence.h"
@@ -29,24 +26,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-using sim::pipeline::Uniform01;
 
-constexpr const char* kFormat = "skytrack-tracklets-1";
-constexpr const char* kTrackletsHeader =
-    "frame,id,class,visibility,truth_x,truth_y,truth_w,truth_h,det_index,det_x,det_y,det_w,det_h,"
-    "det_score";
 constexpr int kPngCompression = 3;
 
 std::string Num(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
-}
-
-std::string FrameName(int frame, const char* ext) {
-  char name[32];
-  std::snprintf(name, sizeof name, "%06d%s", frame, ext);
-  return name;
 }
 
 std::string SequenceName(int index) {
@@ -93,7 +79,7 @@ void ClearFrameFiles(const fs::path& dir, const std::string& ext, bool remove_di
 }
 
 std::string TrackletsCsv(const std::vector<FrameRecord>& frames) {
-  std::string out = std::string(kTrackletsHeader) + "\n";
+  std::string out = std::string(kTrackletsCsvHeader) + "\n";
   for (size_t f = 0; f < frames.size(); ++f) {
     const FrameRecord& r = frames[f];
     for (const GroundTruthBox& g : r.gt) {
@@ -170,25 +156,7 @@ std::vector<Split> DrawSplits(Rng& rng, const TrackletDatasetOptions& o) {
   return split;
 }
 
-bool SplitFromString(const std::string& s, Split* out) {
-  for (Split v : {Split::kTrain, Split::kValidation, Split::kTest})
-    if (s == ToString(v)) {
-      *out = v;
-      return true;
-    }
-  return false;
-}
-
 }  // namespace
-
-const char* ToString(Split split) {
-  switch (split) {
-    case Split::kTrain: return "train";
-    case Split::kValidation: return "validation";
-    case Split::kTest: return "test";
-  }
-  return "?";
-}
 
 bool TrackletDatasetOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& field, const std::string& value, const std::string& rule) {
@@ -230,7 +198,7 @@ std::string SequenceKey(const TrackletDatasetOptions& o, uint64_t seed) {
   k.erase("validation_fraction");
   k.erase("test_fraction");
   k["sequence_seed"] = seed;
-  k["format"] = kFormat;
+  k["format"] = kTrackletFormat;
   uint64_t h = 1469598103934665603ull;
   for (unsigned char c : k.dump()) h = (h ^ c) * 1099511628211ull;
   char hex[17];
@@ -411,8 +379,8 @@ void GenerateTrackletSequence(const TrackletPlan& plan, int i) {
         chips.push_back(tracker::CutChipPixels(image, d.box));
         contexts.push_back(tracker::CutContextPixels(image, d.box));
       }
-      WritePng(dir / "chips" / FrameName(f.frame, ".png"), Strip(chips, tracker::kChipSizePx));
-      WritePng(dir / "context" / FrameName(f.frame, ".png"), Strip(contexts, tracker::kContextSizePx));
+      WritePng(dir / "chips" / TrackletFrameFile(f.frame, ".png"), Strip(chips, tracker::kChipSizePx));
+      WritePng(dir / "context" / TrackletFrameFile(f.frame, ".png"), Strip(contexts, tracker::kContextSizePx));
     }
     frames.push_back(std::move(r));
   };
@@ -494,7 +462,7 @@ TrackletMergeResult MergeTrackletDataset(const TrackletPlan& plan) {
     return result;
   }
   const json manifest = {
-      {"format", kFormat},
+      {"format", kTrackletFormat},
       {"options", OptionsJson(o)},
       {"summary",
        {{"sequences", sum.sequences}, {"train_sequences", sum.train_sequences},
@@ -518,320 +486,6 @@ TrackletDatasetSummary GenerateTrackletDataset(const TrackletDatasetOptions& opt
   const TrackletMergeResult merged = MergeTrackletDataset(plan);
   if (!merged.written) throw std::logic_error("GenerateTrackletDataset: a sequence has no record");
   return merged.summary;
-}
-
-// --- The loader ---------------------------------------------------------------------------------
-
-namespace {
-
-struct Where {
-  const std::string& file;
-  int line;
-  [[noreturn]] void Fail(const std::string& field, const std::string& value, const std::string& rule) const {
-    throw InputError({file, line, 0}, field, value.empty() ? "\"\"" : value, rule);
-  }
-};
-
-double ParseNumber(const Where& at, const std::string& field, const std::string& text) {
-  if (text.empty()) at.Fail(field, text, "must be a number");
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size() || errno == ERANGE) at.Fail(field, text, "must be a number");
-  if (!std::isfinite(v)) at.Fail(field, text, "must be finite");
-  return v;
-}
-
-int ParseInt(const Where& at, const std::string& field, const std::string& text) {
-  const double v = ParseNumber(at, field, text);
-  if (v != std::floor(v) || v < -2e9 || v > 2e9) at.Fail(field, text, "must be an integer");
-  return static_cast<int>(v);
-}
-
-}  // namespace
-
-TrackletSequence::TrackletSequence(std::string dir, Split split) : dir_(std::move(dir)), split_(split) {
-  const fs::path root(dir_);
-  if (!fs::is_directory(root)) throw InputError(dir_, "not a folder (expected a tracklet sequence)");
-  const std::string ini = (root / "seqinfo.ini").string();
-  if (!fs::exists(ini)) throw InputError(ini, "missing: a tracklet sequence needs seqinfo.ini");
-  info_ = ReadSequenceInfo(ini);
-  const int n = info_.length_frames;
-  if (n < 1) throw InputError({ini, 0, 0}, "seqLength", std::to_string(n), "must be >= 1");
-
-  const std::string det = (root / "det" / "det.txt").string();
-  detections_.assign(size_t(n), {});
-  std::vector<Detection> rows = ReadDetections(det);
-  for (size_t i = 0; i < rows.size(); ++i) {
-    if (rows[i].frame > n)
-      throw InputError({det, static_cast<int>(i) + 1, 0}, "frame", std::to_string(rows[i].frame),
-                       "beyond seqLength " + std::to_string(n) + " of seqinfo.ini");
-    if (i > 0 && rows[i].frame < rows[i - 1].frame)
-      throw InputError({det, static_cast<int>(i) + 1, 0}, "frame", std::to_string(rows[i].frame),
-                       "rows must be in frame order (det_index counts within a frame in file order)");
-    detections_[size_t(rows[i].frame - 1)].push_back({rows[i], 0});
-  }
-
-  const std::string meta = (root / "metadata.csv").string();
-  metadata_ = ReadMetadata(meta);
-  if (metadata_.size() != size_t(n))
-    throw InputError({meta, 0, 0}, "rows", std::to_string(metadata_.size()),
-                     "must be one per frame, seqLength = " + std::to_string(n));
-  for (size_t i = 0; i < metadata_.size(); ++i)
-    if (metadata_[i].frame != static_cast<int>(i) + 1)
-      throw InputError({meta, static_cast<int>(i) + 2, 0}, "frame", std::to_string(metadata_[i].frame),
-                       "expected " + std::to_string(i + 1) + " (one row per frame, in order)");
-
-  // tracklets.csv: header, then rows in (frame, id) order with their detection links.
-  const std::string path = (root / "tracklets.csv").string();
-  CheckReadableFile(path);
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open file for reading");
-  std::string line;
-  int line_no = 0;
-  if (!std::getline(in, line) || Trim(line) != kTrackletsHeader)
-    throw InputError({path, 1, 0}, "header", Trim(line), std::string("must be ") + kTrackletsHeader);
-  ++line_no;
-  std::map<int, std::vector<TrackletStep>> by_id;
-  int last_frame = 0, last_id = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const Where at{path, line_no};
-    if (Trim(line).empty()) continue;
-    if (in.eof())
-      throw InputError({path, line_no, 0}, "line", "",
-                       "last line has no newline: the file looks cut part-way (every row must end "
-                       "with a newline)");
-    const std::vector<std::string> f = SplitFields(line, ',');
-    if (f.size() != 14) at.Fail("columns", std::to_string(f.size()), "expected 14 comma-separated columns");
-    TrackletStep s;
-    s.frame = ParseInt(at, "frame", f[0]);
-    if (s.frame < 1 || s.frame > n)
-      at.Fail("frame", f[0], "must be in [1, seqLength] = [1, " + std::to_string(n) + "]");
-    s.id = ParseInt(at, "id", f[1]);
-    if (s.id < 1) at.Fail("id", f[1], "must be >= 1");
-    if (s.frame < last_frame || (s.frame == last_frame && s.id <= last_id))
-      at.Fail("id", f[1], "rows must be in frame order, then increasing id (frame " +
-                              std::to_string(last_frame) + " id " + std::to_string(last_id) + " came before)");
-    last_frame = s.frame;
-    last_id = s.id;
-    s.class_id = ParseInt(at, "class", f[2]);
-    if (s.class_id < 1) at.Fail("class", f[2], "must be >= 1 (MOT17 numbering)");
-    s.visibility = ParseNumber(at, "visibility", f[3]);
-    if (s.visibility < 0 || s.visibility > 1) at.Fail("visibility", f[3], "must be in [0, 1]");
-    s.truth = {ParseNumber(at, "truth_x", f[4]), ParseNumber(at, "truth_y", f[5]),
-               ParseNumber(at, "truth_w", f[6]), ParseNumber(at, "truth_h", f[7])};
-    if (s.truth.w_px < 0) at.Fail("truth_w", f[6], "must be >= 0");
-    if (s.truth.h_px < 0) at.Fail("truth_h", f[7], "must be >= 0");
-    s.det_index = ParseInt(at, "det_index", f[8]);
-    auto& dets = detections_[size_t(s.frame - 1)];
-    if (s.det_index < -1 || s.det_index >= static_cast<int>(dets.size()))
-      at.Fail("det_index", f[8], "must be -1 or in [0, " + std::to_string(dets.size()) +
-                                      ") (the frame's det.txt rows)");
-    static const char* kDetFields[] = {"det_x", "det_y", "det_w", "det_h", "det_score"};
-    if (s.det_index < 0) {
-      for (int k = 0; k < 5; ++k)
-        if (!f[size_t(9 + k)].empty()) at.Fail(kDetFields[k], f[size_t(9 + k)], "must be empty when det_index is -1");
-    } else {
-      TrackletDetection& d = dets[size_t(s.det_index)];
-      const double want[] = {d.detection.box.x_px, d.detection.box.y_px, d.detection.box.w_px,
-                             d.detection.box.h_px, d.detection.score};
-      for (int k = 0; k < 5; ++k)
-        if (ParseNumber(at, kDetFields[k], f[size_t(9 + k)]) != want[k])
-          at.Fail(kDetFields[k], f[size_t(9 + k)],
-                  "does not match det.txt (row " + std::to_string(s.det_index) + " of frame " +
-                      std::to_string(s.frame) + " has " + FormatNumber(want[k]) + ")");
-      if (d.entity != 0)
-        at.Fail("det_index", f[8], "already the detection of id " + std::to_string(d.entity) +
-                                       " in this frame");
-      d.entity = s.id;
-    }
-    by_id[s.id].push_back(s);
-  }
-  for (auto& [id, steps] : by_id) {
-    entity_ids_.push_back(id);
-    steps_.push_back(std::move(steps));
-  }
-}
-
-const std::vector<TrackletStep>& TrackletSequence::steps(int id) const {
-  const auto it = std::lower_bound(entity_ids_.begin(), entity_ids_.end(), id);
-  if (it == entity_ids_.end() || *it != id)
-    throw std::out_of_range("TrackletSequence::steps: no entity " + std::to_string(id) + " in " + dir_);
-  return steps_[size_t(it - entity_ids_.begin())];
-}
-
-namespace {
-std::vector<cv::Mat> ReadStrip(const std::string& path, size_t count, int side) {
-  std::vector<cv::Mat> out;
-  if (count == 0) return out;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw InputError(path, "missing: the frame has " + std::to_string(count) + " detections");
-  const cv::Mat strip = cv::imread(path, cv::IMREAD_COLOR);
-  if (strip.empty()) throw InputError(path, "cannot decode the PNG");
-  if (strip.rows != side || strip.cols != side * static_cast<int>(count))
-    throw InputError(path, "is " + std::to_string(strip.cols) + "x" + std::to_string(strip.rows) +
-                               ", expected " + std::to_string(side * static_cast<int>(count)) + "x" +
-                               std::to_string(side) + " (" + std::to_string(side) + " px per detection, " +
-                               std::to_string(count) + " detections in the frame)");
-  for (size_t i = 0; i < count; ++i) out.push_back(strip(cv::Rect(side * int(i), 0, side, side)).clone());
-  return out;
-}
-}  // namespace
-
-std::vector<cv::Mat> TrackletSequence::Chips(int frame) const {
-  if (frame < 1 || frame > num_frames())
-    throw std::out_of_range("TrackletSequence::Chips: frame " + std::to_string(frame));
-  return ReadStrip((fs::path(dir_) / "chips" / FrameName(frame, ".png")).string(),
-                   detections_[size_t(frame - 1)].size(), tracker::kChipSizePx);
-}
-
-std::vector<cv::Mat> TrackletSequence::Contexts(int frame) const {
-  if (frame < 1 || frame > num_frames())
-    throw std::out_of_range("TrackletSequence::Contexts: frame " + std::to_string(frame));
-  return ReadStrip((fs::path(dir_) / "context" / FrameName(frame, ".png")).string(),
-                   detections_[size_t(frame - 1)].size(), tracker::kContextSizePx);
-}
-
-TrackletDataset::TrackletDataset(const std::string& dir) : dir_(dir) {
-  const std::string path = (fs::path(dir) / "manifest.json").string();
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw InputError(path, "missing: not a tracklet dataset (skytrack dataset tracklets writes it last)");
-  {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    manifest_ = s.str();
-  }
-  json j;
-  try {
-    j = json::parse(manifest_);
-  } catch (const json::exception& e) {
-    throw InputError(path, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("format") || j["format"] != kFormat)
-    throw InputError({path, 0, 0}, "format", j.is_object() && j.contains("format") ? j["format"].dump() : "",
-                     std::string("must be \"") + kFormat + "\"");
-  if (!j.contains("sequences") || !j["sequences"].is_array())
-    throw InputError({path, 0, 0}, "sequences", "", "must be a list");
-  const json& list = j["sequences"];
-  for (size_t i = 0; i < list.size(); ++i) {
-    const std::string at = "sequences[" + std::to_string(i) + "]";
-    const json& e = list[i];
-    if (!e.is_object() || !e.contains("name") || !e["name"].is_string())
-      throw InputError({path, 0, 0}, at + ".name", "", "must be a string");
-    const std::string name = e["name"].get<std::string>();
-    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..")
-      throw InputError({path, 0, 0}, at + ".name", name, "must be a folder name of the dataset");
-    Split split;
-    if (!e.contains("split") || !e["split"].is_string() || !SplitFromString(e["split"].get<std::string>(), &split))
-      throw InputError({path, 0, 0}, at + ".split", e.contains("split") ? e["split"].dump() : "",
-                       "must be \"train\", \"validation\" or \"test\"");
-    sequences_.push_back({name, split});
-  }
-}
-
-std::vector<std::string> TrackletDataset::SequenceNames(Split split) const {
-  std::vector<std::string> names;
-  for (const auto& [name, s] : sequences_)
-    if (s == split) names.push_back(name);
-  return names;
-}
-
-std::vector<TrackletSequence> TrackletDataset::Load(Split split) const {
-  std::vector<TrackletSequence> out;
-  for (const std::string& name : SequenceNames(split))
-    out.emplace_back((fs::path(dir_) / name).string(), split);
-  return out;
-}
-
-// --- The sampler ----------------------------------------------------------------------------------
-
-bool SamplerOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& field, int value, const std::string& rule) {
-    *error = field + ": " + std::to_string(value) + ": " + rule;
-    return false;
-  };
-  if (min_input < 1 || min_input > 64) return fail("min_input", min_input, "must be in [1, 64]");
-  if (max_input < min_input || max_input > 64) return fail("max_input", max_input, "must be in [min_input, 64]");
-  if (min_horizon < 1 || min_horizon > 64) return fail("min_horizon", min_horizon, "must be in [1, 64]");
-  if (max_horizon < min_horizon || max_horizon > 64)
-    return fail("max_horizon", max_horizon, "must be in [min_horizon, 64]");
-  if (min_detections_in_input < 1 || min_detections_in_input > max_input)
-    return fail("min_detections_in_input", min_detections_in_input, "must be in [1, max_input]");
-  return true;
-}
-
-std::vector<TrackletSample> DrawSamples(const std::vector<TrackletSequence>& sequences,
-                                        const SamplerOptions& o, int count, uint64_t seed) {
-  std::string error;
-  if (!o.IsValid(&error)) throw InputError("sampler", error);
-  if (count < 0) throw InputError("sampler", "count: " + std::to_string(count) + ": must be >= 0");
-  // Candidates: (sequence, entity, last input frame) with a valid horizon and input length.
-  struct Anchor {
-    int sequence, entity, last, len_lo, len_hi;
-    const std::vector<char>* detected;  // by frame (index f), of the sequence's entity
-  };
-  std::vector<std::vector<char>> detected_by_entity;
-  // Flags first (the anchors point into them, so they must not move).
-  size_t total_entities = 0;
-  for (const auto& s : sequences) total_entities += s.entity_ids().size();
-  detected_by_entity.reserve(total_entities);
-  std::vector<Anchor> anchors;
-  for (size_t si = 0; si < sequences.size(); ++si) {
-    const TrackletSequence& s = sequences[si];
-    const int n = s.num_frames();
-    for (int id : s.entity_ids()) {
-      detected_by_entity.emplace_back(size_t(n + 1), 0);
-      std::vector<char>& det = detected_by_entity.back();
-      int first = 0;
-      for (const TrackletStep& st : s.steps(id))
-        if (st.det_index >= 0) {
-          det[size_t(st.frame)] = 1;
-          if (first == 0) first = st.frame;
-        }
-      if (first == 0) continue;
-      std::vector<int> prefix(size_t(n + 1), 0);  // detected frames in 1..f
-      for (int f = 1; f <= n; ++f) prefix[size_t(f)] = prefix[size_t(f - 1)] + det[size_t(f)];
-      for (int last = first; last <= n; ++last) {
-        if (!det[size_t(last)]) continue;
-        bool target = false;
-        for (int h = o.min_horizon; h <= o.max_horizon && last + h <= n && !target; ++h)
-          target = det[size_t(last + h)] != 0;
-        if (!target) continue;
-        const int len_hi = std::min(o.max_input, last - first + 1);
-        int len_lo = o.min_input;
-        while (len_lo <= len_hi && prefix[size_t(last)] - prefix[size_t(last - len_lo)] < o.min_detections_in_input)
-          ++len_lo;
-        if (len_lo > len_hi) continue;
-        anchors.push_back({int(si), id, last, len_lo, len_hi, &det});
-      }
-    }
-  }
-  std::vector<TrackletSample> out;
-  if (anchors.empty()) return out;
-  Rng rng(seed);
-  auto index = [&](size_t n) { return std::min(n - 1, static_cast<size_t>(Uniform01(rng) * double(n))); };
-  out.reserve(size_t(count));
-  for (int k = 0; k < count; ++k) {
-    const Anchor& a = anchors[index(anchors.size())];
-    const int n = sequences[size_t(a.sequence)].num_frames();
-    std::vector<int> horizons;
-    for (int h = o.min_horizon; h <= o.max_horizon && a.last + h <= n; ++h)
-      if ((*a.detected)[size_t(a.last + h)]) horizons.push_back(h);
-    const int h = horizons[index(horizons.size())];
-    const int len = a.len_lo + static_cast<int>(index(size_t(a.len_hi - a.len_lo + 1)));
-    TrackletSample s;
-    s.sequence = a.sequence;
-    s.entity = a.entity;
-    s.last_input_frame = a.last;
-    s.first_input_frame = a.last - len + 1;
-    s.target_frame = a.last + h;
-    out.push_back(s);
-  }
-  return out;
 }
 
 }  // namespace skytrack::learn
