@@ -38,7 +38,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mht/CMakeLists.txt)
   add_subdirectory(mht)
 endif()
 
-add_library(skytrack_tracker configurations.cc parts.cc tracker_file.cc)
+add_library(skytrack_tracker configurations.cc run.cc parts.cc tracker_file.cc)
 target_link_libraries(skytrack_tracker
   PUBLIC skytrack_tracker_base
   PRIVATE skytrack_warnings)

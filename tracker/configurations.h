@@ -9,10 +9,9 @@
 //   mht-ekf-ssd      mht, pixel-ekf (gates) + ssd, fuser 0.5 / 0.5
 //   mht-geoekf-ssd   mht, geo-ekf (gates) + ssd, fuser 0.5 / 0.5; on a sequence without
 //                    metadata.csv the geo-ekf part is the pixel EKF, said once on stderr and
-//                    reported as Stats()["geoekf_fallback_pixel"] = 1.
+//                    reported as Stats()["geo_ekf_fallback_pixel"] = 1.
 // The set is open: a learned comparator registers its part (RegisterPart) and a configuration is
 // one RegisterConfiguration({"mht-ekf-siamese", "...", "mht", "pixel-ekf", "siamese"}).
-#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -99,26 +98,8 @@ void CheckTrackerSetup(const std::vector<std::string>& names, const TrackerSetup
 // `skytrack trackers` prints and docs/trackers.md holds.
 std::string TrackersMarkdown();
 
-// One configuration run over one sequence directory.
-struct TrackerRun {
-  std::string configuration;
-  std::vector<TrackBox> tracks;          // MOTChallenge rows, sorted by frame then id; each
-                                         // track's class on every row (track_class.h)
-  std::map<std::string, double> stats;   // the associator's counters, plus the reader's
-                                         // frames_unreadable_image (sequence.h)
-  int frames = 0;
-  double read_s = 0;   // reading detections, images and cutting chips
-  double track_s = 0;  // the associator alone (ProcessFrame + Finish)
-  // Frames per second of the associator alone, and of the whole run including input.
-  double tracking_fps() const { return track_s > 0 ? frames / track_s : 0; }
-  double total_fps() const { return read_s + track_s > 0 ? frames / (read_s + track_s) : 0; }
-};
-
-// Reads `sequence_dir` (sequence.h) and runs configuration `name` (with `setup`) on every frame.
-// `progress`, when set, is called after each frame with (frame, num_frames). Bad input throws
-// InputError; the name and the settings are checked before the sequence is read.
-TrackerRun RunTracker(const std::string& name, const std::string& sequence_dir,
-                      const std::function<void(int, int)>& progress = nullptr,
-                      const TrackerSetup& setup = {});
-
 }  // namespace skytrack::tracker
+
+// RunTracker and TrackerRun (a configuration run over a sequence, frame by frame) are in
+// tracker/run.h, included here for the callers that find them through this header.
+#include "tracker/run.h"
