@@ -1,13 +1,14 @@
 // skytrack eval-reid: a re-identification model scored under the Market-1501 protocol.
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "learn/reid_eval.h"
 
 namespace skytrack::app {
@@ -34,19 +35,15 @@ void RunEvalReid(const EvalReidArgs& a) {
   Print("all", e.all);
   if (e.lookalike) Print("lookalike", *e.lookalike);
   for (const auto& [band, scores] : e.by_size) Print("size " + band, scores);
+  // Each file whole or not at all (a reader never sees half of one; core/file_io.h).
   if (!a.json.empty()) {
     nlohmann::json j = learn::ToJson(e);
     j["model"] = a.model;
     j["data"] = a.data;
-    std::ofstream out(a.json, std::ios::binary);
-    if (!out) throw InputError(a.json, "--json: cannot open file for writing");
-    out << j.dump(2) << '\n';
-    out.flush();
-    if (!out) throw InputError(a.json, "--json: write failed");
+    WriteFileAtomically(a.json, j.dump(2) + '\n');
   }
   if (!a.ranked.empty()) {
-    std::ofstream out(a.ranked, std::ios::binary);
-    if (!out) throw InputError(a.ranked, "--ranked: cannot open file for writing");
+    std::ostringstream out;
     out << "query,first_good_rank,average_precision";
     for (int k = 1; k <= kRankedTop; ++k) out << ",top" << k << ",distance" << k;
     out << '\n' << std::setprecision(6) << std::defaultfloat;
@@ -58,8 +55,7 @@ void RunEvalReid(const EvalReidArgs& a) {
       }
       out << '\n';
     }
-    out.flush();
-    if (!out) throw InputError(a.ranked, "--ranked: write failed");
+    WriteFileAtomically(a.ranked, out.str());
   }
 }
 

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     // A command's table or rows on stdout that could not be written are lost output.
-    CheckStreamWritten(std::cout, "standard output");
+    CheckStreamWritten(std::cout, "stdout");  // the one name, as `track -` says it
   } catch (const CLI::RuntimeError& e) {
     // A command's own failure with a chosen exit code (e.g. a scenario regression).
     std::cerr << e.what() << '\n';

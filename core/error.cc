@@ -5,6 +5,25 @@
 namespace skytrack {
 namespace {
 
+// Control bytes of a user's text (a NUL would end the message where a C string is printed; a
+// newline or an escape sequence would forge lines or colours on the terminal) written as \xHH.
+// Everything else, UTF-8 included, is kept as it is.
+std::string Visible(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7F) {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 std::string Format(const SourceLocation& w, const std::string& field, const std::string& value,
                    const std::string& rule) {
   std::ostringstream os;
@@ -15,8 +34,8 @@ std::string Format(const SourceLocation& w, const std::string& field, const std:
     os << ": ";
   }
   os << "error: ";
-  if (!field.empty()) os << field << ": ";
-  if (!value.empty()) os << value << ": ";
+  if (!field.empty()) os << Visible(field) << ": ";
+  if (!value.empty()) os << Visible(value) << ": ";
   os << rule;
   return os.str();
 }

@@ -14,7 +14,8 @@ struct SourceLocation {
 
 // Bad input from a user's file or command line. what() is the full message:
 //   FILE:LINE:COL: error: FIELD: VALUE: RULE
-// (parts that are unknown are left out). Commands catch it and exit with code 2.
+// (parts that are unknown are left out; control bytes of FIELD and VALUE, a NUL or a newline of
+// the user's file, show as \xHH). Commands catch it and exit with code 2.
 class InputError : public std::runtime_error {
  public:
   InputError(SourceLocation where, std::string field, std::string value, std::string rule);

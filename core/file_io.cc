@@ -69,10 +69,46 @@ void CheckStreamWritten(std::ostream& out, const std::string& name) {
   if (!out) throw InputError(name, "cannot write: write failed (disk full or closed output?)");
 }
 
-void CheckReadableFile(const std::string& path) {
+namespace {
+
+// True when `path` leads, through its symbolic links, to a descriptor link of /proc whose target
+// is an anonymous pipe ("pipe:[INODE]"): /dev/fd/63 -> /proc/self/fd/63 -> pipe:[123]. Such a
+// pipe never waits for a writer when opened (only a named FIFO does).
+bool IsOpenAnonymousPipe(const std::string& path) {
+  fs::path p(path);
+  for (int hops = 0; hops < 40; ++hops) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(p, ec))) return false;
+    const fs::path target = fs::read_symlink(p, ec);
+    if (ec) return false;
+    if (target.native().rfind("pipe:[", 0) == 0) return true;
+    p = target.is_absolute() ? target : p.parent_path() / target;
+  }
+  return false;
+}
+
+}  // namespace
+
+void CheckInputFileType(const std::string& path) {
   std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
+  const fs::file_status st = fs::status(path, ec);  // stat: never opens, never blocks
+  if (ec || !fs::exists(st) || fs::is_regular_file(st)) return;
   if (fs::is_directory(st)) throw InputError(path, "cannot read: is a directory (expected a file)");
+  if (fs::is_fifo(st)) {
+    if (IsOpenAnonymousPipe(path)) return;
+    throw InputError(path, "cannot read: is a FIFO (named pipe), not a regular file (a pipe is "
+                           "read only when given as <(...) or /dev/stdin)");
+  }
+  const char* kind = fs::is_character_file(st) ? "a character device"
+                     : fs::is_block_file(st)   ? "a block device"
+                     : fs::is_socket(st)       ? "a socket"
+                                               : nullptr;
+  throw InputError(path, kind ? std::string("cannot read: is ") + kind + ", not a regular file"
+                              : std::string("cannot read: not a regular file"));
+}
+
+void CheckReadableFile(const std::string& path) {
+  CheckInputFileType(path);
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw InputError(path, "cannot open file for reading");
   std::fclose(f);

@@ -1,5 +1,6 @@
 #include "core/mot_io.h"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <charconv>
@@ -51,6 +52,18 @@ std::ifstream OpenIn(const std::string& path) {
 
 
 
+// A UTF-8 byte order mark (EF BB BF) at the start of a file, as some Windows editors write it:
+// dropped from the first line, as the YAML reader drops it from a scenario.
+void DropByteOrderMark(std::string* first_line) {
+  if (first_line->rfind("\xEF\xBB\xBF", 0) == 0) first_line->erase(0, 3);
+}
+
+// The number of comma-separated fields of `line`, counted before splitting it: a row of millions
+// of commas is refused by its count, never split into millions of strings first.
+size_t CountFields(const std::string& line) {
+  return static_cast<size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+}
+
 struct LineContext {
   const std::string& file;
   int line;
@@ -98,17 +111,19 @@ void ForEachRow(std::istream& in, const std::string& name, size_t min_cols, size
   int line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line_no == 1) DropByteOrderMark(&line);
     if (Trim(line).empty()) continue;
     CheckLineEnded(in, line, name, line_no);
-    auto f = SplitFields(line, ',');
-    LineContext ctx{name, line_no};
-    if (f.size() < min_cols || f.size() > max_cols) {
+    const size_t cols = CountFields(line);
+    if (cols < min_cols || cols > max_cols) {
       std::ostringstream rule;
       rule << "expected " << min_cols;
       if (max_cols != min_cols) rule << " to " << max_cols;
       rule << " comma-separated columns";
-      throw InputError({name, line_no, 0}, "columns", std::to_string(f.size()), rule.str());
+      throw InputError({name, line_no, 0}, "columns", std::to_string(cols), rule.str());
     }
+    auto f = SplitFields(line, ',');
+    LineContext ctx{name, line_no};
     int frame = ParseInt(ctx, "frame", f[0]);
     if (frame < 1) throw InputError({name, line_no, 0}, "frame", f[0], "must be >= 1");
     int id = ParseInt(ctx, "id", f[1]);
@@ -262,6 +277,7 @@ SequenceInfo ReadSequenceInfo(const std::string& path) {
   bool in_section = false;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line_no == 1) DropByteOrderMark(&line);
     std::string t = Trim(line);
     if (t.empty() || t[0] == ';' || t[0] == '#') continue;
     if (t.front() == '[') {
@@ -272,7 +288,12 @@ SequenceInfo ReadSequenceInfo(const std::string& path) {
     size_t eq = t.find('=');
     if (eq == std::string::npos)
       throw InputError({path, line_no, 0}, "line", t, "expected key=value");
-    kv[Trim(t.substr(0, eq))] = {Trim(t.substr(eq + 1)), line_no};
+    const std::string key = Trim(t.substr(0, eq)), value = Trim(t.substr(eq + 1));
+    const auto [it, first] = kv.emplace(key, std::make_pair(value, line_no));
+    if (!first)
+      throw InputError({path, line_no, 0}, key, value,
+                       "key given twice in [Sequence] (first on line " +
+                           std::to_string(it->second.second) + ")");
   }
   SequenceInfo info;
   auto get = [&](const char* key, bool required) -> const std::pair<std::string, int>* {
@@ -325,30 +346,52 @@ void WriteSequenceInfo(const std::string& path, const SequenceInfo& info) {
 }
 
 namespace {
-// Field table for metadata.csv, in column order.
+// Field table for metadata.csv, in column order, with each value's physical range
+// (docs/sequence.md "metadata.csv"): a value outside it is an error, never a camera put
+// somewhere impossible.
 struct MetaField {
   const char* name;
   double FrameMetadata::*member;
+  double lo, hi;
+  bool open;  // (lo, hi): the ends themselves are out of range (fields of view)
+  const char* rule;
   // The value is undefined in a frame whose optical axis misses the ground (it looks above the
   // horizon): written and read as "nan" (core/types.h FrameMetadata).
   bool nan_when_no_ground = false;
 };
+constexpr const char* kLatitudeRule = "must be in [-90, 90] (degrees of latitude, WGS-84)";
+constexpr const char* kLongitudeRule = "must be in [-180, 180] (degrees of longitude, WGS-84)";
+constexpr const char* kAltitudeRule =
+    "must be in [-1000, 100000] (metres above the WGS-84 ellipsoid)";
+constexpr const char* kFullTurnRule = "must be in [-360, 360] (degrees)";
+constexpr const char* kHalfTurnRule = "must be in [-180, 180] (degrees)";
+constexpr const char* kFovRule = "must be in (0, 180) (degrees of field of view)";
 const MetaField kMetaFields[] = {
-    {"platform_heading_deg", &FrameMetadata::platform_heading_deg},
-    {"platform_pitch_deg", &FrameMetadata::platform_pitch_deg},
-    {"platform_roll_deg", &FrameMetadata::platform_roll_deg},
-    {"sensor_latitude_deg", &FrameMetadata::sensor_latitude_deg},
-    {"sensor_longitude_deg", &FrameMetadata::sensor_longitude_deg},
-    {"sensor_true_altitude_m", &FrameMetadata::sensor_true_altitude_m},
-    {"sensor_hfov_deg", &FrameMetadata::sensor_hfov_deg},
-    {"sensor_vfov_deg", &FrameMetadata::sensor_vfov_deg},
-    {"sensor_relative_azimuth_deg", &FrameMetadata::sensor_relative_azimuth_deg},
-    {"sensor_relative_elevation_deg", &FrameMetadata::sensor_relative_elevation_deg},
-    {"sensor_relative_roll_deg", &FrameMetadata::sensor_relative_roll_deg},
-    {"slant_range_m", &FrameMetadata::slant_range_m, true},
-    {"frame_center_latitude_deg", &FrameMetadata::frame_center_latitude_deg, true},
-    {"frame_center_longitude_deg", &FrameMetadata::frame_center_longitude_deg, true},
-    {"frame_center_elevation_m", &FrameMetadata::frame_center_elevation_m, true},
+    {"platform_heading_deg", &FrameMetadata::platform_heading_deg, -360, 360, false, kFullTurnRule},
+    {"platform_pitch_deg", &FrameMetadata::platform_pitch_deg, -90, 90, false,
+     "must be in [-90, 90] (degrees)"},
+    {"platform_roll_deg", &FrameMetadata::platform_roll_deg, -180, 180, false, kHalfTurnRule},
+    {"sensor_latitude_deg", &FrameMetadata::sensor_latitude_deg, -90, 90, false, kLatitudeRule},
+    {"sensor_longitude_deg", &FrameMetadata::sensor_longitude_deg, -180, 180, false,
+     kLongitudeRule},
+    {"sensor_true_altitude_m", &FrameMetadata::sensor_true_altitude_m, -1000, 100000, false,
+     kAltitudeRule},
+    {"sensor_hfov_deg", &FrameMetadata::sensor_hfov_deg, 0, 180, true, kFovRule},
+    {"sensor_vfov_deg", &FrameMetadata::sensor_vfov_deg, 0, 180, true, kFovRule},
+    {"sensor_relative_azimuth_deg", &FrameMetadata::sensor_relative_azimuth_deg, -360, 360, false,
+     kFullTurnRule},
+    {"sensor_relative_elevation_deg", &FrameMetadata::sensor_relative_elevation_deg, -180, 180,
+     false, kHalfTurnRule},
+    {"sensor_relative_roll_deg", &FrameMetadata::sensor_relative_roll_deg, -360, 360, false,
+     kFullTurnRule},
+    {"slant_range_m", &FrameMetadata::slant_range_m, 0, 1e7, false,
+     "must be in [0, 10000000] (metres)", true},
+    {"frame_center_latitude_deg", &FrameMetadata::frame_center_latitude_deg, -90, 90, false,
+     kLatitudeRule, true},
+    {"frame_center_longitude_deg", &FrameMetadata::frame_center_longitude_deg, -180, 180, false,
+     kLongitudeRule, true},
+    {"frame_center_elevation_m", &FrameMetadata::frame_center_elevation_m, -1000, 100000, false,
+     kAltitudeRule, true},
 };
 }  // namespace
 
@@ -376,11 +419,12 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
   auto in = OpenIn(path);
   std::string line;
   if (!std::getline(in, line)) throw InputError({path, 1, 0}, "header", "", "file is empty; expected a header row");
+  DropByteOrderMark(&line);
   CheckLineEnded(in, line, path, 1);
-  auto header = SplitFields(line, ',');
   std::string expected = MetadataHeader();
   if (Trim(line) != expected)
     throw InputError({path, 1, 0}, "header", Trim(line), "expected columns " + expected);
+  auto header = SplitFields(line, ',');
   std::vector<FrameMetadata> rows;
   int line_no = 1;
   const size_t ncols = header.size();
@@ -388,11 +432,11 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
     ++line_no;
     if (Trim(line).empty()) continue;
     CheckLineEnded(in, line, path, line_no);
+    if (CountFields(line) != ncols)
+      throw InputError({path, line_no, 0}, "columns", std::to_string(CountFields(line)),
+                       "expected " + std::to_string(ncols) + " comma-separated columns");
     auto f = SplitFields(line, ',');
     LineContext ctx{path, line_no};
-    if (f.size() != ncols)
-      throw InputError({path, line_no, 0}, "columns", std::to_string(f.size()),
-                       "expected " + std::to_string(ncols) + " comma-separated columns");
     FrameMetadata m;
     m.frame = ParseInt(ctx, "frame", f[0]);
     if (m.frame < 1) throw InputError({path, line_no, 0}, "frame", f[0], "must be >= 1");
@@ -402,9 +446,15 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
                      "must be an integer in [-9007199254740992, 9007199254740992] (microseconds)");
     for (size_t i = 0; i < std::size(kMetaFields); ++i) {
       const MetaField& field = kMetaFields[i];
-      m.*(field.member) = field.nan_when_no_ground && f[i + 2] == "nan"
-                              ? std::numeric_limits<double>::quiet_NaN()
-                              : ParseDouble(ctx, field.name, f[i + 2]);
+      const std::string& text = f[i + 2];
+      if (field.nan_when_no_ground && text == "nan") {
+        m.*(field.member) = std::numeric_limits<double>::quiet_NaN();
+        continue;
+      }
+      const double v = ParseDouble(ctx, field.name, text);
+      if (v < field.lo || v > field.hi || (field.open && (v == field.lo || v == field.hi)))
+        throw InputError({path, line_no, 0}, field.name, text, field.rule);
+      m.*(field.member) = v;
     }
     rows.push_back(m);
   }
@@ -465,6 +515,7 @@ std::vector<EventRecord> ParseEvents(std::istream& in, const std::string& name) 
   std::string line;
   if (!std::getline(in, line))
     throw InputError({name, 1, 0}, "header", "", "file is empty; expected a header row");
+  DropByteOrderMark(&line);
   CheckLineEnded(in, line, name, 1);
   if (Trim(line) != EventsHeader())
     throw InputError({name, 1, 0}, "header", Trim(line), "expected columns " + EventsHeader());
@@ -474,11 +525,12 @@ std::vector<EventRecord> ParseEvents(std::istream& in, const std::string& name) 
     ++line_no;
     if (Trim(line).empty()) continue;
     CheckLineEnded(in, line, name, line_no);
+    const SourceLocation at{name, line_no, 0};
+    if (CountFields(line) != 5)
+      throw InputError(at, "columns", std::to_string(CountFields(line)),
+                       "expected 5 comma-separated columns");
     const auto f = SplitFields(line, ',');
     const LineContext ctx{name, line_no};
-    const SourceLocation at{name, line_no, 0};
-    if (f.size() != 5)
-      throw InputError(at, "columns", std::to_string(f.size()), "expected 5 comma-separated columns");
     EventRecord r;
     if (!FromString(f[0], &r.kind))
       throw InputError(at, "kind", f[0],

@@ -6,13 +6,13 @@
 
 #include <algorithm>
 #include <climits>
-#include <filesystem>
 #include <fstream>
 #include <new>
 #include <map>
 #include <utility>
 
 #include "core/error.h"
+#include "core/file_io.h"
 
 namespace skytrack::yaml {
 namespace {
@@ -305,8 +305,7 @@ std::optional<Node> Parse(std::string_view text, const std::string& source_name,
 }
 
 bool ReadFileBounded(const std::string& path, size_t max_bytes, std::string* text) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return false;
+  CheckInputFileType(path);  // a folder, a named FIFO, a device: InputError naming the path
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
   text->clear();

@@ -68,7 +68,8 @@ std::optional<Node> Parse(std::string_view text, const std::string& source_name,
                           const ParseLimits& limits = {});
 
 // Reads at most max_bytes + 1 bytes of `path` into *text (so that Parse reports a file that is
-// too long without reading all of it). False when it cannot be opened or is a directory.
+// too long without reading all of it). False when it cannot be opened; a folder, a named FIFO or a
+// device throws InputError naming it (core/file_io.h CheckInputFileType, the rule of every reader).
 bool ReadFileBounded(const std::string& path, size_t max_bytes, std::string* text);
 
 // How a node shows in a message: scalars as written (quoted ones in double quotes, cut at the

@@ -221,6 +221,9 @@ cv::Mat SequenceReader::ReadImage(int frame) const {
   if (!fs::exists(path, ec))
     throw InputError(path, "missing frame image (the image folder exists, so every frame "
                            "needs its image)");
+  // A folder, a named FIFO or a device in a frame's place is a broken sequence (exit 2), not an
+  // undecodable image (and a FIFO must not block the tracker).
+  CheckInputFileType(path);
   cv::Mat image;
   const bool complete = JpegLooksComplete(path);
   if (complete) image = cv::imread(path, cv::IMREAD_COLOR);

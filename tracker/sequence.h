@@ -4,7 +4,8 @@
 //   SEQ/det/det.txt     required (may be empty): frame,-1,x,y,w,h,score[,class,...]
 //   SEQ/metadata.csv    optional: when present, exactly one row per frame 1..seqLength
 //   SEQ/<imDir>/NNNNNN<imExt>   optional: when the folder exists, every frame's image must too
-//                       (a file where the folder belongs is an error). A frame image that
+//                       (a file where the folder belongs is an error, and so is a folder,
+//                       a named FIFO or a device in a frame image's place). A frame image that
 //                       cannot be decoded, or a .jpg without its end-of-image marker (cut
 //                       part-way), is not an error: the frame is tracked without chips, a
 //                       one-line warning naming the file goes to stderr and

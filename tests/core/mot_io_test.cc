@@ -183,6 +183,7 @@ TEST(MotIo, MetadataWithoutAFrameCentreRoundTripsAsNan) {
   FrameMetadata up;
   up.frame = 1;
   up.sensor_hfov_deg = 10;
+  up.sensor_vfov_deg = 6;
   up.slant_range_m = up.frame_center_latitude_deg = up.frame_center_longitude_deg =
       up.frame_center_elevation_m = std::numeric_limits<double>::quiet_NaN();
   const fs::path p = TempFile("metadata_nan.csv", "");
@@ -265,6 +266,7 @@ TEST(MotIo, EveryCutInsideARowIsAnErrorForEveryFormat) {
     md[i].frame = i + 1;
     md[i].precision_time_stamp_us = 1700000000000000 + i * 33333;
     md[i].sensor_hfov_deg = 10.25;
+    md[i].sensor_vfov_deg = 5.75;
   }
   const fs::path full = TempFile("metadata_full.csv", "");
   WriteMetadata(full.string(), md);

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack::yaml {
 namespace {
@@ -169,7 +170,11 @@ TEST(Yaml, ReadFileBoundedStopsPastTheLimit) {
   ASSERT_TRUE(ReadFileBounded(path, 1000, &text));
   EXPECT_EQ(text.size(), 100u);
   EXPECT_FALSE(ReadFileBounded(path + ".none", 10, &text));
-  EXPECT_FALSE(ReadFileBounded(::testing::TempDir(), 10, &text));
+  // A folder is refused by name, as by every reader (core/file_io.h CheckInputFileType).
+  const std::string folder = ::testing::TempDir() + "/skytrack_yaml_bounded_folder";
+  std::filesystem::create_directories(folder);
+  EXPECT_EQ(skytrack::testing::ErrorOf([&] { ReadFileBounded(folder, 10, &text); }),
+            folder + ": error: cannot read: is a directory (expected a file)");
   std::remove(path.c_str());
 }
 

@@ -1,6 +1,7 @@
 // `skytrack eval` end to end: the binary's table, JSON, directory mode, and its bad-input errors.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -174,6 +175,76 @@ TEST_F(EvalCommand, AFailedJsonWriteIsBadInputNamingTheFile) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/dev/full: error: cannot write: No space left on device"), std::string::npos)
       << r.err;
+}
+
+// The table's numbers, without the sequence names (taken from the paths) and the column widths.
+std::string Numbers(const std::string& table) {
+  std::istringstream in(table);
+  std::string out, line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string w;
+    words >> w;  // the sequence name
+    while (words >> w) out += w + " ";
+    out += "\n";
+  }
+  return out;
+}
+
+// A named FIFO as --gt or --tracks used to block the command forever: exit 2 at once naming it
+// (`timeout` turns a regression into a failure). A pipe given as /dev/stdin (or <(...)) is read.
+TEST_F(EvalCommand, ANamedFifoIsRefusedAtOnceAndAPipeIsRead) {
+  WriteFile(dir_ / "gt.txt", kGt);
+  const fs::path fifo = dir_ / "fifo.txt";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string rule =
+      ": error: cannot read: is a FIFO (named pipe), not a regular file (a pipe is read only when "
+      "given as <(...) or /dev/stdin)\n";
+  const std::string gt = (dir_ / "gt.txt").string();
+  for (const std::string& args : {"eval --gt " + fifo.string() + " --tracks " + gt,
+                                  "eval --gt " + gt + " --tracks " + fifo.string(),
+                                  "eval --gt " + gt + " --tracks " + gt + " --events " + fifo.string()}) {
+    const auto r = skytrack::testing::RunSkytrack(args, dir_, "timeout 20 ");
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(r.err, fifo.string() + rule) << args;
+  }
+  const auto file = Run("--gt " + gt + " --tracks " + gt);
+  ASSERT_EQ(file.exit_code, 0) << file.err;
+  const auto pipe = skytrack::testing::RunSkytrack("eval --gt /dev/stdin --tracks " + gt, dir_,
+                                                   "cat '" + gt + "' | timeout 20 ");
+  ASSERT_EQ(pipe.exit_code, 0) << pipe.err;
+  EXPECT_EQ(Numbers(pipe.out), Numbers(file.out));
+  EXPECT_NE(pipe.out.find("100.000"), std::string::npos) << pipe.out;
+  const auto device = Run("--gt /dev/zero --tracks " + gt);
+  EXPECT_EQ(device.exit_code, 2);
+  EXPECT_EQ(device.err, "/dev/zero: error: cannot read: is a character device, not a regular file\n");
+}
+
+// A UTF-8 byte order mark at the start of gt.txt or a tracker file is dropped, as in scenarios.
+TEST_F(EvalCommand, AByteOrderMarkIsAcceptedInGroundTruthAndTracks) {
+  WriteFile(dir_ / "gt.txt", kGt);
+  WriteFile(dir_ / "bom.txt", std::string("\xEF\xBB\xBF") + kGt);
+  const auto plain = Run("--gt " + (dir_ / "gt.txt").string() + " --tracks " + (dir_ / "gt.txt").string());
+  const auto bom = Run("--gt " + (dir_ / "bom.txt").string() + " --tracks " + (dir_ / "bom.txt").string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  ASSERT_EQ(bom.exit_code, 0) << bom.err;
+  EXPECT_EQ(Numbers(bom.out), Numbers(plain.out));
+  EXPECT_NE(bom.out.find("100.000"), std::string::npos) << bom.out;
+}
+
+// A table that cannot be written is lost output: exit 2, standard output named `stdout` (as
+// `track --out -` names it).
+TEST_F(EvalCommand, AFailedWriteOfTheTableNamesStdout) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  WriteFile(dir_ / "gt.txt", kGt);
+  const std::string gt = (dir_ / "gt.txt").string();
+  const std::string cmd = std::string("'") + SKYTRACK_BINARY + "' eval --gt " + gt + " --tracks " + gt +
+                          " >/dev/full 2>'" + (dir_ / "e.txt").string() + "'";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_EQ(Slurp(dir_ / "e.txt"),
+            "stdout: error: cannot write: write failed (disk full or closed output?)\n");
 }
 
 // One pedestrian in frames 1-10, tracked as 7 except in a detection gap (frames 4-6).

@@ -63,9 +63,17 @@ TEST(LearnCommands, DatasetTrainAndEvalReidWriteTheModelTheCardAndTheScores) {
   EXPECT_EQ(card["check"]["dataset"]["identities"], 40);
   EXPECT_FALSE(fs::exists(dir + "/m.pt.check")) << "the check dataset is removed";
 
+  // --json and --ranked are written whole through a rename (core/file_io.h), not in place: a
+  // file hard-linked to the old ones keeps its bytes, and no temporary file is left.
+  std::ofstream(dir + "/old.txt") << "old\n";
+  fs::create_hard_link(dir + "/old.txt", dir + "/s.json");
+  fs::create_hard_link(dir + "/old.txt", dir + "/ranked.csv");
   r = RunSkytrack(dir, "eval-reid --model '" + dir + "/m.pt' --data '" + data + "' --json '" + dir +
                            "/s.json' --ranked '" + dir + "/ranked.csv'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Slurp(dir + "/old.txt"), "old\n");
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   EXPECT_NE(r.out.find("rank1"), std::string::npos);
   const auto scores = nlohmann::json::parse(Slurp(dir + "/s.json"));
   for (const char* key : {"rank1", "rank5", "rank10", "mAP"}) {

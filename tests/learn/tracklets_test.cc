@@ -456,7 +456,10 @@ std::string HandMadeSequence() {
   info.image_height_px = 100;
   WriteSequenceInfo((dir / "seqinfo.ini").string(), info);
   std::vector<FrameMetadata> md(10);
-  for (int f = 1; f <= 10; ++f) md[size_t(f - 1)].frame = f;
+  for (int f = 1; f <= 10; ++f) {
+    md[size_t(f - 1)].frame = f;
+    md[size_t(f - 1)].sensor_hfov_deg = md[size_t(f - 1)].sensor_vfov_deg = 10;  // in (0, 180)
+  }
   WriteMetadata((dir / "metadata.csv").string(), md);
   const std::set<int> detected = {1, 2, 3, 5, 8};
   std::vector<Detection> det;

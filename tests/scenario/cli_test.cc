@@ -1,6 +1,7 @@
 // skytrack validate: the resolved scenario on stdout and exit 0; bad input exit 2 with the
 // FILE:LINE:COL message on stderr.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -139,6 +140,32 @@ TEST_F(ValidateCommand, MissingFileExitsTwo) {
   const Result r = RunSkytrack("validate '" + (dir_ / "none.yaml").string() + "'", dir_);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, (dir_ / "none.yaml").string() + ": error: cannot open the scenario file\n");
+}
+
+// A named FIFO without a writer used to block `validate` forever: exit 2 at once naming it
+// (`timeout` turns a regression into a failure). A pipe (<(...), /dev/stdin) is read; so is a
+// file that starts with a UTF-8 byte order mark; a folder is refused by name.
+TEST_F(ValidateCommand, AFifoOrAFolderIsRefusedAtOnceAndAPipeIsRead) {
+  const fs::path fifo = dir_ / "scenarios" / "f.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const Result r = RunSkytrack("validate '" + fifo.string() + "'", dir_, "timeout 20 ");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, fifo.string() + ": error: cannot read: is a FIFO (named pipe), not a regular "
+                                   "file (a pipe is read only when given as <(...) or /dev/stdin)\n");
+  const Result folder = RunSkytrack("validate '" + (dir_ / "scenarios").string() + "'", dir_);
+  EXPECT_EQ(folder.exit_code, 2);
+  EXPECT_EQ(folder.err,
+            (dir_ / "scenarios").string() + ": error: cannot read: is a directory (expected a file)\n");
+  const std::string text =
+      "origin: {latitude_deg: 51.5, longitude_deg: -1.25}\n"
+      "entities: [{id: a, waypoints: [{position_m: [0, 0]}]}]\n";
+  const fs::path in = Write("walk.yaml", text);
+  const Result pipe = RunSkytrack("validate /dev/stdin", dir_, "cat '" + in.string() + "' | timeout 20 ");
+  EXPECT_EQ(pipe.exit_code, 0) << pipe.err;
+  EXPECT_NE(pipe.out.find("entities:"), std::string::npos) << pipe.out;
+  const fs::path bom = Write("bom.yaml", "\xEF\xBB\xBF" + text);
+  const Result b = RunSkytrack("validate '" + bom.string() + "'", dir_);
+  EXPECT_EQ(b.exit_code, 0) << b.err;
 }
 
 TEST_F(ValidateCommand, HelpDescribesTheCommand) {

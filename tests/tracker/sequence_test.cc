@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include "core/error.h"
 #include "test_sequence_util.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack::tracker {
 namespace {
@@ -132,6 +135,7 @@ TEST(Sequence, MetadataRowsAttachToTheirFrames) {
   for (int i = 0; i < 3; ++i) {
     rows[i].frame = i + 1;
     rows[i].sensor_hfov_deg = 10 + i;
+    rows[i].sensor_vfov_deg = 6;
   }
   WriteMetadata((dir / "metadata.csv").string(), rows);
   const SequenceReader r(dir.string());
@@ -176,6 +180,7 @@ TEST(Sequence, MissingAndMalformedFilesAreErrorsNamingTheFile) {
   std::vector<FrameMetadata> rows(2);
   rows[0].frame = 1;
   rows[1].frame = 3;
+  for (FrameMetadata& m : rows) m.sensor_hfov_deg = m.sensor_vfov_deg = 10;  // fields of view > 0
   WriteMetadata((e / "metadata.csv").string(), rows);
   const std::string ee = ErrorOf([&] { SequenceReader r(e.string()); });
   EXPECT_NE(ee.find("metadata.csv"), std::string::npos) << ee;
@@ -244,6 +249,30 @@ TEST(Sequence, AFileWhereTheImageFolderOrDetFileBelongsIsAnError) {
   fs::create_directories(b / "det" / "det.txt");
   EXPECT_EQ(ErrorOf([&] { SequenceReader r(b.string()); }),
             (b / "det" / "det.txt").string() + ": error: cannot read: is a directory (expected a file)");
+}
+
+// A folder or a named FIFO in a frame image's place is a broken sequence, named: never a
+// warning about an undecodable JPEG, never a reader blocked on a FIFO without a writer.
+TEST(Sequence, AFolderOrAFifoWhereAFrameImageBelongsIsAnErrorNamingIt) {
+  const fs::path dir = WriteSequence(FreshDir(), 3, {Det(1, 100, 50), Det(2, 100, 50), Det(3, 100, 50)});
+  SequenceInfo info = ReadSequenceInfo((dir / "seqinfo.ini").string());
+  info.image_ext = ".jpg";
+  WriteSequenceInfo((dir / "seqinfo.ini").string(), info);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
+  fs::create_directories(dir / "img1");
+  ASSERT_TRUE(cv::imwrite((dir / "img1" / "000001.jpg").string(), img));
+  fs::create_directories(dir / "img1" / "000002.jpg");
+  ASSERT_EQ(::mkfifo((dir / "img1" / "000003.jpg").c_str(), 0600), 0);
+  const SequenceReader r(dir.string());
+  EXPECT_FALSE(r.ReadFrame(1).observations[0].chip.empty());
+  EXPECT_EQ(skytrack::testing::ErrorOf([&] { r.ReadFrame(2); }),
+            (dir / "img1" / "000002.jpg").string() +
+                ": error: cannot read: is a directory (expected a file)");
+  EXPECT_EQ(skytrack::testing::ErrorOf([&] { r.ReadFrame(3); }),
+            (dir / "img1" / "000003.jpg").string() +
+                ": error: cannot read: is a FIFO (named pipe), not a regular file (a pipe is read "
+                "only when given as <(...) or /dev/stdin)");
+  EXPECT_EQ(r.frames_unreadable_image(), 0);
 }
 
 // seqLength at its limit with one detection costs no memory or time per empty frame up front.

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <gtest/gtest.h>
@@ -77,7 +78,7 @@ TEST(TrackCommand, GeoEkfWithoutMetadataWarnsOnceAndFallsBack) {
   const size_t at = r.err.find(warning);
   ASSERT_NE(at, std::string::npos) << r.err;
   EXPECT_EQ(r.err.find(warning, at + 1), std::string::npos) << "warned more than once";
-  EXPECT_NE(r.err.find("geoekf_fallback_pixel: 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("geo_ekf_fallback_pixel: 1"), std::string::npos) << r.err;
 }
 
 TEST(TrackCommand, BadInputExitsTwoWithAMessage) {
@@ -145,6 +146,73 @@ TEST(TrackCommand, FoldersAndFilesInTheWrongPlaceAreExitTwo) {
   const Result det = RunSkytrack("track " + seq.string() + " --tracker greedy-ekf", root);
   EXPECT_EQ(det.exit_code, 2);
   EXPECT_NE(det.err.find("det.txt: error: cannot read: is a directory"), std::string::npos) << det.err;
+}
+
+// The hostile inputs of issue 23: each is exit 2 naming the file, at once (a FIFO without a
+// writer used to block the command forever; `timeout` turns a regression into a failure).
+TEST(TrackCommand, AFolderOrAFifoInAFilesPlaceIsExitTwoAtOnce) {
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  SequenceInfo info = ReadSequenceInfo((seq / "seqinfo.ini").string());
+  info.image_ext = ".jpg";
+  WriteSequenceInfo((seq / "seqinfo.ini").string(), info);
+  fs::create_directories(seq / "img1");
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
+  for (int f = 1; f <= 30; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.jpg", f);
+    if (f == 4) {
+      fs::create_directories(seq / "img1" / name);  // a folder in the frame image's place
+    } else {
+      ASSERT_TRUE(cv::imwrite((seq / "img1" / name).string(), img));
+    }
+  }
+  const std::string track = "track " + seq.string() + " --tracker mht-ekf-ssd --out -";
+  const Result folder = RunSkytrack(track, root);
+  EXPECT_EQ(folder.exit_code, 2);
+  EXPECT_EQ(folder.out, "");
+  EXPECT_EQ(folder.err, (seq / "img1" / "000004.jpg").string() +
+                            ": error: cannot read: is a directory (expected a file)\n");
+  fs::remove_all(seq / "img1");
+  const std::string fifo_rule =
+      ": error: cannot read: is a FIFO (named pipe), not a regular file (a pipe is read only when "
+      "given as <(...) or /dev/stdin)\n";
+  for (const fs::path& file : {seq / "det" / "det.txt", seq / "seqinfo.ini"}) {
+    const fs::path saved = root / "saved";
+    fs::rename(file, saved);
+    ASSERT_EQ(::mkfifo(file.c_str(), 0600), 0);
+    const Result r = skytrack::testing::RunSkytrack(track, root, "timeout 20 ");
+    EXPECT_EQ(r.exit_code, 2) << file;
+    EXPECT_EQ(r.err, file.string() + fifo_rule);
+    fs::remove(file);
+    fs::rename(saved, file);
+  }
+}
+
+// A metadata.csv value outside its physical range is exit 2 naming file, line, column, value and
+// range (it used to be tracked with the camera put somewhere impossible).
+TEST(TrackCommand, AMetadataValueOutOfItsRangeIsExitTwo) {
+  const fs::path root = FreshDir();
+  const fs::path seq = TwoTargetSequence(root);
+  std::vector<FrameMetadata> rows(30);
+  for (int f = 1; f <= 30; ++f) {
+    FrameMetadata& m = rows[size_t(f - 1)];
+    m.frame = f;
+    m.sensor_latitude_deg = 51.07;
+    m.sensor_true_altitude_m = 320;
+    m.sensor_hfov_deg = 10;
+    m.sensor_vfov_deg = 7.5;
+    m.sensor_relative_elevation_deg = -30;
+    m.slant_range_m = 640;
+  }
+  rows[6].sensor_latitude_deg = 1e308;
+  WriteMetadata((seq / "metadata.csv").string(), rows);
+  const Result r = RunSkytrack("track " + seq.string() + " --tracker mht-geoekf-ssd --out -", root);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, (seq / "metadata.csv").string() +
+                       ":8: error: sensor_latitude_deg: 1e+308: must be in [-90, 90] (degrees of "
+                       "latitude, WGS-84)\n");
 }
 
 TEST(TrackCommand, ACutFrameImageIsAWarningAndACounter) {
