@@ -13,9 +13,9 @@
 //                                                            "other" are equally likely)
 //   llr = (null_ssd_per_value - SSD_min/N) / sigma2
 // Defaults sigma2 = 0.1, null_ssd_per_value = 1.3 (rho = 0.35): llr +13 for identical chips,
-// 0 at SSD/N = 1.3, -7 for unrelated ones (SSD/N = 2). The null level sits between the medians
-// measured on simulated walkers (consecutive detections of the same person: SSD/N 1.13-1.38;
-// different persons: 1.47-1.51; boxes 14-35 px tall, 5% box jitter), where it also scored best.
+// 0 at SSD/N = 1.3, -7 for unrelated ones (SSD/N = 2). The null level sits between the SSD/N of
+// two chips of the same person and of two different persons on simulated walkers (the medians
+// and the tuning: docs/experiments.md, "SSD null level").
 // The SSD comparator never gates (in_gate is always true); the kinematic comparator gates.
 // Speed: within one frame the SSD of a (gallery chip, detection) pair is computed once and cached
 // (MHT leaves of one tree share gallery chips). The cache is set up by the per-frame hook

@@ -22,9 +22,10 @@ struct Embeddings {
 };
 
 // glibc's default allocator hands libtorch's large buffers back to the OS after every batch and
-// faults them in again on the next (training ran at half speed, inference per frame 2-5x slower
-// with its spread). This keeps them: M_MMAP_THRESHOLD 32 MiB (glibc's maximum), M_TRIM_THRESHOLD
-// 1 GiB, once per process. Every model loader and trainer calls it.
+// faults them in again on the next, which slows training and per-frame inference. This keeps
+// them: M_MMAP_THRESHOLD 32 MiB (glibc's maximum), M_TRIM_THRESHOLD 1 GiB, once per process.
+// Every model loader and trainer calls it. bench/README.md times inference with it; its effect
+// when it came in: docs/experiments.md ("Speed of the learned parts").
 void KeepAllocatorBuffers();
 
 // Euclidean (not squared) distance between two rows of length dim.

@@ -1,7 +1,8 @@
 #pragma once
 // The re-identification networks as libtorch modules. INTERNAL: includes <torch/torch.h>; only
-// tracker/learned/reid_net.cc and learn/train.cc include it (each torch TU costs ~20 s and
-// 1.2 GB to compile). Everything else uses tracker/learned/embedder.h.
+// tracker/learned/reid_net.cc and learn/train.cc include it (a torch TU is slow and memory-hungry
+// to compile: docs/experiments.md, "Compile cost"). Everything else uses
+// tracker/learned/embedder.h.
 //
 // Input: [B, 3, 100, 100] chips (CutChipPixels, 8-bit BGR) scaled by fixed constants,
 // (pixel / 255 - 0.45) / 0.25, so absolute colour survives (or, with input_norm
@@ -11,8 +12,8 @@
 // extra_blocks more 128->128), giving a 128 x S x S feature map (S = 12 for input 100, 8 for 64;
 // FeatureMapSide).
 //   plain:     backbone -> max-pool to S/2 -> flatten -> MLP 128 (S/2)^2 -> 256 (batch norm, ReLU)
-//              -> embedding_dim. (Without the batch norm the ReLU layer died on 720 identities:
-//              every embedding alike, loss stuck at ln(classes) + margin.)
+//              -> embedding_dim. (The batch norm keeps the ReLU layer alive: without it every
+//              embedding came out alike, docs/experiments.md.)
 //   attention: backbone -> neck (1x1 conv projection to 64 channels + positional embedding)
 //              -> decoder (one layer of global multi-head self-attention over the spatial
 //              tokens (S^2), a learned per-location gate that suppresses irrelevant locations, feed-
@@ -35,8 +36,10 @@ struct ReidNetConfig {
   int64_t num_classes = 0;      // training identities (0: no classifier)
   int64_t heads = 4;            // attention only; divides embedding_dim
   // The side the chip is area-averaged to before the backbone (in [kMinInputPx, kChipSizePx]):
-  // 100 keeps the chip as cut; 64 costs ~2.3x fewer operations and loses nothing on people at
-  // most 64 px tall, which is what the simulated scenes show. Models saved without it read 100.
+  // 100 keeps the chip as cut; a smaller side costs fewer operations (the backbone's work grows
+  // with the input's area; BM_EmbedPerChip in bench/README.md times it), and 64 loses nothing on
+  // people at most 64 px tall, which is what the simulated scenes show (docs/experiments.md, the
+  // 64x64 step of the re-identification training). Models saved without it read 100.
   int64_t input_px = 100;
   // "fixed": the scaled chip as it is. "chip-brightness": each chip divided by its own mean
   // brightness (over pixels and channels) first, so a global change of light (sun, exposure gain)
