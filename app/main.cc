@@ -10,7 +10,7 @@
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/file_io.h"
-#include "tracker/learned/siamese.h"
+#include "tracker/learned/learned_parts.h"
 
 #ifndef SKYTRACK_VERSION
 #define SKYTRACK_VERSION "unknown"
@@ -51,7 +51,7 @@ CLI::Validator NumberIn(double lo, double hi) {
 
 int main(int argc, char** argv) {
   using namespace skytrack;
-  tracker::learned::RegisterLearnedParts();  // siamese, siamese-attn and their configurations
+  tracker::learned::RegisterLearnedParts();  // the learned parts and their configurations
   CLI::App app{"skytrack: simulation-in-the-loop test bed for multi-object tracking from a "
                "fixed-wing UAS with a gimbaled camera"};
   app.set_version_flag("--version", std::string("skytrack ") + SKYTRACK_VERSION);

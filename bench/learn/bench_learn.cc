@@ -14,6 +14,7 @@
 #include "learn/reid_dataset.h"
 #include "scenario/load.h"
 #include "tracker/learned/deepekf.h"
+#include "tracker/learned/learned_parts.h"
 #include "tracker/learned/siamese.h"
 #include "learn/train.h"
 #include "tracker/learned/embedder.h"

@@ -20,6 +20,7 @@
 #include "tracker/learned/deepekf_features.h"
 #include "tracker/learned/deepekf_model.h"
 #include "tracker/learned/embedder.h"
+#include "tracker/learned/learned_parts.h"
 #include "tracker/learned/siamese.h"
 
 namespace skytrack::tracker::learned {

@@ -14,6 +14,7 @@
 #include "learn/train.h"
 #include "tests/learn/test_data.h"
 #include "tracker/configurations.h"
+#include "tracker/learned/learned_parts.h"
 #include "tracker/learned/siamese.h"
 #include "tracker/sequence.h"
 

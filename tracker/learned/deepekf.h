@@ -136,7 +136,8 @@ class DeepEkfComparator final : public SignatureComparator {
 };
 
 // Registers the part `deepekf` and the configurations mht-deepekf-ssd, mht-deepekf-siamese and
-// mht-deepekf-siamese-attn (MHT, DeepEKF gates, fuser 0.5 / 0.5). Called by RegisterLearnedParts.
+// mht-deepekf-siamese-attn (MHT, DeepEKF gates, fuser 0.5 / 0.5). Idempotent. Called by
+// RegisterLearnedParts (learned_parts.h).
 void RegisterDeepEkfParts();
 
 }  // namespace skytrack::tracker::learned

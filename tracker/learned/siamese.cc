@@ -12,7 +12,6 @@
 
 #include "core/error.h"
 #include "tracker/configurations.h"
-#include "tracker/learned/deepekf.h"
 #include "tracker/parts.h"
 
 namespace skytrack::tracker::learned {
@@ -254,7 +253,7 @@ std::map<std::string, double> SiameseComparator::Counters() const {
           {"siamese_background_lowered", static_cast<double>(background_lowered_)}};
 }
 
-void RegisterLearnedParts() {
+void RegisterSiameseParts() {
   static std::once_flag once;
   std::call_once(once, [] {
     RegisterPart(SiamesePart<PlainOptions>(
@@ -271,7 +270,6 @@ void RegisterLearnedParts() {
                            "track-oriented MHT, 50/50 fusion of pixel EKF and Siamese "
                            "re-identification with attention heads (models/reid-attn.pt)",
                            "mht", "pixel-ekf", "siamese-attn", {}});
-    RegisterDeepEkfParts();
   });
 }
 

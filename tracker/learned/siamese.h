@@ -132,7 +132,7 @@ class SiameseComparator final : public SignatureComparator {
 
 // Registers the parts `siamese` (model reid-plain.pt) and `siamese-attn` (reid-attn.pt) and the
 // configurations mht-ekf-siamese and mht-ekf-siamese-attn (mht, pixel-ekf + the part, fuser
-// 0.5 / 0.5). Idempotent; called by the command line before it lists or builds configurations.
-void RegisterLearnedParts();
+// 0.5 / 0.5). Idempotent. Called by RegisterLearnedParts (learned_parts.h).
+void RegisterSiameseParts();
 
 }  // namespace skytrack::tracker::learned
