@@ -124,7 +124,7 @@ class SignatureComparator {
       (*scores)[k] = Compare(*states[pairs[k].state], observations[pairs[k].observation], frame);
   }
   virtual NumericalHealth health() const { return {}; }
-  // Further named counters worth reporting (e.g. "ssd_no_chip", "geoekf_no_metadata_frames"),
+  // Further named counters worth reporting (e.g. "ssd_no_chip", "geo_ekf_no_metadata_frames"),
   // stable names, summed over the comparator's lifetime. Default: none.
   virtual std::map<std::string, double> Counters() const { return {}; }
 };

@@ -310,10 +310,10 @@ bool GeoEkfComparator::PredictedBox(const SignatureState& state, BoundingBox* bo
 }
 
 std::map<std::string, double> GeoEkfComparator::Counters() const {
-  return {{"geoekf_no_metadata_frames", static_cast<double>(no_metadata_frames_)},
-          {"geoekf_no_frame_center_frames", static_cast<double>(no_frame_center_frames_)},
-          {"geoekf_no_ground_hit", static_cast<double>(no_ground_hit_)},
-          {"geoekf_behind_camera", static_cast<double>(behind_camera_)}};
+  return {{"geo_ekf_no_metadata_frames", static_cast<double>(no_metadata_frames_)},
+          {"geo_ekf_no_frame_center_frames", static_cast<double>(no_frame_center_frames_)},
+          {"geo_ekf_no_ground_hit", static_cast<double>(no_ground_hit_)},
+          {"geo_ekf_behind_camera", static_cast<double>(behind_camera_)}};
 }
 
 }  // namespace skytrack::tracker

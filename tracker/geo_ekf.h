@@ -22,11 +22,11 @@
 // A new track is placed where the foot pixel's ray meets the ground plane z_g; its position
 // covariance is the pixel noise mapped through the inverse of the 2x2 ground-to-image Jacobian.
 //
-// Counted trouble (Counters()): "geoekf_no_metadata_frames" (a frame without metadata: no
-// measurement, pairs out of gate), "geoekf_no_ground_hit" (the foot ray misses the ground: the
-// target is placed at max_range_m along the ray's ground projection), "geoekf_behind_camera"
+// Counted trouble (Counters()): "geo_ekf_no_metadata_frames" (a frame without metadata: no
+// measurement, pairs out of gate), "geo_ekf_no_ground_hit" (the foot ray misses the ground: the
+// target is placed at max_range_m along the ray's ground projection), "geo_ekf_behind_camera"
 // (the predicted ground point does not project: pairs out of gate, the next update restarts the
-// track state from its detection), "geoekf_no_frame_center_frames" (a row whose frame centre is
+// track state from its detection), "geo_ekf_no_frame_center_frames" (a row whose frame centre is
 // "nan", the optical axis above the horizon: the ground height carries over from the last row
 // that had one; before any such row, the frame counts as one without metadata).
 // Without any metadata in a sequence the tracker configurations fall back to the pixel EKF
@@ -130,7 +130,7 @@ class GeoEkfComparator final : public SignatureComparator {
   Matrix4d MeasurementNoise(double h_ref_px) const;
   // The camera of a frame (cached for the last frame asked); null without metadata, and while no
   // frame centre has been defined yet (metadata "nan": the optical axis misses the ground; counted
-  // in Counters()["geoekf_no_frame_center_frames"], the ground height then carries over).
+  // in Counters()["geo_ekf_no_frame_center_frames"], the ground height then carries over).
   const geometry::PinholeCamera* CameraFor(const FrameContext& frame) const;
   const std::optional<geometry::LocalFrame>& local_frame() const { return local_frame_; }
 

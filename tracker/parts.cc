@@ -62,7 +62,7 @@ std::vector<PartDefinition> BuiltInParts() {
     PartDefinition p{"geo-ekf", PartRole::kKinematic,
                      "EKF on the ground through each frame's metadata camera; the pixel EKF "
                      "(with this part's measurement noise and gate) on a sequence without "
-                     "metadata.csv, said once on stderr and counted as geoekf_fallback_pixel: 1",
+                     "metadata.csv, said once on stderr and counted as geo_ekf_fallback_pixel: 1",
                      GeoEkfOptionTable().specs(), nullptr, nullptr};
     p.make_comparator = [](const OptionValues& v,
                            const PartContext& ctx) -> std::unique_ptr<SignatureComparator> {
@@ -72,7 +72,7 @@ std::vector<PartDefinition> BuiltInParts() {
         std::cerr << "warning: " << ctx.configuration << ": sequence"
                   << (tc.info.name.empty() ? "" : " " + tc.info.name)
                   << " has no metadata.csv; using the pixel EKF instead of the geo EKF\n";
-        if (ctx.extra_stats) (*ctx.extra_stats)["geoekf_fallback_pixel"] = 1;
+        if (ctx.extra_stats) (*ctx.extra_stats)["geo_ekf_fallback_pixel"] = 1;
         PixelEkfOptions pixel;
         pixel.meas_pos_std_px = geo.meas_pos_std_px;
         pixel.meas_pos_std_frac = geo.meas_pos_std_frac;

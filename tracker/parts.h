@@ -40,7 +40,7 @@ struct PartContext {
   const TrackerContext* tracker = nullptr;
   std::string configuration;  // the configuration's name (for messages)
   std::string models_dir;     // where relative model files were resolved
-  // Fixed counters the part adds to the tracker's Stats() (e.g. "geoekf_fallback_pixel").
+  // Fixed counters the part adds to the tracker's Stats() (e.g. "geo_ekf_fallback_pixel").
   std::map<std::string, double>* extra_stats = nullptr;
 };
 

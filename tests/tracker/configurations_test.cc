@@ -84,7 +84,7 @@ TEST(Configurations, EachConfigurationTracksTwoTargetsOnAWrittenSequence) {
     for (const TrackBox& t : run.tracks) ids.insert(t.id);
     EXPECT_EQ(ids.size(), 2u) << n;
     EXPECT_GE(run.tracks.size(), 70u) << n;
-    EXPECT_EQ(run.stats.count("geoekf_fallback_pixel"), n == "mht-geoekf-ssd" ? 1u : 0u) << n;
+    EXPECT_EQ(run.stats.count("geo_ekf_fallback_pixel"), n == "mht-geoekf-ssd" ? 1u : 0u) << n;
     EXPECT_GT(run.tracking_fps(), 0) << n;
   }
 }
@@ -147,9 +147,9 @@ TEST(Configurations, GeoEkfConfigurationTracksThroughTheMetadataCamera) {
   for (const TrackBox& b : run.tracks) ids.insert(b.id);
   EXPECT_EQ(ids.size(), 2u);
   EXPECT_GE(run.tracks.size(), 110u);
-  EXPECT_EQ(run.stats.count("geoekf_fallback_pixel"), 0u);
-  EXPECT_EQ(run.stats.at("geoekf_behind_camera"), 0);
-  EXPECT_EQ(run.stats.at("geoekf_no_metadata_frames"), 0);
+  EXPECT_EQ(run.stats.count("geo_ekf_fallback_pixel"), 0u);
+  EXPECT_EQ(run.stats.at("geo_ekf_behind_camera"), 0);
+  EXPECT_EQ(run.stats.at("geo_ekf_no_metadata_frames"), 0);
   // The same sequence through the pixel EKF: the zoom step looks like a jump and breaks the ids.
   const TrackerRun pixel = RunTracker("mht-ekf-ssd", dir.string());
   std::set<int> pixel_ids;

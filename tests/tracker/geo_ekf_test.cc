@@ -213,7 +213,7 @@ TEST(GeoEkf, AFrameWithoutMetadataIsCountedAndGatesNothing) {
   auto st = geo.Initiate(o, Ctx(1, nullptr));
   geo.Predict(*st, Ctx(2, nullptr));
   EXPECT_FALSE(geo.Compare(*st, o, Ctx(2, nullptr)).in_gate);
-  EXPECT_GE(geo.Counters().at("geoekf_no_metadata_frames"), 1);
+  EXPECT_GE(geo.Counters().at("geo_ekf_no_metadata_frames"), 1);
 }
 
 // A frame whose camera looks above the horizon has no frame centre ("nan" in metadata.csv): the
@@ -226,7 +226,7 @@ TEST(GeoEkf, AFrameWithoutFrameCentreKeepsTheLastGroundHeight) {
   GeoEkfComparator fresh;
   EXPECT_EQ(fresh.CameraFor(Ctx(1, &up)), nullptr);
   EXPECT_FALSE(fresh.local_frame().has_value());
-  EXPECT_EQ(fresh.Counters().at("geoekf_no_frame_center_frames"), 1);
+  EXPECT_EQ(fresh.Counters().at("geo_ekf_no_frame_center_frames"), 1);
 
   GeoEkfComparator geo({}, geometry::Geodetic{47.0, 8.0, 400.0});
   FrameMetadata md = Row(1, {0, -400, 300}, 0, 0, -35, 15);
@@ -240,7 +240,7 @@ TEST(GeoEkf, AFrameWithoutFrameCentreKeepsTheLastGroundHeight) {
   const Eigen::Vector3d target(5, -10, 0);
   auto st = geo.Initiate(Detect(*cam, target, 0.5, 1.75), ctx2);
   EXPECT_NEAR(static_cast<const GeoEkfState&>(*st).ground_z_m, 2.0, 1e-6);
-  EXPECT_EQ(geo.Counters().at("geoekf_no_frame_center_frames"), 1);
+  EXPECT_EQ(geo.Counters().at("geo_ekf_no_frame_center_frames"), 1);
 }
 
 TEST(GeoEkf, LocalFrameIsAnchoredAtTheFirstMetadataRowsFrameCentreWhenNotGiven) {

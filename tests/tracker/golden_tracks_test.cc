@@ -188,7 +188,7 @@ TEST(GoldenTracks, GeoEkfWithoutMetadataGivesThePixelEkfRows) {
   const fs::path dir = WriteGoldenSequence(testing::FreshDir() / "seq");
   fs::remove(dir / "metadata.csv");
   const TrackerRun geo = RunTracker("mht-geoekf-ssd", dir.string(), nullptr, RecordedMhtOptions());
-  EXPECT_EQ(geo.stats.at("geoekf_fallback_pixel"), 1);
+  EXPECT_EQ(geo.stats.at("geo_ekf_fallback_pixel"), 1);
   const fs::path golden = fs::path(SKYTRACK_SOURCE_DIR) / "tests" / "tracker" / "data" / "golden";
   EXPECT_EQ(TrackText(geo.tracks), ReadText(golden / "mht-ekf-ssd.txt"));
 }
