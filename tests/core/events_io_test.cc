@@ -8,18 +8,14 @@
 #include "core/error.h"
 #include "core/mot_io.h"
 #include "core/types.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack {
 namespace {
 
 std::string ErrorOf(const std::string& text) {
   std::istringstream in(text);
-  try {
-    ParseEvents(in, "events.csv");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return skytrack::testing::ErrorOf([&] { ParseEvents(in, "events.csv"); });
 }
 
 std::vector<EventRecord> Rows() {

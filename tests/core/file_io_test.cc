@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack {
 namespace {
@@ -27,15 +28,7 @@ std::string Slurp(const fs::path& p) {
   return s.str();
 }
 
-template <typename Fn>
-std::string ErrorOf(Fn fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using skytrack::testing::ErrorOf;
 
 TEST(WriteFileAtomically, WritesAndReplacesTheWholeFileLeavingNoTemporary) {
   const fs::path dir = Fresh("replace");

@@ -10,20 +10,18 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack {
 namespace {
 
 std::string ErrorOf(const std::string& text, int kind) {
   std::istringstream in(text);
-  try {
+  return skytrack::testing::ErrorOf([&] {
     if (kind == 0) ParseGroundTruth(in, "gt.txt");
     if (kind == 1) ParseDetections(in, "det.txt");
     if (kind == 2) ParseTracks(in, "tracks.txt");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  });
 }
 
 TEST(MotIo, GroundTruthRoundTripsExactly) {
@@ -127,12 +125,7 @@ fs::path TempFile(const std::string& name, const std::string& text) {
 
 template <typename Fn>
 std::string ErrorOfCall(Fn fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return skytrack::testing::ErrorOf(fn);
 }
 
 std::string SeqinfoError(const std::string& key, const std::string& value) {

@@ -18,12 +18,7 @@ namespace skytrack::yaml {
 namespace {
 
 std::string ErrorOf(const std::string& text, const ParseLimits& limits = {}) {
-  try {
-    Parse(text, "f.yaml", limits);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return skytrack::testing::ErrorOf([&] { Parse(text, "f.yaml", limits); });
 }
 
 TEST(Yaml, BuildsTheTreeWithOneBasedMarks) {

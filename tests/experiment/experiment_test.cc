@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "eval/evaluate.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack::experiment {
 namespace {
@@ -94,12 +95,7 @@ TEST(Run, UnknownTrackerIsAnErrorListingTheValidNamesBeforeAnythingRuns) {
 // ---- The baseline file is checked strictly: file, key path, value, rule ----
 
 std::string BaselineError(const nlohmann::json& b) {
-  try {
-    ValidateBaseline(b, "baseline.json");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return skytrack::testing::ErrorOf([&] { ValidateBaseline(b, "baseline.json"); });
 }
 
 TEST(Baseline, AStringWhereANumberBelongsNamesFileAndKeyPath) {

@@ -16,6 +16,7 @@
 #include "experiment/family.h"
 #include "experiment/sweep.h"
 #include "scenario/load.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack::experiment {
 namespace {
@@ -56,21 +57,11 @@ class Families : public ::testing::Test {
     return ParseFamily("base: base.yaml\n" + rest, "fam.yaml", dir_.string());
   }
   static std::string ErrorOf(const std::string& rest) {
-    try {
-      Parse(rest);
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    return "";
+    return skytrack::testing::ErrorOf([&] { Parse(rest); });
   }
 
   static std::string RawErrorOf(const std::string& text) {
-    try {
-      ParseFamily(text, "fam.yaml", dir_.string());
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    return "";
+    return skytrack::testing::ErrorOf([&] { ParseFamily(text, "fam.yaml", dir_.string()); });
   }
 
   static fs::path dir_;

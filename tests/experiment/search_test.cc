@@ -7,17 +7,13 @@
 
 #include "core/error.h"
 #include "experiment/search.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack::experiment {
 namespace {
 
 std::string ErrorOf(const std::string& text) {
-  try {
-    ParseTarget(text);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return skytrack::testing::ErrorOf([&] { ParseTarget(text); });
 }
 
 TEST(Target, ReadsMetricOperatorAndThreshold) {

@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/mot_io.h"
 #include "tests/common/command.h"
+#include "tests/common/error_of.h"
 #include "tests/learn/test_data.h"
 #include "tracker/sequence.h"
 
@@ -350,12 +351,7 @@ void ReplaceLine(const fs::path& file, int line_no, const std::string& text) {
 }
 
 std::string LoadError(const fs::path& seq) {
-  try {
-    TrackletSequence s(seq.string(), Split::kTrain);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return skytrack::testing::ErrorOf([&] { TrackletSequence s(seq.string(), Split::kTrain); });
 }
 
 TEST_F(TrackletDatasetTest, ACorruptTrackletsCsvIsAnErrorNamingFileLineFieldAndRule) {

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "scenario/load.h"
 #include "scenario/scenario.h"
+#include "tests/common/error_of.h"
 
 namespace skytrack::scenario {
 namespace {
@@ -39,12 +40,7 @@ class ScenarioFiles : public ::testing::Test {
 
   // The message of the InputError that parsing raises ("" when it parses).
   static std::string ErrorOf(const std::string& yaml) {
-    try {
-      Parse(yaml);
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    return "";
+    return skytrack::testing::ErrorOf([&] { Parse(yaml); });
   }
 
   static fs::path root_;

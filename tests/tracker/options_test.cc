@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "tests/common/error_of.h"
 #include "tracker/configurations.h"
 #include "tracker/gaussian.h"
 #include "tracker/options.h"
@@ -34,16 +35,7 @@ TrackerSetup Settings(std::vector<std::string> texts) {
   return setup;
 }
 
-// The message of the InputError `f` throws ("" when it throws none).
-template <class F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using skytrack::testing::ErrorOf;
 
 TEST(Options, SettingsReachThePartsTypedOptions) {
   const ResolvedTracker r =

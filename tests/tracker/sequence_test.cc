@@ -20,16 +20,7 @@ using testing::WriteSequence;
 using testing::WriteText;
 namespace fs = std::filesystem;
 
-// The InputError message of `fn`, or "" when it does not throw.
-template <typename Fn>
-std::string ErrorOf(Fn fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using skytrack::testing::ErrorOf;
 
 TEST(Sequence, EveryFrameGivesAnInputEvenWithoutDetections) {
   const fs::path dir = WriteSequence(FreshDir(), 5, {Det(1, 10, 10), Det(1, 50, 60), Det(4, 5, 5)});

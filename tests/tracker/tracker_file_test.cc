@@ -3,18 +3,14 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "tests/common/error_of.h"
 #include "tracker/configurations.h"
 
 namespace skytrack::tracker {
 namespace {
 
 std::string ErrorOf(const std::string& text) {
-  try {
-    ParseTrackerFile(text, "t.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return skytrack::testing::ErrorOf([&] { ParseTrackerFile(text, "t.yaml"); });
 }
 
 TEST(TrackerFile, PartMappingsBecomeSettingsAtTheValuesPlace) {
