@@ -172,6 +172,7 @@ void RunTrainDeepEkf(learn::DeepEkfTrainOptions o, bool quiet, bool skip_eval) {
 void RunRecalibrateDeepEkf(learn::DeepEkfTrainOptions o) {
   o.reid_model = ResolveModel(o.reid_model);
   const std::string card_path = tracker::learned::CardPathOf(o.out_path);
+  CheckInputFileType(card_path);
   std::ifstream in(card_path);
   if (!in) throw InputError(card_path, "model card not found (--calibrate-only refits the card of a trained model)");
   nlohmann::json card = nlohmann::json::parse(in, nullptr, false);
@@ -197,6 +198,7 @@ void RunEvalDeepEkf(EvalArgs a) {
   if (a.options.reid_model.empty()) {
     // The card says which backbone the model was trained with.
     const std::string card = tracker::learned::CardPathOf(a.options.model);
+    CheckInputFileType(card);
     std::ifstream in(card);
     nlohmann::json j;
     try {

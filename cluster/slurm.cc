@@ -183,6 +183,7 @@ std::vector<std::string> ActiveJobs(const std::string& dir) {
   const fs::path file = fs::path(dir) / kSlurmFolder / kJobsFile;
   std::error_code ec;
   if (!fs::exists(file, ec)) return {};
+  CheckInputFileType(file.string());  // a FIFO there must not block the submission
   json j;
   try {
     std::ifstream in(file);

@@ -182,12 +182,28 @@ ResolvedTracker ResolveTracker(const std::string& name, const TrackerSetup& setu
     for (const OptionSpec& o : part.options) values.Set(o.key, o.default_value);
   }
   std::map<std::string, bool> file_set;
+  // Where each part's options were last set, for the rules between them.
+  std::map<std::string, SourceLocation> last_set;
   const SourceLocation preset_where{"configuration " + spec->name, 0, 0};
   for (const auto& [key, value] : spec->presets) {
-    if (Apply(*spec, parts, {key, value, preset_where}, false, &r)) file_set[key] = true;
+    if (Apply(*spec, parts, {key, value, preset_where}, false, &r)) {
+      file_set[key] = true;
+      last_set[key.substr(0, key.find('.'))] = preset_where;
+    }
   }
   for (const OptionSetting& s : setup.settings) {
-    if (Apply(*spec, parts, s, setup.skip_absent_parts, &r)) file_set[s.key] = true;
+    if (Apply(*spec, parts, s, setup.skip_absent_parts, &r)) {
+      file_set[s.key] = true;
+      last_set[s.key.substr(0, s.key.find('.'))] = s.where;
+    }
+  }
+  for (const std::string& p : parts) {
+    const PartDefinition& part = PartOf(*spec, p);
+    std::string error;
+    if (part.check_options && !part.check_options(r.options[p], &error)) {
+      const auto at = last_set.find(p);
+      throw InputError(at == last_set.end() ? preset_where : at->second, "", "", p + "." + error);
+    }
   }
   for (const std::string& p : parts) {
     for (const OptionSpec& o : PartOf(*spec, p).options) {

@@ -36,6 +36,7 @@ std::vector<PartDefinition> BuiltInParts() {
   {
     PartDefinition p{"greedy", PartRole::kAssociator, "greedy association (the paper's baseline)",
                      GreedyOptionTable().specs(), nullptr, nullptr};
+    p.check_options = [](const OptionValues& v, std::string* e) { return ReadGreedyOptions(v).IsValid(e); };
     p.make_associator = [](const OptionValues& v, std::unique_ptr<SignatureComparator> c) {
       return MakeGreedyAssociator(ReadGreedyOptions(v), std::move(c));
     };
@@ -44,6 +45,7 @@ std::vector<PartDefinition> BuiltInParts() {
   {
     PartDefinition p{"mht", PartRole::kAssociator, "track-oriented multiple hypothesis tracking",
                      MhtOptionTable().specs(), nullptr, nullptr};
+    p.check_options = [](const OptionValues& v, std::string* e) { return ReadMhtOptions(v).IsValid(e); };
     p.make_associator = [](const OptionValues& v, std::unique_ptr<SignatureComparator> c) {
       return MakeMhtAssociator(ReadMhtOptions(v), std::move(c));
     };
@@ -53,6 +55,7 @@ std::vector<PartDefinition> BuiltInParts() {
     PartDefinition p{"pixel-ekf", PartRole::kKinematic,
                      "constant-velocity EKF on the box centre and size in pixels",
                      PixelEkfOptionTable().specs(), nullptr, nullptr};
+    p.check_options = [](const OptionValues& v, std::string* e) { return ReadPixelEkfOptions(v).IsValid(e); };
     p.make_comparator = [](const OptionValues& v, const PartContext&) {
       return std::make_unique<PixelEkfComparator>(ReadPixelEkfOptions(v));
     };
@@ -64,6 +67,7 @@ std::vector<PartDefinition> BuiltInParts() {
                      "(with this part's measurement noise and gate) on a sequence without "
                      "metadata.csv, said once on stderr and counted as geo_ekf_fallback_pixel: 1",
                      GeoEkfOptionTable().specs(), nullptr, nullptr};
+    p.check_options = [](const OptionValues& v, std::string* e) { return ReadGeoEkfOptions(v).IsValid(e); };
     p.make_comparator = [](const OptionValues& v,
                            const PartContext& ctx) -> std::unique_ptr<SignatureComparator> {
       const GeoEkfOptions geo = ReadGeoEkfOptions(v);
@@ -99,6 +103,7 @@ std::vector<PartDefinition> BuiltInParts() {
     PartDefinition p{"ssd", PartRole::kVisual,
                      "chip sum of squared differences against the track's recent chips",
                      SsdOptionTable().specs(), nullptr, nullptr};
+    p.check_options = [](const OptionValues& v, std::string* e) { return ReadSsdOptions(v).IsValid(e); };
     p.make_comparator = [](const OptionValues& v, const PartContext&) {
       return std::make_unique<SsdComparator>(ReadSsdOptions(v));
     };
@@ -106,7 +111,8 @@ std::vector<PartDefinition> BuiltInParts() {
   }
   parts.push_back({"fuser", PartRole::kFuser,
                    "similarity fuser: weighted sum of the kinematic (gates) and visual scores",
-                   FuserOptionTable().specs(), nullptr, nullptr});
+                   FuserOptionTable().specs(), nullptr, nullptr,
+                   [](const OptionValues& v, std::string* e) { return ReadFuserWeights(v).IsValid(e); }});
   return parts;
 }
 

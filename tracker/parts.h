@@ -53,6 +53,12 @@ using ComparatorPartFactory =
 using AssociatorPartFactory = std::function<std::unique_ptr<Associator>(
     const OptionValues&, std::unique_ptr<SignatureComparator>)>;
 
+// The rules between a part's options that no single option's range can say (mht's
+// min_detection_probability <= detection_probability): true when `values` keep them, else false
+// with *error "KEYS: VALUES: RULE" (the options struct's IsValid). ResolveTracker checks them, so
+// a setting that breaks one is bad input at its place, never a failure when the part is built.
+using PartOptionsCheck = std::function<bool(const OptionValues& values, std::string* error)>;
+
 struct PartDefinition {
   std::string name;  // the options' prefix: "mht", "pixel-ekf", ...
   PartRole role = PartRole::kKinematic;
@@ -60,6 +66,7 @@ struct PartDefinition {
   std::vector<OptionSpec> options;
   ComparatorPartFactory make_comparator;  // kKinematic, kVisual
   AssociatorPartFactory make_associator;  // kAssociator
+  PartOptionsCheck check_options;         // null: the option ranges say everything
 };
 
 // Adds a part; throws std::invalid_argument when the name is empty or taken, or the factory of

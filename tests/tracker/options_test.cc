@@ -120,6 +120,21 @@ TEST(Options, AFileLocationIsReportedAsFileLineColumn) {
 
 // The tables' ranges and the options structs' own checks agree: every default is in its range,
 // and each finite closed bound builds every configuration that has the part.
+TEST(Options, ARuleBetweenOptionsIsBadInputAtTheLastSettingOfThePart) {
+  // Each value is in its own range; together they break min_detection_probability <= P_D.
+  EXPECT_EQ(ErrorOf([] { ResolveTracker("mht-ekf", Settings({"mht.min_detection_probability=0.95"})); }),
+            "--set: error: mht.min_detection_probability, detection_probability: 0.95, 0.9: "
+            "min_detection_probability must be <= detection_probability");
+  TrackerSetup setup = Settings({"mht.min_detection_probability=0.5"});
+  setup.settings.push_back({"mht.detection_probability", "0.4", {"my.yaml", 3, 27}});
+  EXPECT_EQ(ErrorOf([&] { ResolveTracker("mht-ekf", setup); }),
+            "my.yaml:3:27: error: mht.min_detection_probability, detection_probability: 0.5, 0.4: "
+            "min_detection_probability must be <= detection_probability");
+  // Setting both consistently resolves, and so does a run whose other configurations lack mht.
+  EXPECT_NO_THROW(ResolveTracker("mht-ekf", Settings({"mht.detection_probability=0.99",
+                                                      "mht.min_detection_probability=0.95"})));
+}
+
 TEST(Options, EveryRangeBoundIsAcceptedByThePart) {
   for (const char* name : {"greedy-ekf", "mht-ekf-ssd", "mht-geoekf-ssd"}) {
     const TrackerSpec* spec = FindConfiguration(name);

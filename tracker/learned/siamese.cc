@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "tracker/configurations.h"
 #include "tracker/parts.h"
 
@@ -76,6 +77,7 @@ std::pair<double, double> ReadCardLlr(const std::string& card_path, const std::s
 
 nlohmann::json ReadCardLlrObject(const std::string& card_path, const std::string& written_by,
                                  const std::string& form) {
+  CheckInputFileType(card_path);  // a FIFO in the card's place must not block
   std::ifstream in(card_path);
   if (!in)
     throw InputError(card_path, "model card not found (MODEL.json beside MODEL.pt, written by " +
