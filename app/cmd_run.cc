@@ -56,6 +56,7 @@ struct RegressArgs {
   bool update = false;
   int width = 0, height = 0;
   double margin = -1;  // < 0: not given
+  bool quiet = false;
   TrackerSetupArgs setup;
 };
 
@@ -69,6 +70,7 @@ void RegressCommand(const RegressArgs& a) {
   if (a.width > 0) o.width_px = a.width;
   if (a.height > 0) o.height_px = a.height;
   if (a.margin >= 0) o.margin = a.margin;
+  o.quiet = a.quiet;
   o.tracker_setup = ToTrackerSetup(a.setup);
   if (!a.update && (o.width_px || o.height_px || o.margin))
     throw InputError("skytrack regress", "--width, --height and --margin are only for --update "
@@ -144,6 +146,7 @@ void AddRunCommand(CLI::App& app) {
   reg->add_option("--baseline", rargs->baseline, "Baseline JSON file")->required();
   reg->add_option("--out", rargs->out, "Folder for the runs' outputs")->capture_default_str();
   reg->add_flag("--update", rargs->update, "Write this run's scores into the baseline");
+  reg->add_flag("--quiet", rargs->quiet, "No progress on stderr (as run)");
   reg->add_option("--width", rargs->width,
                   "With --update: image width to record (required for a new baseline)")
       ->check(IntegerIn(16, 8192));
