@@ -148,25 +148,27 @@ TEST(TrackCommand, FoldersAndFilesInTheWrongPlaceAreExitTwo) {
   EXPECT_NE(det.err.find("det.txt: error: cannot read: is a directory"), std::string::npos) << det.err;
 }
 
+// Gives the sequence JPEG frame images: img1/000001.jpg ... 000030.jpg, each `img`.
+void WriteFrameImages(const fs::path& seq, const cv::Mat& img) {
+  SequenceInfo info = ReadSequenceInfo((seq / "seqinfo.ini").string());
+  info.image_ext = ".jpg";
+  WriteSequenceInfo((seq / "seqinfo.ini").string(), info);
+  fs::create_directories(seq / "img1");
+  for (int f = 1; f <= 30; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.jpg", f);
+    ASSERT_TRUE(cv::imwrite((seq / "img1" / name).string(), img));
+  }
+}
+
 // The hostile inputs of issue 23: each is exit 2 naming the file, at once (a FIFO without a
 // writer used to block the command forever; `timeout` turns a regression into a failure).
 TEST(TrackCommand, AFolderOrAFifoInAFilesPlaceIsExitTwoAtOnce) {
   const fs::path root = FreshDir();
   const fs::path seq = TwoTargetSequence(root);
-  SequenceInfo info = ReadSequenceInfo((seq / "seqinfo.ini").string());
-  info.image_ext = ".jpg";
-  WriteSequenceInfo((seq / "seqinfo.ini").string(), info);
-  fs::create_directories(seq / "img1");
-  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
-  for (int f = 1; f <= 30; ++f) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%06d.jpg", f);
-    if (f == 4) {
-      fs::create_directories(seq / "img1" / name);  // a folder in the frame image's place
-    } else {
-      ASSERT_TRUE(cv::imwrite((seq / "img1" / name).string(), img));
-    }
-  }
+  WriteFrameImages(seq, cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 120, 150)));
+  fs::remove(seq / "img1" / "000004.jpg");
+  fs::create_directories(seq / "img1" / "000004.jpg");  // a folder in the frame image's place
   const std::string track = "track " + seq.string() + " --tracker mht-ekf-ssd --out -";
   const Result folder = RunSkytrack(track, root);
   EXPECT_EQ(folder.exit_code, 2);
@@ -218,17 +220,9 @@ TEST(TrackCommand, AMetadataValueOutOfItsRangeIsExitTwo) {
 TEST(TrackCommand, ACutFrameImageIsAWarningAndACounter) {
   const fs::path root = FreshDir();
   const fs::path seq = TwoTargetSequence(root);
-  SequenceInfo info = ReadSequenceInfo((seq / "seqinfo.ini").string());
-  info.image_ext = ".jpg";
-  WriteSequenceInfo((seq / "seqinfo.ini").string(), info);
-  fs::create_directories(seq / "img1");
   cv::Mat img(480, 640, CV_8UC3);
   cv::randu(img, 0, 255);
-  for (int f = 1; f <= 30; ++f) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%06d.jpg", f);
-    ASSERT_TRUE(cv::imwrite((seq / "img1" / name).string(), img));
-  }
+  WriteFrameImages(seq, img);
   fs::resize_file(seq / "img1" / "000007.jpg", fs::file_size(seq / "img1" / "000007.jpg") / 3);
   const Result r = RunSkytrack("track " + seq.string() + " --tracker mht-ekf-ssd --out -", root);
   ASSERT_EQ(r.exit_code, 0) << r.err;
