@@ -36,6 +36,10 @@ const std::map<std::string, std::set<std::string>>& Expected() {
       {"occlusion_occluder", {"occlusion"}},
       {"out_of_view", {"out_of_view"}},
       {"platform_turn", {"platform_turn"}},
+      {"reacquire_lookalikes_return", {"out_of_view"}},
+      {"reacquire_slew_away", {"out_of_view", "zoom"}},
+      {"reacquire_under_tree", {"occlusion"}},
+      {"reacquire_vehicles_out_of_view", {"out_of_view"}},
       {"road_speed", {}},  // fast cars: no event kind either
       {"sensor_noise", {"sensor_noise"}},
       {"stop", {"stop"}},
@@ -84,7 +88,7 @@ TEST_P(EdgeScenario, ValidatesIsShortSaysWhatItTestsAndShowsItsEvent) {
     std::string by;
     for (const auto& [k, v] : e.params)
       if (k == "by") by = v;
-    if (GetParam() == "occlusion_occluder") {
+    if (GetParam() == "occlusion_occluder" || GetParam() == "reacquire_under_tree") {
       EXPECT_EQ(by, "occluder");
     }
     if (GetParam() == "occlusion_entity" || GetParam() == "convoy_overtake") {
