@@ -1,4 +1,4 @@
-# core: value types, errors, MOTChallenge I/O, the strict YAML reader. Depends on the standard
+# core: value types, errors, MOTChallenge I/O, the strict YAML reader, the linear assignment. Depends on the standard
 # library and (privately, behind core/yaml.h) libyaml.
 add_library(skytrack_core
   error.cc
@@ -7,6 +7,7 @@ add_library(skytrack_core
   yaml.cc
   file_io.cc
   progress.cc
+  assignment.cc
 )
 target_include_directories(skytrack_core PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_core PRIVATE skytrack_libyaml skytrack_warnings)

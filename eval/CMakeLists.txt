@@ -1,7 +1,6 @@
-# eval: linear assignment, HOTA, CLEAR MOT, identity metrics, EAO (oUID, aUID), per-class scores,
-# the per-event scorecard. Depends on core.
+# eval: HOTA, CLEAR MOT, identity metrics, EAO (oUID, aUID), per-class scores,
+# the per-event scorecard. Depends on core (the linear assignment: core/assignment.h).
 add_library(skytrack_eval
-  assignment.cc
   sequence.cc
   hota.cc
   clear.cc

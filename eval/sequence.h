@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "core/types.h"
-#include "eval/assignment.h"
+#include "core/assignment.h"
 
 namespace skytrack::eval {
 

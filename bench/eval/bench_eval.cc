@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "eval/assignment.h"
+#include "core/assignment.h"
 #include "eval/clear.h"
 #include "eval/eao.h"
 #include "eval/evaluate.h"

@@ -1,6 +1,6 @@
-# Library tests: assignment, metrics on hand-computed cases, the TrackEval reference sequences.
+# Library tests: metrics on hand-computed cases, the TrackEval reference sequences.
 skytrack_add_test(test_eval
-  SOURCES assignment_test.cc eao_test.cc metrics_test.cc reference_test.cc trackeval_ties_test.cc
+  SOURCES eao_test.cc metrics_test.cc reference_test.cc trackeval_ties_test.cc
     reid_test.cc scorecard_test.cc classes_test.cc
   LIBS skytrack_eval skytrack_core)
 

@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace skytrack::eval {
+namespace skytrack {
 
 // A rows x cols matrix of finite doubles, row-major. Value type; cheap to move.
 struct Matrix {
@@ -39,4 +39,4 @@ Assignment SolveMinCost(const Matrix& cost);
 // Maximum-weight complete assignment (SolveMinCost on the negated matrix); total is the weight.
 Assignment SolveMaxWeight(const Matrix& weight);
 
-}  // namespace skytrack::eval
+}  // namespace skytrack

@@ -9,9 +9,9 @@
 #include <set>
 #include <stdexcept>
 
-#include "eval/assignment.h"
+#include "core/assignment.h"
 
-namespace skytrack::eval {
+namespace skytrack {
 namespace {
 
 // Minimum total over every injective map of the smaller side into the larger one.
@@ -156,4 +156,4 @@ TEST(Assignment, LargeRandomMatrixBeatsEveryPairwiseSwap) {
 }
 
 }  // namespace
-}  // namespace skytrack::eval
+}  // namespace skytrack

@@ -1,4 +1,4 @@
-#include "eval/assignment.h"
+#include "core/assignment.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
-namespace skytrack::eval {
+namespace skytrack {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -137,4 +137,4 @@ Assignment SolveMaxWeight(const Matrix& weight) {
   return SolveChecked(weight, true);
 }
 
-}  // namespace skytrack::eval
+}  // namespace skytrack
