@@ -14,7 +14,8 @@ skytrack_add_test(test_tracker
     option_rules_test.cc
     tracker_file_test.cc
     track_class_test.cc
-  LIBS skytrack_tracker)
+    reacquire_test.cc
+  LIBS skytrack_tracker skytrack_tracker_reacquire)
 
 # Runs the skytrack executable (SKYTRACK_BINARY); built after it.
 skytrack_add_test(test_track_command SOURCES track_command_test.cc LIBS skytrack_core skytrack_opencv)
