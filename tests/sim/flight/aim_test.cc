@@ -13,19 +13,14 @@
 #include "sim/flight/gimbal.h"
 #include "sim/flight/sensor.h"
 #include "sim/world/terrain.h"
+#include "tests/sim/flight/gimbal_inputs.h"
 
 namespace skytrack::sim::flight {
 namespace {
 
 constexpr double kRad2Deg = 180.0 / M_PI;
 
-GimbalInputs LevelNorthAt(double t_s, const Eigen::Vector3d& p_WC) {
-  GimbalInputs in;
-  in.t_s = t_s;
-  in.R_WB = geometry::BodyRotation_WB({0, 0, 0});
-  in.p_WC = p_WC;
-  return in;
-}
+using test_support::LevelNorthAt;
 
 scenario::GimbalKeyframe Aim(double t_s, std::vector<double> aim_m, double roll_deg = 0) {
   scenario::GimbalKeyframe k;

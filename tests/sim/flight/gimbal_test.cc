@@ -6,23 +6,19 @@
 #include <gtest/gtest.h>
 
 #include "sim/flight/platform.h"
+#include "tests/sim/flight/gimbal_inputs.h"
 #include "sim/flight/sensor.h"
 
 namespace skytrack::sim::flight {
 namespace {
 
-GimbalInputs LevelNorthAt(double t_s, const Eigen::Vector3d& p_WC) {
-  GimbalInputs in;
-  in.t_s = t_s;
-  in.R_WB = geometry::BodyRotation_WB({0, 0, 0});
-  in.p_WC = p_WC;
-  return in;
-}
+using test_support::LevelNorthAt;
 
 scenario::GimbalSpec ScriptSpec() {
   scenario::GimbalSpec g;
   g.mode = scenario::GimbalMode::kScripted;
-  g.script = {{0.0, 0.0, -30.0, 0.0}, {1.0, 0.0, -30.0, 0.0}, {1.1, 90.0, -80.0, 10.0}};
+  g.script = {{0.0, 0.0, -30.0, 0.0, std::nullopt}, {1.0, 0.0, -30.0, 0.0, std::nullopt},
+              {1.1, 90.0, -80.0, 10.0, std::nullopt}};
   g.slew_rate_dps = 40;
   return g;
 }
