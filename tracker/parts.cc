@@ -35,7 +35,7 @@ std::vector<PartDefinition> BuiltInParts() {
   std::vector<PartDefinition> parts;
   {
     PartDefinition p{"greedy", PartRole::kAssociator, "greedy association (the paper's baseline)",
-                     GreedyOptionTable().specs(), nullptr, nullptr};
+                     GreedyOptionTable().specs(), nullptr, nullptr, nullptr};
     p.check_options = [](const OptionValues& v, std::string* e) { return ReadGreedyOptions(v).IsValid(e); };
     p.make_associator = [](const OptionValues& v, std::unique_ptr<SignatureComparator> c) {
       return MakeGreedyAssociator(ReadGreedyOptions(v), std::move(c));
@@ -44,7 +44,7 @@ std::vector<PartDefinition> BuiltInParts() {
   }
   {
     PartDefinition p{"mht", PartRole::kAssociator, "track-oriented multiple hypothesis tracking",
-                     MhtOptionTable().specs(), nullptr, nullptr};
+                     MhtOptionTable().specs(), nullptr, nullptr, nullptr};
     p.check_options = [](const OptionValues& v, std::string* e) { return ReadMhtOptions(v).IsValid(e); };
     p.make_associator = [](const OptionValues& v, std::unique_ptr<SignatureComparator> c) {
       return MakeMhtAssociator(ReadMhtOptions(v), std::move(c));
@@ -54,7 +54,7 @@ std::vector<PartDefinition> BuiltInParts() {
   {
     PartDefinition p{"pixel-ekf", PartRole::kKinematic,
                      "constant-velocity EKF on the box centre and size in pixels",
-                     PixelEkfOptionTable().specs(), nullptr, nullptr};
+                     PixelEkfOptionTable().specs(), nullptr, nullptr, nullptr};
     p.check_options = [](const OptionValues& v, std::string* e) { return ReadPixelEkfOptions(v).IsValid(e); };
     p.make_comparator = [](const OptionValues& v, const PartContext&) {
       return std::make_unique<PixelEkfComparator>(ReadPixelEkfOptions(v));
@@ -66,7 +66,7 @@ std::vector<PartDefinition> BuiltInParts() {
                      "EKF on the ground through each frame's metadata camera; the pixel EKF "
                      "(with this part's measurement noise and gate) on a sequence without "
                      "metadata.csv, said once on stderr and counted as geo_ekf_fallback_pixel: 1",
-                     GeoEkfOptionTable().specs(), nullptr, nullptr};
+                     GeoEkfOptionTable().specs(), nullptr, nullptr, nullptr};
     p.check_options = [](const OptionValues& v, std::string* e) { return ReadGeoEkfOptions(v).IsValid(e); };
     p.make_comparator = [](const OptionValues& v,
                            const PartContext& ctx) -> std::unique_ptr<SignatureComparator> {
@@ -102,7 +102,7 @@ std::vector<PartDefinition> BuiltInParts() {
   {
     PartDefinition p{"ssd", PartRole::kVisual,
                      "chip sum of squared differences against the track's recent chips",
-                     SsdOptionTable().specs(), nullptr, nullptr};
+                     SsdOptionTable().specs(), nullptr, nullptr, nullptr};
     p.check_options = [](const OptionValues& v, std::string* e) { return ReadSsdOptions(v).IsValid(e); };
     p.make_comparator = [](const OptionValues& v, const PartContext&) {
       return std::make_unique<SsdComparator>(ReadSsdOptions(v));

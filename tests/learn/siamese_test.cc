@@ -13,8 +13,10 @@
 #include "learn/market.h"
 #include "learn/train.h"
 #include "tests/learn/test_data.h"
+#include "tests/tracker/option_rules.h"
 #include "tracker/configurations.h"
 #include "tracker/learned/learned_parts.h"
+#include "tracker/learned/deepekf.h"
 #include "tracker/learned/siamese.h"
 #include "tracker/sequence.h"
 
@@ -304,6 +306,22 @@ TEST(SiameseConfigurations, AreRegisteredAndBuildFromAModelsFolder) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("reid-attn.pt"), std::string::npos) << e.what();
   }
+}
+
+// One rule set per learned part too (issue 23 point 3): --set and the comparators' IsValid accept
+// and refuse the same values with the same text, at every bound (tests/tracker/option_rules.h).
+TEST(LearnedOptionRules, SetAndIsValidAgreeForTheLearnedParts) {
+  RegisterLearnedParts();
+  const auto siamese_valid = [](const SiameseOptions& o, std::string* e) { return o.IsValid(e); };
+  const auto deepekf_valid = [](const DeepEkfOptions& o, std::string* e) { return o.IsValid(e); };
+  option_rules::ExpectOneRuleSet<SiameseOptions>("siamese", SiameseOptionTable(), siamese_valid);
+  option_rules::ExpectOneRuleSet<SiameseOptions>("siamese-attn", SiameseOptionTable(), siamese_valid);
+  option_rules::ExpectOneRuleSet<DeepEkfOptions>("deepekf", DeepEkfOptionTable(), deepekf_valid);
+  SiameseOptions bad;
+  bad.background_patches = 101;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_EQ(error, "background_patches: 101: must be in [0, 100]");
 }
 
 }  // namespace

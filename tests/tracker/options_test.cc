@@ -235,11 +235,12 @@ TEST(Options, RegistriesRefuseDuplicatesAndPartsWithoutAFactory) {
   EXPECT_THROW(RegisterPart({"mht", PartRole::kAssociator, "", {}, nullptr,
                              [](const OptionValues&, std::unique_ptr<SignatureComparator> c) {
                                return mht::MakeMhtAssociator({}, std::move(c));
-                             }}),
+                             },
+                             nullptr}),
                std::invalid_argument);
-  EXPECT_THROW(RegisterPart({"no-factory", PartRole::kVisual, "", {}, nullptr, nullptr}),
+  EXPECT_THROW(RegisterPart({"no-factory", PartRole::kVisual, "", {}, nullptr, nullptr, nullptr}),
                std::invalid_argument);
-  EXPECT_THROW(RegisterPart({"a.b", PartRole::kVisual, "", {}, nullptr, nullptr}), std::invalid_argument);
+  EXPECT_THROW(RegisterPart({"a.b", PartRole::kVisual, "", {}, nullptr, nullptr, nullptr}), std::invalid_argument);
   EXPECT_THROW(RegisterConfiguration({"mht-ekf", "", "mht", "pixel-ekf", "", {}}), std::invalid_argument);
   EXPECT_THROW(RegisterConfiguration({"test-no-kinematic", "", "mht", "", "", {}}), std::invalid_argument);
 }
@@ -299,7 +300,7 @@ void RegisterTestModelPart() {
                     *LastLlr() = llr;
                     return std::make_unique<ConstantComparator>(llr);
                   },
-                  nullptr});
+                  nullptr, nullptr});
     RegisterConfiguration({"test-mht-ekf-model", "test", "mht", "pixel-ekf", "test-model", {}});
     return true;
   }();

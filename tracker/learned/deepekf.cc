@@ -15,17 +15,6 @@
 namespace skytrack::tracker::learned {
 namespace {
 
-void CheckOptions(const DeepEkfOptions& o) {
-  if (!(o.gate_chi2 > 0) || !std::isfinite(o.gate_chi2))
-    throw std::invalid_argument("DeepEkfOptions: gate_chi2 must be finite and > 0");
-  if (!(o.gate_floor >= 0) || !std::isfinite(o.gate_floor))
-    throw std::invalid_argument("DeepEkfOptions: gate_floor must be finite and >= 0");
-  if (!(o.max_abs_llr > 0) || !std::isfinite(o.max_abs_llr))
-    throw std::invalid_argument("DeepEkfOptions: max_abs_llr must be finite and > 0");
-  if (o.threads < 1 || o.threads > 64)
-    throw std::invalid_argument("DeepEkfOptions: threads must be in [1, 64]");
-}
-
 const OptionTable<DeepEkfOptions>& DeepEkfTable() {
   using T = DeepEkfOptions;
   static const auto t = OptionTable<T>()
@@ -42,6 +31,12 @@ const OptionTable<DeepEkfOptions>& DeepEkfTable() {
   return t;
 }
 
+// A comparator refuses options that break a rule of the part's table (the same text --set gives).
+void CheckOptions(const DeepEkfOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) throw std::invalid_argument("DeepEkfOptions: " + error);
+}
+
 DeepEkfFrameView WithoutCamera(const DeepEkfFrameView& v) {
   DeepEkfFrameView out = v;
   out.camera.reset();
@@ -49,6 +44,10 @@ DeepEkfFrameView WithoutCamera(const DeepEkfFrameView& v) {
 }
 
 }  // namespace
+
+const OptionTable<DeepEkfOptions>& DeepEkfOptionTable() { return DeepEkfTable(); }
+
+bool DeepEkfOptions::IsValid(std::string* error) const { return DeepEkfOptionTable().Check(*this, error); }
 
 DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path) {
   const nlohmann::json llr =
@@ -382,7 +381,8 @@ void RegisterDeepEkfParts() {
     PartDefinition p{"deepekf", PartRole::kKinematic,
                      "DeepEKF: LSTM encoder-decoder with attention over the chip embedding and "
                      "the scene context, platform and sensor metadata; likelihood in latent space",
-                     DeepEkfTable().specs(), nullptr, nullptr};
+                     DeepEkfTable().specs(), nullptr, nullptr,
+                     [](const OptionValues& v, std::string* e) { return DeepEkfTable().Read(v).IsValid(e); }};
     p.make_comparator = [](const OptionValues& v, const PartContext&) {
       return std::make_unique<DeepEkfComparator>(DeepEkfTable().Read(v));
     };

@@ -36,6 +36,7 @@
 #include "tracker/comparator.h"
 #include "tracker/learned/deepekf_model.h"
 #include "tracker/learned/embedder.h"
+#include "tracker/options.h"
 
 namespace skytrack::tracker::learned {
 
@@ -48,7 +49,14 @@ struct DeepEkfOptions {
   double gate_floor = 0.25;                 // box heights added (squared) to the gate's variance
   double max_abs_llr = 15;
   int threads = 1;
+
+  // Whether every option keeps its rule in DeepEkfOptionTable(); otherwise false and *error
+  // (when not null) is "KEY: VALUE: RULE", the text --set gives. The comparator calls it.
+  bool IsValid(std::string* error) const;
 };
+
+// The options of the "deepekf" part: what --set, a tracker file and IsValid check.
+const OptionTable<DeepEkfOptions>& DeepEkfOptionTable();
 
 // The calibrated log-likelihood ratio of a detection from a DeepEKF card ("calibration"."llr"):
 // llr = a + b * latent + box_weight * box, with latent the latent-space log-likelihood and box

@@ -18,17 +18,6 @@
 namespace skytrack::tracker::learned {
 namespace {
 
-void CheckOptions(const SiameseOptions& o) {
-  if (o.gallery_size < 1 || o.gallery_size > 100)
-    throw std::invalid_argument("SiameseOptions: gallery_size must be in [1, 100]");
-  if (!(o.max_abs_llr > 0) || !std::isfinite(o.max_abs_llr))
-    throw std::invalid_argument("SiameseOptions: max_abs_llr must be finite and > 0");
-  if (o.threads < 1 || o.threads > 64)
-    throw std::invalid_argument("SiameseOptions: threads must be in [1, 64]");
-  if (o.background_patches < 0 || o.background_patches > 100)
-    throw std::invalid_argument("SiameseOptions: background_patches must be in [0, 100]");
-}
-
 // Option structs whose default model differs (the table reads defaults from T{}).
 struct PlainOptions : SiameseOptions {
   PlainOptions() { model = "reid-plain.pt"; }
@@ -53,9 +42,16 @@ const OptionTable<T>& SiameseTable() {
   return t;
 }
 
+// A comparator refuses options that break a rule of the part's table (the same text --set gives).
+void CheckOptions(const SiameseOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) throw std::invalid_argument("SiameseOptions: " + error);
+}
+
 template <class T>
 PartDefinition SiamesePart(const std::string& name, const std::string& description) {
-  PartDefinition p{name, PartRole::kVisual, description, SiameseTable<T>().specs(), nullptr, nullptr};
+  PartDefinition p{name, PartRole::kVisual, description, SiameseTable<T>().specs(), nullptr, nullptr,
+                   [](const OptionValues& v, std::string* e) { return SiameseTable<T>().Read(v).IsValid(e); }};
   p.make_comparator = [name](const OptionValues& v, const PartContext&) {
     const T o = SiameseTable<T>().Read(v);
     return std::make_unique<SiameseComparator>(name, o);
@@ -64,6 +60,10 @@ PartDefinition SiamesePart(const std::string& name, const std::string& descripti
 }
 
 }  // namespace
+
+const OptionTable<SiameseOptions>& SiameseOptionTable() { return SiameseTable<SiameseOptions>(); }
+
+bool SiameseOptions::IsValid(std::string* error) const { return SiameseOptionTable().Check(*this, error); }
 
 std::string CardPathOf(const std::string& model_path) {
   return std::filesystem::path(model_path).replace_extension(".json").string();

@@ -40,6 +40,7 @@
 
 #include "tracker/comparator.h"
 #include "tracker/learned/embedder.h"
+#include "tracker/options.h"
 
 namespace skytrack::tracker::learned {
 
@@ -49,7 +50,15 @@ struct SiameseOptions {
   double max_abs_llr = 10;   // clamp of the calibrated llr, > 0
   int background_patches = 3;  // background chips embedded per frame (cohort), [0, 100]; 0: none
   int threads = 1;           // libtorch threads for the embedding, [1, 64]
+
+  // Whether every option keeps its rule in SiameseOptionTable(); otherwise false and *error
+  // (when not null) is "KEY: VALUE: RULE", the text --set gives. The comparator calls it.
+  bool IsValid(std::string* error) const;
 };
+
+// The options of the "siamese" and "siamese-attn" parts (their registered tables differ only in
+// the default model): what --set, a tracker file and IsValid check.
+const OptionTable<SiameseOptions>& SiameseOptionTable();
 
 // The distance calibration read from a model card.
 struct LlrMap {
