@@ -12,6 +12,7 @@ add_executable(skytrack
   cmd_dataset.cc
   cmd_train.cc
   cmd_eval_reid.cc
+  cmd_calibrate_reacquire.cc
   cmd_deepekf.cc
   cmd_report.cc
 )

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   app::AddDatasetCommand(app);
   app::AddTrainCommand(app);
   app::AddEvalReidCommand(app);
+  app::AddCalibrateReacquireCommand(app);
   app::AddEvalDeepEkfCommand(app);
   app::AddReportCommand(app);
   try {

@@ -7,7 +7,8 @@
 #   skytrack_tracker_base  comparators (pixel EKF, geo EKF, SSD), fuser, greedy, sequence input
 #   skytrack_tracker_mht   tracker/mht/: the MHT associator (its own library)
 #   skytrack_tracker_reacquire  reacquire.h: the store of lost identities and its matching step
-#                               (core, the option tables; not yet linked into an associator)
+#                               (core, the option tables); the stage that wraps an associator with
+#                               it (reacquire_stage.h) is in skytrack_tracker_base
 #   skytrack_tracker       options, parts, configurations and RunTracker (links both; what app/ links)
 add_library(skytrack_tracker_options options.cc)
 target_include_directories(skytrack_tracker_options PUBLIC ${SKYTRACK_ROOT})
@@ -29,12 +30,13 @@ add_library(skytrack_tracker_base
   greedy.cc
   sequence.cc
   track_class.cc
+  reacquire_stage.cc
 )
 target_include_directories(skytrack_tracker_base PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_base
   PUBLIC skytrack_core skytrack_geometry skytrack_opencv Eigen3::Eigen skytrack_tracker_hypothesiser
-         skytrack_tracker_options
-  PRIVATE skytrack_warnings)
+         skytrack_tracker_options skytrack_tracker_reacquire
+  PRIVATE nlohmann_json::nlohmann_json skytrack_warnings)
 
 add_library(skytrack_tracker_reacquire reacquire.cc)
 target_include_directories(skytrack_tracker_reacquire PUBLIC ${SKYTRACK_ROOT})

@@ -27,6 +27,8 @@
 
 namespace skytrack::tracker {
 
+class ReacquireAppearance;  // tracker/reacquire_appearance.h
+
 // Result of comparing a track hypothesis with a detection.
 struct Score {
   // Log-likelihood of the detection under the hypothesis (e.g. log N(innovation; 0, S)).
@@ -123,6 +125,10 @@ class SignatureComparator {
     for (size_t k = 0; k < pairs.size(); ++k)
       (*scores)[k] = Compare(*states[pairs[k].state], observations[pairs[k].observation], frame);
   }
+  // The appearance re-acquisition reads (tracker/reacquire_appearance.h): the visual comparators'
+  // features of a frame's detections. Default: none (kinematic comparators); a fuser gives its
+  // first child's that has one.
+  virtual const ReacquireAppearance* reacquire_appearance() const { return nullptr; }
   virtual NumericalHealth health() const { return {}; }
   // Further named counters worth reporting (e.g. "ssd_no_chip", "geo_ekf_no_metadata_frames"),
   // stable names, summed over the comparator's lifetime. Default: none.

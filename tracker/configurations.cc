@@ -1,12 +1,14 @@
 #include "tracker/configurations.h"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
 #include <stdexcept>
 
 #include "core/error.h"
 #include "tracker/counters.h"
 #include "tracker/fuser.h"
+#include "tracker/reacquire_stage.h"
 
 #ifndef SKYTRACK_MODELS_DIR
 #define SKYTRACK_MODELS_DIR "models"
@@ -109,6 +111,7 @@ std::vector<std::string> TrackerSpec::Parts() const {
     p.push_back(visual);
     p.push_back("fuser");
   }
+  p.push_back("reacquire");
   return p;
 }
 
@@ -169,15 +172,18 @@ ResolvedTracker ResolveTracker(const std::string& name, const TrackerSetup& setu
   r.models_dir = setup.models_dir.empty() ? DefaultModelsDir() : setup.models_dir;
   const std::vector<std::string> parts = spec->Parts();
   // Defaults (model files are resolved last, when no setting replaced them).
-  const PartRole slot_role[] = {PartRole::kAssociator, PartRole::kKinematic, PartRole::kVisual,
-                                PartRole::kFuser};
   for (size_t i = 0; i < parts.size(); ++i) {
     const std::string& p = parts[i];
     const PartDefinition& part = PartOf(*spec, p);
-    if (part.role != slot_role[i])
+    const PartRole slot_role = p == spec->associator ? PartRole::kAssociator
+                               : p == spec->kinematic ? PartRole::kKinematic
+                               : p == spec->visual    ? PartRole::kVisual
+                               : p == "fuser"         ? PartRole::kFuser
+                                                      : PartRole::kStage;
+    if (part.role != slot_role)
       throw std::invalid_argument("configuration " + spec->name + ": part " + p + " is a " +
                                   PartRoleName(part.role) + " part, not a " +
-                                  PartRoleName(slot_role[i]) + " one");
+                                  PartRoleName(slot_role) + " one");
     OptionValues& values = r.options[p];
     for (const OptionSpec& o : part.options) values.Set(o.key, o.default_value);
   }
@@ -233,8 +239,22 @@ std::unique_ptr<Associator> BuildTracker(const ResolvedTracker& r, const Tracker
     scorer = MakeKinematicVisualFuser(std::move(scorer), std::move(visual), w.kinematic_weight,
                                       w.visual_weight);
   }
+  const ReacquireAppearance* appearance = scorer->reacquire_appearance();
   auto associator =
       PartOf(spec, spec.associator).make_associator(r.options.at(spec.associator), std::move(scorer));
+  const ReacquireOptions reacquire = ReadReacquireOptions(r.options.at("reacquire"));
+  if (reacquire.enabled) {
+    ReacquireStageSetup stage;
+    stage.options = reacquire;
+    stage.calibration = ReadReacquireCalibration(reacquire.calibration);
+    stage.appearance = appearance;
+    const FrameMetadata* md0 = ctx.has_metadata ? ctx.first_metadata : nullptr;
+    if (md0 && std::isfinite(md0->frame_center_latitude_deg) &&
+        std::isfinite(md0->frame_center_longitude_deg) && std::isfinite(md0->frame_center_elevation_m))
+      stage.anchor = geometry::Geodetic{md0->frame_center_latitude_deg, md0->frame_center_longitude_deg,
+                                        md0->frame_center_elevation_m};
+    associator = MakeReacquiringAssociator(std::move(associator), std::move(stage));
+  }
   if (extra.empty()) return associator;
   return std::make_unique<WithExtraStats>(std::move(associator), std::move(extra));
 }

@@ -194,4 +194,10 @@ std::unique_ptr<SimilarityFuser> MakeKinematicVisualFuser(
   return std::make_unique<SimilarityFuser>(std::move(children));
 }
 
+const ReacquireAppearance* SimilarityFuser::reacquire_appearance() const {
+  for (const Child& c : children_)
+    if (const ReacquireAppearance* a = c.comparator->reacquire_appearance()) return a;
+  return nullptr;
+}
+
 }  // namespace skytrack::tracker

@@ -64,6 +64,8 @@ class SimilarityFuser final : public SignatureComparator {
                   BoundingBox* region) const override;
   // The first child (in order) that has a predicted box.
   bool PredictedBox(const SignatureState& state, BoundingBox* box) const override;
+  // The first child (in order) that has one.
+  const ReacquireAppearance* reacquire_appearance() const override;
   // Sums of the children's counters.
   NumericalHealth health() const override;
   std::map<std::string, double> Counters() const override;

@@ -113,6 +113,12 @@ std::vector<PartDefinition> BuiltInParts() {
                    "similarity fuser: weighted sum of the kinematic (gates) and visual scores",
                    FuserOptionTable().specs(), nullptr, nullptr,
                    [](const OptionValues& v, std::string* e) { return ReadFuserWeights(v).IsValid(e); }});
+  parts.push_back({"reacquire", PartRole::kStage,
+                   "re-acquisition: a confirmed track that ended leaves its identity (class, ground "
+                   "state, appearance) in a store; a newly confirmed track within reach that matches "
+                   "it (calibrated llr above the threshold, one-to-one) takes its id",
+                   ReacquireOptionTable().specs(), nullptr, nullptr,
+                   [](const OptionValues& v, std::string* e) { return ReadReacquireOptions(v).IsValid(e); }});
   return parts;
 }
 
@@ -134,6 +140,7 @@ std::string PartRoleName(PartRole role) {
     case PartRole::kKinematic: return "kinematic";
     case PartRole::kVisual: return "visual";
     case PartRole::kFuser: return "fuser";
+    case PartRole::kStage: return "stage";
   }
   return "?";
 }
@@ -144,6 +151,7 @@ void RegisterPart(PartDefinition part) {
     throw std::invalid_argument("RegisterPart: " + part.name + ": a name has no '.'");
   if (FindPart(part.name)) throw std::invalid_argument("RegisterPart: " + part.name + " exists");
   if (part.role == PartRole::kFuser) throw std::invalid_argument("RegisterPart: the fuser is built in");
+  if (part.role == PartRole::kStage) throw std::invalid_argument("RegisterPart: stages are built in");
   if (part.role == PartRole::kAssociator ? !part.make_associator : !part.make_comparator)
     throw std::invalid_argument("RegisterPart: " + part.name + ": no factory for its role");
   Registry().push_back(std::move(part));
@@ -167,5 +175,6 @@ PixelEkfOptions ReadPixelEkfOptions(const OptionValues& v) { return PixelEkfOpti
 GeoEkfOptions ReadGeoEkfOptions(const OptionValues& v) { return GeoEkfOptionTable().Read(v); }
 SsdOptions ReadSsdOptions(const OptionValues& v) { return SsdOptionTable().Read(v); }
 FuserWeights ReadFuserWeights(const OptionValues& v) { return FuserOptionTable().Read(v); }
+ReacquireOptions ReadReacquireOptions(const OptionValues& v) { return ReacquireOptionTable().Read(v); }
 
 }  // namespace skytrack::tracker

@@ -4,6 +4,8 @@
 //   kinematic    pixel-ekf | geo-ekf                  (PixelEkfOptions, GeoEkfOptions; they gate)
 //   visual       ssd                                  (SsdOptions; optional, never gates)
 //   fuser        the weights of kinematic and visual  (when a configuration has a visual part)
+//   reacquire    re-acquisition of lost identities    (ReacquireOptions, every configuration; a
+//                                                      stage after the associator)
 // Each part has a table of typed options (options.h), keyed "PART.KEY" (e.g. "mht.n_scan",
 // "pixel-ekf.gate_probability", "fuser.visual_weight"). Learned comparators add themselves with
 // RegisterPart (a factory and an options table, model files as kFile options resolved against the
@@ -23,6 +25,7 @@
 #include "tracker/mht/mht.h"
 #include "tracker/options.h"
 #include "tracker/pixel_ekf.h"
+#include "tracker/reacquire.h"
 #include "tracker/ssd.h"
 
 namespace skytrack::tracker {
@@ -44,8 +47,9 @@ struct PartContext {
   std::map<std::string, double>* extra_stats = nullptr;
 };
 
-enum class PartRole { kAssociator, kKinematic, kVisual, kFuser };
-// "associator", "kinematic", "visual", "fuser".
+enum class PartRole { kAssociator, kKinematic, kVisual, kFuser, kStage };
+// "associator", "kinematic", "visual", "fuser", "stage" (built in, after the associator: the
+// re-acquisition of lost identities, reacquire_stage.h).
 std::string PartRoleName(PartRole role);
 
 using ComparatorPartFactory =
@@ -98,6 +102,7 @@ PixelEkfOptions ReadPixelEkfOptions(const OptionValues& values);
 GeoEkfOptions ReadGeoEkfOptions(const OptionValues& values);
 SsdOptions ReadSsdOptions(const OptionValues& values);
 FuserWeights ReadFuserWeights(const OptionValues& values);
+ReacquireOptions ReadReacquireOptions(const OptionValues& values);
 
 // GateChi2FromProbability, the gate of the EKFs' gate_probability option: tracker/pixel_ekf.h.
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -18,11 +19,11 @@ bool Finite(const ReacquireState& s) {
          std::isfinite(s.vy);
 }
 
-// Positive semi-definite 2x2 (a small negative rounding is tolerated).
+// Positive semi-definite 2x2 (a small negative rounding, relative to the diagonal, is tolerated).
 bool Psd(const ReacquireState& s) {
   const double tol = 1e-9 * std::max(1.0, std::fabs(s.cov_xx) + std::fabs(s.cov_yy));
   return s.cov_xx >= -tol && s.cov_yy >= -tol &&
-         s.cov_xx * s.cov_yy - s.cov_xy * s.cov_xy >= -tol * tol;
+         s.cov_xx * s.cov_yy - s.cov_xy * s.cov_xy >= -1e-9 * (std::fabs(s.cov_xx * s.cov_yy) + tol * tol);
 }
 
 }  // namespace
@@ -30,6 +31,15 @@ bool Psd(const ReacquireState& s) {
 const OptionTable<ReacquireOptions>& ReacquireOptionTable() {
   using O = ReacquireOptions;
   static const auto t = OptionTable<O>()
+      .Bool("enabled", &O::enabled,
+            "re-acquire lost identities (false: the associator's tracks as they are)")
+      .File("calibration", &O::calibration,
+            "calibration of the appearance llr and the threshold per visual part "
+            "(skytrack calibrate-reacquire)")
+      .Real("threshold_shift", &O::threshold_shift, OptionRange::Closed(-100, 100),
+            "added to the calibrated threshold of the match score (llr)")
+      .Real("fit_window_s", &O::fit_window_s, OptionRange{0, 3600, true, false},
+            "a lost track's last seconds that give its last velocity (least squares)")
       .Real("max_absence_s", &O::max_absence_s, OptionRange{0, 86400, true, false},
             "an identity absent longer than this (seconds) is forgotten")
       .Int("capacity", &O::capacity, OptionRange::Closed(1, 1000000),
@@ -44,12 +54,17 @@ const OptionTable<ReacquireOptions>& ReacquireOptionTable() {
             "plausible top speed of a vehicle class, MOT17 3-6 (m/s): the reachability gate")
       .Real("max_speed_px_s", &O::max_speed_px_s, OptionRange{0, 1e6, true, false},
             "apparent top speed without metadata (pixels/s): the reachability gate")
+      .Real("spread_person_m_s", &O::spread_person_m_s, OptionRange{0, 1000, true, false},
+            "velocity change over an absence, per axis, of a non-vehicle class (m/s): the "
+            "prediction's spread grows by it per second")
+      .Real("spread_vehicle_m_s", &O::spread_vehicle_m_s, OptionRange{0, 1000, true, false},
+            "the same for a vehicle class (m/s)")
+      .Real("spread_px_s", &O::spread_px_s, OptionRange{0, 1e6, true, false},
+            "the same without metadata (pixels/s)")
       .Real("min_std_m", &O::min_std_m, OptionRange{0, 1000, true, false},
             "floor of the ground position spread per axis (m)")
       .Real("min_std_px", &O::min_std_px, OptionRange{0, 10000, true, false},
             "floor of the pixel position spread per axis (px)")
-      .Real("threshold_llr", &O::threshold_llr, OptionRange::Any(),
-            "a match needs a weighted log-likelihood ratio above this")
       .Real("kinematic_weight", &O::kinematic_weight, OptionRange::Closed(0, 100),
             "weight of the kinematic log-likelihood ratio in the score")
       .Real("appearance_weight", &O::appearance_weight, OptionRange::Closed(0, 100),
@@ -58,7 +73,16 @@ const OptionTable<ReacquireOptions>& ReacquireOptionTable() {
 }
 
 bool ReacquireOptions::IsValid(std::string* error) const {
-  return ReacquireOptionTable().Check(*this, error);
+  if (!ReacquireOptionTable().Check(*this, error)) return false;
+  if (!std::isfinite(threshold_llr)) {
+    if (error) *error = "threshold_llr: " + FormatOptionValue(threshold_llr) + ": must be a finite number";
+    return false;
+  }
+  if (!(margin_llr >= 0) || !std::isfinite(margin_llr)) {
+    if (error) *error = "margin_llr: " + FormatOptionValue(margin_llr) + ": must be a finite number >= 0";
+    return false;
+  }
+  return true;
 }
 
 bool ReacquireIsVehicleClass(int class_id) { return class_id >= 3 && class_id <= 6; }
@@ -69,7 +93,10 @@ bool ReacquireKinematics(const ReacquireOptions& o, const LostIdentity& identity
   const ReacquireState& b = track.state;
   if (a.frame != b.frame) return false;
   const double dt = track.first_seen_s - identity.last_seen_s;
-  if (!(dt >= 0)) return false;
+  if (!(dt > 0)) return false;  // seen at the same time (or before): another target
+  if (identity.last_row_frame > 0 && track.first_seen_frame > 0 &&
+      track.first_seen_frame <= identity.last_row_frame)
+    return false;
   const bool ground = a.frame == ReacquireFrame::kGround;
   const double v = ground ? (ReacquireIsVehicleClass(identity.class_id) ? o.max_speed_vehicle_m_s
                                                                          : o.max_speed_person_m_s)
@@ -86,8 +113,11 @@ bool ReacquireKinematics(const ReacquireOptions& o, const LostIdentity& identity
   const double ex = b.x - a.x, ey = b.y - a.y;
   if (!(ex * ex + ey * ey <= r * r)) return false;
   const double dx = ex - a.vx * dt, dy = ey - a.vy * dt;
-  // S = P + (v dt / 3)^2 I.
-  const double g = (v * dt / 3.0) * (v * dt / 3.0);
+  // S = P + (s dt)^2 I.
+  const double spread = ground ? (ReacquireIsVehicleClass(identity.class_id) ? o.spread_vehicle_m_s
+                                                                              : o.spread_person_m_s)
+                               : o.spread_px_s;
+  const double g = (spread * dt) * (spread * dt);
   const double sxx = pxx + g, sxy = pxy, syy = pyy + g;
   const double det = sxx * syy - sxy * sxy;
   if (!(det > 0)) return false;
@@ -155,13 +185,13 @@ std::vector<ReacquireMatch> IdentityStore::Match(const std::vector<NewTrack>& tr
                                   std::to_string(rows[i]->key));
   if (rows.empty() || identities_.empty()) return {};
 
-  // Admissible pairs (row, identity), identities in id order.
+  // Pairs in the gate (row, identity), identities in id order; admissible: score > threshold.
   struct Pair {
     int row;
     const LostIdentity* identity;
     double score, kinematic, appearance;
   };
-  std::vector<Pair> pairs;
+  std::vector<Pair> gated, pairs;
   for (int r = 0; r < static_cast<int>(rows.size()); ++r) {
     const NewTrack& t = *rows[r];
     for (const auto& [id, identity] : identities_) {
@@ -176,7 +206,12 @@ std::vector<ReacquireMatch> IdentityStore::Match(const std::vector<NewTrack>& tr
       }
       const double a = scorer.Llr(t, identity);
       const double score = options_.kinematic_weight * k + options_.appearance_weight * a;
-      if (!(score > options_.threshold_llr)) {  // NaN is refused too
+      if (!std::isfinite(score)) {
+        ++refused_by_threshold_;
+        continue;
+      }
+      gated.push_back({r, &identity, score, k, a});
+      if (!(score > options_.threshold_llr)) {
         ++refused_by_threshold_;
         continue;
       }
@@ -214,6 +249,15 @@ std::vector<ReacquireMatch> IdentityStore::Match(const std::vector<NewTrack>& tr
     const int k = pair_of[static_cast<size_t>(r) * w.cols + c];
     if (k < 0) continue;
     const Pair& p = pairs[k];
+    // Ambiguity: the best other explanation of the candidate (another identity in the gate) or
+    // of the identity (another candidate in the gate) must score margin_llr below the match.
+    double other = -std::numeric_limits<double>::infinity();
+    for (const Pair& g : gated)
+      if ((g.row == r) != (g.identity == p.identity)) other = std::max(other, g.score);
+    if (!(p.score - other > options_.margin_llr)) {
+      ++refused_by_ambiguity_;
+      continue;
+    }
     out.push_back({rows[r]->key, p.identity->id, p.score, p.kinematic, p.appearance});
   }
   for (const ReacquireMatch& m : out) identities_.erase(m.id);
@@ -232,6 +276,7 @@ std::map<std::string, double> IdentityStore::Stats() const {
       {"reacquire_refused_by_class", static_cast<double>(refused_by_class_)},
       {"reacquire_refused_by_gate", static_cast<double>(refused_by_gate_)},
       {"reacquire_refused_by_threshold", static_cast<double>(refused_by_threshold_)},
+      {"reacquire_refused_by_ambiguity", static_cast<double>(refused_by_ambiguity_)},
   };
 }
 

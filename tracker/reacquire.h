@@ -17,7 +17,7 @@
 // compared.
 //
 // Gate (reachability), for an identity I lost at t_I and a candidate N first seen at t_N,
-// dt = t_N - t_I (dt < 0: refused, the two were seen at the same time):
+// dt = t_N - t_I (dt <= 0: refused, the two were seen at the same time or it came first):
 //   d     = x_N - (x_I + u_I dt)                       (displacement from where I's last velocity
 //                                                       u_I would have taken it, m or px; u_I = 0
 //                                                       when unknown)
@@ -29,8 +29,9 @@
 //   in gate  <=>  |e| <= r                             (physical reach, from the last position)
 // A walker cannot reappear 300 m away after 5 s (r = 8 * 5 + 3 sigma).
 // Kinematic log-likelihood ratio, same target against "any target inside the reachable disc":
-//   S     = P + (v dt / 3)^2 I2                        (unknown change of heading and speed, the
-//                                                       velocity's spread v/3 per axis, growing
+//   S     = P + (s dt)^2 I2                            (unknown change of heading and speed: s the
+//                                                       class's spread_*_m_s (spread_px_s), the
+//                                                       velocity's spread per axis, growing
 //                                                       with dt)
 //   llr_k = log N(d; 0, S) - log(1 / (pi r^2))
 //         = -log(2 pi) - 0.5 log det S - 0.5 d' S^-1 d + log(pi r^2).
@@ -43,7 +44,10 @@
 // (weights 1: independent log-likelihood ratios add). Pairs whose score is <= threshold_llr are
 // refused; the rest are assigned one-to-one by maximum total (score - threshold_llr) with the
 // optimal linear assignment (core/assignment.h, SolveMaxWeight), so two look-alikes returning
-// together are assigned jointly, not first come first served.
+// together are assigned jointly, not first come first served. An assigned pair is then kept only
+// when it beats every other pair in the gate of its candidate or of its identity (below the
+// threshold too) by more than margin_llr: when two look-alikes return together and neither
+// kinematics nor appearance tells them apart, both stay new rather than risk a swap.
 // Class: the candidate's class must equal the identity's (a mismatch is refused and counted as
 // refused_by_class; the track class is its detections' majority, track_class.h).
 // Determinism: the store is ordered by id, candidates by key (the matrix's rows and columns); no
@@ -59,6 +63,17 @@
 namespace skytrack::tracker {
 
 struct ReacquireOptions {
+  // The stage runs (reacquire_stage.h); false: the associator's tracks as they are.
+  bool enabled = true;
+  // The calibration of the appearance log-likelihood ratio and of the threshold, per visual part
+  // (`skytrack calibrate-reacquire`, models/; docs/trackers.md "Re-acquisition").
+  std::string calibration = "reacquire-calibration.json";
+  // Added to the calibration's threshold (a user's trade-off between false and missed
+  // re-acquisitions; 0: the calibrated one).
+  double threshold_shift = 0.0;
+  // The end of a lost track used to estimate its last velocity (least squares over its
+  // detections of the last fit_window_s seconds).
+  double fit_window_s = 2.0;
   // Identities absent longer than this are forgotten (Forget, and Match before it matches).
   double max_absence_s = 60.0;
   // Identities held at most; when full, the one seen longest ago goes first (ties: smaller id).
@@ -77,23 +92,35 @@ struct ReacquireOptions {
   // motion dominates there (a slew moves everything); 100 px/s lets a target come back within
   // ~500-1000 px after 5-10 s, and appearance has to decide the rest.
   double max_speed_px_s = 100.0;
+  // Spread of the velocity change over an absence, per axis (m/s, or px/s without metadata):
+  // the predicted position's uncertainty grows as spread * dt. A third of the top speed would
+  // be "any heading"; walkers and cars mostly keep going, and the calibration data say how much
+  // (docs/trackers.md "Re-acquisition").
+  double spread_person_m_s = 8.0 / 3.0;
+  double spread_vehicle_m_s = 40.0 / 3.0;
+  double spread_px_s = 100.0 / 3.0;
   // Floors of the position spread (per axis): a ground fix is metre-level at the usual slant
   // ranges; a box centre a few pixels.
   double min_std_m = 1.0;
   double min_std_px = 4.0;
-  // A pair's score must exceed this (log-likelihood ratio). 0 is the Bayes decision at equal
-  // prior odds and equal costs of a false and a missed re-acquisition; to be calibrated (from
-  // the calibration data, not the test scenes) when it is wired in.
+  // A pair's score must exceed this (log-likelihood ratio). Not a part option: the stage sets it
+  // to the calibration's threshold for its appearance plus threshold_shift (0 here: the Bayes
+  // decision at equal prior odds and equal costs, what IdentityStore alone uses).
   double threshold_llr = 0.0;
+  // A match must beat every other explanation in the gate (another identity for its candidate,
+  // another candidate for its identity) by this much (llr); look-alikes that kinematics cannot
+  // tell apart are left unmatched rather than swapped. Not a part option: the calibration's
+  // margin_llr (0 here).
+  double margin_llr = 0.0;
   double kinematic_weight = 1.0;
   double appearance_weight = 1.0;
 
-  // Whether every option keeps its rule in ReacquireOptionTable(); otherwise false and *error
-  // (when not null) is "KEY: VALUE: RULE" of the first that does not.
+  // Whether every option keeps its rule in ReacquireOptionTable() and threshold_llr is finite;
+  // otherwise false and *error (when not null) is "KEY: VALUE: RULE" of the first that does not.
   bool IsValid(std::string* error) const;
 };
 
-// The options of a (future) "reacquire" part: what --set, a tracker file and IsValid check.
+// The options of the "reacquire" part: what --set, a tracker file and IsValid check.
 const OptionTable<ReacquireOptions>& ReacquireOptionTable();
 
 // True for the MOT17 vehicle classes (3 car, 4 bicycle, 5 motorbike, 6 non-motorised vehicle):
@@ -127,6 +154,9 @@ struct LostIdentity {
   int class_id = -1;         // MOT17 numbering (the track's class, track_class.h)
   double last_seen_s = 0;    // time of its last detection, seconds
   int last_seen_frame = 0;
+  // The track's last output row (>= last_seen_frame: a predicted box may follow); a candidate
+  // whose first_seen_frame is not after it is refused by the gate (0: unknown, not checked).
+  int last_row_frame = 0;
   ReacquireState state;      // where it was last seen
   std::vector<AppearanceFeature> gallery;  // oldest first; Add keeps the last gallery_size
 };
@@ -166,7 +196,7 @@ struct ReacquireMatch {
 };
 
 // Kinematic gate and log-likelihood ratio of one pair (the formulas above); false when the frame
-// kinds differ, dt < 0 or |d| > r. Exposed for tests and for the wiring's diagnostics.
+// kinds differ, dt <= 0 or |d| > r. Exposed for tests and for the wiring's diagnostics.
 bool ReacquireKinematics(const ReacquireOptions& options, const LostIdentity& identity,
                          const NewTrack& track, double* llr);
 
@@ -203,8 +233,10 @@ class IdentityStore {
   //   reacquire_candidates_too_young   candidates passed with hits < min_hits (not compared)
   //   reacquire_refused_by_class       (candidate, identity) pairs of different classes
   //   reacquire_refused_by_gate        pairs of one class outside the reachability gate (frame
-  //                                    kinds differ, dt < 0, or |d| > r)
+  //                                    kinds differ, dt <= 0, or |d| > r)
   //   reacquire_refused_by_threshold   pairs in the gate whose score is <= threshold_llr
+//   reacquire_refused_by_ambiguity   assigned pairs refused because another pair in the gate of
+//                                    the same candidate or identity scored within margin_llr
   std::map<std::string, double> Stats() const;
 
  private:
@@ -212,6 +244,7 @@ class IdentityStore {
   std::map<int, LostIdentity> identities_;  // by id
   long stored_ = 0, matched_ = 0, forgotten_by_age_ = 0, forgotten_by_capacity_ = 0;
   long too_young_ = 0, refused_by_class_ = 0, refused_by_gate_ = 0, refused_by_threshold_ = 0;
+  long refused_by_ambiguity_ = 0;
 };
 
 }  // namespace skytrack::tracker

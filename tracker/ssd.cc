@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
+
 namespace skytrack::tracker {
 
 const OptionTable<SsdOptions>& SsdOptionTable() {
@@ -120,6 +122,49 @@ std::map<std::string, double> SsdComparator::Counters() const {
   return {{"ssd_no_chip", static_cast<double>(no_chip_)},
           {"ssd_computed", static_cast<double>(computed_)},
           {"ssd_chip_size_mismatch", static_cast<double>(size_mismatch_)}};
+}
+
+void SsdComparator::Describe(const FrameInput& frame,
+                             std::vector<AppearanceFeature>* features) const {
+  features->assign(frame.observations.size(), {});
+  for (size_t i = 0; i < frame.observations.size(); ++i) {
+    const cv::Mat& chip = frame.observations[i].chip;
+    if (chip.empty()) continue;
+    cv::Mat small;
+    cv::resize(chip, small, cv::Size(kReacquireChipPx, kReacquireChipPx), 0, 0, cv::INTER_AREA);
+    small = small.reshape(1, kReacquireChipPx * kReacquireChipPx).clone();  // one row per pixel
+    AppearanceFeature& f = (*features)[i];
+    f.kind = AppearanceFeature::Kind::kChip;
+    f.values.resize(static_cast<size_t>(small.rows) * 3);
+    for (int c = 0; c < 3; ++c) {
+      cv::Scalar mean, stddev;
+      cv::meanStdDev(small.col(c), mean, stddev);
+      const double sd = stddev[0] > 1e-6 ? stddev[0] : 1.0;
+      for (int r = 0; r < small.rows; ++r)
+        f.values[static_cast<size_t>(r) * 3 + c] =
+            static_cast<float>((small.at<float>(r, c) - mean[0]) / sd);
+    }
+  }
+}
+
+bool SsdComparator::Distance(const std::vector<AppearanceFeature>& a,
+                             const std::vector<AppearanceFeature>& b, double* distance) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const AppearanceFeature& x : a) {
+    if (x.values.empty()) continue;
+    for (const AppearanceFeature& y : b) {
+      if (y.values.size() != x.values.size()) continue;
+      double ssd = 0;
+      for (size_t k = 0; k < x.values.size(); ++k) {
+        const double d = double(x.values[k]) - double(y.values[k]);
+        ssd += d * d;
+      }
+      best = std::min(best, ssd / static_cast<double>(x.values.size()));
+    }
+  }
+  if (!std::isfinite(best)) return false;
+  *distance = best;
+  return true;
 }
 
 }  // namespace skytrack::tracker

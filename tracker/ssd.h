@@ -39,6 +39,7 @@
 
 #include "tracker/comparator.h"
 #include "tracker/options.h"
+#include "tracker/reacquire_appearance.h"
 
 namespace skytrack::tracker {
 
@@ -74,7 +75,10 @@ class SsdState final : public SignatureState {
 // Sum of squared differences of two chips of equal size and type.
 double ChipSsd(const cv::Mat& a, const cv::Mat& b);
 
-class SsdComparator final : public SignatureComparator {
+// Re-acquisition's appearance (reacquire_appearance.h): the chip shrunk to kReacquireChipPx square by
+// area averaging and normalised again per channel (zero mean, unit variance); the distance is the
+// smallest SSD / N over pairs (N = 20*20*3), the scale of this comparator's SSD / N.
+class SsdComparator final : public SignatureComparator, public ReacquireAppearance {
  public:
   explicit SsdComparator(SsdOptions options = {});
 
@@ -89,6 +93,11 @@ class SsdComparator final : public SignatureComparator {
   // Starts the frame's SSD cache (one entry per detection, filled as pairs are compared).
   void BeginFrame(const FrameInput& frame) override;
   std::map<std::string, double> Counters() const override;
+  const ReacquireAppearance* reacquire_appearance() const override { return this; }
+  std::string appearance_name() const override { return "ssd"; }
+  void Describe(const FrameInput& frame, std::vector<AppearanceFeature>* features) const override;
+  bool Distance(const std::vector<AppearanceFeature>& a, const std::vector<AppearanceFeature>& b,
+                double* distance) const override;
 
   const SsdOptions& options() const { return options_; }
 

@@ -15,6 +15,7 @@ skytrack_add_test(test_tracker
     tracker_file_test.cc
     track_class_test.cc
     reacquire_test.cc
+    reacquire_stage_test.cc
   LIBS skytrack_tracker skytrack_tracker_reacquire)
 
 # Runs the skytrack executable (SKYTRACK_BINARY); built after it.

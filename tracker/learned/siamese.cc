@@ -182,6 +182,33 @@ std::shared_ptr<const std::vector<float>> SiameseComparator::EmbeddingOf(
   return std::make_shared<const std::vector<float>>(e.row(0), e.row(0) + e.dim);
 }
 
+void SiameseComparator::Describe(const FrameInput& frame,
+                                 std::vector<AppearanceFeature>* features) const {
+  features->assign(frame.observations.size(), {});
+  for (size_t i = 0; i < frame.observations.size(); ++i) {
+    const auto e = EmbeddingOf(frame.observations[i], frame.context);
+    if (!e) continue;
+    (*features)[i].kind = AppearanceFeature::Kind::kEmbedding;
+    (*features)[i].values = *e;
+  }
+}
+
+bool SiameseComparator::Distance(const std::vector<AppearanceFeature>& a,
+                                 const std::vector<AppearanceFeature>& b, double* distance) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const AppearanceFeature& x : a) {
+    if (x.values.empty()) continue;
+    for (const AppearanceFeature& y : b) {
+      if (y.values.size() != x.values.size()) continue;
+      best = std::min(best, double(EuclideanDistance(x.values.data(), y.values.data(),
+                                                     static_cast<int>(x.values.size()))));
+    }
+  }
+  if (!std::isfinite(best)) return false;
+  *distance = best;
+  return true;
+}
+
 std::unique_ptr<SignatureState> SiameseComparator::Initiate(const Observation& obs,
                                                             const FrameContext& frame) const {
   auto s = std::make_unique<SiameseState>();

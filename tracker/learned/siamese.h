@@ -41,6 +41,7 @@
 #include "tracker/comparator.h"
 #include "tracker/learned/embedder.h"
 #include "tracker/options.h"
+#include "tracker/reacquire_appearance.h"
 
 namespace skytrack::tracker::learned {
 
@@ -91,7 +92,9 @@ class SiameseState final : public SignatureState {
   int ground_frame = 0;
 };
 
-class SiameseComparator final : public SignatureComparator {
+// Re-acquisition's appearance (reacquire_appearance.h): the detection's embedding (the frame's
+// batch when the frame was begun); the distance is the smallest Euclidean distance over pairs.
+class SiameseComparator final : public SignatureComparator, public ReacquireAppearance {
  public:
   // `name` is the part's name ("siamese", "siamese-attn"); counters carry the "siamese_" prefix.
   // Loads the model and its card (InputError naming the file).
@@ -111,6 +114,11 @@ class SiameseComparator final : public SignatureComparator {
   // Embeds every chip of the frame in one batch.
   void BeginFrame(const FrameInput& frame) override;
   std::map<std::string, double> Counters() const override;
+  const ReacquireAppearance* reacquire_appearance() const override { return this; }
+  std::string appearance_name() const override { return name_; }
+  void Describe(const FrameInput& frame, std::vector<AppearanceFeature>* features) const override;
+  bool Distance(const std::vector<AppearanceFeature>& a, const std::vector<AppearanceFeature>& b,
+                double* distance) const override;
 
   const SiameseOptions& options() const { return options_; }
   const LlrMap& llr_map() const { return llr_; }
