@@ -268,7 +268,7 @@ ReacquireCalibrationResult CalibrateReacquire(const ReacquireCalibrationOptions&
   for (const std::string& a : o.appearances) names.push_back(a);
   std::vector<double> grid;
   for (double t = 0; t <= 15.0 + 1e-9; t += 0.25) grid.push_back(t);
-  const std::vector<double> margins = {0, 0.25, 0.5, 1, 1.5, 2, 3, 4, 6, 8};
+  const std::vector<double> margins = {0, 0.01, 0.25, 0.5, 1, 1.5, 2, 3, 4, 6, 8};
   for (size_t n = 0; n < names.size(); ++n) {
     const std::string& name = names[n];
     const std::map<std::pair<long, int>, double>* none = nullptr;
@@ -412,7 +412,7 @@ nlohmann::json ReacquireCalibrationJson(const ReacquireCalibrationOptions& o,
                  {"max_candidate_span_s", o.max_candidate_span_s},
                  {"seed", o.seed}};
   c["threshold_rule"] =
-      "the threshold (0, 0.25, ..., 15) and margin (0, 0.25, 0.5, 1, 1.5, 2, 3, 4, 6, 8) with the "
+      "the threshold (0, 0.25, ..., 15) and margin (0: off, 0.01, 0.25, 0.5, 1, 1.5, 2, 3, 4, 6, 8) with the "
       "largest net gain (right minus wrong re-acquisitions) when the fit split's events are "
       "replayed through the identity store, among those whose re-acquisitions are right at least "
       "min_precision of the time (ties: the smaller threshold, then margin)";

@@ -44,7 +44,7 @@ struct ReacquireCalibrationOptions {
   double min_gap_s = 3.0, max_gap_s = 15.0;
   double in_view_s = 0.5;
   double max_candidate_span_s = 3.0;
-  double min_precision = 0.5;
+  double min_precision = 0.6;
   double max_abs_llr = 10.0;
   tracker::ReacquireOptions reacquire;   // gate, gallery, min_hits (the part's defaults)
   bool progress = false;

@@ -246,7 +246,9 @@ std::unique_ptr<Associator> BuildTracker(const ResolvedTracker& r, const Tracker
   if (reacquire.enabled) {
     ReacquireStageSetup stage;
     stage.options = reacquire;
-    stage.calibration = ReadReacquireCalibration(reacquire.calibration);
+    stage.calibration = ReadReacquireCalibration(
+        reacquire.calibration.empty() ? DefaultModelsDir() + "/reacquire-calibration.json"
+                                      : reacquire.calibration);
     stage.appearance = appearance;
     const FrameMetadata* md0 = ctx.has_metadata ? ctx.first_metadata : nullptr;
     if (md0 && std::isfinite(md0->frame_center_latitude_deg) &&

@@ -34,8 +34,8 @@ const OptionTable<ReacquireOptions>& ReacquireOptionTable() {
       .Bool("enabled", &O::enabled,
             "re-acquire lost identities (false: the associator's tracks as they are)")
       .File("calibration", &O::calibration,
-            "calibration of the appearance llr and the threshold per visual part "
-            "(skytrack calibrate-reacquire)")
+            "calibration of the appearance llr, threshold and margin per visual part (skytrack "
+            "calibrate-reacquire; unset: the shipped models/reacquire-calibration.json)")
       .Real("threshold_shift", &O::threshold_shift, OptionRange::Closed(-100, 100),
             "added to the calibrated threshold of the match score (llr)")
       .Real("fit_window_s", &O::fit_window_s, OptionRange{0, 3600, true, false},
@@ -254,7 +254,7 @@ std::vector<ReacquireMatch> IdentityStore::Match(const std::vector<NewTrack>& tr
     double other = -std::numeric_limits<double>::infinity();
     for (const Pair& g : gated)
       if ((g.row == r) != (g.identity == p.identity)) other = std::max(other, g.score);
-    if (!(p.score - other > options_.margin_llr)) {
+    if (options_.margin_llr > 0 && !(p.score - other >= options_.margin_llr)) {  // 0: off
       ++refused_by_ambiguity_;
       continue;
     }

@@ -1,10 +1,11 @@
 #pragma once
 // Re-acquisition (issue 24): a store of lost identities and the step that gives a newly confirmed
 // track the id of a target that left the view, hid or went undetected. Its own component
-// (library skytrack_tracker_reacquire: core + the option tables, no OpenCV, no libtorch); NOT yet
-// wired into the associators (tracker/README.md, "Re-acquisition").
+// (library skytrack_tracker_reacquire: core + the option tables, no OpenCV, no libtorch); the
+// stage every configuration ends in (reacquire_stage.h) uses it (tracker/README.md,
+// "Re-acquisition").
 //
-// Use, per frame (by an associator, later):
+// Use, per frame (by the stage):
 //   store.Add(LostIdentity)   when a confirmed track ends or its predicted box left the image;
 //   store.Forget(now_s)       drops identities absent longer than max_absence_s;
 //   store.Match(new_tracks, now_s, scorer)
@@ -46,8 +47,9 @@
 // optimal linear assignment (core/assignment.h, SolveMaxWeight), so two look-alikes returning
 // together are assigned jointly, not first come first served. An assigned pair is then kept only
 // when it beats every other pair in the gate of its candidate or of its identity (below the
-// threshold too) by more than margin_llr: when two look-alikes return together and neither
-// kinematics nor appearance tells them apart, both stay new rather than risk a swap.
+// threshold too) by at least margin_llr (0: no such check, the assignment alone decides): when
+// two look-alikes return together and neither kinematics nor appearance tells them apart, both
+// stay new rather than risk a swap.
 // Class: the candidate's class must equal the identity's (a mismatch is refused and counted as
 // refused_by_class; the track class is its detections' majority, track_class.h).
 // Determinism: the store is ordered by id, candidates by key (the matrix's rows and columns); no
@@ -65,9 +67,10 @@ namespace skytrack::tracker {
 struct ReacquireOptions {
   // The stage runs (reacquire_stage.h); false: the associator's tracks as they are.
   bool enabled = true;
-  // The calibration of the appearance log-likelihood ratio and of the threshold, per visual part
-  // (`skytrack calibrate-reacquire`, models/; docs/trackers.md "Re-acquisition").
-  std::string calibration = "reacquire-calibration.json";
+  // The calibration of the appearance log-likelihood ratio, the threshold and the margin, per
+  // visual part (`skytrack calibrate-reacquire`; docs/trackers.md "Re-acquisition"). "": the
+  // shipped one, reacquire-calibration.json of the source tree's models/ (whatever --models says).
+  std::string calibration;
   // Added to the calibration's threshold (a user's trade-off between false and missed
   // re-acquisitions; 0: the calibrated one).
   double threshold_shift = 0.0;

@@ -150,8 +150,11 @@ TEST(Configurations, GeoEkfConfigurationTracksThroughTheMetadataCamera) {
   EXPECT_EQ(run.stats.count("geo_ekf_fallback_pixel"), 0u);
   EXPECT_EQ(run.stats.at("geo_ekf_behind_camera"), 0);
   EXPECT_EQ(run.stats.at("geo_ekf_no_metadata_frames"), 0);
-  // The same sequence through the pixel EKF: the zoom step looks like a jump and breaks the ids.
-  const TrackerRun pixel = RunTracker("mht-ekf-ssd", dir.string());
+  // The same sequence through the pixel EKF: the zoom step looks like a jump and breaks the ids
+  // (the associator's; re-acquisition, which joins them again through the metadata camera, off).
+  TrackerSetup associator_only;
+  associator_only.settings.push_back({"reacquire.enabled", "false", {"test", 0, 0}});
+  const TrackerRun pixel = RunTracker("mht-ekf-ssd", dir.string(), nullptr, associator_only);
   std::set<int> pixel_ids;
   for (const TrackBox& b : pixel.tracks) pixel_ids.insert(b.id);
   EXPECT_GT(pixel_ids.size(), 2u);

@@ -34,9 +34,10 @@ TEST(OptionRules, SetAndIsValidAgreeForEveryBuiltInPart) {
   ExpectOneRuleSet<GeoEkfOptions>("geo-ekf", GeoEkfOptionTable(), IsValidOf<GeoEkfOptions>());
   ExpectOneRuleSet<SsdOptions>("ssd", SsdOptionTable(), IsValidOf<SsdOptions>());
   ExpectOneRuleSet<FuserWeights>("fuser", FuserOptionTable(), IsValidOf<FuserWeights>());
+  ExpectOneRuleSet<ReacquireOptions>("reacquire", ReacquireOptionTable(), IsValidOf<ReacquireOptions>());
   // A part added to the registry gets its line above (parts this test binary registers itself
   // are named test-*; the learned parts are checked in tests/learn).
-  const std::set<std::string> covered = {"greedy", "mht", "pixel-ekf", "geo-ekf", "ssd", "fuser"};
+  const std::set<std::string> covered = {"greedy", "mht", "pixel-ekf", "geo-ekf", "ssd", "fuser", "reacquire"};
   for (const PartDefinition* p : ListParts()) {
     if (p->name.rfind("test-", 0) == 0) continue;
     EXPECT_TRUE(covered.count(p->name)) << p->name << ": no rule-set check";

@@ -94,10 +94,10 @@ TEST(Options, BadSettingsNameOptionValueAndRule) {
             "--set: error: fuser.visual_weight: 0.3x: must be a finite number");
   EXPECT_EQ(error("mht-ekf", "ssd.gallery_size=3"),
             "--set: error: ssd.gallery_size: 3: configuration mht-ekf has no part ssd; its parts: "
-            "mht, pixel-ekf");
+            "mht, pixel-ekf, reacquire");
   EXPECT_EQ(error("greedy-ekf", "mht.n_scan=3"),
             "--set: error: mht.n_scan: 3: configuration greedy-ekf has no part mht; its parts: "
-            "greedy, pixel-ekf");
+            "greedy, pixel-ekf, reacquire");
   const std::string unknown_key = error("mht-ekf", "mht.nscan=3");
   EXPECT_EQ(unknown_key.rfind("--set: error: mht.nscan: 3: unknown option of mht; its options: n_scan, ", 0),
             0u) << unknown_key;
@@ -223,7 +223,7 @@ TEST(Options, ARunChecksThatEverySettingHasAPartInSomeConfiguration) {
             GreedyOptions{}.max_misses);
   EXPECT_EQ(ErrorOf([&] { CheckTrackerSetup({"greedy-ekf"}, setup); }),
             "--set: error: mht.n_scan: 5: no configuration of this run has part mht; their parts: "
-            "greedy, pixel-ekf");
+            "greedy, pixel-ekf, reacquire");
   // Range errors are found for the configurations that have the part.
   TrackerSetup bad = Settings({"mht.n_scan=16"});
   bad.skip_absent_parts = true;

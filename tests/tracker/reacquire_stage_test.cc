@@ -197,6 +197,7 @@ TEST(ReacquireStage, AWalkerCannotBeMatchedBeyondReach) {
     std::map<std::string, double> stats;
     ReacquireOptions o;
     o.max_speed_vehicle_m_s = 60;
+    o.spread_vehicle_m_s = 20;
     const auto out = s.Run(o, true, &stats);
     EXPECT_EQ(IdsOnFrames(out, 46, 60), std::set<int>{class_id == 1 ? 7 : 1}) << class_id;
     EXPECT_EQ(stats.at("reacquire_refused_by_gate"), class_id == 1 ? 1 : 0);
