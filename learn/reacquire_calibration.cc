@@ -90,7 +90,10 @@ void FitLogistic(const std::vector<double>& x, const std::vector<double>& offset
                  const std::vector<int>& y, double* a, double* b) {
   double npos = 0, nneg = 0, mean = 0;
   for (size_t i = 0; i < x.size(); ++i) (y[i] ? npos : nneg) += 1, mean += x[i];
-  if (npos == 0 || nneg == 0) throw std::runtime_error("calibrate-reacquire: a class has no pairs");
+  if (npos == 0 || nneg == 0) {  // no evidence either way: no appearance term
+    *a = *b = 0;
+    return;
+  }
   mean /= double(x.size());
   double var = 0;
   for (double v : x) var += (v - mean) * (v - mean);

@@ -13,6 +13,7 @@
 
 #include "tests/common/command.h"
 #include "tests/learn/test_data.h"
+#include "tracker/reacquire_stage.h"
 
 namespace skytrack::learn {
 namespace {
@@ -102,6 +103,43 @@ TEST(LearnCommands, DatasetTrainAndEvalReidWriteTheModelTheCardAndTheScores) {
   }
   EXPECT_EQ(rows, scores["query_images"].get<int>());
   EXPECT_NEAR(double(hits) / scores["queries"].get<int>(), scores["rank1"].get<double>(), 1e-9);
+}
+
+// calibrate-reacquire on a small tracklet dataset: the file the reacquire part reads (every map
+// with finite numbers, b <= 0, thresholds >= 0), its card (the commands that remake it, held-out
+// figures), the same file the stage accepts; a dataset without images is exit 2 naming it.
+TEST(LearnCommands, CalibrateReacquireWritesTheCalibrationTheStageReads) {
+  const std::string dir = testing::FreshDir("calibrate");
+  const std::string data = dir + "/data";
+  RunResult r = RunSkytrack(dir, "dataset tracklets --out '" + data +
+                             "' --sequences 4 --frames 60 --width 320 --height 240 --seed 7 "
+                             "--test-fraction 0.25 --validation-fraction 0 --images --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSkytrack(dir, "calibrate-reacquire --data '" + data + "' --out '" + dir +
+                   "/cal.json' --appearance ssd --min-gap 1 --max-gap 4 --seed 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto cal = nlohmann::json::parse(Slurp(dir + "/cal.json"));
+  EXPECT_EQ(cal["format"], "skytrack-reacquire-calibration");
+  for (const char* name : {"none", "ssd"}) {
+    const auto& m = cal["maps"][name];
+    for (const char* key : {"a", "b", "max_abs_llr", "threshold_llr", "margin_llr"})
+      EXPECT_TRUE(m[key].is_number()) << name << " " << key;
+    EXPECT_LE(m["b"].get<double>(), 0) << name;
+    EXPECT_GE(m["threshold_llr"].get<double>(), 0) << name;
+  }
+  EXPECT_NE(cal["card"]["dataset_command"].get<std::string>().find("--sequences 4 --seed 7"),
+            std::string::npos) << cal["card"];
+  EXPECT_NE(cal["card"]["calibrate_command"].get<std::string>().find("--seed 3"), std::string::npos);
+  EXPECT_TRUE(cal["card"]["held_out_figures"]["ssd"]["precision"].is_number());
+  EXPECT_NO_THROW(tracker::ReadReacquireCalibration(dir + "/cal.json"));
+  // Without images: exit 2, naming the sequence.
+  r = RunSkytrack(dir, "dataset tracklets --out '" + dir + "/noimg' --sequences 3 --frames 16 "
+                   "--width 160 --height 120 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSkytrack(dir, "calibrate-reacquire --data '" + dir + "/noimg' --out '" + dir + "/x.json'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--images"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/x.json"));
 }
 
 TEST(LearnCommands, AMissingOrCorruptModelExitsTwoNamingTheFile) {
