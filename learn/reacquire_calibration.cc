@@ -189,19 +189,7 @@ ReacquireCalibrationResult CalibrateReacquire(const ReacquireCalibrationOptions&
           EntityTrack& e = entities[dets[i].entity];
           e.id = dets[i].entity;
           if (e.features.empty()) e.features.resize(na);
-          ReacquireSample s;
-          s.frame = f;
-          s.t_s = in.context.t_s;
-          s.class_id = dets[i].detection.class_id;
-          s.box = dets[i].detection.box;
-          Eigen::Vector2d en;
-          if (in.context.metadata &&
-              projector.Project(s.box, *in.context.metadata, in.context.image_width_px,
-                                in.context.image_height_px, &en)) {
-            s.on_ground = true;
-            s.east_m = en.x();
-            s.north_m = en.y();
-          }
+          const ReacquireSample s = tracker::SampleOf(dets[i].detection, in.context, &projector);
           e.samples.push_back(s);
           for (size_t k = 0; k < na; ++k) e.features[k].push_back(frame_features[k][i]);
         }

@@ -7,6 +7,9 @@
 // "Re-acquisition").
 // Implemented by the SSD comparator (its chip, shrunk to kReacquireChipPx square and normalised
 // again) and the Siamese comparators (the embedding of the frame's batch).
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -29,6 +32,24 @@ class ReacquireAppearance {
   virtual bool Distance(const std::vector<AppearanceFeature>& a,
                         const std::vector<AppearanceFeature>& b, double* distance) const = 0;
 };
+
+// The smallest distance(x, y, n) over the pairs of features of a and b of equal, non-zero length
+// (the gallery rule of both visual comparators' Distance); false when there is no such pair.
+template <class PairDistance>
+bool SmallestPairDistance(const std::vector<AppearanceFeature>& a,
+                          const std::vector<AppearanceFeature>& b, PairDistance distance,
+                          double* smallest) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const AppearanceFeature& x : a) {
+    if (x.values.empty()) continue;
+    for (const AppearanceFeature& y : b)
+      if (y.values.size() == x.values.size())
+        best = std::min(best, double(distance(x.values.data(), y.values.data(), x.values.size())));
+  }
+  if (!std::isfinite(best)) return false;
+  *smallest = best;
+  return true;
+}
 
 // Side of the SSD comparator's re-acquisition chip (its 100x100 chip shrunk by area averaging):
 // 20x20x3 values, 4.8 kB a detection, enough for the colour layout SSD compares.

@@ -115,6 +115,23 @@ bool FootProjector::Project(const BoundingBox& box, const FrameMetadata& md, int
   return true;
 }
 
+ReacquireSample SampleOf(const Detection& detection, const FrameContext& frame,
+                         FootProjector* projector) {
+  ReacquireSample s;
+  s.frame = frame.frame;
+  s.t_s = frame.t_s;
+  s.class_id = detection.class_id;
+  s.box = detection.box;
+  Eigen::Vector2d en;
+  if (frame.metadata &&
+      projector->Project(detection.box, *frame.metadata, frame.image_width_px, frame.image_height_px, &en)) {
+    s.on_ground = true;
+    s.east_m = en.x();
+    s.north_m = en.y();
+  }
+  return s;
+}
+
 LostIdentity LostIdentityOf(int id, const std::vector<ReacquireSample>& samples,
                             const ReacquireOptions& o) {
   if (samples.empty()) throw std::invalid_argument("LostIdentityOf: no samples");
@@ -245,20 +262,7 @@ class ReacquiringAssociator final : public Associator {
     features.resize(frame.observations.size());
     for (size_t i = 0; i < frame.observations.size(); ++i) {
       const Detection& d = frame.observations[i].detection;
-      DetRecord r;
-      r.box = d.box;
-      r.score = d.score;
-      r.class_id = d.class_id;
-      r.feature = std::move(features[i]);
-      Eigen::Vector2d en;
-      if (frame.context.metadata &&
-          projector_.Project(d.box, *frame.context.metadata, frame.context.image_width_px,
-                             frame.context.image_height_px, &en)) {
-        r.on_ground = true;
-        r.east_m = en.x();
-        r.north_m = en.y();
-      }
-      rec.dets.push_back(std::move(r));
+      rec.dets.push_back({SampleOf(d, frame.context, &projector_), d.score, std::move(features[i])});
     }
     frame_index_[rec.frame] = frames_.size();
     frames_.push_back(std::move(rec));
@@ -287,12 +291,9 @@ class ReacquiringAssociator final : public Associator {
 
  private:
   struct DetRecord {
-    BoundingBox box;
+    ReacquireSample sample;  // its feature pointer is set when a track takes it
     double score = 0;
-    int class_id = -1;
     AppearanceFeature feature;
-    bool on_ground = false;
-    double east_m = 0, north_m = 0;
   };
   struct FrameRecord {
     int frame = 0;
@@ -311,10 +312,12 @@ class ReacquiringAssociator final : public Associator {
   const DetRecord* DetectionOf(const TrackBox& row) const {
     const auto it = frame_index_.find(row.frame);
     if (it == frame_index_.end()) return nullptr;
-    for (const DetRecord& d : frames_[it->second].dets)
-      if (d.box.x_px == row.box.x_px && d.box.y_px == row.box.y_px && d.box.w_px == row.box.w_px &&
-          d.box.h_px == row.box.h_px && d.score == row.confidence)
+    for (const DetRecord& d : frames_[it->second].dets) {
+      const BoundingBox& b = d.sample.box;
+      if (b.x_px == row.box.x_px && b.y_px == row.box.y_px && b.w_px == row.box.w_px &&
+          b.h_px == row.box.h_px && d.score == row.confidence)
         return &d;
+    }
     return nullptr;
   }
 
@@ -336,14 +339,7 @@ class ReacquiringAssociator final : public Associator {
         ++rows_unmatched_;
         continue;
       }
-      ReacquireSample s;
-      s.frame = row.frame;
-      s.t_s = frames_[frame_index_.at(row.frame)].t_s;
-      s.class_id = d->class_id;
-      s.box = d->box;
-      s.on_ground = d->on_ground;
-      s.east_m = d->east_m;
-      s.north_m = d->north_m;
+      ReacquireSample s = d->sample;
       s.feature = &d->feature;
       t.samples.push_back(s);
     }

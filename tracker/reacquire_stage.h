@@ -38,6 +38,7 @@
 #include "core/types.h"
 #include "geometry/geodesy.h"
 #include "tracker/associator.h"
+#include "tracker/observation.h"
 #include "tracker/reacquire.h"
 #include "tracker/reacquire_appearance.h"
 
@@ -88,6 +89,11 @@ struct ReacquireSample {
   double east_m = 0, north_m = 0;     // when on_ground
   const AppearanceFeature* feature = nullptr;  // null or empty values: none
 };
+
+// A detection of a frame as a sample (frame, time, class, box; its ground position when `frame`
+// has metadata and the projector places its foot pixel); no feature.
+ReacquireSample SampleOf(const Detection& detection, const FrameContext& frame,
+                         FootProjector* projector);
 
 // The identity a track leaves when it ends (`samples` its detections in frame order, at least
 // one): class by majority (ties: the smaller class), state at its last sample (ReacquireState of

@@ -149,22 +149,11 @@ void SsdComparator::Describe(const FrameInput& frame,
 
 bool SsdComparator::Distance(const std::vector<AppearanceFeature>& a,
                              const std::vector<AppearanceFeature>& b, double* distance) const {
-  double best = std::numeric_limits<double>::infinity();
-  for (const AppearanceFeature& x : a) {
-    if (x.values.empty()) continue;
-    for (const AppearanceFeature& y : b) {
-      if (y.values.size() != x.values.size()) continue;
-      double ssd = 0;
-      for (size_t k = 0; k < x.values.size(); ++k) {
-        const double d = double(x.values[k]) - double(y.values[k]);
-        ssd += d * d;
-      }
-      best = std::min(best, ssd / static_cast<double>(x.values.size()));
-    }
-  }
-  if (!std::isfinite(best)) return false;
-  *distance = best;
-  return true;
+  return SmallestPairDistance(a, b, [](const float* x, const float* y, size_t n) {
+    double ssd = 0;
+    for (size_t k = 0; k < n; ++k) ssd += (double(x[k]) - double(y[k])) * (double(x[k]) - double(y[k]));
+    return ssd / static_cast<double>(n);  // SSD / N
+  }, distance);
 }
 
 }  // namespace skytrack::tracker

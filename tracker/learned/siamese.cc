@@ -195,18 +195,9 @@ void SiameseComparator::Describe(const FrameInput& frame,
 
 bool SiameseComparator::Distance(const std::vector<AppearanceFeature>& a,
                                  const std::vector<AppearanceFeature>& b, double* distance) const {
-  double best = std::numeric_limits<double>::infinity();
-  for (const AppearanceFeature& x : a) {
-    if (x.values.empty()) continue;
-    for (const AppearanceFeature& y : b) {
-      if (y.values.size() != x.values.size()) continue;
-      best = std::min(best, double(EuclideanDistance(x.values.data(), y.values.data(),
-                                                     static_cast<int>(x.values.size()))));
-    }
-  }
-  if (!std::isfinite(best)) return false;
-  *distance = best;
-  return true;
+  return SmallestPairDistance(a, b, [](const float* x, const float* y, size_t n) {
+    return EuclideanDistance(x, y, static_cast<int>(n));
+  }, distance);
 }
 
 std::unique_ptr<SignatureState> SiameseComparator::Initiate(const Observation& obs,
