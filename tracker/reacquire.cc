@@ -38,6 +38,9 @@ const OptionTable<ReacquireOptions>& ReacquireOptionTable() {
             "calibrate-reacquire; unset: the shipped models/reacquire-calibration.json)")
       .Real("threshold_shift", &O::threshold_shift, OptionRange::Closed(-100, 100),
             "added to the calibrated threshold of the match score (llr)")
+      .Bool("split_jumps", &O::split_jumps,
+            "cut a track where consecutive detections lie farther apart on the ground than its "
+            "class can move (a jump to another target or clutter); the pieces may re-acquire")
       .Real("fit_window_s", &O::fit_window_s, OptionRange{0, 3600, true, false},
             "a lost track's last seconds that give its last velocity (least squares)")
       .Real("max_absence_s", &O::max_absence_s, OptionRange{0, 86400, true, false},

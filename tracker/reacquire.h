@@ -74,6 +74,9 @@ struct ReacquireOptions {
   // Added to the calibration's threshold (a user's trade-off between false and missed
   // re-acquisitions; 0: the calibrated one).
   double threshold_shift = 0.0;
+  // Cut a track where two consecutive detections lie farther apart on the ground than its class
+  // can move (reacquire_stage.h): the associator jumped to another target or to clutter.
+  bool split_jumps = true;
   // The end of a lost track used to estimate its last velocity (least squares over its
   // detections of the last fit_window_s seconds).
   double fit_window_s = 2.0;

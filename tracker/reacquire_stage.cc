@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -97,7 +98,7 @@ FootProjector::FootProjector(std::optional<geometry::Geodetic> anchor) {
 }
 
 bool FootProjector::Project(const BoundingBox& box, const FrameMetadata& md, int width_px,
-                            int height_px, Eigen::Vector2d* en) {
+                            int height_px, Eigen::Vector2d* en, double* std_m) {
   if (!(std::isfinite(md.frame_center_latitude_deg) && std::isfinite(md.frame_center_longitude_deg) &&
         std::isfinite(md.frame_center_elevation_m)) ||
       width_px <= 0 || height_px <= 0)
@@ -109,9 +110,23 @@ bool FootProjector::Project(const BoundingBox& box, const FrameMetadata& md, int
   const geometry::PinholeCamera cam = geometry::CameraFromMetadata(md, *local_, width_px, height_px);
   const Eigen::Vector2d foot(box.x_px + 0.5 * box.w_px, box.y_px + box.h_px);
   if (!foot.allFinite()) return false;
-  const auto hit = geometry::IntersectHorizontalPlane(cam.pose().p_WC, cam.RayDirection_W(foot), ground_z);
+  auto ground = [&](const Eigen::Vector2d& uv) {
+    return geometry::IntersectHorizontalPlane(cam.pose().p_WC, cam.RayDirection_W(uv), ground_z);
+  };
+  const auto hit = ground(foot);
   if (!hit || !hit->allFinite()) return false;
   *en = hit->head<2>();
+  if (std_m) {
+    const double e_px = 1.0 + 0.05 * std::fabs(box.h_px);
+    double spread = 0;
+    for (const Eigen::Vector2d& step : {Eigen::Vector2d(e_px, 0), Eigen::Vector2d(0, e_px)}) {
+      const auto moved = ground(foot + step);
+      // A pixel whose ray misses the ground: the point is as uncertain as the whole view.
+      spread = std::max(spread, moved && moved->allFinite() ? (moved->head<2>() - *en).norm()
+                                                            : std::numeric_limits<double>::infinity());
+    }
+    *std_m = spread;
+  }
   return true;
 }
 
@@ -124,7 +139,8 @@ ReacquireSample SampleOf(const Detection& detection, const FrameContext& frame,
   s.box = detection.box;
   Eigen::Vector2d en;
   if (frame.metadata &&
-      projector->Project(detection.box, *frame.metadata, frame.image_width_px, frame.image_height_px, &en)) {
+      projector->Project(detection.box, *frame.metadata, frame.image_width_px, frame.image_height_px,
+                         &en, &s.ground_std_m)) {
     s.on_ground = true;
     s.east_m = en.x();
     s.north_m = en.y();
@@ -284,7 +300,8 @@ class ReacquiringAssociator final : public Associator {
                    {"reacquire_tracks_relabelled", double(tracks_relabelled_)},
                    {"reacquire_rows_relabelled", double(rows_relabelled_)},
                    {"reacquire_rows_unmatched", double(rows_unmatched_)},
-                   {"reacquire_invalid_states", double(invalid_states_)}},
+                   {"reacquire_invalid_states", double(invalid_states_)},
+                   {"reacquire_tracks_split", double(tracks_split_)}},
                   &s);
     return s;
   }
@@ -346,6 +363,7 @@ class ReacquiringAssociator final : public Associator {
     for (auto& [id, t] : tracks)
       std::stable_sort(t.samples.begin(), t.samples.end(),
                        [](const ReacquireSample& a, const ReacquireSample& b) { return a.frame < b.frame; });
+    if (options_.split_jumps) SplitJumps(&tracks);
     // Ends (by last row frame, then id) and confirmations (by frame), replayed frame by frame.
     std::vector<Track*> ends;
     std::map<int, std::vector<Track*>> confirms;
@@ -383,14 +401,58 @@ class ReacquiringAssociator final : public Associator {
         ++tracks_relabelled_;
       }
     }
-    for (const auto& [id, t] : tracks) {
-      if (t.out_id == t.id) continue;
-      for (size_t i : t.rows) rows_[i].id = t.out_id;
-      rows_relabelled_ += static_cast<long>(t.rows.size());
-    }
+    for (const auto& [id, t] : tracks)
+      for (size_t i : t.rows)
+        if (rows_[i].id != t.out_id) {
+          rows_[i].id = t.out_id;
+          ++rows_relabelled_;
+        }
     std::stable_sort(rows_.begin(), rows_.end(), [](const TrackBox& a, const TrackBox& b) {
       return a.frame != b.frame ? a.frame < b.frame : a.id < b.id;
     });
+  }
+
+  // Cuts each track where it jumps on the ground (header comment, split_jumps).
+  void SplitJumps(std::map<int, Track>* tracks) {
+    int next_id = 0;
+    for (const auto& [id, t] : *tracks) next_id = std::max(next_id, id);
+    std::map<int, Track> pieces;
+    for (auto& [id, t] : *tracks) {
+      const bool vehicle = ReacquireIsVehicleClass(MajorityClass(t.samples, 0, t.samples.size()));
+      const double v = vehicle ? options_.max_speed_vehicle_m_s : options_.max_speed_person_m_s;
+      std::vector<int> cuts;  // frames where a new piece begins
+      for (size_t i = 1; i < t.samples.size(); ++i) {
+        const ReacquireSample& a = t.samples[i - 1];
+        const ReacquireSample& b = t.samples[i];
+        if (!a.on_ground || !b.on_ground) continue;
+        const double sa = std::max(a.ground_std_m, options_.min_std_m);
+        const double sb = std::max(b.ground_std_m, options_.min_std_m);
+        const double reach = v * (b.t_s - a.t_s) + 3.0 * std::sqrt(sa * sa + sb * sb);
+        if (std::hypot(b.east_m - a.east_m, b.north_m - a.north_m) > reach) cuts.push_back(b.frame);
+      }
+      if (cuts.empty()) {
+        pieces[id] = std::move(t);
+        continue;
+      }
+      ++tracks_split_;
+      // Piece k holds the rows and samples with cuts[k-1] <= frame < cuts[k].
+      auto piece_of = [&cuts](int frame) {
+        return static_cast<size_t>(std::upper_bound(cuts.begin(), cuts.end(), frame) - cuts.begin());
+      };
+      std::vector<Track> split(cuts.size() + 1);
+      for (size_t k = 0; k < split.size(); ++k) split[k].id = split[k].out_id = k == 0 ? id : ++next_id;
+      for (size_t r : t.rows) {
+        Track& p = split[piece_of(rows_[r].frame)];
+        if (p.rows.empty()) p.first_frame = p.last_row_frame = rows_[r].frame;
+        p.first_frame = std::min(p.first_frame, rows_[r].frame);
+        p.last_row_frame = std::max(p.last_row_frame, rows_[r].frame);
+        p.rows.push_back(r);
+      }
+      for (const ReacquireSample& smp : t.samples) split[piece_of(smp.frame)].samples.push_back(smp);
+      for (Track& p : split)
+        if (!p.rows.empty()) pieces[p.id] = std::move(p);
+    }
+    *tracks = std::move(pieces);
   }
 
   std::unique_ptr<Associator> inner_;
@@ -405,6 +467,7 @@ class ReacquiringAssociator final : public Associator {
   std::vector<TrackBox> rows_;
   bool finished_ = false;
   long tracks_relabelled_ = 0, rows_relabelled_ = 0, rows_unmatched_ = 0, invalid_states_ = 0;
+  long tracks_split_ = 0;
 };
 
 }  // namespace

@@ -6,6 +6,12 @@
 // comparator) and its appearance feature (the configuration's visual comparator,
 // reacquire_appearance.h), and at Finish replays the associator's tracks in time order through an
 // IdentityStore (reacquire.h):
+//   - (with split_jumps, first: a track is cut where two of its consecutive detections lie farther
+//     apart on the ground than its class can move in the time between them, v dt + 3 sigma with
+//     sigma from both ground spreads, floored at min_std_m: the associator's track jumped to
+//     another target or to clutter; each piece after a cut is a track of its own, with a new id
+//     above every id of the output, so a piece that is the target again can re-acquire the
+//     first's id)
 //   - (a track of fewer than min_hits detections neither claims nor leaves an identity)
 //   - a track's identity enters the store after its last detection (the frame after it), with
 //     its class (majority of its detections, track_class.h's rule), its last state (position at
@@ -72,8 +78,11 @@ class FootProjector {
  public:
   // `anchor`: the local frame's origin; when absent the first frame centre Project sees.
   explicit FootProjector(std::optional<geometry::Geodetic> anchor = std::nullopt);
+  // `std_m`, when not null: the spread of that ground point (m) for a foot-pixel error of
+  // 1 px + 5 % of the box height (the EKFs' default measurement noise), the larger of the
+  // displacements of the point when the foot pixel moves by it across and along the image.
   bool Project(const BoundingBox& box, const FrameMetadata& md, int width_px, int height_px,
-               Eigen::Vector2d* east_north_m);
+               Eigen::Vector2d* east_north_m, double* std_m = nullptr);
 
  private:
   std::optional<geometry::LocalFrame> local_;
@@ -87,6 +96,7 @@ struct ReacquireSample {
   BoundingBox box;
   bool on_ground = false;
   double east_m = 0, north_m = 0;     // when on_ground
+  double ground_std_m = 0;            // when on_ground (FootProjector::Project)
   const AppearanceFeature* feature = nullptr;  // null or empty values: none
 };
 
@@ -135,8 +145,9 @@ struct ReacquireStageSetup {
 // The wrapper (header comment). `setup.appearance` must outlive it (the inner associator owns the
 // comparator). Stats(): the inner associator's, the store's reacquire_* counters and
 // "reacquire_threshold_llr" (the threshold used), "reacquire_tracks_relabelled" (tracks that took
-// a stored id), "reacquire_rows_relabelled", "reacquire_rows_unmatched" (output rows of a track
-// that match none of the frame's detections: predicted boxes, not samples),
+// a stored id), "reacquire_rows_relabelled" (rows whose id changed), "reacquire_tracks_split"
+// (tracks cut by split_jumps), "reacquire_rows_unmatched" (output rows of a track that match none
+// of the frame's detections: predicted boxes, not samples),
 // "reacquire_invalid_states" (a lost state that was not finite: not stored, counted). InputError
 // when the
 // calibration has no map for the appearance.

@@ -281,6 +281,32 @@ TEST(ReacquireStage, AFalseAlarmCannotStealAnIdentity) {
   EXPECT_EQ(IdsOnFrames(out, 51, 60), std::set<int>{1});
 }
 
+TEST(ReacquireStage, ATrackThatJumpsOnTheGroundIsCutAndItsTargetComesBackWithItsId) {
+  // The associator's track 1 follows the walker (frames 1-20), then jumps 150 px (about 140 m)
+  // to clutter for frames 21-40 (where a walker cannot go in 0.2 s), then back onto the walker,
+  // where its velocity took it, for frames 61-80. The clutter piece gets an id of its own; the
+  // walker's return re-acquires 1.
+  Script s;
+  s.frames = 80;
+  s.metadata = true;
+  s.Walk(1, 1, 20, 200, 240, 1, 0.2f);
+  s.Walk(1, 21, 40, 450, 100, 0, 0.9f);
+  s.Walk(1, 61, 80, 260, 240, 1, 0.2f);
+  std::map<std::string, double> stats;
+  const auto out = s.Run({}, true, &stats);
+  EXPECT_EQ(IdsOnFrames(out, 1, 20), std::set<int>{1});
+  const std::set<int> clutter = IdsOnFrames(out, 21, 40);
+  ASSERT_EQ(clutter.size(), 1u);
+  EXPECT_NE(*clutter.begin(), 1);
+  EXPECT_EQ(IdsOnFrames(out, 61, 80), std::set<int>{1});
+  EXPECT_EQ(stats.at("reacquire_tracks_split"), 1);
+  EXPECT_EQ(out.size(), s.rows.size());
+  // split_jumps off: the associator's track as it was.
+  ReacquireOptions off;
+  off.split_jumps = false;
+  EXPECT_EQ(IdsOnFrames(s.Run(off), 1, 80), std::set<int>{1});
+}
+
 TEST(ReacquireStage, WithoutFeaturesThePairIsJudgedByKinematicsAlone) {
   Script s;
   s.frames = 60;
