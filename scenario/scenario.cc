@@ -90,7 +90,8 @@ const std::vector<std::pair<GimbalMode, const char*>>& EnumTable() {
   static const std::vector<std::pair<GimbalMode, const char*>> t = {
       {GimbalMode::kStare, "stare"},
       {GimbalMode::kFollow, "follow"},
-      {GimbalMode::kScripted, "scripted"}};
+      {GimbalMode::kScripted, "scripted"},
+      {GimbalMode::kTrack, "track"}};
   return t;
 }
 template <>
@@ -228,13 +229,23 @@ bool operator==(const GimbalKeyframe& a, const GimbalKeyframe& b) {
   return std::tie(a.t_s, a.pan_deg, a.tilt_deg, a.roll_deg, a.aim_m) ==
          std::tie(b.t_s, b.pan_deg, b.tilt_deg, b.roll_deg, b.aim_m);
 }
+bool operator==(const TrackControlSpec& a, const TrackControlSpec& b) {
+  const auto tie = [](const TrackControlSpec& v) {
+    return std::tie(v.lead_s, v.velocity_window_s, v.height_min_px, v.height_max_px,
+                    v.hfov_min_deg, v.hfov_max_deg, v.zoom_rate_max_per_s, v.hold_s,
+                    v.search_hfov_deg, v.search_max_s, v.designate_radius_m,
+                    v.max_speed_person_m_s, v.max_speed_vehicle_m_s, v.max_radius_m,
+                    v.aim_height_person_m, v.aim_height_vehicle_m);
+  };
+  return tie(a) == tie(b);
+}
 bool operator==(const GimbalSpec& a, const GimbalSpec& b) {
   return std::tie(a.mode, a.stare_point_m, a.follow_entity, a.follow_lag_s, a.script,
                   a.pan_min_deg, a.pan_max_deg, a.tilt_min_deg, a.tilt_max_deg, a.slew_rate_dps,
-                  a.jitter_deg) ==
+                  a.jitter_deg, a.designate, a.track) ==
          std::tie(b.mode, b.stare_point_m, b.follow_entity, b.follow_lag_s, b.script,
                   b.pan_min_deg, b.pan_max_deg, b.tilt_min_deg, b.tilt_max_deg, b.slew_rate_dps,
-                  b.jitter_deg);
+                  b.jitter_deg, b.designate, b.track);
 }
 bool operator==(const ZoomKeyframe& a, const ZoomKeyframe& b) {
   return a.t_s == b.t_s && a.hfov_deg == b.hfov_deg;

@@ -142,7 +142,7 @@ struct PlatformSpec {
   WindSpec wind;
 };
 
-enum class GimbalMode { kStare, kFollow, kScripted };
+enum class GimbalMode { kStare, kFollow, kScripted, kTrack };
 
 // A keyframe is one of two forms: an angle keyframe (pan_deg / tilt_deg, angles relative to the
 // aircraft body) or an aim keyframe (aim_m: a point in W the camera points at, whatever the
@@ -160,6 +160,34 @@ struct GimbalKeyframe {
                                              // [e, n, up]; inside the terrain extent
 };
 
+// Closed loop (gimbal mode `track`, docs/closed_loop.md): the controller that steers the gimbal
+// and the zoom from the tracker's confirmed tracks and the frame's metadata alone
+// (control/controller.h). Every field has a unit; validate.cc checks the cross-field rules.
+struct TrackControlSpec {
+  double lead_s = 0;                 // extra lead on the track's velocity, beyond the servo lag
+                                     // (follow_lag_s) and one frame of command latency, [0, 5]
+  double velocity_window_s = 1.0;    // least-squares window of the track's ground velocity, (0, 10]
+  double height_min_px = 40;         // the target's image height band the zoom holds, (2, 2000]
+  double height_max_px = 80;         //   min < max
+  double hfov_min_deg = 2;           // the zoom's range, (0.5, 120), min < max; camera.hfov_deg
+  double hfov_max_deg = 45;          //   inside it
+  double zoom_rate_max_per_s = 1.5;  // the field of view changes by at most this factor a
+                                     // second (zoom servo), (1, 100]
+  double hold_s = 2.0;               // after a loss: aim at the dead-reckoned prediction this
+                                     // long before searching, [0, 60]
+  double search_hfov_deg = 40;       // the field of view the search widens to, [hfov_min,
+                                     // hfov_max]
+  double search_max_s = 30;          // dead reckoning stops after this long (the aim then stays
+                                     // at the last prediction), (0, 3600]
+  double designate_radius_m = 8;     // re-designation gate around the prediction at the loss,
+                                     // (0, 1000]
+  double max_speed_person_m_s = 3;   // the gate grows by the class's top speed x time lost,
+  double max_speed_vehicle_m_s = 30; //   [0, 100]
+  double max_radius_m = 60;          // the gate's largest radius, [designate_radius_m, 5000]
+  double aim_height_person_m = 0.9;  // the aim point: the track's foot point on the ground plus
+  double aim_height_vehicle_m = 0.75;//   this much up, [0, 10]
+};
+
 struct GimbalSpec {
   GimbalMode mode = GimbalMode::kStare;
   Vec3 stare_point_m = {0, 0, 0};    // stare target (ENU)
@@ -170,6 +198,11 @@ struct GimbalSpec {
   double tilt_min_deg = -90, tilt_max_deg = 10;   // [-90, 30], min < max
   double slew_rate_dps = 60;         // per axis, (0, 1000]
   double jitter_deg = 0;             // 1-sigma angular jitter per axis per frame, [0, 5]
+  // Track mode: the entity whose first detection the operator designates (must exist), and
+  // the controller. The gimbal starts aimed at stare_point_m and follows the commanded aim
+  // point through the follow mode's lag and slew limits.
+  std::string designate;
+  TrackControlSpec track;
 };
 
 enum class ZoomInterpolation { kSmooth, kStepped };
@@ -283,6 +316,7 @@ bool operator==(const EntitySpec& a, const EntitySpec& b);
 bool operator==(const WindSpec& a, const WindSpec& b);
 bool operator==(const PlatformSpec& a, const PlatformSpec& b);
 bool operator==(const GimbalKeyframe& a, const GimbalKeyframe& b);
+bool operator==(const TrackControlSpec& a, const TrackControlSpec& b);
 bool operator==(const GimbalSpec& a, const GimbalSpec& b);
 bool operator==(const ZoomKeyframe& a, const ZoomKeyframe& b);
 bool operator==(const CameraSpec& a, const CameraSpec& b);

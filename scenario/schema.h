@@ -177,6 +177,26 @@ void Serialize(A& a, GimbalKeyframe& v) {
 }
 
 template <class A>
+void Serialize(A& a, TrackControlSpec& v) {
+  a.Field("lead_s", v.lead_s, Closed(0, 5));
+  a.Field("velocity_window_s", v.velocity_window_s, OpenClosed(0, 10));
+  a.Field("height_min_px", v.height_min_px, OpenClosed(2, 2000));
+  a.Field("height_max_px", v.height_max_px, OpenClosed(2, 2000));
+  a.Field("hfov_min_deg", v.hfov_min_deg, Open(0.5, 120));
+  a.Field("hfov_max_deg", v.hfov_max_deg, Open(0.5, 120));
+  a.Field("zoom_rate_max_per_s", v.zoom_rate_max_per_s, OpenClosed(1, 100));
+  a.Field("hold_s", v.hold_s, Closed(0, 60));
+  a.Field("search_hfov_deg", v.search_hfov_deg, Open(0.5, 120));
+  a.Field("search_max_s", v.search_max_s, OpenClosed(0, 3600));
+  a.Field("designate_radius_m", v.designate_radius_m, OpenClosed(0, 1000));
+  a.Field("max_speed_person_m_s", v.max_speed_person_m_s, Closed(0, 100));
+  a.Field("max_speed_vehicle_m_s", v.max_speed_vehicle_m_s, Closed(0, 100));
+  a.Field("max_radius_m", v.max_radius_m, Closed(0, 5000));
+  a.Field("aim_height_person_m", v.aim_height_person_m, Closed(0, 10));
+  a.Field("aim_height_vehicle_m", v.aim_height_vehicle_m, Closed(0, 10));
+}
+
+template <class A>
 void Serialize(A& a, GimbalSpec& v) {
   a.Field("mode", v.mode);
   a.Field("stare_point_m", v.stare_point_m, Closed(-1e6, 1e6));
@@ -189,6 +209,8 @@ void Serialize(A& a, GimbalSpec& v) {
   a.Field("tilt_max_deg", v.tilt_max_deg, Closed(-90, 30));
   a.Field("slew_rate_dps", v.slew_rate_dps, OpenClosed(0, 1000));
   a.Field("jitter_deg", v.jitter_deg, Closed(0, 5));
+  a.Field("designate", v.designate);
+  a.Field("track", v.track);
 }
 
 template <class A>

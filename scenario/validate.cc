@@ -317,6 +317,32 @@ void CheckGimbalAndCamera(const Scenario& s, const Locator& at) {
   if (!g.follow_entity.empty()) CheckEntityRef(s, at, "gimbal.follow_entity", g.follow_entity);
   if (g.mode == GimbalMode::kScripted && g.script.empty())
     at.Fail("gimbal.script", "", "scripted mode needs at least 1 keyframe");
+  if (g.mode == GimbalMode::kTrack && g.designate.empty())
+    at.Fail("gimbal.designate", "", "is required in track mode (the entity the operator designates)");
+  if (!g.designate.empty()) CheckEntityRef(s, at, "gimbal.designate", g.designate);
+  {
+    const TrackControlSpec& c = g.track;
+    if (!(c.height_min_px < c.height_max_px))
+      at.Fail("gimbal.track.height_max_px", Num(c.height_max_px),
+              "must be greater than height_min_px (" + Num(c.height_min_px) + ")");
+    if (!(c.hfov_min_deg < c.hfov_max_deg))
+      at.Fail("gimbal.track.hfov_max_deg", Num(c.hfov_max_deg),
+              "must be greater than hfov_min_deg (" + Num(c.hfov_min_deg) + ")");
+    if (c.search_hfov_deg < c.hfov_min_deg || c.search_hfov_deg > c.hfov_max_deg)
+      at.Fail("gimbal.track.search_hfov_deg", Num(c.search_hfov_deg),
+              "must be within [hfov_min_deg, hfov_max_deg] = [" + Num(c.hfov_min_deg) + ", " +
+                  Num(c.hfov_max_deg) + "]");
+    if (c.max_radius_m < c.designate_radius_m)
+      at.Fail("gimbal.track.max_radius_m", Num(c.max_radius_m),
+              "must be at least designate_radius_m (" + Num(c.designate_radius_m) + ")");
+    if (g.mode == GimbalMode::kTrack &&
+        (s.camera.hfov_deg < c.hfov_min_deg || s.camera.hfov_deg > c.hfov_max_deg))
+      at.Fail("camera.hfov_deg", Num(s.camera.hfov_deg),
+              "must be within gimbal.track's [hfov_min_deg, hfov_max_deg] = [" +
+                  Num(c.hfov_min_deg) + ", " + Num(c.hfov_max_deg) + "] in track mode");
+    if (g.mode == GimbalMode::kTrack && !s.camera.zoom.empty())
+      at.Fail("camera.zoom", "", "must be empty in track mode (the controller zooms)");
+  }
   for (size_t k = 0; k < g.script.size(); ++k) {
     const GimbalKeyframe& f = g.script[k];
     const std::string path = schema::Index("gimbal.script", k);

@@ -23,6 +23,14 @@ class Associator {
   // End of sequence: every output row (MOTChallenge tracker rows), sorted by frame then id.
   // Delayed decisions (N-scan) are resolved here.
   virtual std::vector<TrackBox> Finish() = 0;
+  // The confirmed tracks as known after the last ProcessFrame, without any later decision (what
+  // the aircraft knows at that frame: the closed loop's controller reads it, control/): one row
+  // per confirmed track alive on that frame, with the frame's number, the track's id (the
+  // associator's own, stable across frames; Finish may renumber, and re-acquisition relabels
+  // only at Finish), the box of the detection it took on that frame, or, while it coasts on a
+  // miss, its predicted box with confidence 0 (no row when the comparator predicts none), and
+  // the class of its latest detection. Sorted by id. Calling it changes nothing.
+  virtual std::vector<TrackBox> ConfirmedTracks() const = 0;
   // Counters to report (e.g. "hypotheses_mean", "mwis_fallbacks", "compare_calls"), stable names.
   virtual std::map<std::string, double> Stats() const = 0;
 };

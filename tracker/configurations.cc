@@ -25,6 +25,7 @@ class WithExtraStats final : public Associator {
   std::string name() const override { return inner_->name(); }
   void ProcessFrame(const FrameInput& frame) override { inner_->ProcessFrame(frame); }
   std::vector<TrackBox> Finish() override { return inner_->Finish(); }
+  std::vector<TrackBox> ConfirmedTracks() const override { return inner_->ConfirmedTracks(); }
   std::map<std::string, double> Stats() const override {
     auto s = inner_->Stats();
     MergeCounters(extra_, &s);

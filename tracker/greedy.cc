@@ -30,6 +30,7 @@ class GreedyAssociator final : public Associator {
   void ProcessFrame(const FrameInput& frame) override {
     ++frames_;
     const FrameContext& ctx = frame.context;
+    frame_ = ctx.frame;
     const auto& obs = frame.observations;
     detections_ += static_cast<long>(obs.size());
     // 1-2. Predict, gate and score (the shared step, hypothesiser.h).
@@ -120,6 +121,28 @@ class GreedyAssociator final : public Associator {
     return out;
   }
 
+  // Live tracks with at least min_hits detections; id = creation order + 1 (Finish numbers only
+  // the output tracks).
+  std::vector<TrackBox> ConfirmedTracks() const override {
+    std::vector<TrackBox> out;
+    for (const Track& t : live_) {
+      if (t.hits < options_.min_hits) continue;
+      TrackBox r;
+      if (t.misses == 0) {
+        r = t.rows.back();
+      } else {
+        BoundingBox b;
+        if (!scorer_->PredictedBox(*t.state, &b)) continue;
+        r = {frame_, 0, b, 0.0, t.rows.back().class_id};
+      }
+      r.frame = frame_;
+      r.id = static_cast<int>(t.serial + 1);
+      r.class_id = t.rows.back().class_id;
+      out.push_back(r);
+    }
+    return out;
+  }
+
   std::map<std::string, double> Stats() const override {
     std::map<std::string, double> s;
     s["frames"] = static_cast<double>(frames_);
@@ -148,6 +171,7 @@ class GreedyAssociator final : public Associator {
   long next_serial_ = 0;
   long frames_ = 0, detections_ = 0, assignments_ = 0, gated_pairs_ = 0;
   long tracks_output_ = 0;
+  int frame_ = 0;  // the last frame processed
   Hypothesiser hypothesiser_;           // predict / gate / score, on scorer_
   std::vector<SignatureState*> states_;  // live_'s states, this frame
   std::vector<GatedPair> gated_;

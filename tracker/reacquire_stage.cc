@@ -267,6 +267,8 @@ class ReacquiringAssociator final : public Associator {
   }
 
   std::string name() const override { return inner_->name(); }
+  // Online, the inner associator's tracks as they are (re-acquisition relabels at Finish).
+  std::vector<TrackBox> ConfirmedTracks() const override { return inner_->ConfirmedTracks(); }
 
   void ProcessFrame(const FrameInput& frame) override {
     inner_->ProcessFrame(frame);

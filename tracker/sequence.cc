@@ -248,6 +248,30 @@ std::string SequenceReader::ImagePath(int frame) const {
   return (fs::path(dir_) / info_.image_dir / (std::string(name) + info_.image_ext)).string();
 }
 
+void AddObservations(const std::vector<Detection>& detections, const cv::Mat& image,
+                     FrameInput* in) {
+  in->observations.reserve(in->observations.size() + detections.size());
+  std::vector<BoundingBox> boxes;
+  if (!image.empty())
+    for (const Detection& d : detections) boxes.push_back(d.box);
+  for (const Detection& d : detections) {
+    Observation o;
+    o.detection = d;
+    if (!image.empty()) {
+      o.chip_pixels = CutChipPixels(image, o.detection.box);
+      if (!o.chip_pixels.empty()) {
+        o.chip = NormalizeChip(o.chip_pixels);
+        o.context_pixels = CutContextPixels(image, o.detection.box);
+        BoundingBox bg;
+        if (BackgroundBoxBeside(o.detection.box, boxes, image.cols, image.rows, &bg))
+          o.background_pixels = CutChipPixels(image, bg);
+      }
+    }
+    o.index = static_cast<int>(in->observations.size());
+    in->observations.push_back(std::move(o));
+  }
+}
+
 FrameInput SequenceReader::ReadFrame(int frame) const {
   if (frame < 1 || frame > info_.length_frames)
     throw std::out_of_range("SequenceReader::ReadFrame: frame " + std::to_string(frame) +
@@ -266,26 +290,10 @@ FrameInput SequenceReader::ReadFrame(int frame) const {
                         ? detections_by_frame_[frame - 1]
                         : kNone;
   if (has_images_ && !idx.empty()) image = ReadImage(frame);
-  in.observations.reserve(idx.size());
-  std::vector<BoundingBox> boxes;
-  if (!image.empty())
-    for (int i : idx) boxes.push_back(detections_[i].box);
-  for (int i : idx) {
-    Observation o;
-    o.detection = detections_[i];
-    if (!image.empty()) {
-      o.chip_pixels = CutChipPixels(image, o.detection.box);
-      if (!o.chip_pixels.empty()) {
-        o.chip = NormalizeChip(o.chip_pixels);
-        o.context_pixels = CutContextPixels(image, o.detection.box);
-        BoundingBox bg;
-        if (BackgroundBoxBeside(o.detection.box, boxes, image.cols, image.rows, &bg))
-          o.background_pixels = CutChipPixels(image, bg);
-      }
-    }
-    o.index = static_cast<int>(in.observations.size());
-    in.observations.push_back(std::move(o));
-  }
+  std::vector<Detection> dets;
+  dets.reserve(idx.size());
+  for (int i : idx) dets.push_back(detections_[i]);
+  AddObservations(dets, image, &in);
   return in;
 }
 

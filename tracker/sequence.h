@@ -48,6 +48,12 @@ cv::Mat CutContextPixels(const cv::Mat& image, const BoundingBox& box);
 bool BackgroundBoxBeside(const BoundingBox& box, const std::vector<BoundingBox>& frame_boxes,
                          int width_px, int height_px, BoundingBox* background);
 
+// The frame's observations from its detections (in order) and its image (BGR, 8-bit; empty:
+// no chips), appended to in->observations with their index: what ReadFrame does with what it
+// read, for a caller that has the frame in memory (the closed loop, experiment/closed_loop.h).
+void AddObservations(const std::vector<Detection>& detections, const cv::Mat& image,
+                     FrameInput* in);
+
 class SequenceReader final {
  public:
   // Reads seqinfo.ini, det/det.txt and metadata.csv (images are read frame by frame).

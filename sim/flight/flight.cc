@@ -1,5 +1,7 @@
 #include "sim/flight/flight.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "sim/world/terrain.h"
@@ -37,7 +39,9 @@ FlightModel::FlightModel(const scenario::Scenario& s)
       width_px(s.image.width_px),
       height_px(s.image.height_px),
       frame_period_s(1.0 / s.frame_rate_hz),
-      follow_entity_index(FollowIndex(s)) {}
+      follow_entity_index(FollowIndex(s)),
+      commanded(s.gimbal.mode == scenario::GimbalMode::kTrack),
+      track(s.gimbal.track) {}
 
 GimbalInputs MakeGimbalInputs(const FlightModel& model, const PlatformState& platform,
                               const std::optional<Eigen::Vector3d>& follow_target_W) {
@@ -55,7 +59,27 @@ FlightState InitialFlightState(const FlightModel& model,
   s.platform = InitialPlatformState(model.platform);
   s.gimbal = InitialGimbalState(model.gimbal,
                                 MakeGimbalInputs(model, s.platform, follow_target_W));
+  s.hfov_deg = model.zoom.HfovDeg(0.0);
   return s;
+}
+
+double StepZoomServo(const scenario::TrackControlSpec& spec, double hfov_deg, double wanted_deg,
+                     double dt_s) {
+  const double lo = std::log(spec.hfov_min_deg), hi = std::log(spec.hfov_max_deg);
+  const double now = std::clamp(std::log(hfov_deg), lo, hi);
+  const double want = std::clamp(std::log(wanted_deg), lo, hi);
+  const double max_step = std::log(spec.zoom_rate_max_per_s) * std::max(0.0, dt_s);
+  return std::exp(now + std::clamp(want - now, -max_step, max_step));
+}
+
+void StepToFrame(const FlightModel& model, const SensorCommand& command, FlightState* state,
+                 int frame) {
+  if (!model.commanded)
+    throw std::invalid_argument("flight StepToFrame: a sensor command needs gimbal mode track");
+  StepToFrame(model, command.aim_W, state, frame);
+  if (command.hfov_deg && std::isfinite(*command.hfov_deg) && *command.hfov_deg > 0)
+    state->hfov_deg = StepZoomServo(model.track, state->hfov_deg, *command.hfov_deg,
+                                    model.frame_period_s);
 }
 
 void Step(const FlightModel& model, const std::optional<Eigen::Vector3d>& follow_target_W,
@@ -82,7 +106,8 @@ FrameView View(const FlightModel& model, const FlightState& state, int frame,
                std::mt19937_64* rng, const GroundRayCaster& ground) {
   const geometry::GimbalAngles pointing = PointingWithJitter(model.gimbal, state.gimbal, rng);
   geometry::PinholeCamera camera =
-      AssembleCamera(state.platform, pointing, model.zoom.HfovDeg(state.platform.t_s),
+      AssembleCamera(state.platform, pointing,
+                     model.commanded ? state.hfov_deg : model.zoom.HfovDeg(state.platform.t_s),
                      model.width_px, model.height_px, model.lever_arm_B);
   FrameMetadata md = MakeFrameMetadata(frame, state.platform.t_s, state.platform, pointing,
                                        camera, model.local_frame, ground);

@@ -35,12 +35,29 @@ struct FlightModel {
   Eigen::Vector3d lever_arm_B = Eigen::Vector3d::Zero();  // camera offset in the body frame
   double frame_period_s = 0;     // 1 / frame_rate_hz
   int follow_entity_index = -1;  // follow mode: 0-based index in Scenario::entities
+  bool commanded = false;        // track mode: gimbal and zoom take a SensorCommand per frame
+  scenario::TrackControlSpec track;  // track mode: the zoom servo's limits
 };
 
 struct FlightState {
   PlatformState platform;
   GimbalState gimbal;
+  // Track mode: the zoom servo's field of view (View uses it instead of the schedule).
+  double hfov_deg = 0;
 };
+
+// Track mode (closed loop, docs/closed_loop.md): what the controller asks of the sensor for the
+// step to the next frame. Either part may be absent: the gimbal then holds its aim point, the
+// zoom its field of view.
+struct SensorCommand {
+  std::optional<Eigen::Vector3d> aim_W;  // a point in W (ENU, m) the camera should look at
+  std::optional<double> hfov_deg;        // the field of view wanted
+};
+
+// The zoom servo: log(hfov) moves towards log(wanted), clamped to the track block's
+// [hfov_min_deg, hfov_max_deg], by at most log(zoom_rate_max_per_s) * dt.
+double StepZoomServo(const scenario::TrackControlSpec& spec, double hfov_deg, double wanted_deg,
+                     double dt_s);
 
 // What one frame looks like from the aircraft.
 struct FrameView {
@@ -71,6 +88,11 @@ double FrameTime_s(const FlightModel& model, int frame);
 // follow_target_W: the entity's position at that frame's time.
 void StepToFrame(const FlightModel& model, const std::optional<Eigen::Vector3d>& follow_target_W,
                  FlightState* state, int frame);
+
+// The same in track mode: the command's aim point is the gimbal's target (through the follow
+// lag, slew and angle limits) and its field of view the zoom servo's (StepZoomServo).
+void StepToFrame(const FlightModel& model, const SensorCommand& command, FlightState* state,
+                 int frame);
 
 // Camera and metadata row of `frame` (1-based) at the state's time. Draws the gimbal jitter from
 // rng (3 draws per call when jitter_deg > 0). ground: frame-centre ray cast (FlatGround()).

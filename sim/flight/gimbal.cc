@@ -128,6 +128,7 @@ GimbalState InitialGimbalState(const GimbalModel& m, const GimbalInputs& in) {
   s.t_s = in.t_s;
   switch (m.spec.mode) {
     case scenario::GimbalMode::kStare:
+    case scenario::GimbalMode::kTrack:  // track: staring until the first command
       s.aim_W = {m.spec.stare_point_m[0], m.spec.stare_point_m[1], m.spec.stare_point_m[2]};
       s.aim_valid = true;
       break;
@@ -156,7 +157,10 @@ void Step(const GimbalModel& m, const GimbalInputs& in, GimbalState* s, double d
   if (m.spec.mode == scenario::GimbalMode::kStare) {
     s->aim_W = {m.spec.stare_point_m[0], m.spec.stare_point_m[1], m.spec.stare_point_m[2]};
     s->aim_valid = true;
-  } else if (m.spec.mode == scenario::GimbalMode::kFollow && in.follow_target_W) {
+  } else if ((m.spec.mode == scenario::GimbalMode::kFollow ||
+              m.spec.mode == scenario::GimbalMode::kTrack) &&
+             in.follow_target_W) {
+    // Track mode: the commanded aim point goes through the same lag as a followed entity.
     const Eigen::Vector3d& x1 = *in.follow_target_W;
     if (!s->aim_valid || m.spec.follow_lag_s <= 0) {
       s->aim_W = x1;
@@ -174,6 +178,7 @@ void Step(const GimbalModel& m, const GimbalInputs& in, GimbalState* s, double d
   } else if (m.spec.mode == scenario::GimbalMode::kFollow) {
     s->target_valid = false;  // the entity is absent: a later return starts a fresh ramp
   }
+  // Track mode without a command: the aim point is held (ground-stabilised), the lag's ramp too.
   // Follow mode without a target yet (or any more): hold the current angles.
   if (m.spec.mode == scenario::GimbalMode::kFollow && !s->aim_valid) return;
   // 2-3. Desired angles, clamped, approached at the slew rate.

@@ -7,7 +7,8 @@
 //   1. aim: stare -> the fixed stare point; follow -> the entity's position (from the caller)
 //      through a first-order lag T a' = target - a (T = follow_lag_s), stepped exactly for a
 //      target moving linearly over the step, so a target at constant velocity v is trailed by
-//      exactly v T;
+//      exactly v T; track -> the commanded aim point (sim/flight/flight.h SensorCommand) through
+//      the same lag; without a command the aim point is held (it starts at stare_point_m);
 //      scripted -> the keyframes, linearly interpolated in time (held before the first and
 //      after the last keyframe). An angle keyframe gives body-relative pan/tilt/roll; an aim
 //      keyframe gives a point in W (GimbalModel::aim_W) whose line-of-sight angles (step 2) at

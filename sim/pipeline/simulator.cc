@@ -77,11 +77,12 @@ class JpegWriter final {
     } catch (...) {
     }
   }
-  void Push(std::string path, cv::Mat bgr) {
+  // Encodes `bgr` (or writes `encoded` as it is, when not empty) to `path`.
+  void Push(std::string path, cv::Mat bgr, std::string encoded = {}) {
     std::unique_lock<std::mutex> lock(mutex_);
     space_.wait(lock, [&] { return queue_.size() < depth_ || error_; });
     if (error_) std::rethrow_exception(error_);
-    queue_.push_back({std::move(path), std::move(bgr)});
+    queue_.push_back({std::move(path), std::move(bgr), std::move(encoded)});
     ready_.notify_one();
   }
   void Finish() {
@@ -96,9 +97,8 @@ class JpegWriter final {
 
  private:
   void Run() {
-    const std::vector<int> params = {cv::IMWRITE_JPEG_QUALITY, quality_, cv::IMWRITE_JPEG_OPTIMIZE, 0};
     for (;;) {
-      std::pair<std::string, cv::Mat> job;
+      Job job;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         ready_.wait(lock, [&] { return !queue_.empty() || done_; });
@@ -111,14 +111,9 @@ class JpegWriter final {
       // leaves a cut JPEG under its final name.
       std::exception_ptr error;
       try {
-        std::vector<uchar> bytes;
-        bool encoded = false;
-        try {
-          encoded = cv::imencode(".jpg", job.second, bytes, params);
-        } catch (const cv::Exception&) {
-        }
-        if (!encoded) throw std::runtime_error("cannot encode JPEG for " + job.first);
-        WriteFileAtomically(job.first, std::string(bytes.begin(), bytes.end()));
+        if (job.encoded.empty()) job.encoded = EncodeJpeg(job.bgr, quality_);
+        if (job.encoded.empty()) throw std::runtime_error("cannot encode JPEG for " + job.path);
+        WriteFileAtomically(job.path, job.encoded);
       } catch (...) {
         error = std::current_exception();
       }
@@ -134,13 +129,29 @@ class JpegWriter final {
   size_t depth_;
   std::mutex mutex_;
   std::condition_variable ready_, space_;
-  std::deque<std::pair<std::string, cv::Mat>> queue_;
+  struct Job {
+    std::string path;
+    cv::Mat bgr;
+    std::string encoded;
+  };
+  std::deque<Job> queue_;
   bool done_ = false;
   std::exception_ptr error_;  // the writer thread's first failure (e.g. InputError naming the file)
   std::thread thread_;
 };
 
 }  // namespace
+
+std::string EncodeJpeg(const cv::Mat& bgr, int quality) {
+  const std::vector<int> params = {cv::IMWRITE_JPEG_QUALITY, quality, cv::IMWRITE_JPEG_OPTIMIZE, 0};
+  std::vector<uchar> bytes;
+  try {
+    if (!cv::imencode(".jpg", bgr, bytes, params)) return {};
+  } catch (const cv::Exception&) {
+    return {};
+  }
+  return std::string(bytes.begin(), bytes.end());
+}
 
 scenario::Scenario ApplyOverrides(const scenario::Scenario& in, const SimulateOptions& o) {
   scenario::Scenario s = in;
@@ -267,15 +278,21 @@ struct Simulator::Impl {
     }
   }
 
-  SimFrame Next() {
+  SimFrame Next(const flight::SensorCommand* command) {
     if (done >= sc.frame_count) throw std::logic_error("Simulator::Next: past the last frame");
+    if (command && !flight_model.commanded)
+      throw std::logic_error("Simulator::Next: a sensor command needs gimbal mode track");
     const int k = done + 1;
     const double t = flight::FrameTime_s(flight_model, k);
     // Advance the world, then the aircraft and gimbal (aiming at the world's new state), to this
     // frame's time; the camera and metadata row come from sim/flight's View.
     if (k > 1) {
       world::Step(*world, &ws, flight_model.frame_period_s);
-      flight::StepToFrame(flight_model, FollowTarget_W(), &flight_state, k);
+      if (flight_model.commanded)
+        flight::StepToFrame(flight_model, command ? *command : flight::SensorCommand{},
+                            &flight_state, k);
+      else
+        flight::StepToFrame(flight_model, FollowTarget_W(), &flight_state, k);
     }
     flight::FrameView view = flight::View(flight_model, flight_state, k, &jitter_rng, ground);
     const geometry::PinholeCamera& camera = view.camera;
@@ -326,7 +343,8 @@ Simulator::Simulator(const scenario::Scenario& scenario, bool render_colour,
 Simulator::~Simulator() = default;
 int Simulator::frame_count() const { return impl_->sc.frame_count; }
 int Simulator::frames_done() const { return impl_->done; }
-SimFrame Simulator::Next() { return impl_->Next(); }
+SimFrame Simulator::Next() { return impl_->Next(nullptr); }
+SimFrame Simulator::Next(const flight::SensorCommand& command) { return impl_->Next(&command); }
 const scenario::Scenario& Simulator::scenario() const { return impl_->sc; }
 const world::WorldModel& Simulator::world() const { return *impl_->world; }
 const world::WorldState& Simulator::world_state() const { return impl_->ws; }
@@ -337,14 +355,28 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario,
   return SimulateResolvedToDirectory(ApplyOverrides(scenario, options), options, out_dir);
 }
 
-SimulateSummary SimulateResolvedToDirectory(const scenario::Scenario& sc,
-                                            const SimulateOptions& options,
-                                            const std::string& out_dir) {
-  Simulator sim(sc, options.write_images || options.render_colour, options.backend);
+struct SequenceWriter::Impl {
+  scenario::Scenario sc;
+  fs::path out, img;
+  bool write_images = true;
+  int jpeg_quality = 90;
+  std::vector<GroundTruthBox> gt;
+  std::vector<Detection> det;
+  std::vector<FrameMetadata> md;
+  std::unique_ptr<JpegWriter> writer;
+  EventFinder events;
+  int frames = 0;
+  Impl(const scenario::Scenario& s, const std::string& out_dir, bool images, int quality)
+      : sc(s), out(out_dir), img(fs::path(out_dir) / "img1"), write_images(images),
+        jpeg_quality(quality), events(s) {}
+};
 
+SequenceWriter::SequenceWriter(const scenario::Scenario& sc, const std::string& out_dir,
+                               bool write_images, int jpeg_quality)
+    : impl_(std::make_unique<Impl>(sc, out_dir, write_images, jpeg_quality)) {
+  const fs::path& out = impl_->out;
+  const fs::path& img = impl_->img;
   // Output folders. A path that should be a folder but is a file is bad input, named.
-  const fs::path out(out_dir);
-  const fs::path img = out / "img1";
   std::error_code ec;
   for (const fs::path& dir : {out, out / "gt", out / "det", img})
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -364,57 +396,79 @@ SimulateSummary SimulateResolvedToDirectory(const scenario::Scenario& sc,
     }
   fs::create_directories(out / "gt", ec);
   fs::create_directories(out / "det", ec);
-  if (options.write_images) fs::create_directories(img, ec);
+  if (write_images) fs::create_directories(img, ec);
   for (const fs::path& dir : {out / "gt", out / "det"})
     if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "cannot create folder");
-  if (options.write_images && !fs::is_directory(img, ec))
+  if (write_images && !fs::is_directory(img, ec))
     throw InputError(img.string(), "cannot create folder");
+  if (write_images) impl_->writer = std::make_unique<JpegWriter>(jpeg_quality, 3);
+}
 
-  std::vector<GroundTruthBox> gt;
-  std::vector<Detection> det;
-  std::vector<FrameMetadata> md;
-  std::unique_ptr<JpegWriter> writer;
-  if (options.write_images) writer = std::make_unique<JpegWriter>(options.jpeg_quality, 3);
-  EventFinder events(sc);
-  for (int k = 1; k <= sc.frame_count; ++k) {
-    SimFrame f = sim.Next();
-    events.Add(f);
-    gt.insert(gt.end(), f.gt.begin(), f.gt.end());
-    det.insert(det.end(), f.detections.begin(), f.detections.end());
-    md.push_back(f.metadata);
-    if (options.on_frame) options.on_frame(f);
-    if (options.write_images) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%06d.jpg", k);
-      cv::Mat bgr;
-      cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
-      writer->Push((img / name).string(), std::move(bgr));
-    }
-    if (options.progress) options.progress(k, sc.frame_count);
+SequenceWriter::~SequenceWriter() = default;
+
+void SequenceWriter::Add(const SimFrame& f, std::string encoded_jpeg) {
+  Impl& w = *impl_;
+  ++w.frames;
+  w.events.Add(f);
+  w.gt.insert(w.gt.end(), f.gt.begin(), f.gt.end());
+  w.det.insert(w.det.end(), f.detections.begin(), f.detections.end());
+  w.md.push_back(f.metadata);
+  if (w.write_images) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.jpg", f.frame);
+    cv::Mat bgr;
+    if (encoded_jpeg.empty()) cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
+    w.writer->Push((w.img / name).string(), std::move(bgr), std::move(encoded_jpeg));
   }
-  if (writer) writer->Finish();
+}
 
+void SequenceWriter::Finish() {
+  Impl& w = *impl_;
+  if (w.writer) w.writer->Finish();
+  const fs::path& out = w.out;
   SequenceInfo info;
-  info.name = sc.name;
-  info.frame_rate_hz = sc.frame_rate_hz;
-  info.length_frames = sc.frame_count;
-  info.image_width_px = sc.image.width_px;
-  info.image_height_px = sc.image.height_px;
+  info.name = w.sc.name;
+  info.frame_rate_hz = w.sc.frame_rate_hz;
+  info.length_frames = w.frames;
+  info.image_width_px = w.sc.image.width_px;
+  info.image_height_px = w.sc.image.height_px;
   info.image_dir = "img1";
   info.image_ext = ".jpg";
   // Each file whole or not at all (temporary name + rename); seqinfo.ini last, as the marker
   // that the directory holds one complete sequence.
-  WriteGroundTruth((out / "gt" / "gt.txt").string(), gt);
-  WriteDetections((out / "det" / "det.txt").string(), det);
-  WriteMetadata((out / "metadata.csv").string(), md);
-  WriteEvents((out / "events.csv").string(), events.Finish());
-  WriteFileAtomically((out / "scenario.resolved.yaml").string(), scenario::EmitScenario(sc));
+  WriteGroundTruth((out / "gt" / "gt.txt").string(), w.gt);
+  WriteDetections((out / "det" / "det.txt").string(), w.det);
+  WriteMetadata((out / "metadata.csv").string(), w.md);
+  WriteEvents((out / "events.csv").string(), w.events.Finish());
+  WriteFileAtomically((out / "scenario.resolved.yaml").string(), scenario::EmitScenario(w.sc));
   WriteSequenceInfo((out / "seqinfo.ini").string(), info);
+}
+
+size_t SequenceWriter::gt_rows() const { return impl_->gt.size(); }
+size_t SequenceWriter::det_rows() const { return impl_->det.size(); }
+
+SimulateSummary SimulateResolvedToDirectory(const scenario::Scenario& sc,
+                                            const SimulateOptions& options,
+                                            const std::string& out_dir) {
+  if (!options.commands.empty() && sc.gimbal.mode != scenario::GimbalMode::kTrack)
+    throw InputError({"--commands", 0, 0}, "gimbal.mode", scenario::ToString(sc.gimbal.mode),
+                     "replaying commands needs a scenario in gimbal mode track");
+  Simulator sim(sc, options.write_images || options.render_colour, options.backend);
+  SequenceWriter writer(sc, out_dir, options.write_images, options.jpeg_quality);
+  for (int k = 1; k <= sc.frame_count; ++k) {
+    SimFrame f = k >= 2 && size_t(k - 1) <= options.commands.size()
+                     ? sim.Next(options.commands[size_t(k - 2)])
+                     : sim.Next();
+    if (options.on_frame) options.on_frame(f);
+    writer.Add(f);
+    if (options.progress) options.progress(k, sc.frame_count);
+  }
+  writer.Finish();
 
   SimulateSummary s;
   s.frames = sc.frame_count;
-  s.gt_rows = gt.size();
-  s.det_rows = det.size();
+  s.gt_rows = writer.gt_rows();
+  s.det_rows = writer.det_rows();
   s.renderer = sim.renderer().description();
   return s;
 }

@@ -22,6 +22,7 @@
 #include "core/types.h"
 #include "geometry/camera.h"
 #include "scenario/scenario.h"
+#include "sim/flight/flight.h"
 #include "sim/pipeline/truth.h"
 #include "sim/render/renderer.h"
 #include "sim/world/world.h"
@@ -47,6 +48,11 @@ struct SimulateOptions {
   std::function<void(const SimFrame&)> on_frame;
   // Run the colour pass even without write_images (for on_frame); no effect on any file.
   bool render_colour = false;
+  // Track mode replayed open loop (`skytrack simulate --commands`): commands[k - 1] is the
+  // command issued after frame k (sim/flight/commands.h), which drives the step to frame k + 1.
+  // Only for a scenario in gimbal mode track; fewer rows than frames leave the later steps
+  // without a command (hold). InputError when given for another mode.
+  std::vector<flight::SensorCommand> commands;
 };
 
 // The scenario with the options' overrides applied and checked (scenario::ValidateScenario);
@@ -92,6 +98,10 @@ class Simulator final {
   int frames_done() const;
   // Simulates the next frame. Throws std::logic_error after the last.
   SimFrame Next();
+  // Track mode (closed loop): the next frame with the gimbal and zoom stepped towards `command`
+  // (the command issued after the previous frame; unused for frame 1). std::logic_error in
+  // another gimbal mode.
+  SimFrame Next(const flight::SensorCommand& command);
 
   const scenario::Scenario& scenario() const;
   const world::WorldModel& world() const;
@@ -126,5 +136,31 @@ SimulateSummary SimulateToDirectory(const scenario::Scenario& scenario,
 SimulateSummary SimulateResolvedToDirectory(const scenario::Scenario& resolved,
                                             const SimulateOptions& options,
                                             const std::string& out_dir);
+
+// The JPEG bytes every sequence frame is written as (quality as given, no optimisation), from
+// a BGR image; empty when OpenCV cannot encode it.
+std::string EncodeJpeg(const cv::Mat& bgr, int quality);
+
+// The sequence directory writer SimulateResolvedToDirectory uses (the layout above), for a
+// caller that makes the frames itself (the closed loop, experiment/closed_loop.h): the
+// constructor clears an earlier sequence there and makes the folders; Add takes each frame in
+// order (its JPEG written on a thread of its own, from `encoded_jpeg` as it is when given, else
+// encoded from SimFrame::rgb); Finish writes the text files, seqinfo.ini last.
+class SequenceWriter final {
+ public:
+  SequenceWriter(const scenario::Scenario& resolved, const std::string& out_dir,
+                 bool write_images, int jpeg_quality = 90);
+  ~SequenceWriter();
+  SequenceWriter(const SequenceWriter&) = delete;
+  SequenceWriter& operator=(const SequenceWriter&) = delete;
+  void Add(const SimFrame& frame, std::string encoded_jpeg = {});
+  void Finish();
+  size_t gt_rows() const;
+  size_t det_rows() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace skytrack::sim::pipeline

@@ -29,6 +29,7 @@ class ScriptedAssociator final : public Associator {
   explicit ScriptedAssociator(std::vector<TrackBox> rows) : rows_(std::move(rows)) {}
   std::string name() const override { return "scripted"; }
   void ProcessFrame(const FrameInput&) override {}
+  std::vector<TrackBox> ConfirmedTracks() const override { return {}; }
   std::vector<TrackBox> Finish() override { return rows_; }
   std::map<std::string, double> Stats() const override { return {{"frames", 0}}; }
 

@@ -151,6 +151,7 @@ class MhtAssociator final : public Associator {
   std::string name() const override { return "mht-" + scorer_->name(); }
   void ProcessFrame(const FrameInput& frame) override;
   std::vector<TrackBox> Finish() override;
+  std::vector<TrackBox> ConfirmedTracks() const override;
   std::map<std::string, double> Stats() const override;
 
  private:
@@ -847,6 +848,47 @@ std::vector<TrackBox> MhtAssociator::Finish() {
     });
   }
   return finished_;
+}
+
+// The trees ever confirmed whose leaf is in the current best global hypothesis and has not
+// ended: that leaf's detection on the last frame, or its predicted box there (confidence 0).
+std::vector<TrackBox> MhtAssociator::ConfirmedTracks() const {
+  std::vector<TrackBox> out;
+  if (step_ < 0 || finished_called_) return out;
+  const int slot = step_ % window_;
+  const FrameRecord& rec = ring_[slot];
+  for (const Tree& tree : trees_) {
+    if (!tree.alive || !tree.ever_confirmed) continue;
+    const Leaf* sel = nullptr;
+    for (int l = tree.leaf_begin; l < tree.leaf_end; ++l)
+      if (leaves_[l].selected) sel = &leaves_[l];
+    if (!sel || sel->terminated) continue;
+    TrackBox r;
+    r.frame = rec.frame;
+    r.id = tree.id;
+    const int32_t d = sel->det[slot];
+    if (d >= 0) {
+      r.box = rec.dets[d].box;
+      r.confidence = rec.dets[d].score;
+      r.class_id = rec.dets[d].class_id;
+    } else {
+      BoundingBox b;
+      if (!sel->state || !scorer_->PredictedBox(*sel->state, &b)) continue;
+      r.box = b;
+      r.confidence = 0;
+      // The class of the latest detection: in the window, newest first, else the committed path.
+      r.class_id = 0;
+      for (int back = 1; back < window_ && back <= step_ && r.class_id == 0; ++back) {
+        const int s2 = (step_ - back) % window_;
+        if (sel->det[s2] >= 0) r.class_id = ring_[s2].dets[sel->det[s2]].class_id;
+      }
+      for (size_t k = tree.committed.size(); k-- > 0 && r.class_id == 0;)
+        if (tree.committed_miss[k] == kMissNone) r.class_id = tree.committed[k].class_id;
+    }
+    out.push_back(r);
+  }
+  std::sort(out.begin(), out.end(), [](const TrackBox& a, const TrackBox& b) { return a.id < b.id; });
+  return out;
 }
 
 std::map<std::string, double> MhtAssociator::Stats() const {
