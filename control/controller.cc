@@ -97,10 +97,11 @@ Eigen::Vector2d TrackController::Predicted(double t_s) const {
 
 bool TrackController::TryRedesignate(double t_s, const FrameMetadata& md,
                                      const std::vector<TrackBox>& tracks) {
-  if (track_id_ > 0)
+  if (track_id_ > 0 && track_id_ != ignored_id_)
     for (const TrackBox& t : tracks)
       if (t.id == track_id_) {
         history_.clear();
+        last_hit_t_s_ = t_s;
         ++locks_;
         state_ = LoopState::kLocked;
         return true;
@@ -113,6 +114,7 @@ bool TrackController::TryRedesignate(double t_s, const FrameMetadata& md,
   double best_d = std::numeric_limits<double>::infinity();
   for (const TrackBox& t : tracks) {
     if (class_id_ > 0 && t.class_id > 0 && t.class_id != class_id_) continue;
+    if (t.id == ignored_id_ || t.confidence <= 0) continue;  // coasting tracks are not taken
     const auto foot = Foot(t.box, md, nullptr);
     if (!foot) continue;
     const double d = (*foot - p).norm();
@@ -124,6 +126,8 @@ bool TrackController::TryRedesignate(double t_s, const FrameMetadata& md,
   if (best == 0) return false;
   if (track_id_ > 0) ++redesignations_;
   track_id_ = best;
+  ignored_id_ = 0;
+  last_hit_t_s_ = t_s;
   history_.clear();
   ++locks_;
   state_ = LoopState::kLocked;
@@ -198,6 +202,37 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
     ground_up_m_ = up;
     ground_known_ = true;
     if (track->class_id > 0) class_id_ = track->class_id;
+    // A detection the target cannot have reached from the last accepted point (its class's top
+    // speed, plus 1 m for the foot point's spread) is taken as a wrong association: the track
+    // counts as coasting on this frame, and the aim keeps the dead reckoning.
+    const bool detected = track->confidence > 0;
+    bool plausible = true;
+    if (!history_.empty()) {
+      const double dt = t_s - history_.back().t_s;
+      plausible = (*foot - history_.back().en).norm() <= MaxSpeed(class_id_) * dt + 1.0;
+    }
+    if (detected && plausible) last_hit_t_s_ = t_s;
+    if (!plausible || t_s - last_hit_t_s_ > c.hold_s) {
+      if (t_s - last_hit_t_s_ > c.hold_s) {
+        // Coasting longer than hold_s: the track is lost to the loop (what it holds now may be
+        // clutter picked up by a widening gate).
+        ++losses_;
+        if (!history_.empty()) {
+          loss_en_ = history_.back().en;
+          loss_t_s_ = history_.back().t_s;
+        }
+        loss_v_ = Velocity();
+        state_ = LoopState::kHolding;
+        ignored_id_ = track_id_;
+        const Eigen::Vector2d p = Predicted(t_s + lead_s);
+        row.command.aim_W = Eigen::Vector3d(p.x(), p.y(), ground_up_m_ + AimHeight(class_id_));
+        return finish();
+      }
+      const Eigen::Vector2d v = Velocity();
+      const Eigen::Vector2d p = history_.back().en + v * (t_s - history_.back().t_s + lead_s);
+      row.command.aim_W = Eigen::Vector3d(p.x(), p.y(), up + AimHeight(class_id_));
+      return finish();
+    }
     history_.push_back({t_s, *foot});
     while (!history_.empty() && history_.front().t_s < t_s - c.velocity_window_s) history_.erase(history_.begin());
     const Eigen::Vector2d v = Velocity();
@@ -206,8 +241,12 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
     // Zoom: bring the box height into the band (from a detection, not a coasted prediction).
     const double h = track->box.h_px;
     if (track->confidence > 0 && h > 0 && hfov_deg_ > 0) {
-      const bool too_small = h < c.height_min_px && InMiddleHalf(track->box, setup_.width_px, setup_.height_px);
-      if (too_small || h > c.height_max_px) {
+      const bool centred = InMiddleHalf(track->box, setup_.width_px, setup_.height_px);
+      const bool too_small = h < c.height_min_px && centred;
+      if (!centred && !(h < c.height_min_px)) {
+        // Off centre (the aim is behind): widen by the servo's rate to keep it in the image.
+        row.command.hfov_deg = std::min(c.hfov_max_deg, hfov_deg_ * c.zoom_rate_max_per_s);
+      } else if (too_small || h > c.height_max_px) {
         const double mid = 0.5 * (c.height_min_px + c.height_max_px);
         const double want = 2.0 * std::atan(std::tan(0.5 * hfov_deg_ * kDegToRad) * h / mid) / kDegToRad;
         row.command.hfov_deg = std::clamp(want, c.hfov_min_deg, c.hfov_max_deg);
@@ -218,7 +257,9 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
 
   // Holding or searching: aim at the prediction; widen the view once the hold is over.
   const double lost_s = t_s - loss_t_s_;
-  state_ = lost_s < c.hold_s ? LoopState::kHolding : LoopState::kSearching;
+  // After an operator's designation (no track yet) the loop holds until a track appears: the
+  // target was there moments ago, and widening would shrink it below the detector's reach.
+  state_ = lost_s < c.hold_s || track_id_ == 0 ? LoopState::kHolding : LoopState::kSearching;
   const Eigen::Vector2d p = Predicted(t_s + lead_s);
   row.command.aim_W = Eigen::Vector3d(p.x(), p.y(), ground_up_m_ + AimHeight(class_id_));
   if (state_ == LoopState::kSearching && hfov_deg_ < c.search_hfov_deg) row.command.hfov_deg = c.search_hfov_deg;

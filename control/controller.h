@@ -90,7 +90,9 @@ class TrackController {
   Eigen::Vector2d loss_en_ = Eigen::Vector2d::Zero(), loss_v_ = Eigen::Vector2d::Zero();
   double ground_up_m_ = 0;
   bool ground_known_ = false;
-  double hfov_deg_ = 0;    // the field of view of the last frame seen
+  double hfov_deg_ = 0;
+  double last_hit_t_s_ = 0;  // the designated track's last plausible detection
+  int ignored_id_ = 0;      // a track dropped for coasting: not re-taken by id or gate    // the field of view of the last frame seen
   long designations_ = 0, locks_ = 0, losses_ = 0, redesignations_ = 0, no_ground_ = 0;
 };
 

@@ -117,45 +117,76 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   fs::create_directories(out / "tracks", ec);
   if (ec) throw InputError(out_dir, "cannot create output folder: " + ec.message());
   RemovePreviousRun(out, trackers);
-  const fs::path seq = out / "sequence";
-  const sim::pipeline::SimulateSummary summary =
-      sim::pipeline::SimulateResolvedToDirectory(resolved, sim_options, seq.string());
-
+  const bool closed_loop = resolved.gimbal.mode == scenario::GimbalMode::kTrack;
   RunReport report;
   report.scenario_name = resolved.name;
-  report.sequence_dir = seq.string();
-  report.frames = summary.frames;
   report.width_px = resolved.image.width_px;
   report.height_px = resolved.image.height_px;
-
-  const std::vector<GroundTruthBox> gt = ReadGroundTruth((seq / "gt" / "gt.txt").string());
-  const std::vector<EventRecord> events = ReadEvents((seq / "events.csv").string());
-  for (const std::string& name : trackers) {
-    Progress track_progress("track " + name, "frames", style);
-    std::function<void(int, int)> tick = [&track_progress](int f, int n) { track_progress.Update(f, n); };
-    const tracker::TrackerRun run = tracker::RunTracker(name, seq.string(), tick, setup);
-    ConfigurationResult r;
-    r.configuration = name;
-    r.tracks_file = (out / "tracks" / (name + ".txt")).string();
-    WriteTracks(r.tracks_file, run.tracks);
+  report.frames = resolved.frame_count;
+  const fs::path seq = out / "sequence";
+  const auto score = [&](ConfigurationResult& r, const std::vector<TrackBox>& tracks,
+                         const fs::path& sequence) {
+    const std::vector<GroundTruthBox> gt = ReadGroundTruth((sequence / "gt" / "gt.txt").string());
+    const std::vector<EventRecord> events = ReadEvents((sequence / "events.csv").string());
+    r.tracks_file = (out / "tracks" / (r.configuration + ".txt")).string();
+    WriteTracks(r.tracks_file, tracks);
     eval::SequenceInput in;
-    in.name = name;
+    in.name = r.configuration;
     in.gt = gt;
-    in.tracks = run.tracks;
-    in.gt_source = (seq / "gt" / "gt.txt").string();
+    in.tracks = tracks;
+    in.gt_source = (sequence / "gt" / "gt.txt").string();
     in.tracks_source = r.tracks_file;
     r.metrics = eval::EvaluateSequence(in);
     r.per_class = eval::EvaluateClasses(in);
     r.scorecard = eval::ComputeScorecard(in, events, options.scorecard);
-    r.tracking_fps = run.tracking_fps();
-    r.total_fps = run.total_fps();
-    report.results.push_back(std::move(r));
+  };
+  if (closed_loop) {
+    for (const std::string& name : trackers) {
+      Progress loop_progress("closed loop " + name, "frames", style);
+      std::function<void(int, int)> tick = [&loop_progress](int f, int n) { loop_progress.Update(f, n); };
+      const ClosedLoopRun run = RunClosedLoop(resolved, name, setup,
+                                              (out / "closed_loop" / name).string(), tick);
+      ConfigurationResult r;
+      r.configuration = name;
+      r.sequence_dir = run.sequence_dir;
+      score(r, run.tracks, run.sequence_dir);
+      r.closed_loop = run.metrics;
+      r.tracking_fps = run.track_s > 0 ? run.frames / run.track_s : 0;
+      const double all_s = run.simulate_s + run.encode_s + run.track_s + run.control_s;
+      r.total_fps = all_s > 0 ? run.frames / all_s : 0;
+      r.closed_loop_frame_ms = run.frames > 0 ? 1000.0 * all_s / run.frames : 0;
+      report.results.push_back(std::move(r));
+    }
+    Progress oracle_progress("closed loop oracle", "frames", style);
+    std::function<void(int, int)> tick = [&oracle_progress](int f, int n) { oracle_progress.Update(f, n); };
+    report.oracle = RunClosedLoop(resolved, kOracle, setup, (out / "closed_loop" / kOracle).string(), tick).metrics;
+    report.sequence_dir = (out / "closed_loop" / kOracle / "sequence").string();
+  } else {
+    const sim::pipeline::SimulateSummary summary =
+        sim::pipeline::SimulateResolvedToDirectory(resolved, sim_options, seq.string());
+    report.sequence_dir = seq.string();
+    report.frames = summary.frames;
+    for (const std::string& name : trackers) {
+      Progress track_progress("track " + name, "frames", style);
+      std::function<void(int, int)> tick = [&track_progress](int f, int n) { track_progress.Update(f, n); };
+      const tracker::TrackerRun run = tracker::RunTracker(name, seq.string(), tick, setup);
+      ConfigurationResult r;
+      r.configuration = name;
+      r.sequence_dir = seq.string();
+      score(r, run.tracks, seq);
+      r.tracking_fps = run.tracking_fps();
+      r.total_fps = run.total_fps();
+      report.results.push_back(std::move(r));
+    }
   }
 
   WriteText(out / "scores.json", ScoresToJson(report).dump(2) + "\n");
   nlohmann::json timings;
   for (const auto& r : report.results)
+  {
     timings[r.configuration] = {{"tracking_fps", r.tracking_fps}, {"total_fps", r.total_fps}};
+    if (r.closed_loop) timings[r.configuration]["closed_loop_frame_ms"] = r.closed_loop_frame_ms;
+  }
   WriteText(out / "timings.json", timings.dump(2) + "\n");
 
   // Last: the manifest that marks the folder as one complete run.
@@ -168,9 +199,22 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   manifest["height_px"] = report.height_px;
   manifest["configurations"] = trackers;
   manifest["tracker_setup"] = TrackerSetupToJson(options.tracker_setup);
-  std::vector<std::string> files = {"sequence/seqinfo.ini", "sequence/gt/gt.txt",
-                                    "sequence/det/det.txt", "sequence/metadata.csv",
-                                    "sequence/events.csv", "sequence/scenario.resolved.yaml"};
+  manifest["closed_loop"] = closed_loop;
+  std::vector<std::string> files;
+  std::vector<std::string> sequences;
+  if (closed_loop) {
+    for (const std::string& name : trackers) sequences.push_back("closed_loop/" + name);
+    sequences.push_back(std::string("closed_loop/") + kOracle);
+  } else {
+    sequences.push_back(".");
+  }
+  for (const std::string& base : sequences) {
+    const std::string p = base == "." ? "sequence/" : base + "/sequence/";
+    for (const char* f : {"seqinfo.ini", "gt/gt.txt", "det/det.txt", "metadata.csv", "events.csv",
+                          "scenario.resolved.yaml"})
+      files.push_back(p + f);
+    if (base != ".") files.push_back(base + "/commands.csv");
+  }
   for (const std::string& name : trackers) files.push_back("tracks/" + name + ".txt");
   for (const char* f : {"scores.json", "timings.json"}) files.push_back(f);
   manifest["files"] = files;
@@ -202,6 +246,28 @@ void PrintScoreTable(std::ostream& out, const RunReport& report) {
     row(r.configuration, r.metrics, fps);
     // Each class on its own (gt class against the tracks' class), indented under the row.
     for (const auto& c : r.per_class.classes) row("  " + c.class_name, c.metrics, "");
+  }
+  // Closed loop (docs/closed_loop.md "Metrics"): per configuration, then the oracle.
+  if (report.oracle) {
+    out << "closed loop: designated target (from its designation on; oracle = the same controller "
+           "on the true box)\n";
+    std::snprintf(buf, sizeof buf, "%-*s %9s %9s %9s %8s %6s %9s %9s %10s\n", static_cast<int>(w),
+                  "configuration", "on target", "on track", "centre px", "centre %", "losses",
+                  "relock s", "height px", "ms/frame");
+    out << buf;
+    const auto loop_row = [&](const std::string& name, const ClosedLoopMetrics& m, double ms) {
+      char relock[32] = "-", frame_ms[32] = "-";
+      if (m.relock_time_s) std::snprintf(relock, sizeof relock, "%.1f", *m.relock_time_s);
+      if (ms > 0) std::snprintf(frame_ms, sizeof frame_ms, "%.1f", ms);
+      std::snprintf(buf, sizeof buf, "%-*s %9.3f %9.3f %9.1f %8.1f %6d %9s %9.1f %10s\n",
+                    static_cast<int>(w), name.c_str(), m.time_on_target, m.track_on_target,
+                    m.centring_error_px, m.centring_error_pct, m.lock_losses, relock,
+                    m.target_height_px, frame_ms);
+      out << buf;
+    };
+    for (const auto& r : report.results)
+      if (r.closed_loop) loop_row(r.configuration, *r.closed_loop, r.closed_loop_frame_ms);
+    loop_row(kOracle, *report.oracle, 0);
   }
   // Identity kept across the events (docs/metrics.md "Per-event scorecard"): kept / judged.
   std::vector<EventKind> kinds;
@@ -243,9 +309,11 @@ nlohmann::json ScoresToJson(const RunReport& report) {
     nlohmann::json m = eval::MetricsToJson(r.metrics);
     m["per_class"] = eval::PerClassToJson(r.per_class);
     m["scorecard"] = eval::ScorecardToJson(r.scorecard);
+    if (r.closed_loop) m["closed_loop"] = ClosedLoopToJson(*r.closed_loop);
     configs[r.configuration] = m;
   }
   j["configurations"] = configs;
+  if (report.oracle) j["oracle"] = {{"closed_loop", ClosedLoopToJson(*report.oracle)}};
   return j;
 }
 

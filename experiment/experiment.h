@@ -11,6 +11,7 @@
 
 #include "eval/results.h"
 #include "eval/scorecard.h"
+#include "experiment/closed_loop.h"
 #include "scenario/scenario.h"
 #include "tracker/configurations.h"
 
@@ -37,6 +38,11 @@ struct ConfigurationResult {
   double tracking_fps = 0;             // associator alone
   double total_fps = 0;                // including reading detections, images, chips
   std::string tracks_file;
+  // Closed loop (gimbal mode track): the loop's metrics, and the sequence this configuration
+  // saw (its own: it steered the camera).
+  std::optional<ClosedLoopMetrics> closed_loop;
+  std::string sequence_dir;
+  double closed_loop_frame_ms = 0;     // simulate + encode + track + control, per frame
 };
 
 struct RunReport {
@@ -44,12 +50,18 @@ struct RunReport {
   std::string sequence_dir;
   int frames = 0, width_px = 0, height_px = 0;
   std::vector<ConfigurationResult> results;
+  // Closed loop: the oracle's metrics (the same controller on the true box).
+  std::optional<ClosedLoopMetrics> oracle;
 };
 
 // The run folder's manifest, written last (docs/outputs.md "Run folder").
 inline constexpr const char* kRunManifest = "run.json";
 
-// Simulates `scenario` into OUT/sequence (its resolved form in OUT/sequence/scenario.resolved.yaml),
+// A scenario in gimbal mode track runs closed loop (experiment/closed_loop.h, docs/closed_loop.md):
+// one simulation per configuration into OUT/closed_loop/NAME/{sequence/, commands.csv}, each
+// configuration scored against its own sequence, and the oracle's into OUT/closed_loop/oracle/;
+// there is no OUT/sequence.
+// Otherwise: simulates `scenario` into OUT/sequence (its resolved form in OUT/sequence/scenario.resolved.yaml),
 // runs every requested configuration into OUT/tracks/NAME.txt, evaluates, writes OUT/scores.json
 // (deterministic: metrics only), OUT/timings.json (frames/s, which vary run to run) and last
 // OUT/run.json, the manifest (scenario, seed, frames, size, configurations, the tracker setup,

@@ -259,6 +259,7 @@ struct Simulator::Impl {
       e.active = ws.entities[i].active;
       e.east_m = ws.entities[i].p_W.x();
       e.north_m = ws.entities[i].p_W.y();
+      e.up_m = ws.entities[i].p_W.z();
       if (e.active) unseen.push_back(uint32_t(i + 1));
     }
     for (const EntityTruth& t : truth) {

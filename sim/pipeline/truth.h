@@ -54,6 +54,7 @@ struct OcclusionCause {
 struct EntityFrameState {
   bool active = false;        // exists now (start_s..end_s, leader active)
   double east_m = 0, north_m = 0;  // ground point, ENU
+  double up_m = 0;                 // its height (the terrain's under it)
   int64_t silhouette_px = 0;  // unoccluded silhouette pixels in the image; 0: out of view
   int64_t visible_px = 0;
   double visibility = 0;      // as in gt (0 when it does not show)

@@ -1,0 +1,267 @@
+#include "experiment/closed_loop.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "control/controller.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "geometry/metadata.h"
+#include "sim/flight/commands.h"
+#include "sim/pipeline/simulator.h"
+#include "tracker/sequence.h"
+#include "tracker/track_class.h"
+
+namespace skytrack::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+int EntityIndex(const scenario::Scenario& sc, const std::string& id) {
+  for (size_t i = 0; i < sc.entities.size(); ++i)
+    if (sc.entities[i].id == id) return int(i);
+  return -1;
+}
+
+// The metrics, frame by frame.
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(int entity_index, double centre_height_m, int width_px, int height_px,
+                     geometry::LocalFrame frame)
+      : entity_(entity_index), centre_height_m_(centre_height_m), width_(width_px),
+        height_(height_px), frame_(std::move(frame)) {}
+
+  void Add(const sim::pipeline::SimFrame& f, const control::TrackController& controller,
+           const std::vector<TrackBox>& tracks, bool designated) {
+    if (!designated) return;
+    if (m_.designated_frame == 0) m_.designated_frame = f.frame;
+    const auto& e = f.entities[size_t(entity_)];
+    if (!e.active) return;
+    ++m_.frames_judged;
+    // In the image: the entity's middle projects inside it through the frame's camera (hidden
+    // or not, and however few pixels it covers in a wide view).
+    bool in_image = false;
+    {
+      const geometry::PinholeCamera cam =
+          geometry::CameraFromMetadata(f.metadata, frame_, width_, height_);
+      Eigen::Vector2d uv;
+      in_image = cam.Project(Eigen::Vector3d(e.east_m, e.north_m, e.up_m + centre_height_m_), &uv) &&
+                 uv.x() >= 0 && uv.x() < width_ && uv.y() >= 0 && uv.y() < height_;
+    }
+    const sim::pipeline::EntityTruth* truth = nullptr;
+    for (const auto& t : f.truth)
+      if (t.id == entity_ + 1) truth = &t;
+    const bool locked = controller.state() == control::LoopState::kLocked;
+    if (in_image) ++on_target_;
+    if (truth) {
+      const double dx = truth->full_box.cx_px() - 0.5 * width_, dy = truth->full_box.cy_px() - 0.5 * height_;
+      centre_sum_ += std::hypot(dx, dy);
+      height_sum_ += truth->full_box.h_px;
+      ++shown_;
+      if (locked)
+        for (const TrackBox& t : tracks)
+          if (t.id == controller.track_id() && IoU(t.box, truth->full_box) >= 0.3) ++track_on_;
+    }
+    // Losses and re-locks.
+    if (was_in_image_ && !in_image) {
+      ++m_.lock_losses;
+      lost_since_s_ = f.t_s;
+    }
+    if (lost_since_s_ && in_image && locked) {
+      relock_sum_ += f.t_s - *lost_since_s_;
+      ++relocks_;
+      lost_since_s_.reset();
+    }
+    was_in_image_ = in_image;
+  }
+
+  ClosedLoopMetrics Finish(const control::TrackController& controller) {
+    if (m_.frames_judged > 0) {
+      m_.time_on_target = double(on_target_) / m_.frames_judged;
+      m_.track_on_target = double(track_on_) / m_.frames_judged;
+    }
+    if (shown_ > 0) {
+      m_.centring_error_px = centre_sum_ / shown_;
+      m_.centring_error_pct = 100.0 * m_.centring_error_px / width_;
+      m_.target_height_px = height_sum_ / shown_;
+    }
+    if (relocks_ > 0) m_.relock_time_s = relock_sum_ / relocks_;
+    m_.relocks_missing = m_.lock_losses - relocks_;
+    m_.controller = controller.Counters();
+    return m_;
+  }
+
+ private:
+  int entity_;
+  double centre_height_m_;
+  int width_, height_;
+  geometry::LocalFrame frame_;
+  ClosedLoopMetrics m_;
+  long on_target_ = 0, track_on_ = 0, shown_ = 0, relocks_ = 0;
+  double centre_sum_ = 0, height_sum_ = 0, relock_sum_ = 0;
+  bool was_in_image_ = true;
+  std::optional<double> lost_since_s_;
+};
+
+}  // namespace
+
+nlohmann::json ClosedLoopToJson(const ClosedLoopMetrics& m) {
+  nlohmann::json j;
+  j["designated_frame"] = m.designated_frame;
+  j["frames_judged"] = m.frames_judged;
+  j["time_on_target"] = m.time_on_target;
+  j["track_on_target"] = m.track_on_target;
+  j["centring_error_px"] = m.centring_error_px;
+  j["centring_error_pct"] = m.centring_error_pct;
+  j["lock_losses"] = m.lock_losses;
+  j["relock_time_s"] = m.relock_time_s ? nlohmann::json(*m.relock_time_s) : nlohmann::json();
+  j["relocks_missing"] = m.relocks_missing;
+  j["target_height_px"] = m.target_height_px;
+  nlohmann::json c = nlohmann::json::object();
+  for (const auto& [k, v] : m.controller) c[k] = v;
+  j["controller"] = c;
+  return j;
+}
+
+ClosedLoopRun RunClosedLoop(const scenario::Scenario& sc, const std::string& configuration,
+                            const tracker::TrackerSetup& setup, const std::string& dir,
+                            const std::function<void(int, int)>& progress) {
+  if (sc.gimbal.mode != scenario::GimbalMode::kTrack)
+    throw InputError({sc.source_file, 0, 0}, "gimbal.mode", scenario::ToString(sc.gimbal.mode),
+                     "the closed loop needs gimbal mode track");
+  const bool oracle = configuration == kOracle;
+  std::optional<tracker::ResolvedTracker> resolved;
+  if (!oracle) resolved = tracker::ResolveTracker(configuration, setup);  // bad names first
+  const int entity = EntityIndex(sc, sc.gimbal.designate);
+  if (entity < 0)
+    throw InputError({sc.source_file, 0, 0}, "gimbal.designate", sc.gimbal.designate, "no entity has this id");
+
+  ClosedLoopRun run;
+  run.configuration = configuration;
+  const fs::path out(dir);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (!fs::is_directory(out, ec)) throw InputError(dir, "cannot create folder");
+  run.sequence_dir = (out / "sequence").string();
+  run.commands_file = (out / "commands.csv").string();
+  RemoveFileIfPresent(run.commands_file);
+
+  // The oracle renders no colour (it has no tracker to feed), hence no images.
+  const bool images = !oracle;
+  const int quality = 90;
+  sim::pipeline::Simulator sim(sc, images);
+  sim::pipeline::SequenceWriter writer(sc, run.sequence_dir, images, quality);
+
+  control::ControllerSetup cs;
+  cs.spec = sc.gimbal.track;
+  cs.servo_lag_s = sc.gimbal.follow_lag_s;
+  cs.frame_period_s = 1.0 / sc.frame_rate_hz;
+  cs.width_px = sc.image.width_px;
+  cs.height_px = sc.image.height_px;
+  cs.frame = geometry::LocalFrame(sc.origin.latitude_deg, sc.origin.longitude_deg, sc.origin.altitude_m);
+  control::TrackController controller(cs);
+  const double centre_height_m =
+      sc.entities[size_t(entity)].kind == scenario::EntityKind::kVehicle ? 0.75 : 0.9;
+  MetricsAccumulator metrics(entity, centre_height_m, sc.image.width_px, sc.image.height_px, cs.frame);
+
+  SequenceInfo info;
+  info.name = sc.name;
+  info.frame_rate_hz = sc.frame_rate_hz;
+  info.length_frames = sc.frame_count;
+  info.image_width_px = sc.image.width_px;
+  info.image_height_px = sc.image.height_px;
+  info.image_dir = "img1";
+  info.image_ext = ".jpg";
+
+  std::deque<FrameMetadata> metadata;  // stable addresses: the tracker may keep pointers
+  std::unique_ptr<tracker::Associator> tracker;
+  std::vector<sim::flight::CommandRow> commands;
+  bool designated = false;
+  for (int k = 1; k <= sc.frame_count; ++k) {
+    const auto t0 = Clock::now();
+    sim::pipeline::SimFrame f = k == 1 ? sim.Next() : sim.Next(commands.back().command);
+    const auto t1 = Clock::now();
+    std::string jpeg;
+    cv::Mat image;
+    if (images) {
+      cv::Mat bgr;
+      cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
+      jpeg = sim::pipeline::EncodeJpeg(bgr, quality);
+      if (jpeg.empty()) throw std::runtime_error("cannot encode JPEG of frame " + std::to_string(k));
+      if (!f.detections.empty()) {
+        const std::vector<uchar> bytes(jpeg.begin(), jpeg.end());
+        image = cv::imdecode(bytes, cv::IMREAD_COLOR);
+      }
+    }
+    const auto t2 = Clock::now();
+    metadata.push_back(f.metadata);
+
+    // The operator's designation: the entity's first detection.
+    if (!designated)
+      for (size_t i = 0; i < f.detections.size(); ++i)
+        if (f.detection_entities[i] == entity + 1) {
+          controller.Designate(f.detections[i].box, f.detections[i].class_id);
+          designated = true;
+          break;
+        }
+
+    std::vector<TrackBox> tracks;
+    if (oracle) {
+      for (const auto& t : f.truth)
+        if (t.id == entity + 1 && t.visible_px > 0 && designated)
+          tracks.push_back({k, 1, t.full_box, 1.0, t.class_id});
+    } else {
+      if (!tracker) {
+        tracker::TrackerContext ctx;
+        ctx.info = info;
+        ctx.has_metadata = true;
+        ctx.first_metadata = &metadata.front();
+        tracker = tracker::BuildTracker(*resolved, ctx);
+      }
+      tracker::FrameInput in;
+      in.context.frame = k;
+      in.context.t_s = (k - 1) / info.frame_rate_hz;
+      in.context.dt_s = k > 1 ? 1.0 / info.frame_rate_hz : 0.0;
+      in.context.image_width_px = info.image_width_px;
+      in.context.image_height_px = info.image_height_px;
+      in.context.metadata = &metadata.back();
+      tracker::AddObservations(f.detections, image, &in);
+      tracker->ProcessFrame(in);
+      tracks = tracker->ConfirmedTracks();
+    }
+    const auto t3 = Clock::now();
+    commands.push_back(controller.Step(k, (k - 1) / info.frame_rate_hz, &metadata.back(), tracks));
+    const auto t4 = Clock::now();
+    metrics.Add(f, controller, tracks, designated);
+    writer.Add(f, std::move(jpeg));
+    run.simulate_s += Seconds(t1 - t0);
+    run.encode_s += Seconds(t2 - t1);
+    run.track_s += Seconds(t3 - t2);
+    run.control_s += Seconds(t4 - t3);
+    if (progress) progress(k, sc.frame_count);
+  }
+  writer.Finish();
+  sim::flight::WriteCommands(run.commands_file, commands);
+  if (tracker) {
+    const auto t0 = Clock::now();
+    run.tracks = tracker->Finish();
+    tracker::LabelTrackClasses(&run.tracks);
+    run.track_s += Seconds(Clock::now() - t0);
+    run.stats = tracker->Stats();
+  }
+  run.frames = sc.frame_count;
+  run.metrics = metrics.Finish(controller);
+  return run;
+}
+
+}  // namespace skytrack::experiment
