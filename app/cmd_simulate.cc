@@ -1,5 +1,5 @@
 // skytrack simulate SCENARIO --out SEQ [--seed N] [--frames N] [--no-images]
-//                    [--renderer osmesa|egl] [--width W --height H]
+//                    [--renderer osmesa|egl] [--width W --height H] [--commands commands.csv]
 // Writes a MOTChallenge sequence directory (docs/sequence.md) from a scenario file.
 #include <cstdio>
 #include <iostream>
@@ -12,6 +12,7 @@
 #include "core/mot_io.h"
 #include "core/progress.h"
 #include "scenario/load.h"
+#include "sim/flight/commands.h"
 #include "sim/pipeline/simulator.h"
 
 namespace skytrack::app {
@@ -26,6 +27,7 @@ struct SimulateArgs {
   bool quiet = false;
   std::string renderer = "osmesa";
   int width_px = 0, height_px = 0;
+  std::string commands;
 };
 
 void RunSimulate(const SimulateArgs& a) {
@@ -36,6 +38,10 @@ void RunSimulate(const SimulateArgs& a) {
   if (a.width_px != 0) o.width_px = a.width_px;
   if (a.height_px != 0) o.height_px = a.height_px;
   o.write_images = !a.no_images;
+  // A closed-loop run's commands replayed open loop (docs/closed_loop.md "Replay").
+  if (!a.commands.empty())
+    for (const sim::flight::CommandRow& r : sim::flight::ReadCommands(a.commands))
+      o.commands.push_back(r.command);
   const auto backend = sim::render::ParseRenderBackend(a.renderer);
   if (!backend)
     throw InputError({"--renderer", 0, 0}, "--renderer", a.renderer, "must be osmesa or egl");
@@ -74,6 +80,9 @@ void AddSimulateCommand(CLI::App& app) {
       ->check(IntegerIn(16, 8192));
   cmd->add_option("--height", args->height_px, "image height in pixels (replaces image.height_px)")
       ->check(IntegerIn(16, 8192));
+  cmd->add_option("--commands", args->commands,
+                  "a closed-loop run's commands.csv, replayed open loop (gimbal mode track only): "
+                  "the frames come out byte for byte as that run's");
   cmd->callback([args] { RunSimulate(*args); });
 }
 

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cmath>
 #include <deque>
+#include <fstream>
 #include <filesystem>
 #include <memory>
 
@@ -113,7 +114,72 @@ class MetricsAccumulator {
   std::optional<double> lost_since_s_;
 };
 
+control::ControllerSetup ControllerSetupFor(const scenario::Scenario& sc) {
+  control::ControllerSetup cs;
+  cs.spec = sc.gimbal.track;
+  cs.servo_lag_s = sc.gimbal.follow_lag_s;
+  cs.frame_period_s = 1.0 / sc.frame_rate_hz;
+  cs.width_px = sc.image.width_px;
+  cs.height_px = sc.image.height_px;
+  cs.frame = geometry::LocalFrame(sc.origin.latitude_deg, sc.origin.longitude_deg, sc.origin.altitude_m);
+  return cs;
+}
+
+void WriteDesignation(const std::string& path, const Designation& d) {
+  nlohmann::json j;
+  j["frame"] = d.frame;
+  j["box"] = {d.box.x_px, d.box.y_px, d.box.w_px, d.box.h_px};
+  j["class_id"] = d.class_id;
+  WriteFileAtomically(path, j.dump(2) + "\n");
+}
+
 }  // namespace
+
+Designation ReadDesignation(const std::string& path) {
+  CheckReadableFile(path);
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  const auto bad = [&](const std::string& key, const std::string& rule) {
+    throw InputError({path, 0, 0}, key, j.is_object() && j.contains(key) ? j[key].dump() : "", rule);
+  };
+  if (!j.is_object()) bad("(top level)", "must be a JSON object {frame, box, class_id}");
+  Designation d;
+  if (!j.contains("frame") || !j["frame"].is_number_integer() || j["frame"].get<long>() < 0)
+    bad("frame", "must be an integer >= 0");
+  d.frame = j["frame"].get<int>();
+  if (!j.contains("box") || !j["box"].is_array() || j["box"].size() != 4)
+    bad("box", "must be a list of 4 numbers [x, y, w, h]");
+  for (const auto& v : j["box"])
+    if (!v.is_number()) bad("box", "must be a list of 4 numbers [x, y, w, h]");
+  d.box = {j["box"][0].get<double>(), j["box"][1].get<double>(), j["box"][2].get<double>(),
+           j["box"][3].get<double>()};
+  if (!j.contains("class_id") || !j["class_id"].is_number_integer()) bad("class_id", "must be an integer");
+  d.class_id = j["class_id"].get<int>();
+  return d;
+}
+
+std::vector<sim::flight::CommandRow> SteerFromSequence(const std::string& sequence_dir,
+                                                       const std::string& configuration,
+                                                       const tracker::TrackerSetup& setup,
+                                                       const scenario::Scenario& sc,
+                                                       const Designation& designation) {
+  const tracker::ResolvedTracker resolved = tracker::ResolveTracker(configuration, setup);
+  const tracker::SequenceReader reader(sequence_dir);
+  tracker::TrackerContext ctx;
+  ctx.info = reader.info();
+  ctx.has_metadata = reader.has_metadata();
+  ctx.first_metadata = reader.has_metadata() ? &reader.metadata().front() : nullptr;
+  auto tracker = tracker::BuildTracker(resolved, ctx);
+  control::TrackController controller(ControllerSetupFor(sc));
+  std::vector<sim::flight::CommandRow> rows;
+  for (int k = 1; k <= reader.num_frames(); ++k) {
+    const tracker::FrameInput in = reader.ReadFrame(k);
+    tracker->ProcessFrame(in);
+    if (designation.frame == k) controller.Designate(designation.box, designation.class_id);
+    rows.push_back(controller.Step(k, in.context.t_s, in.context.metadata, tracker->ConfirmedTracks()));
+  }
+  return rows;
+}
 
 nlohmann::json ClosedLoopToJson(const ClosedLoopMetrics& m) {
   nlohmann::json j;
@@ -162,13 +228,7 @@ ClosedLoopRun RunClosedLoop(const scenario::Scenario& sc, const std::string& con
   sim::pipeline::Simulator sim(sc, images);
   sim::pipeline::SequenceWriter writer(sc, run.sequence_dir, images, quality);
 
-  control::ControllerSetup cs;
-  cs.spec = sc.gimbal.track;
-  cs.servo_lag_s = sc.gimbal.follow_lag_s;
-  cs.frame_period_s = 1.0 / sc.frame_rate_hz;
-  cs.width_px = sc.image.width_px;
-  cs.height_px = sc.image.height_px;
-  cs.frame = geometry::LocalFrame(sc.origin.latitude_deg, sc.origin.longitude_deg, sc.origin.altitude_m);
+  const control::ControllerSetup cs = ControllerSetupFor(sc);
   control::TrackController controller(cs);
   const double centre_height_m =
       sc.entities[size_t(entity)].kind == scenario::EntityKind::kVehicle ? 0.75 : 0.9;
@@ -211,6 +271,7 @@ ClosedLoopRun RunClosedLoop(const scenario::Scenario& sc, const std::string& con
       for (size_t i = 0; i < f.detections.size(); ++i)
         if (f.detection_entities[i] == entity + 1) {
           controller.Designate(f.detections[i].box, f.detections[i].class_id);
+          run.designation = {k, f.detections[i].box, f.detections[i].class_id};
           designated = true;
           break;
         }
@@ -252,6 +313,7 @@ ClosedLoopRun RunClosedLoop(const scenario::Scenario& sc, const std::string& con
   }
   writer.Finish();
   sim::flight::WriteCommands(run.commands_file, commands);
+  WriteDesignation((out / "designation.json").string(), run.designation);
   if (tracker) {
     const auto t0 = Clock::now();
     run.tracks = tracker->Finish();

@@ -21,6 +21,7 @@
 
 #include "core/types.h"
 #include "scenario/scenario.h"
+#include "sim/flight/commands.h"
 #include "tracker/configurations.h"
 
 namespace skytrack::experiment {
@@ -49,10 +50,19 @@ struct ClosedLoopMetrics {
 
 nlohmann::json ClosedLoopToJson(const ClosedLoopMetrics& m);
 
+// The operator's designation: the designated entity's first detection (DIR/designation.json:
+// {"frame": F, "box": [x, y, w, h], "class_id": C}; frame 0: none).
+struct Designation {
+  int frame = 0;
+  BoundingBox box;
+  int class_id = 0;
+};
+
 struct ClosedLoopRun {
   std::string configuration;      // a configuration's name, or kOracle
   std::string sequence_dir;       // DIR/sequence: the sequence this configuration saw
   std::string commands_file;      // DIR/commands.csv
+  Designation designation;        // also DIR/designation.json
   std::vector<TrackBox> tracks;   // the tracker's output (Finish; class-labelled); oracle: none
   std::map<std::string, double> stats;
   int frames = 0;
@@ -67,5 +77,19 @@ struct ClosedLoopRun {
 ClosedLoopRun RunClosedLoop(const scenario::Scenario& resolved, const std::string& configuration,
                             const tracker::TrackerSetup& setup, const std::string& dir,
                             const std::function<void(int, int)>& progress = nullptr);
+
+// The command path alone, offline: the configuration run over a recorded sequence (its det.txt,
+// metadata.csv and images; gt/ and events.csv are never opened), its confirmed tracks of each
+// frame and the metadata row handed to the controller, with the operator's designation on its
+// frame. `controller_scenario` gives only the controller's settings: gimbal (track block,
+// follow_lag_s), frame rate, image size and origin. On the sequence a closed-loop run recorded,
+// with that run's designation, it returns that run's commands.csv rows exactly (the controller
+// sees nothing the aircraft does not).
+std::vector<sim::flight::CommandRow> SteerFromSequence(const std::string& sequence_dir,
+                                                       const std::string& configuration,
+                                                       const tracker::TrackerSetup& setup,
+                                                       const scenario::Scenario& controller_scenario,
+                                                       const Designation& designation);
+Designation ReadDesignation(const std::string& path);
 
 }  // namespace skytrack::experiment

@@ -213,7 +213,10 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
     for (const char* f : {"seqinfo.ini", "gt/gt.txt", "det/det.txt", "metadata.csv", "events.csv",
                           "scenario.resolved.yaml"})
       files.push_back(p + f);
-    if (base != ".") files.push_back(base + "/commands.csv");
+    if (base != ".") {
+      files.push_back(base + "/commands.csv");
+      files.push_back(base + "/designation.json");
+    }
   }
   for (const std::string& name : trackers) files.push_back("tracks/" + name + ".txt");
   for (const char* f : {"scores.json", "timings.json"}) files.push_back(f);
@@ -328,6 +331,7 @@ nlohmann::json BaselineEntry(const RunReport& report) {
     const nlohmann::json m = eval::MetricsToJson(r.metrics);
     nlohmann::json e = nlohmann::json::object();
     for (const std::string& k : RegressionMetrics()) e[k] = MetricValue(m, k);
+    if (r.closed_loop) e[kClosedLoopMetric] = r.closed_loop->time_on_target;
     entry[r.configuration] = e;
   }
   return entry;
@@ -339,8 +343,13 @@ std::vector<RegressionFailure> CompareToBaseline(const RunReport& report,
   const double margin = baseline.at("margin").get<double>();
   const auto& scenarios = baseline.at("scenarios");
   for (const auto& r : report.results) {
-    const nlohmann::json m = eval::MetricsToJson(r.metrics);
-    for (const std::string& k : RegressionMetrics()) {
+    nlohmann::json m = eval::MetricsToJson(r.metrics);
+    std::vector<std::string> compared = RegressionMetrics();
+    if (r.closed_loop) {
+      m[kClosedLoopMetric] = r.closed_loop->time_on_target;
+      compared.push_back(kClosedLoopMetric);
+    }
+    for (const std::string& k : compared) {
       RegressionFailure f{report.scenario_name, r.configuration, k, 0, MetricValue(m, k), ""};
       if (!scenarios.contains(report.scenario_name) ||
           !scenarios[report.scenario_name].contains(r.configuration) ||
@@ -397,7 +406,7 @@ void ValidateBaseline(const nlohmann::json& b, const std::string& file) {
         if (!metrics.contains(m)) BadBaseline(file, cp + "." + m, nullptr, "required metric missing");
       for (const auto& [metric, value] : metrics.items()) {
         const auto& known = RegressionMetrics();
-        if (std::find(known.begin(), known.end(), metric) == known.end())
+        if (std::find(known.begin(), known.end(), metric) == known.end() && metric != kClosedLoopMetric)
           BadBaseline(file, cp + "." + metric, nullptr, "unknown metric");
         if (!IsNumber(value)) BadBaseline(file, cp + "." + metric, value, "must be a number");
       }

@@ -90,6 +90,8 @@ nlohmann::json ScoresToJson(const RunReport& report);
 // ---- Scenario regression (tests/scenarios/) ----
 // The scores compared against the baseline: higher is better for each.
 const std::vector<std::string>& RegressionMetrics();
+// A closed-loop scenario's entries also hold the loop's time on target (compared the same way).
+inline constexpr const char* kClosedLoopMetric = "time_on_target";
 
 // One regression finding: `metric` of `configuration` on `scenario` fell more than the margin
 // below its baseline (or the baseline has no entry for it).

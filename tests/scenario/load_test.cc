@@ -420,6 +420,41 @@ TEST_F(ScenarioFiles, MissingRequiredKeys) {
             "x.yaml:6:9: error: gimbal.follow_entity: is required in follow mode");
 }
 
+// ---- track mode (closed loop): the controller's options ----
+TEST_F(ScenarioFiles, TrackModeNeedsADesignatedEntityThatExists) {
+  EXPECT_EQ(ErrorOf(std::string(kMinimal) + "gimbal: {mode: track}\n"),
+            "x.yaml:6:9: error: gimbal.designate: is required in track mode (the entity the "
+            "operator designates)");
+  EXPECT_EQ(ErrorOf(std::string(kMinimal) + "gimbal: {mode: track, designate: bob}\n"),
+            "x.yaml:6:34: error: gimbal.designate: bob: no entity has this id");
+  const Scenario s = Parse(std::string(kMinimal) + "gimbal: {mode: track, designate: a}\n");
+  EXPECT_EQ(s.gimbal.mode, GimbalMode::kTrack);
+  EXPECT_EQ(s.gimbal.track, TrackControlSpec{});
+}
+
+TEST_F(ScenarioFiles, BadControllerOptionsNameTheField) {
+  const std::string track = std::string(kMinimal) + "gimbal:\n  mode: track\n  designate: a\n  track:\n";
+  // A key the controller does not have, a value out of its range, a broken rule between two.
+  EXPECT_NE(ErrorOf(track + "    gain: 2\n").find("x.yaml:10:5: error: gimbal.track.gain: 2: unknown key"),
+            std::string::npos)
+      << ErrorOf(track + "    gain: 2\n");
+  EXPECT_EQ(ErrorOf(track + "    zoom_rate_max_per_s: 1\n"),
+            "x.yaml:10:26: error: gimbal.track.zoom_rate_max_per_s: 1: must be in (1.0, 100.0]");
+  EXPECT_EQ(ErrorOf(track + "    height_min_px: 90\n"),
+            "x.yaml:10:5: error: gimbal.track.height_max_px: 80: must be greater than "
+            "height_min_px (90)");
+  EXPECT_EQ(ErrorOf(track + "    search_hfov_deg: 60\n"),
+            "x.yaml:10:22: error: gimbal.track.search_hfov_deg: 60: must be within "
+            "[hfov_min_deg, hfov_max_deg] = [2, 45]");
+  EXPECT_EQ(ErrorOf(track + "    hold_s: -1\n"),
+            "x.yaml:10:13: error: gimbal.track.hold_s: -1: must be in [0.0, 60.0]");
+  // The controller zooms: no zoom schedule, and a start inside its range.
+  EXPECT_EQ(ErrorOf(std::string(kMinimal) +
+                    "gimbal: {mode: track, designate: a}\ncamera: {hfov_deg: 60}\n"),
+            "x.yaml:7:20: error: camera.hfov_deg: 60: must be within gimbal.track's "
+            "[hfov_min_deg, hfov_max_deg] = [2, 45] in track mode");
+}
+
 // ---- duplicate ids ----
 
 TEST_F(ScenarioFiles, DuplicateIds) {
