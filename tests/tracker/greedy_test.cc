@@ -141,3 +141,40 @@ TEST(Greedy, MinHitsDropsShortTracksAndOptionsAreChecked) {
 
 }  // namespace
 }  // namespace skytrack::tracker
+
+namespace skytrack::tracker {
+namespace {
+
+// What the closed loop's controller reads each frame (Associator::ConfirmedTracks): a track
+// appears once it has min_hits detections, with its detection's box; on a missed frame its
+// predicted box with confidence 0; the query changes nothing of the output.
+TEST(Greedy, ConfirmedTracksAreKnownOnEachFrameAndTheQueryChangesNothing) {
+  auto queried = Greedy(), plain = Greedy();
+  for (int f = 1; f <= 12; ++f) {
+    std::vector<BoundingBox> boxes;
+    if (f != 8) boxes.push_back({100.0 + 2 * f, 100, 20, 40});
+    queried->ProcessFrame(Frame(f, boxes));
+    plain->ProcessFrame(Frame(f, boxes));
+    const std::vector<TrackBox> now = queried->ConfirmedTracks();
+    if (f < 3) {
+      EXPECT_TRUE(now.empty()) << f;
+      continue;
+    }
+    ASSERT_EQ(now.size(), 1u) << f;
+    EXPECT_EQ(now[0].frame, f);
+    EXPECT_EQ(now[0].id, 1);
+    if (f == 8) {
+      EXPECT_EQ(now[0].confidence, 0.0);
+      EXPECT_NEAR(now[0].box.x_px, 116, 1.0);  // predicted
+    } else {
+      EXPECT_DOUBLE_EQ(now[0].box.x_px, 100.0 + 2 * f);
+      EXPECT_DOUBLE_EQ(now[0].confidence, 0.8);
+    }
+  }
+  const auto a = queried->Finish(), b = plain->Finish();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].box.x_px, b[i].box.x_px);
+}
+
+}  // namespace
+}  // namespace skytrack::tracker

@@ -609,3 +609,43 @@ TEST(Mht, ATrackThatLeftTheImageTakesNoClutterAtTheEdge) {
 
 }  // namespace
 }  // namespace skytrack::tracker::mht
+
+namespace skytrack::tracker::mht {
+namespace {
+
+// What the closed loop's controller reads each frame (Associator::ConfirmedTracks): nothing
+// before confirmation; then the track's detection in the current best hypothesis, or on a miss
+// its prediction with confidence 0; the query changes nothing of the output.
+TEST(Mht, ConfirmedTracksAreWhatIsKnownAtEachFrameAndTheQueryChangesNothing) {
+  auto queried = MakeMht(), plain = MakeMht();
+  bool confirmed = false;
+  for (int f = 1; f <= 20; ++f) {
+    std::vector<Det> dets;
+    if (f != 12) dets.push_back({Box(100.0 + 3 * f, 200), 1});
+    queried->ProcessFrame(MakeFrame(f, dets));
+    plain->ProcessFrame(MakeFrame(f, dets));
+    const std::vector<TrackBox> now = queried->ConfirmedTracks();
+    if (f == 1) EXPECT_TRUE(now.empty());
+    if (now.empty()) {
+      EXPECT_FALSE(confirmed) << "a confirmed track vanished at frame " << f;
+      continue;
+    }
+    confirmed = true;
+    ASSERT_EQ(now.size(), 1u) << f;
+    EXPECT_EQ(now[0].frame, f);
+    if (f == 12) {
+      EXPECT_EQ(now[0].confidence, 0.0);
+      EXPECT_NEAR(now[0].box.cx_px(), 136, 2.0);  // the prediction
+    } else {
+      EXPECT_NEAR(now[0].box.cx_px(), 100.0 + 3 * f, 1e-9);
+    }
+  }
+  EXPECT_TRUE(confirmed);
+  const auto a = queried->Finish(), b = plain->Finish();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].box.x_px, b[i].box.x_px);
+  EXPECT_TRUE(queried->ConfirmedTracks().empty());  // after Finish
+}
+
+}  // namespace
+}  // namespace skytrack::tracker::mht

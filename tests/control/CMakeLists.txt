@@ -1,0 +1,1 @@
+skytrack_add_test(test_control SOURCES controller_test.cc LIBS skytrack_control skytrack_flight skytrack_geometry)
