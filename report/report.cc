@@ -165,6 +165,35 @@ std::string ScoreTable(const json& configurations) {
   return RenderTable(t);
 }
 
+// The closed loop's metrics (docs/closed_loop.md "Metrics"): a row per configuration and the
+// oracle's; empty for an open-loop run.
+std::string ClosedLoopSection(const json& scores) {
+  const json configurations = Obj(scores, "configurations");
+  Table t;
+  t.id = "closed-loop-table";
+  t.header = {"configuration", "time on target", "locked on target", "centring error px",
+              "centring error %", "lock losses", "mean re-lock s", "target height px"};
+  const auto add = [&](const std::string& name, const json& c, const std::string& css) {
+    const json relock = c.contains("relock_time_s") ? c["relock_time_s"] : json();
+    t.rows.push_back({{name, FormatFixed(Num(c, "time_on_target"), 3),
+                       FormatFixed(Num(c, "track_on_target"), 3),
+                       FormatFixed(Num(c, "centring_error_px"), 1),
+                       FormatFixed(Num(c, "centring_error_pct"), 1), Str(c, "lock_losses"),
+                       relock.is_number() ? FormatFixed(relock.get<double>(), 1) : "-",
+                       FormatFixed(Num(c, "target_height_px"), 1)},
+                      css});
+  };
+  for (const auto& [name, m] : configurations.items())
+    if (m.contains("closed_loop")) add(name, m["closed_loop"], "configuration");
+  if (t.rows.empty()) return "";
+  if (scores.contains("oracle") && scores["oracle"].contains("closed_loop"))
+    add("oracle (the same controller on the true box)", scores["oracle"]["closed_loop"], "sub");
+  return "<section id=\"closed-loop\"><h2>Closed loop</h2><p class=\"note\">Each configuration "
+         "steered its own camera from its own tracks (docs/closed_loop.md); the designated "
+         "target, from its designation on.</p>" +
+         RenderTable(t) + "</section>\n";
+}
+
 std::string EaoChart(const json& configurations) {
   LineChart chart;
   chart.title = "EAO curves: average overlap Phi(N) (oUID solid, aUID dashed)";
@@ -381,6 +410,7 @@ std::string RunReportHtml(const json& scores, const std::vector<EventRecord>& ev
   b << "<section id=\"scores\"><h2>Scores</h2><p class=\"note\">Each configuration's "
        "class-agnostic scores, then a row per class (docs/metrics.md). Ratios in [0, 1].</p>"
     << ScoreTable(configurations) << "</section>\n";
+  b << ClosedLoopSection(scores);
   b << "<section id=\"eao\"><h2>EAO curves</h2>" << EaoChart(configurations) << "</section>\n";
   b << "<section id=\"scorecard\"><h2>Per-event scorecard</h2>" << ScorecardSection(configurations)
     << "</section>\n";
@@ -530,7 +560,14 @@ std::string BuildRunReport(const std::string& run_dir, const ReportOptions& opti
   if (!scores.contains("configurations") || !scores["configurations"].is_object())
     throw InputError((dir / "scores.json").string(), "configurations: missing: a run's scores.json "
                                                      "holds an object of configurations");
-  const fs::path seq = dir / "sequence";
+  // A closed-loop run has no common sequence: each configuration saw its own. The report shows
+  // the first configuration's (its events, and its tracks alone on the overlay).
+  const bool closed_loop = run.contains("closed_loop") && run["closed_loop"] == true;
+  std::string first;
+  for (const auto& [name, m] : scores["configurations"].items()) {
+    if (first.empty()) first = name;
+  }
+  const fs::path seq = closed_loop ? dir / "closed_loop" / first / "sequence" : dir / "sequence";
   std::vector<EventRecord> events;
   if (fs::exists(seq / "events.csv")) events = ReadEvents((seq / "events.csv").string());
   std::vector<OverlayFrame> frames;
@@ -540,7 +577,8 @@ std::string BuildRunReport(const std::string& run_dir, const ReportOptions& opti
     const std::vector<GroundTruthBox> truth = ReadGroundTruth((seq / "gt" / "gt.txt").string());
     std::vector<OverlayTracks> tracks;
     for (const auto& [name, m] : scores["configurations"].items())
-      tracks.push_back({name, ReadTracks((dir / "tracks" / (name + ".txt")).string())});
+      if (!closed_loop || name == first)
+        tracks.push_back({name, ReadTracks((dir / "tracks" / (name + ".txt")).string())});
     frames = RenderOverlay(seq.string(), truth, tracks, events, options.overlay);
   }
   return RunReportHtml(scores, events, frames,

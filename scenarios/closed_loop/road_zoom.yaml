@@ -5,7 +5,7 @@
 # the car moves more than its own length between frames (10 frames/s). The aircraft flies
 # parallel to the road, 400 m south, 250 m up, at 30 m/s: slower than the cars, so the gimbal
 # pans all the way. 10 frames/s, 150 frames (15 s).
-name: edge_closed_loop_road_zoom
+name: closed_loop_road_zoom
 origin: {latitude_deg: 51.0700, longitude_deg: -1.8000, altitude_m: 100}
 seed: 29
 frame_rate_hz: 10

@@ -5,7 +5,7 @@
 # own tracks steer the camera and zoom: through the crossing only the motion tells the two
 # apart, and a track that switches to walker_b takes the camera with it (does the camera follow
 # the wrong one?). A third walker in grey is a distractor. 5 frames/s, 200 frames (40 s).
-name: edge_closed_loop_lookalike_crossing
+name: closed_loop_lookalike_crossing
 origin: {latitude_deg: 51.0700, longitude_deg: -1.8000, altitude_m: 100}
 seed: 28
 frame_rate_hz: 5

@@ -6,7 +6,7 @@
 # orbit, so every side of the occluders is seen once. The gimbal is in track mode: the operator
 # designates red_shirt at its first detection, and each configuration's own tracks steer the
 # camera and the zoom (docs/closed_loop.md). 4 frames/s, 480 frames (120 s).
-name: edge_closed_loop_orbit
+name: closed_loop_orbit
 origin: {latitude_deg: 51.0700, longitude_deg: -1.8000, altitude_m: 100}
 seed: 27
 frame_rate_hz: 4
