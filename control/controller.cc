@@ -115,6 +115,12 @@ bool TrackController::TryRedesignate(double t_s, const FrameMetadata& md,
   for (const TrackBox& t : tracks) {
     if (class_id_ > 0 && t.class_id > 0 && t.class_id != class_id_) continue;
     if (t.id == ignored_id_ || t.confidence <= 0) continue;  // coasting tracks are not taken
+    // A track the loop saw before the loss, while it followed the target, is another object
+    // (after an operator's designation, with no lock yet, any track may be the target's).
+    if (locks_ > 0) {
+      const auto first = first_seen_s_.find(t.id);
+      if (first != first_seen_s_.end() && first->second <= loss_t_s_) continue;
+    }
     const auto foot = Foot(t.box, md, nullptr);
     if (!foot) continue;
     const double d = (*foot - p).norm();
@@ -149,6 +155,7 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
     return finish();
   }
   if (std::isfinite(md->sensor_hfov_deg)) hfov_deg_ = md->sensor_hfov_deg;
+  for (const TrackBox& t : confirmed) first_seen_s_.emplace(t.id, t_s);
   const scenario::TrackControlSpec& c = setup_.spec;
   const double lead_s = setup_.servo_lag_s + setup_.frame_period_s + c.lead_s;
 
@@ -234,6 +241,10 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
       return finish();
     }
     history_.push_back({t_s, *foot});
+    if (track->box.h_px > 0) {
+      last_height_px_ = track->box.h_px;
+      last_hfov_deg_ = hfov_deg_;
+    }
     while (!history_.empty() && history_.front().t_s < t_s - c.velocity_window_s) history_.erase(history_.begin());
     const Eigen::Vector2d v = Velocity();
     const Eigen::Vector2d aim = *foot + v * lead_s;
@@ -262,7 +273,17 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
   state_ = lost_s < c.hold_s || track_id_ == 0 ? LoopState::kHolding : LoopState::kSearching;
   const Eigen::Vector2d p = Predicted(t_s + lead_s);
   row.command.aim_W = Eigen::Vector3d(p.x(), p.y(), ground_up_m_ + AimHeight(class_id_));
-  if (state_ == LoopState::kSearching && hfov_deg_ < c.search_hfov_deg) row.command.hfov_deg = c.search_hfov_deg;
+  if (state_ == LoopState::kSearching) {
+    // Wider, but not so wide that the target shrinks below the detector's reach: its last box
+    // height h at field of view f becomes h tan(f/2) / tan(f'/2).
+    double widest = c.search_hfov_deg;
+    if (last_height_px_ > 0 && c.search_min_height_px > 0 && last_hfov_deg_ > 0)
+      widest = std::min(widest, 2.0 * std::atan(std::tan(0.5 * last_hfov_deg_ * kDegToRad) *
+                                                last_height_px_ / c.search_min_height_px) /
+                                    kDegToRad);
+    widest = std::clamp(widest, c.hfov_min_deg, c.hfov_max_deg);
+    if (hfov_deg_ < widest) row.command.hfov_deg = widest;
+  }
   return finish();
 }
 

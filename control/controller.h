@@ -20,11 +20,14 @@
 //   holding    the track is gone (not in the confirmed list): for hold_s, the aim point is the
 //              last foot point dead-reckoned with the last velocity; the zoom holds.
 //   searching  after hold_s: the same dead reckoning (stopped after search_max_s), the field of
-//              view widened to search_hfov_deg (never narrowed by the search).
+//              view widened (below; never narrowed by the search).
 // Re-designation (while waiting for a designation's track, holding or searching), by rule: the
 // lost track's own id if the tracker reports it again; else the nearest confirmed track of the
-// same class whose foot point is within designate_radius_m + max_speed(class) x time since the
-// loss (at most max_radius_m) of the prediction; ties: the lower id. After an operator's
+// same class, with a detection on this frame, that first appeared after the loss (a track seen
+// beside the target before is another object), whose foot point is within designate_radius_m +
+// max_speed(class) x time since the loss (at most max_radius_m) of the prediction; ties: the
+// lower id. The search widens to search_hfov_deg, but no further than keeps the target's
+// expected height (its last box height scaled by the zoom) at search_min_height_px. After an operator's
 // designation the prediction is the designated box's foot point, standing.
 #include <map>
 #include <optional>
@@ -92,7 +95,9 @@ class TrackController {
   bool ground_known_ = false;
   double hfov_deg_ = 0;
   double last_hit_t_s_ = 0;  // the designated track's last plausible detection
-  int ignored_id_ = 0;      // a track dropped for coasting: not re-taken by id or gate    // the field of view of the last frame seen
+  int ignored_id_ = 0;
+  std::map<int, double> first_seen_s_;  // when each track id first appeared (confirmed)
+  double last_height_px_ = 0, last_hfov_deg_ = 0;  // the target's box height at its last point      // a track dropped for coasting: not re-taken by id or gate    // the field of view of the last frame seen
   long designations_ = 0, locks_ = 0, losses_ = 0, redesignations_ = 0, no_ground_ = 0;
 };
 

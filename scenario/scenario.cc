@@ -233,7 +233,7 @@ bool operator==(const TrackControlSpec& a, const TrackControlSpec& b) {
   const auto tie = [](const TrackControlSpec& v) {
     return std::tie(v.lead_s, v.velocity_window_s, v.height_min_px, v.height_max_px,
                     v.hfov_min_deg, v.hfov_max_deg, v.zoom_rate_max_per_s, v.hold_s,
-                    v.search_hfov_deg, v.search_max_s, v.designate_radius_m,
+                    v.search_hfov_deg, v.search_min_height_px, v.search_max_s, v.designate_radius_m,
                     v.max_speed_person_m_s, v.max_speed_vehicle_m_s, v.max_radius_m,
                     v.aim_height_person_m, v.aim_height_vehicle_m);
   };

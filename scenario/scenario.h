@@ -175,8 +175,10 @@ struct TrackControlSpec {
                                      // second (zoom servo), (1, 100]
   double hold_s = 2.0;               // after a loss: aim at the dead-reckoned prediction this
                                      // long before searching, [0, 60]
-  double search_hfov_deg = 40;       // the field of view the search widens to, [hfov_min,
+  double search_hfov_deg = 40;       // the field of view the search widens to at most, [hfov_min,
                                      // hfov_max]
+  double search_min_height_px = 12;  // ... and no wider than keeps the target (its last height
+                                     // scaled by the zoom) this tall, [0, 2000]
   double search_max_s = 30;          // dead reckoning stops after this long (the aim then stays
                                      // at the last prediction), (0, 3600]
   double designate_radius_m = 8;     // re-designation gate around the prediction at the loss,

@@ -187,6 +187,7 @@ void Serialize(A& a, TrackControlSpec& v) {
   a.Field("zoom_rate_max_per_s", v.zoom_rate_max_per_s, OpenClosed(1, 100));
   a.Field("hold_s", v.hold_s, Closed(0, 60));
   a.Field("search_hfov_deg", v.search_hfov_deg, Open(0.5, 120));
+  a.Field("search_min_height_px", v.search_min_height_px, Closed(0, 2000));
   a.Field("search_max_s", v.search_max_s, OpenClosed(0, 3600));
   a.Field("designate_radius_m", v.designate_radius_m, OpenClosed(0, 1000));
   a.Field("max_speed_person_m_s", v.max_speed_person_m_s, Closed(0, 100));

@@ -97,7 +97,8 @@ TEST(Controller, ALostTrackIsHeldThenSearchedForAndANearTrackOfItsClassReDesigna
   TrackController c(DefaultSetup());  // hold 2 s, search at 40 deg, gate 8 m + 3 m/s
   const View v = ViewAt(8);
   c.Designate(PersonAt(v, 0, 0, 0).box, 1);
-  for (int k = 0; k < 5; ++k) c.Step(1 + k, 0.2 * k, &v.md, {PersonAt(v, 1, 0.2 * k, 0)});
+  for (int k = 0; k < 5; ++k)
+    c.Step(1 + k, 0.2 * k, &v.md, {PersonAt(v, 1, 0.2 * k, 0), PersonAt(v, 4, 40, 30)});
   // Gone at t = 1.0 s: dead reckoning east at 1 m/s.
   auto row = c.Step(6, 1.0, &v.md, {});
   EXPECT_EQ(row.state, "holding");
@@ -107,11 +108,13 @@ TEST(Controller, ALostTrackIsHeldThenSearchedForAndANearTrackOfItsClassReDesigna
   row = c.Step(17, 3.2, &v.md, {});
   EXPECT_EQ(row.state, "searching");
   ASSERT_TRUE(row.command.hfov_deg);
-  EXPECT_DOUBLE_EQ(*row.command.hfov_deg, 40);
-  // A new track 30 m from the prediction is outside the gate (8 + 3 x 2.4 s); one 10 m away is in.
+  // Wider, up to where the 30 px target would be search_min_height_px (12) tall: below 40 deg.
+  EXPECT_NEAR(*row.command.hfov_deg, 2 * std::atan(std::tan(4 * M_PI / 180) * 30 / 12) * 180 / M_PI, 1e-9);
+  // A new track 30 m from the prediction is outside the gate (8 + 3 x 2.4 s); one 10 m away is
+  // in; one as near that was already there before the loss is another walker.
   row = c.Step(18, 3.4, &v.md, {PersonAt(v, 9, 35, 0)});
   EXPECT_EQ(row.state, "searching");
-  row = c.Step(19, 3.6, &v.md, {PersonAt(v, 9, 35, 0), PersonAt(v, 11, 12, 0)});
+  row = c.Step(19, 3.6, &v.md, {PersonAt(v, 9, 35, 0), PersonAt(v, 11, 12, 0), PersonAt(v, 4, 11, 0)});
   EXPECT_EQ(row.state, "locked");
   EXPECT_EQ(row.track_id, 11);
   EXPECT_EQ(c.Counters().at("redesignations"), 1);
