@@ -9,7 +9,7 @@ function(skytrack_add_benchmark name)
   target_compile_definitions(${name} PRIVATE SKYTRACK_SOURCE_DIR="${SKYTRACK_ROOT}"
     SKYTRACK_SCENES_DIR="${SKYTRACK_SCENES_DIR}" SKYTRACK_SCENARIOS_DIR="${SKYTRACK_SCENARIOS_DIR}")
 endfunction()
-foreach(component sim tracker eval learn)
+foreach(component sim tracker eval learn experiment)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

@@ -1,0 +1,2 @@
+skytrack_add_benchmark(bench_experiment SOURCES closed_loop_bench.cc
+  LIBS skytrack_experiment skytrack_sim skytrack_flight skytrack_tracker skytrack_scenario skytrack_core)
