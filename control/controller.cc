@@ -157,7 +157,7 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
   if (std::isfinite(md->sensor_hfov_deg)) hfov_deg_ = md->sensor_hfov_deg;
   for (const TrackBox& t : confirmed) first_seen_s_.emplace(t.id, t_s);
   const scenario::TrackControlSpec& c = setup_.spec;
-  const double lead_s = setup_.servo_lag_s + setup_.frame_period_s + c.lead_s;
+  const double lead_s = setup_.servo_lag_s + setup_.command_latency_frames * setup_.frame_period_s + c.lead_s;
 
   // The operator's designation: a standing prediction at its foot point.
   if (pending_box_) {

@@ -11,9 +11,9 @@
 //              centre through the metadata camera onto the horizontal plane at the frame
 //              centre's height) is appended to the track's ground history; the velocity is the
 //              least-squares slope over the last velocity_window_s; the aim point is
-//                aim = foot + v (servo lag + one frame period + lead_s) + up aim_height(class),
-//              the lag and the frame of command latency being what the gimbal trails a moving
-//              aim point by (sim/flight/gimbal.h). Zoom: a target whose box height is outside
+//                aim = foot + v (servo lag + latency + lead_s) + up aim_height(class),
+//              the servo lag (sim/flight/gimbal.h) and the command latency (two frame periods,
+//              sim/flight/commands.h) being what the camera trails a moving aim point by. Zoom: a target whose box height is outside
 //              [height_min_px, height_max_px] gets the field of view that brings it to the
 //              band's middle (tan(hfov'/2) = tan(hfov/2) h / h_mid), zooming in only while the
 //              box centre is in the middle half of the image; inside the band, no zoom command.
@@ -50,6 +50,7 @@ struct ControllerSetup {
   scenario::TrackControlSpec spec;
   double servo_lag_s = 0.5;        // the gimbal's follow lag (gimbal.follow_lag_s)
   double frame_period_s = 0.2;
+  int command_latency_frames = 2;  // the command after frame k drives the step to k + this
   int width_px = 0, height_px = 0;
   geometry::LocalFrame frame{0, 0, 0};  // the command's frame W (the scenario's origin)
 };

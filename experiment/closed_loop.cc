@@ -1,11 +1,17 @@
 #include "experiment/closed_loop.h"
 
 #include <chrono>
+#include <malloc.h>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
 #include <deque>
 #include <fstream>
+#include <condition_variable>
+#include <functional>
+#include <future>
+#include <thread>
+#include <mutex>
 #include <filesystem>
 #include <memory>
 
@@ -114,11 +120,58 @@ class MetricsAccumulator {
   std::optional<double> lost_since_s_;
 };
 
+// One thread that runs the jobs it is given, one at a time, in order; each job's future says
+// when it is done (and carries its exception).
+class FrameWorker {
+ public:
+  using Done = std::future<void>;
+  FrameWorker() : thread_([this] { Loop(); }) {}
+  ~FrameWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    ready_.notify_one();
+    thread_.join();
+  }
+  Done Run(std::function<void()> job) {
+    std::packaged_task<void()> task(std::move(job));
+    Done done = task.get_future();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      jobs_.push_back(std::move(task));
+    }
+    ready_.notify_one();
+    return done;
+  }
+
+ private:
+  void Loop() {
+    for (;;) {
+      std::packaged_task<void()> task;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [&] { return stop_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;
+        task = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      task();
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<std::packaged_task<void()>> jobs_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
 control::ControllerSetup ControllerSetupFor(const scenario::Scenario& sc) {
   control::ControllerSetup cs;
   cs.spec = sc.gimbal.track;
   cs.servo_lag_s = sc.gimbal.follow_lag_s;
   cs.frame_period_s = 1.0 / sc.frame_rate_hz;
+  cs.command_latency_frames = sim::flight::kCommandLatencyFrames;
   cs.width_px = sc.image.width_px;
   cs.height_px = sc.image.height_px;
   cs.frame = geometry::LocalFrame(sc.origin.latitude_deg, sc.origin.longitude_deg, sc.origin.altitude_m);
@@ -205,6 +258,16 @@ ClosedLoopRun RunClosedLoop(const scenario::Scenario& sc, const std::string& con
   if (sc.gimbal.mode != scenario::GimbalMode::kTrack)
     throw InputError({sc.source_file, 0, 0}, "gimbal.mode", scenario::ToString(sc.gimbal.mode),
                      "the closed loop needs gimbal mode track");
+  // Frame-sized buffers (the colour image, the id buffer, the decoded frame: about 1 MB each at
+  // 640 x 360) are made on the renderer's thread and freed on the worker's; glibc then maps and
+  // unmaps them afresh every frame, and the page faults cost about 30 % of a closed-loop frame
+  // (bench/experiment). Keeping them on the heap: a process-wide allocator setting, made once.
+  static const bool heap_buffers = [] {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    return true;
+  }();
+  (void)heap_buffers;
   const bool oracle = configuration == kOracle;
   std::optional<tracker::ResolvedTracker> resolved;
   if (!oracle) resolved = tracker::ResolveTracker(configuration, setup);  // bad names first
@@ -246,21 +309,27 @@ ClosedLoopRun RunClosedLoop(const scenario::Scenario& sc, const std::string& con
   std::deque<FrameMetadata> metadata;  // stable addresses: the tracker may keep pointers
   std::unique_ptr<tracker::Associator> tracker;
   std::vector<sim::flight::CommandRow> commands;
+  std::mutex commands_mutex;
+  cv::Mat bgr_buffer, decoded_buffer;
   bool designated = false;
-  for (int k = 1; k <= sc.frame_count; ++k) {
-    const auto t0 = Clock::now();
-    sim::pipeline::SimFrame f = k == 1 ? sim.Next() : sim.Next(commands.back().command);
+  // What the aircraft does with frame k once it is rendered: encode it, decode it for the
+  // tracker (exactly the pixels of the file), track, steer, record. Runs on a thread of its
+  // own while frame k + 1 renders (the command latency, sim/flight/commands.h).
+  const auto process = [&](sim::pipeline::SimFrame f) {
+    const int k = f.frame;
     const auto t1 = Clock::now();
     std::string jpeg;
     cv::Mat image;
     if (images) {
-      cv::Mat bgr;
-      cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
-      jpeg = sim::pipeline::EncodeJpeg(bgr, quality);
+      // The frame buffers are reused from frame to frame (a fresh 1 MB buffer a frame costs its
+      // page faults every time).
+      cv::cvtColor(f.rgb, bgr_buffer, cv::COLOR_RGB2BGR);
+      jpeg = sim::pipeline::EncodeJpeg(bgr_buffer, quality);
       if (jpeg.empty()) throw std::runtime_error("cannot encode JPEG of frame " + std::to_string(k));
       if (!f.detections.empty()) {
-        const std::vector<uchar> bytes(jpeg.begin(), jpeg.end());
-        image = cv::imdecode(bytes, cv::IMREAD_COLOR);
+        const cv::Mat bytes(1, int(jpeg.size()), CV_8U, jpeg.data());
+        cv::imdecode(bytes, cv::IMREAD_COLOR, &decoded_buffer);
+        image = decoded_buffer;
       }
     }
     const auto t2 = Clock::now();
@@ -301,16 +370,42 @@ ClosedLoopRun RunClosedLoop(const scenario::Scenario& sc, const std::string& con
       tracks = tracker->ConfirmedTracks();
     }
     const auto t3 = Clock::now();
-    commands.push_back(controller.Step(k, (k - 1) / info.frame_rate_hz, &metadata.back(), tracks));
+    sim::flight::CommandRow row = controller.Step(k, (k - 1) / info.frame_rate_hz, &metadata.back(), tracks);
     const auto t4 = Clock::now();
     metrics.Add(f, controller, tracks, designated);
     writer.Add(f, std::move(jpeg));
-    run.simulate_s += Seconds(t1 - t0);
+    {
+      std::lock_guard<std::mutex> lock(commands_mutex);
+      commands.push_back(std::move(row));
+    }
     run.encode_s += Seconds(t2 - t1);
     run.track_s += Seconds(t3 - t2);
     run.control_s += Seconds(t4 - t3);
+  };
+
+  // Frame k renders with the command issued after frame k - kCommandLatencyFrames (none before),
+  // while frame k - 1 is processed: the processing of frame k - 2 is done by then. One worker
+  // thread for the whole run (its heap arena, and so its buffers, are reused).
+  FrameWorker worker;
+  FrameWorker::Done busy;
+  for (int k = 1; k <= sc.frame_count; ++k) {
+    sim::flight::SensorCommand command;
+    bool has_command = false;
+    const int issued_after = k - sim::flight::kCommandLatencyFrames;
+    if (issued_after >= 1) {
+      std::lock_guard<std::mutex> lock(commands_mutex);
+      command = commands[size_t(issued_after - 1)].command;
+      has_command = true;
+    }
+    const auto t0 = Clock::now();
+    sim::pipeline::SimFrame f = has_command ? sim.Next(command) : sim.Next();
+    run.simulate_s += Seconds(Clock::now() - t0);
+    if (busy.valid()) busy.get();  // frame k - 1 processed (rethrows its failure)
+    auto frame = std::make_shared<sim::pipeline::SimFrame>(std::move(f));
+    busy = worker.Run([&process, frame] { process(std::move(*frame)); });
     if (progress) progress(k, sc.frame_count);
   }
+  if (busy.valid()) busy.get();
   writer.Finish();
   sim::flight::WriteCommands(run.commands_file, commands);
   WriteDesignation((out / "designation.json").string(), run.designation);

@@ -165,7 +165,7 @@ struct GimbalKeyframe {
 // (control/controller.h). Every field has a unit; validate.cc checks the cross-field rules.
 struct TrackControlSpec {
   double lead_s = 0;                 // extra lead on the track's velocity, beyond the servo lag
-                                     // (follow_lag_s) and one frame of command latency, [0, 5]
+                                     // (follow_lag_s) and the command latency (2 frames), [0, 5]
   double velocity_window_s = 1.0;    // least-squares window of the track's ground velocity, (0, 10]
   double height_min_px = 40;         // the target's image height band the zoom holds, (2, 2000]
   double height_max_px = 80;         //   min < max

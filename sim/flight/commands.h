@@ -6,7 +6,8 @@
 //   frame,t_s,state,track_id,aim_east_m,aim_north_m,aim_up_m,hfov_deg
 //
 // Row `frame` is the command the controller issued after seeing that frame; it drives the step
-// to frame + 1 (so the last row is never applied). state: the controller's state after the frame
+// to frame + kCommandLatencyFrames (one frame to process it while the next renders, one for the
+// step itself; the last rows are never applied, the first frames step without a command). state: the controller's state after the frame
 // (waiting, locked, holding, searching); track_id: the designated track (0: none). An empty aim or
 // hfov field is no command for that part (the gimbal holds its aim point, the zoom its field of
 // view). Numbers in the shortest form that reads back to the same double.
@@ -16,6 +17,9 @@
 #include "sim/flight/flight.h"
 
 namespace skytrack::sim::flight {
+
+// The command issued after frame k drives the step to frame k + 2.
+inline constexpr int kCommandLatencyFrames = 2;
 
 struct CommandRow {
   int frame = 0;

@@ -24,6 +24,7 @@
 #include "scenario/load.h"
 #include "sim/assets/model.h"
 #include "sim/assets/pose.h"
+#include "sim/flight/commands.h"
 #include "sim/flight/flight.h"
 #include "sim/pipeline/detector.h"
 #include "sim/pipeline/effects.h"
@@ -457,8 +458,10 @@ SimulateSummary SimulateResolvedToDirectory(const scenario::Scenario& sc,
   Simulator sim(sc, options.write_images || options.render_colour, options.backend);
   SequenceWriter writer(sc, out_dir, options.write_images, options.jpeg_quality);
   for (int k = 1; k <= sc.frame_count; ++k) {
-    SimFrame f = k >= 2 && size_t(k - 1) <= options.commands.size()
-                     ? sim.Next(options.commands[size_t(k - 2)])
+    // The command issued after frame k - kCommandLatencyFrames (sim/flight/commands.h).
+    const int issued_after = k - flight::kCommandLatencyFrames;
+    SimFrame f = issued_after >= 1 && size_t(issued_after) <= options.commands.size()
+                     ? sim.Next(options.commands[size_t(issued_after - 1)])
                      : sim.Next();
     if (options.on_frame) options.on_frame(f);
     writer.Add(f);

@@ -49,7 +49,8 @@ struct SimulateOptions {
   // Run the colour pass even without write_images (for on_frame); no effect on any file.
   bool render_colour = false;
   // Track mode replayed open loop (`skytrack simulate --commands`): commands[k - 1] is the
-  // command issued after frame k (sim/flight/commands.h), which drives the step to frame k + 1.
+  // command issued after frame k (sim/flight/commands.h), which drives the step to frame
+  // k + kCommandLatencyFrames.
   // Only for a scenario in gimbal mode track; fewer rows than frames leave the later steps
   // without a command (hold). InputError when given for another mode.
   std::vector<flight::SensorCommand> commands;

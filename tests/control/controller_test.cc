@@ -72,9 +72,9 @@ TEST(Controller, ItLocksOnTheTrackAtTheDesignationAndAimsAtItsFootPointWithALead
   EXPECT_NEAR(row.command.aim_W->x(), 2, 1e-6);
   EXPECT_NEAR(row.command.aim_W->y(), 1, 1e-6);
   EXPECT_NEAR(row.command.aim_W->z(), 0.9, 1e-6);
-  // Walking east at 1 m/s: the aim leads by the servo lag + a frame = 0.7 s.
+  // Walking east at 1 m/s: the aim leads by the servo lag + the latency of two frames = 0.9 s.
   for (int k = 1; k <= 5; ++k) row = c.Step(1 + k, 0.2 * k, &v.md, {PersonAt(v, 5, 2 + 0.2 * k, 1)});
-  EXPECT_NEAR(row.command.aim_W->x(), 3 + 0.7, 1e-6);
+  EXPECT_NEAR(row.command.aim_W->x(), 3 + 0.9, 1e-6);
   EXPECT_NEAR(row.command.aim_W->y(), 1, 1e-6);
 }
 
@@ -103,7 +103,7 @@ TEST(Controller, ALostTrackIsHeldThenSearchedForAndANearTrackOfItsClassReDesigna
   auto row = c.Step(6, 1.0, &v.md, {});
   EXPECT_EQ(row.state, "holding");
   EXPECT_EQ(row.track_id, 1);
-  EXPECT_NEAR(row.command.aim_W->x(), 0.8 + 1.0 * (0.2 + 0.7), 1e-6);
+  EXPECT_NEAR(row.command.aim_W->x(), 0.8 + 1.0 * (0.2 + 0.9), 1e-6);
   EXPECT_FALSE(row.command.hfov_deg);
   row = c.Step(17, 3.2, &v.md, {});
   EXPECT_EQ(row.state, "searching");
