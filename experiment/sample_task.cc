@@ -75,7 +75,12 @@ bool RunSampleTask(const std::string& dir, size_t index) {
     o.tracker_setup = plan.run.tracker_setup;
     o.quiet = true;
     const RunReport report = RunScenario(s, o, (sample_dir / "run").string());
-    if (!plan.run.keep_images) fs::remove_all(sample_dir / "run" / "sequence" / "img1", ec);
+    if (!plan.run.keep_images) {
+      fs::remove_all(sample_dir / "run" / "sequence" / "img1", ec);
+      // A closed-loop sample (gimbal mode track): each configuration's own sequence.
+      for (const ConfigurationResult& c : report.results)
+        if (c.closed_loop) fs::remove_all(fs::path(c.sequence_dir) / "img1", ec);
+    }
     r["status"] = "ok";
     r["scores"] = ScoresToJson(report);
   } catch (const std::exception& ex) {

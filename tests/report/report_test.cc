@@ -85,6 +85,26 @@ TEST(RunReportHtml, WithoutEventsOrFramesSaysSo) {
   EXPECT_EQ(html.find("id=\"frames-data\""), std::string::npos);
 }
 
+TEST(RunReportHtml, AClosedLoopRunHasTheLoopTableWithTheOracle) {
+  json s = Scores();
+  const json loop = {{"time_on_target", 0.965}, {"track_on_target", 0.8}, {"centring_error_px", 8.04},
+                     {"centring_error_pct", 1.26}, {"lock_losses", 1}, {"relock_time_s", nullptr},
+                     {"target_height_px", 46.1}};
+  for (auto& [name, c] : s["configurations"].items()) c["closed_loop"] = loop;
+  s["oracle"] = {{"closed_loop", loop}};
+  s["oracle"]["closed_loop"]["relock_time_s"] = 2.25;
+  const std::string html = RunReportHtml(s, {}, {}, "t");
+  const size_t table = html.find("id=\"closed-loop-table\"");
+  ASSERT_NE(table, std::string::npos);
+  const std::string t = html.substr(table, html.find("</table>", table) - table);
+  EXPECT_EQ(Count(t, "<tr"), 4);  // header, two configurations, the oracle
+  EXPECT_NE(t.find("<td>0.965</td>"), std::string::npos);
+  EXPECT_NE(t.find("<td>2.2</td>"), std::string::npos);  // the oracle's re-lock time
+  EXPECT_NE(t.find("oracle"), std::string::npos);
+  // An open-loop run has none.
+  EXPECT_EQ(RunReportHtml(Scores(), {}, {}, "t").find("closed-loop-table"), std::string::npos);
+}
+
 TEST(SweepReportHtml, SummaryBinsAndBreakingPoints) {
   const json metric = {{"n", 2}, {"mean", 0.5}, {"std", 0.1}, {"min", 0.4}, {"max", 0.6}};
   const json metrics = {{"IDF1", metric}, {"HOTA", metric}, {"IDSW", metric},

@@ -136,6 +136,52 @@ TEST_F(ValidateCommand, BadInputExitsTwoWithTheMessageOnStderr) {
                        ":4:28: error: entities[0].appearance.height_m: 3.5: must be in [1.0, 2.3]\n");
 }
 
+// The closed loop's controller options (gimbal.track): a bad one is exit 2 naming the field,
+// for validate and for run, before anything is simulated; a bad commands.csv for simulate too.
+TEST_F(ValidateCommand, BadControllerOptionsExitTwoNamingTheField) {
+  const std::string head =
+      "origin: {latitude_deg: 51.5, longitude_deg: -1.25}\n"
+      "entities:\n"
+      "  - id: a\n"
+      "    waypoints: [{position_m: [0, 0]}]\n";
+  const fs::path bad = Write("bad_track.yaml", head +
+                                                   "gimbal:\n"
+                                                   "  mode: track\n"
+                                                   "  designate: a\n"
+                                                   "  track: {hold_s: 90}\n");
+  for (const std::string& cmd : {std::string("validate '") + bad.string() + "'",
+                                 "run '" + bad.string() + "' --out '" + (dir_ / "run").string() + "'"}) {
+    const Result r = RunSkytrack(cmd, dir_);
+    EXPECT_EQ(r.exit_code, 2) << cmd;
+    EXPECT_EQ(r.err, bad.string() + ":8:19: error: gimbal.track.hold_s: 90: must be in [0.0, 60.0]\n")
+        << cmd;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "run" / "closed_loop"));
+  const fs::path nobody = Write("nobody.yaml", head + "gimbal: {mode: track, designate: b}\n");
+  const Result r = RunSkytrack("validate '" + nobody.string() + "'", dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("gimbal.designate: b: no entity has this id"), std::string::npos) << r.err;
+  // Replaying commands needs track mode; a bad row names its line and column.
+  const fs::path stare = Write("stare.yaml", head);
+  std::ofstream(dir_ / "commands.csv") << "frame,t_s,state,track_id,aim_east_m,aim_north_m,aim_up_m,hfov_deg\n"
+                                       << "1,0,locked,1,0,0,0,10\n";
+  Result s = RunSkytrack("simulate '" + stare.string() + "' --no-images --commands '" +
+                             (dir_ / "commands.csv").string() + "' --out '" + (dir_ / "seq").string() + "'",
+                         dir_);
+  EXPECT_EQ(s.exit_code, 2);
+  EXPECT_NE(s.err.find("gimbal.mode: stare: replaying commands needs a scenario in gimbal mode track"),
+            std::string::npos)
+      << s.err;
+  std::ofstream(dir_ / "commands.csv") << "frame,t_s,state,track_id,aim_east_m,aim_north_m,aim_up_m,hfov_deg\n"
+                                       << "1,0,locked,1,0,0,0,500\n";
+  s = RunSkytrack("simulate '" + Write("track.yaml", head + "gimbal: {mode: track, designate: a}\n").string() +
+                      "' --no-images --commands '" + (dir_ / "commands.csv").string() + "' --out '" +
+                      (dir_ / "seq").string() + "'",
+                  dir_);
+  EXPECT_EQ(s.exit_code, 2);
+  EXPECT_EQ(s.err, (dir_ / "commands.csv").string() + ":2: error: hfov_deg: 500: must be in (0, 180)\n");
+}
+
 TEST_F(ValidateCommand, MissingFileExitsTwo) {
   const Result r = RunSkytrack("validate '" + (dir_ / "none.yaml").string() + "'", dir_);
   EXPECT_EQ(r.exit_code, 2);
