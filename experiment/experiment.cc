@@ -210,8 +210,8 @@ RunReport RunScenario(const scenario::Scenario& scenario, const RunOptions& opti
   }
   for (const std::string& base : sequences) {
     const std::string p = base == "." ? "sequence/" : base + "/sequence/";
-    for (const char* f : {"seqinfo.ini", "gt/gt.txt", "det/det.txt", "metadata.csv", "events.csv",
-                          "scenario.resolved.yaml"})
+    for (const char* f : {"seqinfo.ini", "gt/gt.txt", "det/det.txt", "metadata.csv",
+                          "metadata.klv", "events.csv", "scenario.resolved.yaml"})
       files.push_back(p + f);
     if (base != ".") {
       files.push_back(base + "/commands.csv");

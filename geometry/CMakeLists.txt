@@ -5,6 +5,7 @@ add_library(skytrack_geometry
   camera.cc
   geodesy.cc
   metadata.cc
+  misb0601.cc
   ray.cc
 )
 target_include_directories(skytrack_geometry PUBLIC ${SKYTRACK_ROOT})

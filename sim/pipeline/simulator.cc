@@ -21,6 +21,7 @@
 #include "core/mot_io.h"
 #include "geometry/attitude.h"
 #include "geometry/geodesy.h"
+#include "geometry/misb0601.h"
 #include "scenario/load.h"
 #include "sim/assets/model.h"
 #include "sim/assets/pose.h"
@@ -388,7 +389,7 @@ SequenceWriter::SequenceWriter(const scenario::Scenario& sc, const std::string& 
   // seqinfo.ini is an incomplete sequence (docs/outputs.md), so an interrupted or failed
   // run never leaves new files beside old ones that look like one sequence.
   for (const fs::path& p : {out / "seqinfo.ini", out / "gt" / "gt.txt", out / "det" / "det.txt",
-                            out / "metadata.csv", out / "events.csv",
+                            out / "metadata.csv", out / "metadata.klv", out / "events.csv",
                             out / "scenario.resolved.yaml"})
     RemoveFileIfPresent(p.string());
   if (fs::is_directory(img, ec))
@@ -441,6 +442,11 @@ void SequenceWriter::Finish() {
   WriteGroundTruth((out / "gt" / "gt.txt").string(), w.gt);
   WriteDetections((out / "det" / "det.txt").string(), w.det);
   WriteMetadata((out / "metadata.csv").string(), w.md);
+  // The same rows as MISB ST 0601 KLV packets, one per frame in order (geometry/misb0601.h);
+  // the CSV stays the lossless source.
+  std::string klv;
+  for (const FrameMetadata& m : w.md) klv += geometry::misb0601::EncodePacket(m);
+  WriteFileAtomically((out / "metadata.klv").string(), klv);
   WriteEvents((out / "events.csv").string(), w.events.Finish());
   WriteFileAtomically((out / "scenario.resolved.yaml").string(), scenario::EmitScenario(w.sc));
   WriteSequenceInfo((out / "seqinfo.ini").string(), info);

@@ -123,7 +123,8 @@ struct SimulateSummary {
 
 // Simulates the scenario (with overrides) into `out_dir` (created if needed):
 //   seqinfo.ini, img1/000001.jpg... (unless !write_images), gt/gt.txt, det/det.txt,
-//   metadata.csv, events.csv (sim/pipeline/events.h), scenario.resolved.yaml.
+//   metadata.csv, metadata.klv (the same rows as MISB ST 0601 packets, geometry/misb0601.h),
+//   events.csv (sim/pipeline/events.h), scenario.resolved.yaml.
 // The files of an earlier sequence there (seqinfo.ini first) and its frame images in img1/ are
 // removed before simulating; every file is written whole (core/file_io.h) and seqinfo.ini last,
 // so a directory with seqinfo.ini holds one complete sequence (docs/outputs.md). A path of

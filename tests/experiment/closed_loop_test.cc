@@ -53,7 +53,8 @@ std::string Slurp(const fs::path& p) {
 }
 
 void ExpectSameSequence(const fs::path& a, const fs::path& b) {
-  for (const char* f : {"det/det.txt", "gt/gt.txt", "metadata.csv", "events.csv", "seqinfo.ini"})
+  for (const char* f : {"det/det.txt", "gt/gt.txt", "metadata.csv", "metadata.klv", "events.csv",
+                        "seqinfo.ini"})
     EXPECT_EQ(Slurp(a / f), Slurp(b / f)) << f;
   int images = 0;
   for (const auto& e : fs::directory_iterator(a / "img1")) {

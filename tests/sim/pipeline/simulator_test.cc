@@ -1,5 +1,6 @@
 // The whole simulator: truth known answer (half behind a wall), determinism, missing meshes,
 // --no-images, and an end-to-end `skytrack simulate` run at low resolution.
+#include "geometry/misb0601.h"
 #include "sim/pipeline/simulator.h"
 
 #include <gtest/gtest.h>
@@ -148,7 +149,7 @@ TEST(SimulatorTest, SameSeedGivesByteIdenticalFilesOtherSeedOtherDetections) {
   other.seed = 77;
   SimulateToDirectory(sn, other, c.string());
   std::vector<std::string> files = {"seqinfo.ini", "gt/gt.txt", "det/det.txt", "metadata.csv",
-                                    "events.csv", "scenario.resolved.yaml"};
+                                    "metadata.klv", "events.csv", "scenario.resolved.yaml"};
   for (int k = 1; k <= 6; ++k) {
     char name[32];
     std::snprintf(name, sizeof name, "img1/%06d.jpg", k);
@@ -166,7 +167,26 @@ TEST(SimulatorTest, SameSeedGivesByteIdenticalFilesOtherSeedOtherDetections) {
   const SequenceInfo info = ReadSequenceInfo((a / "seqinfo.ini").string());
   EXPECT_EQ(info.length_frames, 6);
   EXPECT_EQ(info.image_width_px, 320);
-  EXPECT_EQ(ReadMetadata((a / "metadata.csv").string()).size(), 6u);
+  const std::vector<FrameMetadata> md = ReadMetadata((a / "metadata.csv").string());
+  EXPECT_EQ(md.size(), 6u);
+  // metadata.klv: one ST 0601 packet per frame, in order, decoding to the CSV's values within
+  // each mapping's step (the tightest used here: about 2e-8 deg for the int32 angles).
+  int failed = -1;
+  const auto packets = geometry::misb0601::DecodeStream(ReadFile(a / "metadata.klv"), &failed);
+  EXPECT_EQ(failed, 0);
+  ASSERT_EQ(packets.size(), md.size());
+  for (size_t i = 0; i < md.size(); ++i) {
+    const FrameMetadata& k = packets[i].metadata;
+    EXPECT_EQ(k.precision_time_stamp_us, md[i].precision_time_stamp_us) << i;
+    EXPECT_NEAR(k.sensor_latitude_deg, md[i].sensor_latitude_deg, 1e-7) << i;
+    EXPECT_NEAR(k.sensor_longitude_deg, md[i].sensor_longitude_deg, 1e-7) << i;
+    EXPECT_NEAR(k.sensor_true_altitude_m, md[i].sensor_true_altitude_m, 0.2) << i;
+    EXPECT_NEAR(k.platform_heading_deg, md[i].platform_heading_deg, 0.01) << i;
+    EXPECT_NEAR(k.sensor_hfov_deg, md[i].sensor_hfov_deg, 0.002) << i;
+    EXPECT_NEAR(k.sensor_relative_elevation_deg, md[i].sensor_relative_elevation_deg, 1e-6) << i;
+    EXPECT_NEAR(k.frame_center_latitude_deg, md[i].frame_center_latitude_deg, 1e-7) << i;
+    EXPECT_NEAR(k.slant_range_m, md[i].slant_range_m, 0.01) << i;
+  }
   const auto gt = ReadGroundTruth((a / "gt/gt.txt").string());
   EXPECT_GE(gt.size(), 12u) << "both walkers in view in every frame";
   for (const auto& g : gt) {
