@@ -72,6 +72,10 @@ foreach(m core imgproc imgcodecs)
 endforeach()
 add_library(skytrack_opencv INTERFACE)
 target_link_libraries(skytrack_opencv INTERFACE opencv_core_imported opencv_imgproc_imported opencv_imgcodecs_imported)
+# FFmpeg (media/: STANAG 4609 export and import): Debian's libavformat-dev, libavcodec-dev,
+# libavutil-dev, libswscale-dev, through pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 
 # The fuzz build (tests/fuzz/README.md): the readers' libraries instrumented for libFuzzer, ASan
 # and UBSan, the fuzz targets and their ctest smoke runs; nothing else.
@@ -96,6 +100,7 @@ add_subdirectory(scenario)
 add_subdirectory(sim)
 add_subdirectory(tracker)
 add_subdirectory(control)
+add_subdirectory(media)
 add_subdirectory(eval)
 add_subdirectory(learn)
 add_subdirectory(cluster)

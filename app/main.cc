@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   app::AddCalibrateReacquireCommand(app);
   app::AddEvalDeepEkfCommand(app);
   app::AddReportCommand(app);
+  app::AddMediaCommands(app);
   try {
     app.parse(argc, argv);
     // A command's table or rows on stdout that could not be written are lost output.

@@ -415,6 +415,11 @@ void WriteMetadata(const std::string& path, const std::vector<FrameMetadata>& ro
   WriteFileAtomically(path, out.str());
 }
 
+bool IsFrameWithoutMetadata(const FrameMetadata& m) {
+  return std::isnan(m.sensor_latitude_deg) && std::isnan(m.sensor_longitude_deg) &&
+         std::isnan(m.sensor_hfov_deg);
+}
+
 std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
   auto in = OpenIn(path);
   std::string line;
@@ -444,6 +449,16 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
     m.precision_time_stamp_us =
         ParseInteger(ctx, "precision_time_stamp_us", f[1], -9007199254740992.0, 9007199254740992.0,
                      "must be an integer in [-9007199254740992, 9007199254740992] (microseconds)");
+    // A frame without metadata (an imported recording with no KLV packet near it): every
+    // field "nan" (IsFrameWithoutMetadata; the tracker sees no metadata on that frame).
+    bool all_nan = true;
+    for (size_t i = 0; i < std::size(kMetaFields); ++i) all_nan = all_nan && f[i + 2] == "nan";
+    if (all_nan) {
+      for (const MetaField& field : kMetaFields)
+        m.*(field.member) = std::numeric_limits<double>::quiet_NaN();
+      rows.push_back(m);
+      continue;
+    }
     for (size_t i = 0; i < std::size(kMetaFields); ++i) {
       const MetaField& field = kMetaFields[i];
       const std::string& text = f[i + 2];

@@ -62,7 +62,11 @@ void WriteSequenceInfo(const std::string& path, const SequenceInfo& info);
 // metadata.csv: header row of column names (frame first, then the FrameMetadata fields in
 // declaration order), one row per frame, each ending with a newline. precision_time_stamp_us is
 // an integer with |value| <= 2^53.
+// A row whose every field after the time stamp is "nan" is a frame without metadata (an imported
+// recording with no KLV packet near that frame, media/stanag4609.h): read as NaN, and
+// IsFrameWithoutMetadata says so (the tracker's reader then gives that frame no metadata).
 std::vector<FrameMetadata> ReadMetadata(const std::string& path);
+bool IsFrameWithoutMetadata(const FrameMetadata& m);
 void WriteMetadata(const std::string& path, const std::vector<FrameMetadata>& rows);
 // The header line of metadata.csv, without newline.
 std::string MetadataHeader();

@@ -220,8 +220,8 @@ std::vector<sim::flight::CommandRow> SteerFromSequence(const std::string& sequen
   const tracker::SequenceReader reader(sequence_dir);
   tracker::TrackerContext ctx;
   ctx.info = reader.info();
-  ctx.has_metadata = reader.has_metadata();
-  ctx.first_metadata = reader.has_metadata() ? &reader.metadata().front() : nullptr;
+  ctx.first_metadata = reader.first_metadata();
+  ctx.has_metadata = ctx.first_metadata != nullptr;
   auto tracker = tracker::BuildTracker(resolved, ctx);
   control::TrackController controller(ControllerSetupFor(sc));
   std::vector<sim::flight::CommandRow> rows;

@@ -26,8 +26,8 @@ TrackerRun RunTracker(const std::string& name, const std::string& sequence_dir,
   run.configuration = name;
   TrackerContext ctx;
   ctx.info = reader.info();
-  ctx.has_metadata = reader.has_metadata();
-  ctx.first_metadata = reader.has_metadata() ? &reader.metadata().front() : nullptr;
+  ctx.first_metadata = reader.first_metadata();
+  ctx.has_metadata = ctx.first_metadata != nullptr;
   auto tracker = BuildTracker(resolved, ctx);
   Clock::duration read{}, track{};
   for (int f = 1; f <= reader.num_frames(); ++f) {

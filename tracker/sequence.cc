@@ -272,6 +272,12 @@ void AddObservations(const std::vector<Detection>& detections, const cv::Mat& im
   }
 }
 
+const FrameMetadata* SequenceReader::first_metadata() const {
+  for (const FrameMetadata& m : metadata_)
+    if (!IsFrameWithoutMetadata(m)) return &m;
+  return nullptr;
+}
+
 FrameInput SequenceReader::ReadFrame(int frame) const {
   if (frame < 1 || frame > info_.length_frames)
     throw std::out_of_range("SequenceReader::ReadFrame: frame " + std::to_string(frame) +
@@ -282,7 +288,9 @@ FrameInput SequenceReader::ReadFrame(int frame) const {
   in.context.dt_s = frame > 1 ? 1.0 / info_.frame_rate_hz : 0.0;
   in.context.image_width_px = info_.image_width_px;
   in.context.image_height_px = info_.image_height_px;
-  in.context.metadata = metadata_.empty() ? nullptr : &metadata_[frame - 1];
+  in.context.metadata = metadata_.empty() || IsFrameWithoutMetadata(metadata_[frame - 1])
+                            ? nullptr
+                            : &metadata_[frame - 1];
 
   cv::Mat image;
   static const std::vector<int> kNone;

@@ -69,6 +69,9 @@ class SequenceReader final {
   // All detections, in file order.
   const std::vector<Detection>& detections() const { return detections_; }
   std::string ImagePath(int frame) const;
+  // The first row with metadata (a frame without metadata skipped, core/mot_io.h
+  // IsFrameWithoutMetadata); null when there is none. What anchors the geo EKF's local frame.
+  const FrameMetadata* first_metadata() const;
 
   // The frame's input, frame in [1, num_frames()]. Reads and cuts the frame image when the
   // sequence has images. FrameContext::metadata points into this reader (valid while it lives).

@@ -1,0 +1,2 @@
+skytrack_add_test(test_media SOURCES stanag4609_test.cc
+  LIBS skytrack_media skytrack_sim skytrack_scenario skytrack_geometry skytrack_core skytrack_opencv)
