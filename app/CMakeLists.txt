@@ -16,10 +16,11 @@ add_executable(skytrack
   cmd_deepekf.cc
   cmd_report.cc
   cmd_media.cc
+  cmd_detect.cc
 )
 target_compile_definitions(skytrack PRIVATE SKYTRACK_VERSION="${PROJECT_VERSION}"
   SKYTRACK_SCENES_DIR="${SKYTRACK_SCENES_DIR}" SKYTRACK_SCENARIOS_DIR="${SKYTRACK_SCENARIOS_DIR}")
 target_link_libraries(skytrack PRIVATE skytrack_core skytrack_scenario skytrack_sim skytrack_flight skytrack_tracker
-  skytrack_eval skytrack_experiment skytrack_learn skytrack_report skytrack_media skytrack_cluster CLI11::CLI11 nlohmann_json::nlohmann_json skytrack_warnings)
+  skytrack_eval skytrack_experiment skytrack_learn skytrack_report skytrack_media skytrack_detect skytrack_cluster CLI11::CLI11 nlohmann_json::nlohmann_json skytrack_warnings)
 set_target_properties(skytrack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 install(TARGETS skytrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -23,7 +23,8 @@ void AddTrainDeepEkfSubcommand(CLI::App& train);  // cmd_deepekf.cc (learn: trai
 void AddEvalDeepEkfCommand(CLI::App& app);         // cmd_deepekf.cc (learn: eval-deepekf)
 void AddReportCommand(CLI::App& app);     // cmd_report.cc   (report: the HTML page)
 void AddCalibrateReacquireCommand(CLI::App& app);
-void AddMediaCommands(CLI::App& app);      // cmd_media.cc    (media: export, import; STANAG 4609)  // cmd_calibrate_reacquire.cc (learn: re-acquisition)
+void AddMediaCommands(CLI::App& app);
+void AddDetectCommand(CLI::App& app);      // cmd_detect.cc   (detect: detectors that read the pixels)      // cmd_media.cc    (media: export, import; STANAG 4609)  // cmd_calibrate_reacquire.cc (learn: re-acquisition)
 
 // A dataset's DIR/manifest.json as a model card records it: its path and its format, options and
 // summary (null without a manifest; InputError when it is not JSON). cmd_train.cc.

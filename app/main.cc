@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   app::AddEvalDeepEkfCommand(app);
   app::AddReportCommand(app);
   app::AddMediaCommands(app);
+  app::AddDetectCommand(app);
   try {
     app.parse(argc, argv);
     // A command's table or rows on stdout that could not be written are lost output.
