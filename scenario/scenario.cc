@@ -95,6 +95,12 @@ const std::vector<std::pair<GimbalMode, const char*>>& EnumTable() {
   return t;
 }
 template <>
+const std::vector<std::pair<DetectorKind, const char*>>& EnumTable() {
+  static const std::vector<std::pair<DetectorKind, const char*>> t = {
+      {DetectorKind::kEmulated, "emulated"}, {DetectorKind::kMotion, "motion"}, {DetectorKind::kHog, "hog"}};
+  return t;
+}
+template <>
 const std::vector<std::pair<ZoomInterpolation, const char*>>& EnumTable() {
   static const std::vector<std::pair<ZoomInterpolation, const char*>> t = {
       {ZoomInterpolation::kSmooth, "smooth"}, {ZoomInterpolation::kStepped, "stepped"}};
@@ -162,6 +168,7 @@ const char* ToString(FlightPattern v) { return NameOf(v); }
 const char* ToString(TurnDirection v) { return NameOf(v); }
 const char* ToString(GimbalMode v) { return NameOf(v); }
 const char* ToString(ZoomInterpolation v) { return NameOf(v); }
+const char* ToString(DetectorKind v) { return NameOf(v); }
 const char* ToString(EventKind v) { return NameOf(v); }
 bool FromString(const std::string& s, TerrainKind* out) { return ValueOf(s, out); }
 bool FromString(const std::string& s, OccluderKind* out) { return ValueOf(s, out); }
@@ -170,6 +177,7 @@ bool FromString(const std::string& s, FlightPattern* out) { return ValueOf(s, ou
 bool FromString(const std::string& s, TurnDirection* out) { return ValueOf(s, out); }
 bool FromString(const std::string& s, GimbalMode* out) { return ValueOf(s, out); }
 bool FromString(const std::string& s, ZoomInterpolation* out) { return ValueOf(s, out); }
+bool FromString(const std::string& s, DetectorKind* out) { return ValueOf(s, out); }
 bool FromString(const std::string& s, EventKind* out) { return ValueOf(s, out); }
 
 // Field-by-field equality, written out independently of schema.h so that the round-trip test
@@ -255,10 +263,10 @@ bool operator==(const CameraSpec& a, const CameraSpec& b) {
          std::tie(b.hfov_deg, b.zoom, b.interpolation);
 }
 bool operator==(const DetectorSpec& a, const DetectorSpec& b) {
-  return std::tie(a.pd_max, a.area_half_px2, a.min_visibility, a.jitter_fraction,
+  return std::tie(a.kind, a.pd_max, a.area_half_px2, a.min_visibility, a.jitter_fraction,
                   a.clutter_per_frame, a.clutter_size_px, a.score_mean, a.score_sigma,
                   a.clutter_score_mean, a.class_confusion, a.min_box_px) ==
-         std::tie(b.pd_max, b.area_half_px2, b.min_visibility, b.jitter_fraction,
+         std::tie(b.kind, b.pd_max, b.area_half_px2, b.min_visibility, b.jitter_fraction,
                   b.clutter_per_frame, b.clutter_size_px, b.score_mean, b.score_sigma,
                   b.clutter_score_mean, b.class_confusion, b.min_box_px);
 }

@@ -220,7 +220,13 @@ struct CameraSpec {
   ZoomInterpolation interpolation = ZoomInterpolation::kSmooth;  // smooth = cosine ease
 };
 
+// What makes det.txt: the emulated detector (from the truth's pixel footprint, the fields
+// below) or a detector that reads the rendered pixels (detect/detect.h, docs/detectors.md; the
+// fields below then do not apply).
+enum class DetectorKind { kEmulated, kMotion, kHog };
+
 struct DetectorSpec {
+  DetectorKind kind = DetectorKind::kEmulated;
   double pd_max = 0.95;              // detection probability of a large, fully visible target, [0,1]
   double area_half_px2 = 60;         // visible area at which pd reaches pd_max/2, (0, 1e6]
   double min_visibility = 0.2;       // below this visibility no detection, [0,1]
@@ -294,6 +300,7 @@ const char* ToString(FlightPattern v);
 const char* ToString(TurnDirection v);
 const char* ToString(GimbalMode v);
 const char* ToString(ZoomInterpolation v);
+const char* ToString(DetectorKind v);
 const char* ToString(EventKind v);
 bool FromString(const std::string& name, TerrainKind* out);
 bool FromString(const std::string& name, OccluderKind* out);
@@ -302,6 +309,7 @@ bool FromString(const std::string& name, FlightPattern* out);
 bool FromString(const std::string& name, TurnDirection* out);
 bool FromString(const std::string& name, GimbalMode* out);
 bool FromString(const std::string& name, ZoomInterpolation* out);
+bool FromString(const std::string& name, DetectorKind* out);
 bool FromString(const std::string& name, EventKind* out);
 
 // Exact, field-by-field equality of everything a YAML file can say. Scenario::source_file (where

@@ -229,6 +229,7 @@ void Serialize(A& a, CameraSpec& v) {
 
 template <class A>
 void Serialize(A& a, DetectorSpec& v) {
+  a.Field("kind", v.kind);
   a.Field("pd_max", v.pd_max, Unit());
   a.Field("area_half_px2", v.area_half_px2, OpenClosed(0, 1e6));
   a.Field("min_visibility", v.min_visibility, Unit());

@@ -15,5 +15,5 @@ add_library(skytrack_sim
 target_include_directories(skytrack_sim PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_sim
   PUBLIC skytrack_core skytrack_scenario skytrack_world skytrack_render skytrack_assets
-         skytrack_flight skytrack_geometry skytrack_opencv Threads::Threads
+         skytrack_flight skytrack_geometry skytrack_detect skytrack_opencv Threads::Threads
   PRIVATE skytrack_warnings)

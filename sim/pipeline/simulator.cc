@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/mot_io.h"
+#include "detect/detect.h"
 #include "geometry/attitude.h"
 #include "geometry/geodesy.h"
 #include "geometry/misb0601.h"
@@ -189,6 +190,7 @@ struct Simulator::Impl {
   flight::GroundRayCaster ground;
   std::unique_ptr<render::Renderer> renderer;
   std::unique_ptr<DetectorModel> detector;
+  std::unique_ptr<detect::MotionDetector> motion;  // detector.kind motion
   ImageEffects effects;
   std::vector<TruthEntityInfo> truth_info;
   std::vector<double> centre_height_m;  // gimbal follow: aim at the body's middle
@@ -198,7 +200,7 @@ struct Simulator::Impl {
   Impl(const scenario::Scenario& s, bool render_colour, render::RenderBackend backend,
        const Eigen::Vector3d& camera_lever_arm_B)
       : sc(s),
-        colour(render_colour),
+        colour(render_colour || s.detector.kind != scenario::DetectorKind::kEmulated),
         library(""),
         flight_model(s),
         effects(s.events),
@@ -239,6 +241,9 @@ struct Simulator::Impl {
     };
     renderer = render::MakeRenderer(backend, sc.image.width_px, sc.image.height_px);
     detector = std::make_unique<DetectorModel>(sc);
+    if (sc.detector.kind == scenario::DetectorKind::kMotion)
+      motion = std::make_unique<detect::MotionDetector>(detect::MotionOptions{}, sc.image.width_px,
+                                                        sc.image.height_px);
   }
 
   // Gimbal follow mode: the followed entity's middle now, or none while it does not exist.
@@ -333,6 +338,21 @@ struct Simulator::Impl {
     if (colour) {
       f.rgb = cv::Mat(fb.height_px, fb.width_px, CV_8UC3, fb.rgb.data()).clone();
       effects.Apply(k, &f.rgb, noise_rng);
+    }
+    if (sc.detector.kind != scenario::DetectorKind::kEmulated) {
+      // A detector that reads the rendered frame (after the image effects, before JPEG) replaces
+      // the emulated one; each detection is linked to the gt box it overlaps most (IoU >= 0.3).
+      cv::Mat bgr;
+      cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
+      f.detections = motion ? motion->Detect(k, bgr, &f.metadata) : detect::DetectHog(k, bgr, {});
+      f.detection_entities.assign(f.detections.size(), 0);
+      for (size_t i = 0; i < f.detections.size(); ++i) {
+        double best = 0.3;
+        for (const GroundTruthBox& g : f.gt) {
+          const double o = IoU(f.detections[i].box, g.box);
+          if (o >= best) best = o, f.detection_entities[i] = g.id;
+        }
+      }
     }
     f.ids = std::move(fb.ids);
     ++done;

@@ -64,7 +64,7 @@ TEST(NumericFieldPaths, NameTheSchemaKindAndRangeOfTheNumber) {
 
 TEST(NumericFieldPaths, ABadPathSaysWhatIsWrongThere) {
   EXPECT_EQ(Why("detector.clutter_rate"),
-            "detector has no key clutter_rate (its keys: pd_max, area_half_px2, min_visibility, "
+            "detector has no key clutter_rate (its keys: kind, pd_max, area_half_px2, min_visibility, "
             "jitter_fraction, clutter_per_frame, clutter_size_px, score_mean, score_sigma, "
             "clutter_score_mean, class_confusion, min_box_px)");
   EXPECT_EQ(Why("events[3].last_frame"), "events has 1 item; there is no events[3]");
@@ -74,7 +74,7 @@ TEST(NumericFieldPaths, ABadPathSaysWhatIsWrongThere) {
   EXPECT_EQ(Why("occluders[0].position_m"),
             "occluders[0].position_m is a list, not a number; name one of its items, e.g. "
             "occluders[0].position_m[0]");
-  EXPECT_EQ(Why("detector"), "detector is a map of keys, not a number (its keys: pd_max, area_half_px2, "
+  EXPECT_EQ(Why("detector"), "detector is a map of keys, not a number (its keys: kind, pd_max, area_half_px2, "
                              "min_visibility, jitter_fraction, clutter_per_frame, clutter_size_px, "
                              "score_mean, score_sigma, clutter_score_mean, class_confusion, min_box_px)");
   EXPECT_EQ(Why("entities.id"), "entities is a list; name one of its items by index, e.g. entities[0]");
