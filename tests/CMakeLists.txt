@@ -38,7 +38,7 @@ function(skytrack_add_test name)
   endif()
 endfunction()
 
-foreach(component core geometry scenario sim tracker control media eval experiment report app scenarios learn cluster)
+foreach(component core geometry scenario sim tracker control media detect eval experiment report app scenarios learn cluster)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()
