@@ -150,6 +150,26 @@ TEST(Stanag4609, ARawKlvFileIsMatchedByTimeAndACorruptPacketIsACountedSkip) {
   EXPECT_FALSE(IsFrameWithoutMetadata(b[4]));
 }
 
+TEST(Stanag4609, AnMp4WithARawKlvFileImportsLikeTheTransportStream) {
+  const fs::path d = Dir("mp4");
+  ExportSequence(Sequence().string(), (d / "seq.ts").string());
+  // The video alone in an MP4 (ffmpeg remuxes it), the metadata as the sequence's metadata.klv.
+  Shell("ffmpeg -v error -y -i '" + (d / "seq.ts").string() + "' -map 0:0 -c copy '" +
+        (d / "seq.mp4").string() + "'");
+  ASSERT_TRUE(fs::exists(d / "seq.mp4"));
+  const ImportSummary s =
+      ImportFile((d / "seq.mp4").string(), (d / "back").string(), (Sequence() / "metadata.klv").string());
+  EXPECT_EQ(s.frames, 20);
+  EXPECT_EQ(s.frames_without_metadata, 0);
+  const auto a = ReadMetadata((Sequence() / "metadata.csv").string());
+  const auto b = ReadMetadata((d / "back" / "metadata.csv").string());
+  ASSERT_EQ(b.size(), a.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(b[i].precision_time_stamp_us, a[i].precision_time_stamp_us);
+    EXPECT_NEAR(b[i].sensor_latitude_deg, a[i].sensor_latitude_deg, 1e-7);
+  }
+}
+
 TEST(Stanag4609, BadInputIsAnInputErrorNamingTheFile) {
   const fs::path d = Dir("bad");
   std::ofstream(d / "not_a_video.ts") << "hello";
