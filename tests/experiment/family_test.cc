@@ -159,7 +159,7 @@ TEST_F(Families, BadRangesAreRefusedNamingFileLineKeyValueAndRule) {
             "fam.yaml:3:63: error: vary[0].range.step: 0: must be > 0");
   EXPECT_EQ(ErrorOf("vary:\n  - {path: detector.clutter_rate, choices: [1]}\n"),
             "fam.yaml:3:12: error: vary[0].path: detector.clutter_rate: not a number of the base "
-            "scenario: detector has no key clutter_rate (its keys: pd_max, area_half_px2, "
+            "scenario: detector has no key clutter_rate (its keys: kind, pd_max, area_half_px2, "
             "min_visibility, jitter_fraction, clutter_per_frame, clutter_size_px, score_mean, "
             "score_sigma, clutter_score_mean, class_confusion, min_box_px)");
   EXPECT_EQ(ErrorOf("vary:\n  - {path: \"events[0].first_frame\", range: {min: 1.5, max: 4}}\n"),
