@@ -90,6 +90,17 @@ Eigen::Vector2d TrackController::Velocity() const {
   return stp / stt;
 }
 
+// Lost: dead reckoning from the last ground point with the last velocity.
+void TrackController::BeginLoss() {
+  ++losses_;
+  if (!history_.empty()) {
+    loss_en_ = history_.back().en;
+    loss_t_s_ = history_.back().t_s;
+  }
+  loss_v_ = Velocity();
+  state_ = LoopState::kHolding;
+}
+
 Eigen::Vector2d TrackController::Predicted(double t_s) const {
   const double dt = std::clamp(t_s - loss_t_s_, 0.0, setup_.spec.search_max_s);
   return loss_en_ + loss_v_ * dt;
@@ -183,16 +194,7 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
   if (state_ == LoopState::kLocked) {
     for (const TrackBox& t : confirmed)
       if (t.id == track_id_) track = &t;
-    if (!track) {
-      // Lost: dead reckoning from the last ground point with the last velocity.
-      ++losses_;
-      if (!history_.empty()) {
-        loss_en_ = history_.back().en;
-        loss_t_s_ = history_.back().t_s;
-      }
-      loss_v_ = Velocity();
-      state_ = LoopState::kHolding;
-    }
+    if (!track) BeginLoss();
   }
   if (state_ != LoopState::kLocked && TryRedesignate(t_s, *md, confirmed)) {
     for (const TrackBox& t : confirmed)
@@ -223,13 +225,7 @@ sim::flight::CommandRow TrackController::Step(int frame, double t_s, const Frame
       if (t_s - last_hit_t_s_ > c.hold_s) {
         // Coasting longer than hold_s: the track is lost to the loop (what it holds now may be
         // clutter picked up by a widening gate).
-        ++losses_;
-        if (!history_.empty()) {
-          loss_en_ = history_.back().en;
-          loss_t_s_ = history_.back().t_s;
-        }
-        loss_v_ = Velocity();
-        state_ = LoopState::kHolding;
+        BeginLoss();
         ignored_id_ = track_id_;
         const Eigen::Vector2d p = Predicted(t_s + lead_s);
         row.command.aim_W = Eigen::Vector3d(p.x(), p.y(), ground_up_m_ + AimHeight(class_id_));

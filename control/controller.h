@@ -82,6 +82,7 @@ class TrackController {
   double AimHeight(int class_id) const;
   double MaxSpeed(int class_id) const;
   Eigen::Vector2d Predicted(double t_s) const;  // dead reckoning from the loss
+  void BeginLoss();  // the designated track is lost: record the point, velocity and time
   bool TryRedesignate(double t_s, const FrameMetadata& md, const std::vector<TrackBox>& tracks);
 
   ControllerSetup setup_;
