@@ -420,6 +420,13 @@ bool IsFrameWithoutMetadata(const FrameMetadata& m) {
          std::isnan(m.sensor_hfov_deg);
 }
 
+FrameMetadata FrameWithoutMetadata(int frame) {
+  FrameMetadata m;
+  m.frame = frame;
+  for (const MetaField& field : kMetaFields) m.*(field.member) = std::numeric_limits<double>::quiet_NaN();
+  return m;
+}
+
 std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
   auto in = OpenIn(path);
   std::string line;
@@ -454,8 +461,9 @@ std::vector<FrameMetadata> ReadMetadata(const std::string& path) {
     bool all_nan = true;
     for (size_t i = 0; i < std::size(kMetaFields); ++i) all_nan = all_nan && f[i + 2] == "nan";
     if (all_nan) {
-      for (const MetaField& field : kMetaFields)
-        m.*(field.member) = std::numeric_limits<double>::quiet_NaN();
+      const int64_t time_stamp_us = m.precision_time_stamp_us;
+      m = FrameWithoutMetadata(m.frame);
+      m.precision_time_stamp_us = time_stamp_us;
       rows.push_back(m);
       continue;
     }

@@ -67,6 +67,8 @@ void WriteSequenceInfo(const std::string& path, const SequenceInfo& info);
 // IsFrameWithoutMetadata says so (the tracker's reader then gives that frame no metadata).
 std::vector<FrameMetadata> ReadMetadata(const std::string& path);
 bool IsFrameWithoutMetadata(const FrameMetadata& m);
+// Such a row for `frame` (every field NaN, time stamp 0).
+FrameMetadata FrameWithoutMetadata(int frame);
 void WriteMetadata(const std::string& path, const std::vector<FrameMetadata>& rows);
 // The header line of metadata.csv, without newline.
 std::string MetadataHeader();

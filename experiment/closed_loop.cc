@@ -297,14 +297,7 @@ ClosedLoopRun RunClosedLoop(const scenario::Scenario& sc, const std::string& con
       sc.entities[size_t(entity)].kind == scenario::EntityKind::kVehicle ? 0.75 : 0.9;
   MetricsAccumulator metrics(entity, centre_height_m, sc.image.width_px, sc.image.height_px, cs.frame);
 
-  SequenceInfo info;
-  info.name = sc.name;
-  info.frame_rate_hz = sc.frame_rate_hz;
-  info.length_frames = sc.frame_count;
-  info.image_width_px = sc.image.width_px;
-  info.image_height_px = sc.image.height_px;
-  info.image_dir = "img1";
-  info.image_ext = ".jpg";
+  const SequenceInfo info = sim::pipeline::SequenceInfoOf(sc, sc.frame_count);
 
   std::deque<FrameMetadata> metadata;  // stable addresses: the tracker may keep pointers
   std::unique_ptr<tracker::Associator> tracker;

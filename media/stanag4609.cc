@@ -343,13 +343,7 @@ ImportSummary ImportFile(const std::string& in_file, const std::string& sequence
       if (best && std::fabs(best->first - frame_t[i]) <= half + 1e-9) {
         m = best->second;
       } else {
-        const double nan = std::numeric_limits<double>::quiet_NaN();
-        m.platform_heading_deg = m.platform_pitch_deg = m.platform_roll_deg = nan;
-        m.sensor_latitude_deg = m.sensor_longitude_deg = m.sensor_true_altitude_m = nan;
-        m.sensor_hfov_deg = m.sensor_vfov_deg = nan;
-        m.sensor_relative_azimuth_deg = m.sensor_relative_elevation_deg = m.sensor_relative_roll_deg = nan;
-        m.slant_range_m = m.frame_center_latitude_deg = m.frame_center_longitude_deg =
-            m.frame_center_elevation_m = nan;
+        m = FrameWithoutMetadata(int(i + 1));
         ++summary.frames_without_metadata;
       }
       m.frame = int(i + 1);

@@ -145,6 +145,18 @@ class JpegWriter final {
 
 }  // namespace
 
+SequenceInfo SequenceInfoOf(const scenario::Scenario& sc, int frames) {
+  SequenceInfo info;
+  info.name = sc.name;
+  info.frame_rate_hz = sc.frame_rate_hz;
+  info.length_frames = frames;
+  info.image_width_px = sc.image.width_px;
+  info.image_height_px = sc.image.height_px;
+  info.image_dir = "img1";
+  info.image_ext = ".jpg";
+  return info;
+}
+
 std::string EncodeJpeg(const cv::Mat& bgr, int quality) {
   const std::vector<int> params = {cv::IMWRITE_JPEG_QUALITY, quality, cv::IMWRITE_JPEG_OPTIMIZE, 0};
   std::vector<uchar> bytes;
@@ -449,14 +461,7 @@ void SequenceWriter::Finish() {
   Impl& w = *impl_;
   if (w.writer) w.writer->Finish();
   const fs::path& out = w.out;
-  SequenceInfo info;
-  info.name = w.sc.name;
-  info.frame_rate_hz = w.sc.frame_rate_hz;
-  info.length_frames = w.frames;
-  info.image_width_px = w.sc.image.width_px;
-  info.image_height_px = w.sc.image.height_px;
-  info.image_dir = "img1";
-  info.image_ext = ".jpg";
+  const SequenceInfo info = SequenceInfoOf(w.sc, w.frames);
   // Each file whole or not at all (temporary name + rename); seqinfo.ini last, as the marker
   // that the directory holds one complete sequence.
   WriteGroundTruth((out / "gt" / "gt.txt").string(), w.gt);

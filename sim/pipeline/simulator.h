@@ -139,6 +139,9 @@ SimulateSummary SimulateResolvedToDirectory(const scenario::Scenario& resolved,
                                             const SimulateOptions& options,
                                             const std::string& out_dir);
 
+// The seqinfo.ini of a simulated sequence of `frames` frames (img1/, .jpg).
+SequenceInfo SequenceInfoOf(const scenario::Scenario& resolved, int frames);
+
 // The JPEG bytes every sequence frame is written as (quality as given, no optimisation), from
 // a BGR image; empty when OpenCV cannot encode it.
 std::string EncodeJpeg(const cv::Mat& bgr, int quality);
