@@ -141,6 +141,14 @@ void AddDatasetCommand(CLI::App& app) {
                    "rich (garments from neutrals and hues, sleeves, backpacks, hair, shoes) or "
                    "basic (the first datasets' looks)")
       ->capture_default_str();
+  reid->add_option("--camera-draw", o->camera_draw,
+                   "scenarios (person heights as the shipped and edge scenarios show them, a "
+                   "quarter of the cameras with a strong light change and colour cast) or "
+                   "log-uniform (10-60 px, the datasets before)")
+      ->capture_default_str();
+  reid->add_option("--lookalikes", o->lookalikes,
+                   "apart (the two of a look-alike pair in different scenes) or same-scene")
+      ->capture_default_str();
   reid->add_option("--assets", o->assets_dir, "folder of the meshes")->capture_default_str();
   auto quiet = std::make_shared<bool>(false);
   reid->add_flag("--quiet", *quiet, "No progress on stderr (default: a bar on a terminal, a line "

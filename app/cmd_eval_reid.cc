@@ -17,7 +17,7 @@ namespace {
 constexpr int kRankedTop = 5;  // gallery entries per query in --ranked
 
 struct EvalReidArgs {
-  std::string model, data, json, ranked;
+  std::string model, data, json, ranked, split = "test";
   int threads = 1;
 };
 
@@ -30,8 +30,13 @@ void Print(const std::string& label, const eval::ReidScores& s) {
 void RunEvalReid(const EvalReidArgs& a) {
   const auto embedder = tracker::learned::ChipEmbedder::Load(a.model, a.threads);
   std::vector<learn::RankedQuery> ranked;
-  const learn::ReidEvaluation e =
-      learn::EvaluateReidModel(*embedder, a.data, a.ranked.empty() ? nullptr : &ranked, kRankedTop);
+  std::vector<learn::RankedQuery>* r = a.ranked.empty() ? nullptr : &ranked;
+  const learn::ReidEvaluation e = a.split == "train"
+                                      ? learn::EvaluateOnTrainingSplit(*embedder, a.data, {}, r, kRankedTop)
+                                      : learn::EvaluateReidModel(*embedder, a.data, r, kRankedTop);
+  if (e.colour_reference != "none" && e.colour_reference != "frame")
+    std::cerr << "eval-reid: " << e.without_frame_colour << " chips have no row in " << a.data
+              << "/frame_colour.csv: each is balanced by its own mean colour instead\n";
   Print("all", e.all);
   if (e.lookalike) Print("lookalike", *e.lookalike);
   for (const auto& [band, scores] : e.by_size) Print("size " + band, scores);
@@ -40,6 +45,7 @@ void RunEvalReid(const EvalReidArgs& a) {
     nlohmann::json j = learn::ToJson(e);
     j["model"] = a.model;
     j["data"] = a.data;
+    j["split"] = a.split;
     WriteFileAtomically(a.json, j.dump(2) + '\n');
   }
   if (!a.ranked.empty()) {
@@ -74,6 +80,11 @@ void AddEvalReidCommand(CLI::App& app) {
   cmd->add_option("--ranked", a->ranked,
                   "write every query's ranking as CSV: first good rank, AP, and its 5 nearest "
                   "non-junk gallery entries with their distances");
+  cmd->add_option("--split", a->split,
+                  "test (query/ against bounding_box_test/) or train (the training identities: per "
+                  "identity and camera the middle chip is a query, the other chips the gallery)")
+      ->check(CLI::IsMember({"test", "train"}))
+      ->capture_default_str();
   cmd->add_option("--threads", a->threads, "libtorch threads")->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd->callback([a] { RunEvalReid(*a); });

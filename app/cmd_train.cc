@@ -83,7 +83,8 @@ std::string DatasetCommand(const std::string& data_dir) {
 }
 
 std::string TrainCommand(const learn::TrainOptions& o) {
-  std::ostringstream lr, down, bmin, bmax, smooth, erase;
+  std::ostringstream lr, down, bmin, bmax, smooth, erase, wd;
+  wd << o.weight_decay;
   smooth << o.label_smoothing;
   erase << o.random_erasing;
   lr << o.learning_rate;
@@ -104,6 +105,8 @@ std::string TrainCommand(const learn::TrainOptions& o) {
          (o.label_smoothing != defaults.label_smoothing ? " --label-smoothing " + smooth.str() : "") +
          (o.random_erasing != defaults.random_erasing ? " --random-erasing " + erase.str() : "") +
          (o.camera_balanced ? " --camera-balanced" : "") +
+         (o.weight_decay != defaults.weight_decay ? " --weight-decay " + wd.str() : "") +
+         (o.lr_schedule != defaults.lr_schedule ? " --lr-schedule " + o.lr_schedule : "") +
          (o.max_steps > 0 ? " --max-steps " + std::to_string(o.max_steps) : "");
 }
 
@@ -149,6 +152,9 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
       {"distance", "euclidean"},
       {"input", o.input_norm == "fixed"
                     ? "100x100 8-bit BGR chip, tracker::CutChipPixels, scaled (pixel / 255 - 0.45) / 0.25"
+                : o.input_norm == "frame-grey-world"
+                    ? "100x100 8-bit BGR chip, tracker::CutChipPixels, each channel times 100 / the frame's "
+                      "mean of it (tracker::BalanceChipToFrame), scaled (pixel / 255 - 0.45) / 0.25"
                     : "100x100 8-bit BGR chip, tracker::CutChipPixels, pixel / 255 divided by the chip's "
                       "mean, then (ratio - 1) * 1.8"},
       {"data", {{"dir", o.data_dir}, {"manifest", ReadDatasetManifest(o.data_dir)}}},
@@ -158,7 +164,8 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
       {"blas", BlasDescription(r.blas)},
       {"batch", {{"p", o.p}, {"k", o.k}}},
       {"optimizer", {{"name", "adam"}, {"learning_rate", o.learning_rate},
-                     {"weight_decay", o.weight_decay}, {"decay", "x0.1 after 70 % of epochs"}}},
+                     {"weight_decay", o.weight_decay},
+                     {"decay", o.lr_schedule == "cosine" ? "cosine to 1 % over all steps" : "x0.1 after 70 % of epochs"}}},
       {"augmentation", {{"random_erasing", o.random_erasing}, {"camera_balanced", o.camera_balanced}}},
       {"loss", {{"triplet_margin", o.margin}, {"label_smoothing", o.label_smoothing}, {"epoch_mean", r.epoch_loss},
                 {"first_step", r.step_loss.empty() ? 0.0 : r.step_loss.front()},
@@ -169,6 +176,12 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
                     {"chips_per_s", r.chips_per_s}}}};
   card["commands"] = {{"dataset", DatasetCommand(o.data_dir)}, {"train", TrainCommand(o)}};
   card["eval"] = learn::ToJson(learn::EvaluateReidModel(*embedder, o.data_dir));
+  {
+    // How well it fits its own training identities (the validation identities left out).
+    std::set<int> validation_ids;
+    for (const auto& v : r.validation) validation_ids.insert(v.identity);
+    card["fit"] = learn::ToJson(learn::EvaluateOnTrainingSplit(*embedder, o.data_dir, validation_ids));
+  }
   {
     // The small fixed dataset a test re-scores the shipped model on (learn::CheckDatasetOptions).
     const std::string check_dir = o.out_path + ".check";
@@ -203,7 +216,8 @@ void RunTrain(const learn::TrainOptions& o, bool quiet) {
   const auto& e = card["eval"];
   std::cout << "wrote " << o.out_path << " and " << card_path << ": " << r.steps << " steps, "
             << r.chips_per_s << " chips/s, test rank1 " << e["rank1"].get<double>() << " mAP "
-            << e["mAP"].get<double>() << "\n";
+            << e["mAP"].get<double>() << ", training identities rank1 " << card["fit"]["rank1"].get<double>()
+            << " mAP " << card["fit"]["mAP"].get<double>() << "\n";
 }
 
 }  // namespace
@@ -235,8 +249,9 @@ void AddTrainCommand(CLI::App& app) {
   reid->add_option("--brightness-max", o->brightness_max,
                    "lighting augmentation: largest brightness factor")->capture_default_str();
   reid->add_option("--input-norm", o->input_norm,
-                   "fixed (scaled chip) or chip-brightness (each chip divided by its mean "
-                   "brightness, invariant to a global change of light)")->capture_default_str();
+                   "fixed (scaled chip), chip-brightness (each chip divided by its mean "
+                   "brightness), chip-colour (by its mean per channel) or frame-grey-world (each "
+                   "chip balanced by its frame's mean colour: invariant to the frame's light and tint)")->capture_default_str();
   reid->add_option("--input-px", o->input_px,
                    "side the 100x100 chip is area-averaged to inside the network (32-100)")
       ->capture_default_str();
@@ -252,6 +267,10 @@ void AddTrainCommand(CLI::App& app) {
       ->capture_default_str();
   reid->add_flag("--camera-balanced", o->camera_balanced,
                  "an identity's K chips of a batch from as many of its cameras as it has");
+  reid->add_option("--weight-decay", o->weight_decay, "Adam's L2 weight decay, [0, 1)")->capture_default_str();
+  reid->add_option("--lr-schedule", o->lr_schedule,
+                   "step (x0.1 for the last 30 % of the epochs) or cosine (down to 1 % over all steps)")
+      ->capture_default_str();
   reid->add_option("--max-steps", o->max_steps, "stop after this many steps (0: no limit)")
       ->capture_default_str();
   auto quiet = std::make_shared<bool>(false);

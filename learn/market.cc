@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <regex>
+#include <sstream>
 
 #include "core/error.h"
 
@@ -61,6 +64,58 @@ std::vector<MarketImage> ReadMarketSplit(const std::string& dir, const std::stri
   }
   std::sort(out.begin(), out.end(),
             [](const MarketImage& a, const MarketImage& b) { return a.path < b.path; });
+  return out;
+}
+
+void WriteFrameColours(const std::string& dir, std::vector<FrameColour> rows) {
+  std::sort(rows.begin(), rows.end(), [](const FrameColour& a, const FrameColour& b) { return a.file < b.file; });
+  const fs::path path = fs::path(dir) / kFrameColourFile, tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << "file,b,g,r\n";
+    char line[64];
+    for (const FrameColour& r : rows) {
+      std::snprintf(line, sizeof line, ",%.3f,%.3f,%.3f\n", r.bgr[0], r.bgr[1], r.bgr[2]);
+      out << r.file << line;
+    }
+    out.flush();
+    if (!out) throw InputError(tmp.string(), "cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+std::map<std::string, cv::Scalar> ReadFrameColours(const std::string& dir) {
+  std::map<std::string, cv::Scalar> out;
+  const fs::path path = fs::path(dir) / kFrameColourFile;
+  if (!fs::exists(path)) return out;
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "cannot read");
+  std::string line;
+  int n = 0;
+  const char* names[] = {"b", "g", "r"};
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (n == 1) {
+      if (line != "file,b,g,r") throw InputError({path.string(), n, 0}, "header", line, "must be file,b,g,r");
+      continue;
+    }
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    if (f.size() != 4) throw InputError({path.string(), n, 0}, "row", line, "must have 4 fields: file,b,g,r");
+    cv::Scalar bgr;
+    for (int c = 0; c < 3; ++c) {
+      char* end = nullptr;
+      const double v = std::strtod(f[size_t(c + 1)].c_str(), &end);
+      if (f[size_t(c + 1)].empty() || *end != 0 || !std::isfinite(v) || v < 0 || v > 255)
+        throw InputError({path.string(), n, c + 2}, names[c], f[size_t(c + 1)], "must be a number in [0, 255]");
+      bgr[c] = v;
+    }
+    if (!out.emplace(f[0], bgr).second)
+      throw InputError({path.string(), n, 1}, "file", f[0], "must not repeat an earlier row's file");
+  }
   return out;
 }
 

@@ -7,8 +7,11 @@
 //   DIR/query/                queries of the test identities
 // File names PPPP_cCsS_FFFFFF_DD.jpg: identity (4 digits, or -1), camera C and sequence S (one
 // digit each in Market-1501; any count of digits is read), frame, box index in the frame.
+#include <map>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 namespace skytrack::learn {
 
@@ -19,6 +22,12 @@ inline constexpr const char* kQueryDir = "query";
 // each training chip (8-bit, 255 = the target, cut and resized as the chip), from the
 // simulator's id pass; training uses them to swap the background (learn/train.h).
 inline constexpr const char* kMaskDir = "masks";
+
+// Beside the layout: DIR/frame_colour.csv, header "file,b,g,r", one row per image of any split
+// (its file name, unique across the splits): the mean colour of the frame the chip was cut from
+// (tracker::FrameMeanBgr), the reference of the frame-grey-world input. Absent for folders not
+// made by `skytrack dataset reid` (the real Market-1501).
+inline constexpr const char* kFrameColourFile = "frame_colour.csv";
 
 struct MarketName {
   int identity = 0;   // -1 junk, 0 distractor
@@ -41,5 +50,15 @@ struct MarketImage {
 // The .jpg/.jpeg/.png files of DIR/SPLIT sorted by file name. Throws InputError naming the folder
 // when it does not exist, and naming the file when a name is not in the layout.
 std::vector<MarketImage> ReadMarketSplit(const std::string& dir, const std::string& split);
+
+struct FrameColour {
+  std::string file;   // file name, no folder
+  cv::Scalar bgr;     // the frame's mean B, G, R
+};
+// Writes DIR/frame_colour.csv (rows sorted by file name). Throws InputError when unwritable.
+void WriteFrameColours(const std::string& dir, std::vector<FrameColour> rows);
+// file name -> frame colour; empty when DIR has no frame_colour.csv. A bad row is an InputError
+// naming the file, line, field, value and rule (three finite values in [0, 255]; no duplicate).
+std::map<std::string, cv::Scalar> ReadFrameColours(const std::string& dir);
 
 }  // namespace skytrack::learn

@@ -33,6 +33,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinVisibility = 0.6;
 constexpr double kMinChipHeight_px = 6;
 constexpr int kChipJpegQuality = 95;
+constexpr double kCastShare = 0.25;  // cameras with a strong cast (camera_draw "scenarios")
 
 struct Identity {
   int id = 0;
@@ -70,12 +71,14 @@ Identity LookAlikeIdentity(Rng& rng, const Identity& a, int id, LookStyle style)
 
 // The draw order (the dataset's bytes depend on it): scene seed, person height, slant range,
 // elevation, orbit phase, direction, lighting, image effects, ground.
-Camera DrawCamera(Rng& rng, int group, int camera, int width_px) {
+// (camera_draw "scenarios" only, after the ground: the cast's draw, then its gain and tint.)
+Camera DrawCamera(Rng& rng, int group, int camera, int width_px, bool scenario_draw) {
   Camera c;
   c.group = group;
   c.camera = camera;
   c.scene_seed = rng();
-  c.person_height_px = std::exp(U(rng, std::log(10.0), std::log(60.0)));
+  c.person_height_px = scenario_draw ? PersonHeightAtQuantile_px(Uniform01(rng))
+                                     : std::exp(U(rng, std::log(10.0), std::log(60.0)));
   c.slant_range_m = U(rng, 200, 600);
   c.elevation_deg = U(rng, 20, 60);
   c.phase_deg = U(rng, 0, 360);
@@ -84,6 +87,12 @@ Camera DrawCamera(Rng& rng, int group, int camera, int width_px) {
   c.lighting = DrawLighting(rng);
   c.effects = DrawImageEffects(rng);
   c.ground = DrawGround(rng);
+  if (scenario_draw && Uniform01(rng) < kCastShare) {
+    // A global light change and colour cast like the edge suite's illumination events (gain
+    // 0.35, tint [0.8, 0.9, 1.3]): gain 0.4-1.4, each channel 0.8-1.25.
+    c.effects.gain = U(rng, 0.4, 1.4);
+    for (double& t : c.effects.tint) t = U(rng, 0.8, 1.25);
+  }
   return c;
 }
 
@@ -185,6 +194,7 @@ json CameraJson(const Camera& c) {
 struct Chip {
   int identity = 0, camera = 0, frame = 0;
   cv::Mat pixels;
+  cv::Scalar frame_mean_bgr;  // of the JPEG frame it was cut from
   cv::Mat mask;  // CV_8U, 255 = the target's pixels
   double box_height_px = 0;
 };
@@ -200,8 +210,10 @@ void WriteFileOrThrow(const fs::path& path, const std::string& bytes) {
   fs::rename(tmp, path);
 }
 
-// Writes the chip into dir and, when mask_dir is not empty, its mask as mask_dir/NAME.png.
-void WriteChip(const fs::path& dir, const Chip& c, const fs::path& mask_dir = {}) {
+// Writes the chip into dir and, when mask_dir is not empty, its mask as mask_dir/NAME.png; adds
+// its frame colour to `colours`.
+void WriteChip(const fs::path& dir, const Chip& c, std::vector<FrameColour>* colours,
+               const fs::path& mask_dir = {}) {
   MarketName n;
   n.identity = c.identity;
   n.camera = c.camera;
@@ -213,6 +225,7 @@ void WriteChip(const fs::path& dir, const Chip& c, const fs::path& mask_dir = {}
     throw std::runtime_error("JPEG encoding failed");
   const std::string name = FormatMarketName(n);
   WriteFileOrThrow(dir / name, std::string(bytes.begin(), bytes.end()));
+  colours->push_back({name, c.frame_mean_bgr});
   if (mask_dir.empty() || c.mask.empty()) return;
   std::vector<uchar> png;
   if (!cv::imencode(".png", c.mask, png)) throw std::runtime_error("PNG encoding failed");
@@ -247,6 +260,10 @@ bool ReidDatasetOptions::IsValid(std::string* error) const {
     return fail("vehicle_fraction", num(vehicle_fraction), "must be in [0, 1]");
   LookStyle style;
   if (!ParseLookStyle(looks, &style)) return fail("--looks", "\"" + looks + "\"", "must be basic or rich");
+  if (camera_draw != "scenarios" && camera_draw != "log-uniform")
+    return fail("--camera-draw", "\"" + camera_draw + "\"", "must be scenarios or log-uniform");
+  if (lookalikes != "apart" && lookalikes != "same-scene")
+    return fail("--lookalikes", "\"" + lookalikes + "\"", "must be apart or same-scene");
   if (assets_dir.empty() || !fs::is_directory(assets_dir))
     return fail("assets_dir", "\"" + assets_dir + "\"", "must be a folder with the meshes");
   return true;
@@ -259,7 +276,28 @@ ReidDatasetOptions CheckDatasetOptions(const std::string& out_dir, const std::st
   o.identities = 40;
   o.seed = 4242;
   o.cameras = 3;
+  // The draw the set was first made with, so every shipped card's check figures stay comparable.
+  o.camera_draw = "log-uniform";
+  o.lookalikes = "same-scene";
   return o;
+}
+
+const std::vector<std::pair<double, double>>& ScenarioPersonHeightQuantiles() {
+  // Measured (learn/README.md): 5 % 20 px, 10 % 24, 25 % 34, median 38, 75 % 39, 90 % 46, 95 % 48,
+  // max 77, 2.6 % under 14 px; the knots widen the peak at 34-39 px (the edge suite's default
+  // camera) so that other cameras of the same range are drawn as often.
+  static const std::vector<std::pair<double, double>> q = {
+      {0.0, 12}, {0.05, 18}, {0.10, 23}, {0.25, 31}, {0.50, 37}, {0.75, 42}, {0.90, 48}, {0.97, 58}, {1.0, 72}};
+  return q;
+}
+
+double PersonHeightAtQuantile_px(double u) {
+  const auto& q = ScenarioPersonHeightQuantiles();
+  u = std::clamp(u, 0.0, 1.0);
+  for (size_t i = 1; i < q.size(); ++i)
+    if (u <= q[i].first)
+      return q[i - 1].second + (q[i].second - q[i - 1].second) * (u - q[i - 1].first) / (q[i].first - q[i - 1].first);
+  return q.back().second;
 }
 
 ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
@@ -298,12 +336,50 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
   std::vector<std::vector<int>> groups;
   for (bool test : {false, true}) {
     std::vector<int> current;
-    for (const auto& unit : units) {
-      if (ids[size_t(unit[0])].test != test) continue;
-      current.insert(current.end(), unit.begin(), unit.end());
-      if (static_cast<int>(current.size()) >= o.group_size) {
+    if (o.lookalikes == "same-scene") {
+      for (const auto& unit : units) {
+        if (ids[size_t(unit[0])].test != test) continue;
+        current.insert(current.end(), unit.begin(), unit.end());
+        if (static_cast<int>(current.size()) >= o.group_size) {
+          groups.push_back(current);
+          current.clear();
+        }
+      }
+    } else {
+      // Apart: the first members in the units' order, then the second members; a second whose
+      // twin is in the group being filled waits for the next group.
+      std::vector<int> order, pending;
+      for (const auto& unit : units)
+        if (ids[size_t(unit[0])].test == test) order.push_back(unit[0]);
+      for (const auto& unit : units)
+        if (ids[size_t(unit[0])].test == test && unit.size() > 1) order.push_back(unit[1]);
+      auto twin_in = [&](int i, const std::vector<int>& group) {
+        for (int j : group)
+          if (ids[size_t(j)].lookalike_of == ids[size_t(i)].id || ids[size_t(i)].lookalike_of == ids[size_t(j)].id)
+            return true;
+        return false;
+      };
+      auto close_group = [&] {
         groups.push_back(current);
         current.clear();
+        std::vector<int> still;
+        for (int i : pending) {
+          if (!twin_in(i, current) && static_cast<int>(current.size()) < o.group_size) current.push_back(i);
+          else still.push_back(i);
+        }
+        pending = still;
+      };
+      for (int i : order) {
+        if (twin_in(i, current)) pending.push_back(i);
+        else current.push_back(i);
+        if (static_cast<int>(current.size()) >= o.group_size) close_group();
+      }
+      while (!pending.empty()) {
+        if (current.empty()) {  // only twins of one another could wait: never, but never loop
+          current.push_back(pending.front());
+          pending.erase(pending.begin());
+        }
+        close_group();
       }
     }
     if (!current.empty()) groups.push_back(current);
@@ -332,7 +408,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
     std::vector<const Identity*> members;
     for (int i : groups[g]) members.push_back(&ids[size_t(i)]);
     for (int c = 1; c <= o.cameras; ++c) {
-      const Camera cam = DrawCamera(rng, static_cast<int>(g) + 1, c, o.width_px);
+      const Camera cam = DrawCamera(rng, static_cast<int>(g) + 1, c, o.width_px, o.camera_draw == "scenarios");
       cameras.push_back(cam);
       const scenario::Scenario sc = sim::pipeline::ApplyOverrides(BuildScene(o, cam, members, rng), {});
       sim::pipeline::Simulator simulator(sc, /*render_colour=*/true);
@@ -346,6 +422,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
         std::vector<uchar> jpeg;
         cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, sim::pipeline::SimulateOptions{}.jpeg_quality});
         const cv::Mat image = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+        const cv::Scalar frame_mean = tracker::FrameMeanBgr(image);
         // The id pass as an image (entity index + 1 per pixel, 0 = none), for the masks.
         const cv::Mat ids(image.rows, image.cols, CV_32S, const_cast<uint32_t*>(frame.ids.data()));
         const bool have_ids = frame.ids.size() == size_t(image.rows) * size_t(image.cols);
@@ -360,6 +437,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
           chip.frame = f;
           chip.box_height_px = b.box.h_px;
           chip.pixels = tracker::CutChipPixels(image, b.box);
+          chip.frame_mean_bgr = frame_mean;
           if (have_ids && !members[size_t(b.id - 1)]->test) {
             cv::Mat mine = ids == b.id;  // CV_8U 0 / 255
             const cv::Mat cut = tracker::CutChipPixels(mine, b.box);  // BGR, INTER_AREA
@@ -389,6 +467,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
 
   // 5. Write the splits.
   json identities_json = json::array(), lookalikes = json::array();
+  std::vector<FrameColour> colours;
   for (const Identity& p : ids) {
     const auto it = kept.find(p.id);
     std::set<int> cams;
@@ -400,7 +479,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
     if (!p.test) {
       if (it != kept.end() && !it->second.empty()) {
         ++sum.train_identities;
-        for (const Chip& c : it->second) WriteChip(out / kTrainDir, c, out / kMaskDir), ++sum.train_chips;
+        for (const Chip& c : it->second) WriteChip(out / kTrainDir, c, &colours, out / kMaskDir), ++sum.train_chips;
       }
     } else if (cams.size() < 2) {
       ++sum.dropped_test_identities;
@@ -415,7 +494,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
           // A camera with one chip gives it to the gallery: every query then has its identity in
           // the gallery of another camera.
           const bool query = mine.size() >= 2 && i == mine.size() / 2;
-          WriteChip(out / (query ? kQueryDir : kGalleryDir), *mine[i]);
+          WriteChip(out / (query ? kQueryDir : kGalleryDir), *mine[i], &colours);
           ++(query ? sum.query_chips : sum.gallery_chips);
         }
       }
@@ -436,6 +515,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
         {"chips_per_camera", o.chips_per_camera}, {"width_px", o.width_px},
         {"height_px", o.height_px}, {"lookalike_fraction", o.lookalike_fraction},
         {"vehicle_fraction", o.vehicle_fraction}, {"looks", o.looks},
+        {"camera_draw", o.camera_draw}, {"lookalikes", o.lookalikes},
         {"min_visibility", kMinVisibility},
         {"min_chip_height_px", kMinChipHeight_px}, {"chip_jpeg_quality", kChipJpegQuality},
         {"chip_size_px", tracker::kChipSizePx}, {"reference_height_m", kReferenceHeight_m},
@@ -450,6 +530,7 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
       {"lookalike_pairs", lookalikes},
       {"identities", identities_json},
       {"cameras", cams_json}};
+  WriteFrameColours(o.out_dir, colours);
   WriteFileOrThrow(out / "manifest.json", manifest.dump(2) + "\n");
   return sum;
 }

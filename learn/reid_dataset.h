@@ -25,11 +25,15 @@
 //      Test identities seen by fewer than 2 cameras are dropped (counted); per test identity and
 //      camera with at least 2 chips the middle chip is the query, the others are the gallery
 //      (so every query has its identity in the gallery of another camera).
+//   4b. DIR/frame_colour.csv: each chip's frame's mean colour (tracker::FrameMeanBgr of the
+//      JPEG frame it was cut from), the reference of the frame-grey-world input (learn/market.h).
 //   5. DIR/manifest.json records every option, every identity and every camera drawn, and the
 //      look-alike identities (what `skytrack eval-reid` scores as the look-alike subset).
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace skytrack::learn {
 
@@ -47,10 +51,27 @@ struct ReidDatasetOptions {
   double lookalike_fraction = 0.2;  // share of identities in look-alike pairs, [0, 1]
   double vehicle_fraction = 0.2;    // share of vehicles (cars and trucks), [0, 1]
   std::string looks = "rich";       // "rich" or "basic" (learn::LookStyle)
+  // How each camera's person height and light are drawn. "scenarios" (the default): the height a
+  // 1.75 m person is drawn at comes from the distribution of the person boxes of the shipped and
+  // edge scenarios' ground truth (kScenarioPersonHeightQuantiles, learn/README.md), and a quarter
+  // of the cameras add a global light change and colour cast like the edge suite's illumination
+  // events. "log-uniform": 10-60 px log-uniformly, no extra cast (the datasets before issue 25;
+  // their bytes are reproduced).
+  std::string camera_draw = "scenarios";
+  // "apart" (the default): the two members of a look-alike pair are in different scene groups,
+  // so a query's twin is never under the query's own camera. "same-scene": in the same group
+  // (the datasets before issue 25).
+  std::string lookalikes = "apart";
 
   // Checks every field; on failure writes "FIELD: VALUE: RULE" to *error.
   bool IsValid(std::string* error) const;
 };
+
+// The inverse CDF of the person box heights the tracker sees (pixels), as (quantile, height)
+// knots interpolated linearly: the shipped and edge scenarios' ground truth, smoothed
+// (learn/README.md, "The sizes and light the tracker sees").
+const std::vector<std::pair<double, double>>& ScenarioPersonHeightQuantiles();
+double PersonHeightAtQuantile_px(double u);  // u in [0, 1]
 
 struct ReidDatasetSummary {
   int train_identities = 0, test_identities = 0;

@@ -89,40 +89,57 @@ const std::vector<SizeBand>& ReidSizeBands() {
 }
 
 tracker::learned::Embeddings EmbedImages(const tracker::learned::ChipEmbedder& embedder,
-                                         const std::vector<std::string>& paths, int batch) {
+                                         const std::vector<std::string>& paths, int batch,
+                                         const std::map<std::string, cv::Scalar>* frame_colours,
+                                         int* without_frame_colour) {
   tracker::learned::Embeddings out;
   out.dim = embedder.dim();
   for (size_t i = 0; i < paths.size(); i += size_t(batch)) {
     std::vector<cv::Mat> chips;
+    std::vector<cv::Scalar> means;
     for (size_t j = i; j < std::min(paths.size(), i + size_t(batch)); ++j) {
       const cv::Mat img = cv::imread(paths[j], cv::IMREAD_COLOR);
       if (img.empty()) throw InputError(paths[j], "cannot read the image");
       chips.push_back(tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)}));
+      cv::Scalar m(0, 0, 0);  // unknown: the chip is its own reference
+      if (frame_colours) {
+        const auto it = frame_colours->find(std::filesystem::path(paths[j]).filename().string());
+        if (it != frame_colours->end()) m = it->second;
+      }
+      if (m[0] == 0 && m[1] == 0 && m[2] == 0 && without_frame_colour && embedder.needs_frame_colour())
+        ++*without_frame_colour;
+      means.push_back(m);
     }
-    const tracker::learned::Embeddings e = embedder.Embed(chips);
+    const tracker::learned::Embeddings e = embedder.Embed(chips, means);
     out.data.insert(out.data.end(), e.data.begin(), e.data.end());
     out.rows += e.rows;
   }
   return out;
 }
 
-ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
-                                 const std::string& data_dir, std::vector<RankedQuery>* ranked,
-                                 int top_k) {
-  const std::vector<MarketImage> query = ReadMarketSplit(data_dir, kQueryDir);
-  const std::vector<MarketImage> gallery = ReadMarketSplit(data_dir, kGalleryDir);
-  if (query.empty()) throw InputError((std::filesystem::path(data_dir) / kQueryDir).string(), "no query images");
-  if (gallery.empty()) throw InputError((std::filesystem::path(data_dir) / kGalleryDir).string(), "no gallery images");
+namespace {
+
+// Scores `query` against `gallery` (Market-1501 protocol), the look-alike subset and the size
+// bands by DIR/manifest.json.
+ReidEvaluation Score(const tracker::learned::ChipEmbedder& embedder, const std::string& data_dir,
+                     const std::vector<MarketImage>& query, const std::vector<MarketImage>& gallery,
+                     std::vector<RankedQuery>* ranked, int top_k) {
   std::vector<std::string> qp, gp;
   std::vector<eval::ReidEntry> qe, ge;
   for (const auto& im : query) qp.push_back(im.path), qe.push_back({im.name.identity, im.name.camera});
   for (const auto& im : gallery) gp.push_back(im.path), ge.push_back({im.name.identity, im.name.camera});
-  const auto qv = EmbedImages(embedder, qp), gv = EmbedImages(embedder, gp);
+  const std::map<std::string, cv::Scalar> colours = ReadFrameColours(data_dir);
+  ReidEvaluation r;
+  const auto qv = EmbedImages(embedder, qp, 32, &colours, &r.without_frame_colour);
+  const auto gv = EmbedImages(embedder, gp, 32, &colours, &r.without_frame_colour);
+  r.colour_reference = !embedder.needs_frame_colour() ? "none"
+                       : r.without_frame_colour == 0  ? "frame"
+                       : r.without_frame_colour == int(qp.size() + gp.size()) ? "chip"
+                                                                               : "frame, chip where missing";
   std::vector<float> d(qe.size() * ge.size());
   for (int q = 0; q < qv.rows; ++q)
     for (int g = 0; g < gv.rows; ++g)
       d[size_t(q) * ge.size() + size_t(g)] = EuclideanDistance(qv.row(q), gv.row(g), qv.dim);
-  ReidEvaluation r;
   r.query_images = static_cast<int>(qe.size());
   r.gallery_images = static_cast<int>(ge.size());
   r.all = eval::EvaluateReid(qe, ge, d);
@@ -159,9 +176,46 @@ ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
   return r;
 }
 
+}  // namespace
+
+ReidEvaluation EvaluateReidModel(const tracker::learned::ChipEmbedder& embedder,
+                                 const std::string& data_dir, std::vector<RankedQuery>* ranked,
+                                 int top_k) {
+  const std::vector<MarketImage> query = ReadMarketSplit(data_dir, kQueryDir);
+  const std::vector<MarketImage> gallery = ReadMarketSplit(data_dir, kGalleryDir);
+  if (query.empty()) throw InputError((std::filesystem::path(data_dir) / kQueryDir).string(), "no query images");
+  if (gallery.empty()) throw InputError((std::filesystem::path(data_dir) / kGalleryDir).string(), "no gallery images");
+  return Score(embedder, data_dir, query, gallery, ranked, top_k);
+}
+
+ReidEvaluation EvaluateOnTrainingSplit(const tracker::learned::ChipEmbedder& embedder,
+                                       const std::string& data_dir, const std::set<int>& leave_out,
+                                       std::vector<RankedQuery>* ranked, int top_k) {
+  std::map<std::pair<int, int>, std::vector<MarketImage>> by;  // (identity, camera), by name
+  for (MarketImage& im : ReadMarketSplit(data_dir, kTrainDir))
+    if (im.name.identity > 0 && !leave_out.count(im.name.identity))
+      by[{im.name.identity, im.name.camera}].push_back(std::move(im));
+  std::map<int, int> cameras_of;
+  for (const auto& [key, list] : by) ++cameras_of[key.first];
+  std::vector<MarketImage> query, gallery;
+  for (auto& [key, list] : by) {
+    if (cameras_of[key.first] < 2) continue;  // no other camera to find it under
+    for (size_t i = 0; i < list.size(); ++i)
+      (list.size() >= 2 && i == list.size() / 2 ? query : gallery).push_back(list[i]);
+  }
+  if (query.empty())
+    throw InputError((std::filesystem::path(data_dir) / kTrainDir).string(),
+                     "no identity with 2 chips under a camera and a second camera");
+  return Score(embedder, data_dir, query, gallery, ranked, top_k);
+}
+
 nlohmann::json ToJson(const ReidEvaluation& e) {
   nlohmann::json j = ScoresJson(e.all);
   j["query_images"] = e.query_images;
+  if (e.colour_reference != "none") {
+    j["colour_reference"] = e.colour_reference;
+    j["chips_without_frame_colour"] = e.without_frame_colour;
+  }
   j["gallery_images"] = e.gallery_images;
   j["lookalike"] = e.lookalike ? ScoresJson(*e.lookalike) : nlohmann::json(nullptr);
   if (!e.by_size.empty()) {
@@ -176,7 +230,10 @@ DistanceCalibration CalibrateDistances(const tracker::learned::ChipEmbedder& emb
                                        const std::vector<LabelledImage>& images) {
   std::vector<std::string> paths;
   for (const auto& im : images) paths.push_back(im.path);
-  const auto e = EmbedImages(embedder, paths);
+  const std::map<std::string, cv::Scalar> colours =
+      images.empty() ? std::map<std::string, cv::Scalar>{}
+                     : ReadFrameColours(std::filesystem::path(images.front().path).parent_path().parent_path().string());
+  const auto e = EmbedImages(embedder, paths, 32, &colours);
   std::vector<double> same, different;
   for (int i = 0; i < e.rows; ++i)
     for (int j = i + 1; j < e.rows; ++j)

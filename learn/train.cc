@@ -153,7 +153,11 @@ bool TrainOptions::IsValid(std::string* error) const {
                 std::to_string(brightness_min) + ", " + std::to_string(brightness_max),
                 "must satisfy 0 < min <= max <= 10");
   if (!tracker::learned::IsReidInputNorm(input_norm))
-    return fail("--input-norm", input_norm, "must be fixed, chip-brightness or chip-colour");
+    return fail("--input-norm", input_norm, "must be fixed, chip-brightness, chip-colour or frame-grey-world");
+  if (!(weight_decay >= 0 && weight_decay < 1))
+    return fail("--weight-decay", std::to_string(weight_decay), "must be in [0, 1)");
+  if (lr_schedule != "step" && lr_schedule != "cosine")
+    return fail("--lr-schedule", lr_schedule, "must be step or cosine");
   if (!(label_smoothing >= 0 && label_smoothing < 0.5))
     return fail("--label-smoothing", std::to_string(label_smoothing), "must be in [0, 0.5)");
   if (!(random_erasing >= 0 && random_erasing <= 1))
@@ -202,11 +206,26 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
   std::vector<std::vector<cv::Mat>> chips(train_ids.size()), masks(train_ids.size());
   std::vector<std::vector<int>> cameras(train_ids.size());  // each chip's camera
   const std::filesystem::path mask_dir = std::filesystem::path(o.data_dir) / kMaskDir;
+  // The frame-grey-world input: every chip balanced by its frame's colour before anything else
+  // (what ChipEmbedder does for the tracker).
+  const bool balance = o.input_norm == "frame-grey-world";
+  const std::map<std::string, cv::Scalar> colours = balance ? ReadFrameColours(o.data_dir) : std::map<std::string, cv::Scalar>{};
+  if (balance && colours.empty())
+    throw InputError((std::filesystem::path(o.data_dir) / kFrameColourFile).string(),
+                     "--input-norm frame-grey-world needs each chip's frame colour (made by skytrack dataset reid)");
   for (size_t c = 0; c < train_ids.size(); ++c)
     for (const MarketImage& im : by_id[train_ids[c]]) {
       cv::Mat img = cv::imread(im.path, cv::IMREAD_COLOR);
       if (img.empty()) throw InputError(im.path, "cannot read the image");
-      const cv::Mat chip = tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)});
+      cv::Mat chip = tracker::CutChipPixels(img, {0, 0, double(img.cols), double(img.rows)});
+      if (balance) {
+        const std::string file = std::filesystem::path(im.path).filename().string();
+        const auto it = colours.find(file);
+        if (it == colours.end())
+          throw InputError((std::filesystem::path(o.data_dir) / kFrameColourFile).string(),
+                           "has no row for " + file);
+        chip = tracker::BalanceChipToFrame(chip, it->second);
+      }
       chips[c].push_back(chip);
       cameras[c].push_back(im.name.camera);
       // Its mask, when the dataset has one (a bad one is bad input, named).
@@ -248,7 +267,7 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
   const auto t0 = std::chrono::steady_clock::now();
   const int batch = o.p * o.k;
   for (int epoch = 1; epoch <= o.epochs && result.steps < total_steps; ++epoch) {
-    // Step decay: x0.1 for the last 30 % of the epochs.
+    // Step decay: x0.1 for the last 30 % of the epochs (cosine: set per step below).
     const double lr = o.learning_rate * (epoch > std::max(1, int(0.7 * o.epochs)) ? 0.1 : 1.0);
     for (auto& group : optimizer.param_groups())
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
@@ -280,7 +299,14 @@ TrainResult TrainReid(const TrainOptions& o, const std::function<void(const Trai
       }
       const torch::Tensor x = tracker::learned::ChipsToTensor(batch_chips);
       const torch::Tensor y = torch::tensor(labels, torch::kInt64);
-      if (epoch == 1) {  // linear warm-up over the first epoch
+      if (o.lr_schedule == "cosine") {
+        // Cosine from the learning rate down to 1 % of it over all steps, after the warm-up.
+        const double t = double(result.steps) / std::max(1, total_steps - 1);
+        const double cos_lr = o.learning_rate * (0.01 + 0.99 * 0.5 * (1 + std::cos(3.14159265358979323846 * t)));
+        for (auto& group : optimizer.param_groups())
+          static_cast<torch::optim::AdamOptions&>(group.options())
+              .lr(epoch == 1 ? o.learning_rate * (s + 1) / steps_per_epoch : cos_lr);
+      } else if (epoch == 1) {  // linear warm-up over the first epoch
         for (auto& group : optimizer.param_groups())
           static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr * (s + 1) / steps_per_epoch);
       }

@@ -2,6 +2,9 @@
 // Training of the re-identification networks (`skytrack train reid`), torch-free interface;
 // libtorch is inside learn/train.cc only.
 //
+// Input: with input_norm "frame-grey-world" every chip is first balanced by its frame's colour
+// (tracker::BalanceChipToFrame with DATA/frame_colour.csv, learn/market.h), as ChipEmbedder
+// does for the tracker.
 // Identity-balanced batches: P identities x K chips (an epoch is as many chips as the training
 // split holds: the identities in seeded shuffled passes, K chips per identity drawn without
 // replacement while it has enough). Learning rate: linear warm-up over the first epoch, x0.1 for
@@ -37,7 +40,10 @@ struct TrainOptions {
   int threads = 1;              // [1, 256]
   int p = 16, k = 4;            // identities x chips per batch; p >= 2, k >= 2
   double learning_rate = 3.5e-4;
-  double weight_decay = 5e-4;
+  double weight_decay = 5e-4;   // Adam's L2 term, [0, 1)
+  // "step": x0.1 for the last 30 % of the epochs; "cosine": from learning_rate down to 1 % of it
+  // over all steps. Both warm up linearly over the first epoch.
+  std::string lr_schedule = "step";
   double margin = 0.3;
   double validation_fraction = 0.1;  // of the training identities, [0, 0.5]
   int embedding_dim = 128;

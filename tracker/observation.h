@@ -25,6 +25,10 @@ struct Observation {
   // The same chip before normalisation: kChipSizePx square, CV_8UC3, BGR (CutChipPixels), what
   // the learned re-identification models read (absolute colour kept). Empty when `chip` is.
   cv::Mat chip_pixels;
+  // The frame's mean colour (tracker::FrameMeanBgr: B, G, R over the whole image), the reference
+  // of the learned models' colour constancy (BalanceChipToFrame); (0, 0, 0) when `chip` is empty
+  // or unknown (hand-made observations: the chip's own mean is used instead).
+  cv::Scalar frame_mean_bgr{0, 0, 0};
   // The scene around the detection: kContextSizePx square, CV_8UC3, BGR (CutContextPixels).
   // Empty when `chip` is.
   cv::Mat context_pixels;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -18,6 +19,24 @@ namespace fs = std::filesystem;
 cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box) {
   const cv::Mat pixels = CutChipPixels(image, box);
   return pixels.empty() ? pixels : NormalizeChip(pixels);
+}
+
+cv::Scalar FrameMeanBgr(const cv::Mat& image) {
+  if (image.empty()) return cv::Scalar(0, 0, 0);
+  const cv::Scalar m = cv::mean(image);
+  if (image.channels() == 1) return cv::Scalar(m[0], m[0], m[0]);
+  return cv::Scalar(m[0], m[1], m[2]);
+}
+
+cv::Mat BalanceChipToFrame(const cv::Mat& chip, const cv::Scalar& frame_mean_bgr) {
+  if (chip.type() != CV_8UC3) throw std::invalid_argument("BalanceChipToFrame: the chip must be CV_8UC3");
+  cv::Scalar ref = frame_mean_bgr;
+  if (!(ref[0] >= 1 && ref[1] >= 1 && ref[2] >= 1)) ref = cv::mean(chip);
+  cv::Scalar gain;
+  for (int c = 0; c < 3; ++c) gain[c] = kGreyWorldLevel / std::max(1.0, ref[c]);
+  cv::Mat out;
+  cv::multiply(chip, gain, out);  // per channel, saturating
+  return out;
 }
 
 cv::Mat CutChipPixels(const cv::Mat& image, const BoundingBox& box) {
@@ -254,12 +273,14 @@ void AddObservations(const std::vector<Detection>& detections, const cv::Mat& im
   std::vector<BoundingBox> boxes;
   if (!image.empty())
     for (const Detection& d : detections) boxes.push_back(d.box);
+  const cv::Scalar frame_mean = !image.empty() && !detections.empty() ? FrameMeanBgr(image) : cv::Scalar(0, 0, 0);
   for (const Detection& d : detections) {
     Observation o;
     o.detection = d;
     if (!image.empty()) {
       o.chip_pixels = CutChipPixels(image, o.detection.box);
       if (!o.chip_pixels.empty()) {
+        o.frame_mean_bgr = frame_mean;
         o.chip = NormalizeChip(o.chip_pixels);
         o.context_pixels = CutContextPixels(image, o.detection.box);
         BoundingBox bg;

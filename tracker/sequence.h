@@ -32,6 +32,18 @@ cv::Mat CutChip(const cv::Mat& image, const BoundingBox& box);
 // resized CV_8UC3 chip (empty as CutChip); NormalizeChip turns it into what CutChip returns.
 cv::Mat CutChipPixels(const cv::Mat& image, const BoundingBox& box);
 cv::Mat NormalizeChip(const cv::Mat& chip_8u);
+// Colour constancy by the frame (grey world): the frame's mean colour, per channel (B, G, R),
+// over every pixel of the 8-bit image (1, 3 or 4 channels; a grey image gives three equal
+// values); (0, 0, 0) for an empty image.
+cv::Scalar FrameMeanBgr(const cv::Mat& image);
+// The chip as if its frame had been lit by neutral light of the reference level: each channel
+// times kGreyWorldLevel / frame_mean_bgr[c] (saturating to 8 bits), so a change of the frame's
+// light or tint (sun, exposure gain, a colour cast: a factor per channel on every pixel) leaves
+// the chip as it was. A reference channel under 1 (no frame: (0, 0, 0)) is replaced by the
+// chip's own mean colour (grey world over the chip), so hand-made chips still map. `chip` is
+// what CutChipPixels returns (CV_8UC3, std::invalid_argument otherwise).
+inline constexpr double kGreyWorldLevel = 100;
+cv::Mat BalanceChipToFrame(const cv::Mat& chip, const cv::Scalar& frame_mean_bgr);
 // The context crop: a square of side max(kContextScale * max(w, h), kContextMinSide_px) pixels
 // centred on the box centre, the part outside the image filled by replicating the border,
 // resized to kContextSizePx square with cv::INTER_AREA, CV_8UC3 BGR. Empty when the box is not

@@ -136,6 +136,85 @@ TEST(ReidDataset, TheSameSeedGivesIdenticalFilesAndAnotherSeedDifferent) {
   EXPECT_NE(Slurp(fs::path(a) / "manifest.json"), Slurp(fs::path(c) / "manifest.json"));
 }
 
+// Issue 25: a query's twin is not under its own camera (the pair is in two scenes), the cameras
+// draw people as the scenarios show them, and every chip has its frame's colour.
+TEST(ReidDataset, LookAlikesAreInDifferentScenesAndEveryChipHasItsFrameColour) {
+  for (const std::string mode : {"apart", "same-scene"}) {
+    const std::string dir = testing::FreshDir("apart_" + mode);
+    auto o = testing::TinyOptions(dir);
+    o.lookalikes = mode;
+    GenerateReidDataset(o);
+    const auto m = nlohmann::json::parse(Slurp(fs::path(dir) / "manifest.json"));
+    EXPECT_EQ(m["options"]["lookalikes"], mode);
+    EXPECT_EQ(m["options"]["camera_draw"], "scenarios");
+    std::map<int, int> group;
+    for (const auto& p : m["identities"]) group[p["id"].get<int>()] = p["group"].get<int>();
+    ASSERT_EQ(m["lookalike_pairs"].size(), 2u);
+    for (const auto& pair : m["lookalike_pairs"]) {
+      const int a = pair[0].get<int>(), b = pair[1].get<int>();
+      if (mode == "apart") EXPECT_NE(group[a], group[b]) << a << " and " << b;
+      else EXPECT_EQ(group[a], group[b]) << a << " and " << b;
+    }
+    for (const auto& c : m["cameras"]) {
+      EXPECT_GE(c["person_height_px"].get<double>(), 12) << c.dump();
+      EXPECT_LE(c["person_height_px"].get<double>(), 72) << c.dump();
+    }
+    if (mode != "apart") continue;
+    const auto colours = ReadFrameColours(dir);
+    size_t images = 0;
+    for (const char* split : {kTrainDir, kGalleryDir, kQueryDir})
+      for (const auto& im : ReadMarketSplit(dir, split)) {
+        ++images;
+        const auto it = colours.find(fs::path(im.path).filename().string());
+        ASSERT_NE(it, colours.end()) << im.path;
+        for (int c = 0; c < 3; ++c) EXPECT_GT(it->second[c], 10) << im.path;  // a lit ground
+      }
+    EXPECT_EQ(colours.size(), images);
+  }
+}
+
+TEST(ReidDataset, ThePersonHeightsFollowTheScenariosQuantiles) {
+  EXPECT_DOUBLE_EQ(PersonHeightAtQuantile_px(0), 12);
+  EXPECT_DOUBLE_EQ(PersonHeightAtQuantile_px(0.5), 37);
+  EXPECT_DOUBLE_EQ(PersonHeightAtQuantile_px(1), 72);
+  double last = 0;
+  for (int i = 0; i <= 100; ++i) {
+    const double h = PersonHeightAtQuantile_px(i / 100.0);
+    EXPECT_GE(h, last);
+    last = h;
+  }
+  // Most of the mass where the scenarios' people are: 5 % under 18 px, 80 % in 18-48 px.
+  EXPECT_NEAR(PersonHeightAtQuantile_px(0.05), 18, 1e-9);
+  EXPECT_NEAR(PersonHeightAtQuantile_px(0.90), 48, 1e-9);
+}
+
+TEST(FrameColours, BadRowsNameTheFileLineFieldAndRule) {
+  const std::string dir = testing::FreshDir("colours");
+  WriteFrameColours(dir, {{"b.jpg", cv::Scalar(1, 2, 3)}, {"a.jpg", cv::Scalar(10.5, 20, 30)}});
+  const auto ok = ReadFrameColours(dir);
+  ASSERT_EQ(ok.size(), 2u);
+  EXPECT_DOUBLE_EQ(ok.at("a.jpg")[0], 10.5);
+  EXPECT_DOUBLE_EQ(ok.at("b.jpg")[2], 3);
+  EXPECT_TRUE(ReadFrameColours(testing::FreshDir("no_colours")).empty());
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(fs::path(dir) / kFrameColourFile) << text;
+    try {
+      ReadFrameColours(dir);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("file,r,g,b\n").find("header"), std::string::npos);
+  const std::string bad = error_of("file,b,g,r\na.jpg,1,2,3\nb.jpg,1,x,3\n");
+  EXPECT_NE(bad.find("frame_colour.csv:3"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("g"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("[0, 255]"), std::string::npos) << bad;
+  EXPECT_NE(error_of("file,b,g,r\na.jpg,1,2,3\na.jpg,1,2,3\n").find("repeat"), std::string::npos);
+  EXPECT_NE(error_of("file,b,g,r\na.jpg,1,2,300\n").find("300"), std::string::npos);
+  EXPECT_NE(error_of("file,b,g,r\na.jpg,1,2\n").find("4 fields"), std::string::npos);
+}
+
 TEST(ReidDataset, BadOptionsNameTheField) {
   auto o = testing::TinyOptions(testing::FreshDir("bad"));
   o.cameras = 1;
@@ -147,6 +226,14 @@ TEST(ReidDataset, BadOptionsNameTheField) {
   o.looks = "fancy";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "--looks: \"fancy\": must be basic or rich");
+  o.looks = "rich";
+  o.camera_draw = "uniform";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--camera-draw: \"uniform\": must be scenarios or log-uniform");
+  o.camera_draw = "log-uniform";
+  o.lookalikes = "together";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--lookalikes: \"together\": must be apart or same-scene");
 }
 
 }  // namespace

@@ -208,21 +208,40 @@ TEST(TrainReid, NormalisedInputsIgnoreAGlobalChangeOfLight) {
     }
     return std::pair{self, between};
   };
-  for (const std::string norm : {"fixed", "chip-brightness", "chip-colour"}) {
+  // The frames' colours (a stand-in: each chip's own mean), changed with the light.
+  std::vector<cv::Scalar> frame, frame_dim, frame_cast;
+  for (const cv::Mat& c : chips) {
+    const cv::Scalar m = cv::mean(c);
+    frame.push_back(m);
+    frame_dim.push_back(m * 0.6);
+    frame_cast.push_back(cv::Scalar(m[0] * 0.75, m[1] * 0.6, m[2] * 0.5));
+  }
+  for (const std::string norm : {"fixed", "chip-brightness", "chip-colour", "frame-grey-world"}) {
     auto o = TinyTraining(dir, dir + "/" + norm + ".pt", "attention");
     o.max_steps = 3;
     o.input_norm = norm;
     TrainReid(o);
     const auto embedder = ChipEmbedder::Load(o.out_path, 1);
-    const auto e = embedder->Embed(chips);
+    EXPECT_EQ(embedder->needs_frame_colour(), norm == "frame-grey-world");
+    const auto e = embedder->Embed(chips, frame);
     ASSERT_GE(e.rows, 2);
-    const auto [dim_self, between] = distances(e, embedder->Embed(dim));
-    const double cast_self = distances(e, embedder->Embed(cast)).first;
+    const auto [dim_self, between] = distances(e, embedder->Embed(dim, frame_dim));
+    const double cast_self = distances(e, embedder->Embed(cast, frame_cast)).first;
     // Invariant: only the 8-bit rounding of the changed chip is left.
     if (norm == "fixed") EXPECT_GT(dim_self, 0.1 * between) << norm;
     else EXPECT_LT(dim_self, 0.05 * between) << norm;
-    if (norm == "chip-colour") EXPECT_LT(cast_self, 0.05 * between) << norm;
+    if (norm == "chip-colour" || norm == "frame-grey-world") EXPECT_LT(cast_self, 0.05 * between) << norm;
     else EXPECT_GT(cast_self, 0.1 * between) << norm;
+    if (norm == "frame-grey-world") {
+      // The frame, not the chip, is the reference: the same chips under other frames' colours
+      // embed elsewhere; a wrong count of colours is refused.
+      EXPECT_GT(distances(e, embedder->Embed(chips, frame_cast)).first, 0.1 * between);
+      EXPECT_THROW(embedder->Embed(chips, {frame.front()}), std::invalid_argument);
+      // The training identities' own figures come out (fit on the training split).
+      const ReidEvaluation fit = EvaluateOnTrainingSplit(*embedder, dir);
+      EXPECT_GT(fit.all.queries, 0);
+      EXPECT_EQ(fit.colour_reference, "frame");
+    }
   }
 }
 

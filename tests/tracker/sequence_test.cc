@@ -79,6 +79,40 @@ TEST(Sequence, ChipsAreCutResizedAndNormalisedPerChannel) {
 
 // The local background of a detection: the same size beside it, right, else left, else below,
 // else above, inside the image and clear of every detection of the frame.
+// Colour constancy by the frame: the same chip under another light and tint of its whole frame
+// is balanced to the same pixels (up to 8-bit rounding); without a frame the chip is its own
+// reference.
+TEST(Sequence, ABalancedChipIgnoresTheFramesLightAndTint) {
+  cv::Mat frame(120, 160, CV_8UC3);
+  cv::RNG rng(7);
+  rng.fill(frame, cv::RNG::UNIFORM, 40, 160);
+  frame(cv::Rect(70, 40, 12, 30)).setTo(cv::Scalar(30, 60, 150));  // a red shirt
+  cv::Mat other;
+  cv::multiply(frame, cv::Scalar(0.55, 0.7, 0.9), other);  // dimmer and warmer
+  const BoundingBox box{68, 38, 16, 34};
+  const cv::Scalar m = FrameMeanBgr(frame), mo = FrameMeanBgr(other);
+  EXPECT_NEAR(mo[0], 0.55 * m[0], 1.0);
+  EXPECT_NEAR(mo[2], 0.9 * m[2], 1.0);
+  const cv::Mat a = BalanceChipToFrame(CutChipPixels(frame, box), m);
+  const cv::Mat b = BalanceChipToFrame(CutChipPixels(other, box), mo);
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  EXPECT_LT(cv::mean(diff)[0] + cv::mean(diff)[1] + cv::mean(diff)[2], 3 * 2.0);
+  // Raw, the two chips differ by far more.
+  cv::absdiff(CutChipPixels(frame, box), CutChipPixels(other, box), diff);
+  EXPECT_GT(cv::mean(diff)[0], 20);
+  // The balanced frame's mean is the grey level in every channel.
+  const cv::Scalar balanced = cv::mean(BalanceChipToFrame(CutChipPixels(frame, {0, 0, 160, 120}), m));
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(balanced[c], kGreyWorldLevel, 3) << c;
+  // No frame colour: the chip's own mean colour becomes the grey level.
+  const cv::Scalar own = cv::mean(BalanceChipToFrame(CutChipPixels(frame, box), cv::Scalar(0, 0, 0)));
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(own[c], kGreyWorldLevel, 3) << c;
+  EXPECT_THROW(BalanceChipToFrame(cv::Mat(10, 10, CV_32FC3), m), std::invalid_argument);
+  // A grey frame's mean is its value in every channel.
+  const cv::Scalar g = FrameMeanBgr(cv::Mat(4, 4, CV_8UC1, cv::Scalar(77)));
+  EXPECT_EQ(g, cv::Scalar(77, 77, 77));
+}
+
 TEST(Sequence, TheBackgroundBoxLiesBesideTheDetectionClearOfTheOthers) {
   const BoundingBox a{100, 100, 20, 40};
   BoundingBox bg;

@@ -110,17 +110,19 @@ void DeepEkfComparator::BeginFrame(const FrameInput& frame) {
   frame_chips_.assign(frame.observations.size(), nullptr);
   frame_features_.assign(frame.observations.size(), Features{});
   std::vector<cv::Mat> chips, contexts;
+  std::vector<cv::Scalar> means;
   std::vector<size_t> at;
   for (size_t i = 0; i < frame.observations.size(); ++i) {
     const Observation& o = frame.observations[i];
     if (o.chip_pixels.empty()) continue;
     frame_chips_[i] = o.chip_pixels.data;
     chips.push_back(o.chip_pixels);
+    means.push_back(o.frame_mean_bgr);
     contexts.push_back(o.context_pixels);
     at.push_back(i);
   }
   if (chips.empty()) return;
-  const Embeddings e = embedder_->Embed(chips);
+  const Embeddings e = embedder_->Embed(chips, means);
   const auto ctx = model_->ContextFeatures(contexts);
   for (size_t k = 0; k < at.size(); ++k) {
     frame_features_[at[k]].embedding = std::make_shared<const std::vector<float>>(
@@ -141,7 +143,7 @@ DeepEkfComparator::Features DeepEkfComparator::FeaturesOf(const Observation& obs
     return frame_features_[size_t(obs.index)];
   ++outside_frame_;
   Features f;
-  const Embeddings e = embedder_->Embed({obs.chip_pixels});
+  const Embeddings e = embedder_->Embed({obs.chip_pixels}, {obs.frame_mean_bgr});
   f.embedding = std::make_shared<const std::vector<float>>(e.row(0), e.row(0) + e.dim);
   f.context = model_->ContextFeatures({obs.context_pixels}).at(0);
   return f;

@@ -48,22 +48,34 @@ class ChipEmbedder final {
   int dim() const;                   // embedding length
   int parameters() const;            // number of weights
   int input_px() const;              // the side the chip is area-averaged to inside the network
+  // The model's input normalisation (ReidNetConfig::input_norm). "frame-grey-world": each chip
+  // is balanced by its frame's mean colour first (tracker::BalanceChipToFrame), so Embed needs
+  // the frames' means; other models ignore them.
+  const std::string& input_norm() const;
+  bool needs_frame_colour() const;
 
   // One row per chip, in order, in one batch. Every chip must be what CutChipPixels returns
   // (std::invalid_argument otherwise). Deterministic: the same chips give the same rows.
   // A batch whose chips are byte for byte those of the previous call returns that call's rows
   // without running the network again (counted by reused_batches()). Thread-safe.
-  Embeddings Embed(const std::vector<cv::Mat>& chips) const;
+  // frame_means_bgr: each chip's Observation::frame_mean_bgr (tracker::FrameMeanBgr of its
+  // frame), one per chip, or empty: then every chip is its own reference (BalanceChipToFrame's
+  // fallback). Read only by a "frame-grey-world" model; std::invalid_argument for a count that
+  // is neither.
+  Embeddings Embed(const std::vector<cv::Mat>& chips,
+                   const std::vector<cv::Scalar>& frame_means_bgr = {}) const;
   long reused_batches() const;
   // The same rows through the arithmetic of training (NCHW memory, torch's adaptive average
   // pooling) instead of the fast inference path; equal to Embed's within float rounding. For
   // checking the fast path; never reused, never counted.
-  Embeddings EmbedAsTrained(const std::vector<cv::Mat>& chips) const;
+  Embeddings EmbedAsTrained(const std::vector<cv::Mat>& chips,
+                            const std::vector<cv::Scalar>& frame_means_bgr = {}) const;
 
  private:
   struct Impl;
   explicit ChipEmbedder(std::unique_ptr<Impl> impl);
-  Embeddings Run(const std::vector<cv::Mat>& chips, bool as_trained) const;
+  Embeddings Run(const std::vector<cv::Mat>& chips, const std::vector<cv::Scalar>& frame_means_bgr,
+                 bool as_trained) const;
   std::unique_ptr<Impl> impl_;
 };
 

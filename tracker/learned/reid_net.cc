@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "tracker/learned/embedder.h"
 #include "tracker/observation.h"
+#include "tracker/sequence.h"
 
 namespace skytrack::tracker::learned {
 namespace {
@@ -34,7 +35,11 @@ void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out, int64_t stride) 
 }  // namespace
 
 bool IsReidInputNorm(const std::string& name) {
-  return name == "fixed" || name == "chip-brightness" || name == "chip-colour";
+  return name == "fixed" || name == "chip-brightness" || name == "chip-colour" || name == "frame-grey-world";
+}
+
+bool NormalisesByChipMean(const std::string& input_norm) {
+  return input_norm == "chip-brightness" || input_norm == "chip-colour";
 }
 
 int64_t FeatureMapSide(int64_t input_px) {
@@ -137,7 +142,7 @@ torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
     // and the input normalisation, an affine map per chip, after the average (they commute; the
     // chip's mean is still taken over the chip as cut). BM_EmbedPerChip measures it
     // (bench/README.md). Training keeps EmbedAsTrained: its numerics stay.
-    const torch::Tensor mx = config_.input_norm != "fixed" ? ChipMean(x) : torch::Tensor();
+    const torch::Tensor mx = NormalisesByChipMean(config_.input_norm) ? ChipMean(x) : torch::Tensor();
     x = x.size(2) != config_.input_px || x.size(3) != config_.input_px
             ? AreaAverageChannelsLast(x, config_.input_px)
             : x.contiguous(torch::MemoryFormat::ChannelsLast);
@@ -148,7 +153,7 @@ torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
 }
 
 torch::Tensor ReidNetImpl::EmbedAsTrained(torch::Tensor x) {
-  if (config_.input_norm != "fixed") x = NormaliseByChipMean(x, ChipMean(x));
+  if (NormalisesByChipMean(config_.input_norm)) x = NormaliseByChipMean(x, ChipMean(x));
   if (x.size(2) != config_.input_px || x.size(3) != config_.input_px)
     x = torch::adaptive_avg_pool2d(x, {config_.input_px, config_.input_px});
   return Head(backbone_->forward(x));
@@ -236,7 +241,7 @@ ReidNet LoadReidNet(const std::string& path) {
     if (archive.try_read("skytrack_input_px", v)) c.input_px = v.toInt();
     if (archive.try_read("skytrack_input_norm", v)) {
       if (!v.isString() || !IsReidInputNorm(v.toStringRef()))
-        throw InputError(path, "skytrack_input_norm must be fixed, chip-brightness or chip-colour");
+        throw InputError(path, "skytrack_input_norm must be fixed, chip-brightness, chip-colour or frame-grey-world");
       c.input_norm = v.toStringRef();
     }
     if (archive.try_read("skytrack_base_channels", v)) c.base_channels = v.toInt();
@@ -373,11 +378,27 @@ int ChipEmbedder::dim() const { return static_cast<int>(impl_->net->config().emb
 int ChipEmbedder::parameters() const { return impl_->parameters; }
 int ChipEmbedder::input_px() const { return static_cast<int>(impl_->net->config().input_px); }
 
-Embeddings ChipEmbedder::Run(const std::vector<cv::Mat>& chips, bool as_trained) const {
+Embeddings ChipEmbedder::Run(const std::vector<cv::Mat>& chips_in,
+                             const std::vector<cv::Scalar>& frame_means_bgr, bool as_trained) const {
   Embeddings e;
   e.dim = dim();
-  e.rows = static_cast<int>(chips.size());
-  if (chips.empty()) return e;
+  e.rows = static_cast<int>(chips_in.size());
+  if (chips_in.empty()) return e;
+  if (!frame_means_bgr.empty() && frame_means_bgr.size() != chips_in.size())
+    throw std::invalid_argument("ChipEmbedder: " + std::to_string(frame_means_bgr.size()) +
+                                " frame colours for " + std::to_string(chips_in.size()) + " chips");
+  // A frame-grey-world model reads each chip balanced by its frame's colour.
+  std::vector<cv::Mat> balanced;
+  if (needs_frame_colour()) {
+    balanced.reserve(chips_in.size());
+    for (size_t i = 0; i < chips_in.size(); ++i) {
+      if (chips_in[i].type() != CV_8UC3)
+        throw std::invalid_argument("ChipEmbedder: a chip is not CV_8UC3 kChipSizePx square (CutChipPixels)");
+      balanced.push_back(BalanceChipToFrame(
+          chips_in[i], frame_means_bgr.empty() ? cv::Scalar(0, 0, 0) : frame_means_bgr[i]));
+    }
+  }
+  const std::vector<cv::Mat>& chips = needs_frame_colour() ? balanced : chips_in;
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (!as_trained && SameChips(chips, impl_->last_chips)) {
     ++impl_->reused;
@@ -394,7 +415,15 @@ Embeddings ChipEmbedder::Run(const std::vector<cv::Mat>& chips, bool as_trained)
   return e;
 }
 
-Embeddings ChipEmbedder::Embed(const std::vector<cv::Mat>& chips) const { return Run(chips, false); }
-Embeddings ChipEmbedder::EmbedAsTrained(const std::vector<cv::Mat>& chips) const { return Run(chips, true); }
+Embeddings ChipEmbedder::Embed(const std::vector<cv::Mat>& chips,
+                               const std::vector<cv::Scalar>& frame_means_bgr) const {
+  return Run(chips, frame_means_bgr, false);
+}
+Embeddings ChipEmbedder::EmbedAsTrained(const std::vector<cv::Mat>& chips,
+                                        const std::vector<cv::Scalar>& frame_means_bgr) const {
+  return Run(chips, frame_means_bgr, true);
+}
+const std::string& ChipEmbedder::input_norm() const { return impl_->net->config().input_norm; }
+bool ChipEmbedder::needs_frame_colour() const { return input_norm() == "frame-grey-world"; }
 
 }  // namespace skytrack::tracker::learned

@@ -44,6 +44,9 @@ struct ReidNetConfig {
   // "fixed": the scaled chip as it is. "chip-brightness": each chip divided by its own mean
   // brightness (over pixels and channels) first, so a global change of light (sun, exposure gain)
   // leaves the input unchanged while its colours (chromaticity, contrast to the ground) stay.
+  // "frame-grey-world": the network reads the chip as "fixed" does, but the chip was balanced by
+  // its frame's mean colour first (tracker::BalanceChipToFrame, done by ChipEmbedder and by
+  // training, outside the module), so a change of the frame's light or tint leaves it unchanged.
   // Models saved without it read "fixed".
   std::string input_norm = "fixed";
   // The backbone's width and depth: blocks of base, 2 base, 4 base and 4 base channels, then
@@ -54,6 +57,8 @@ struct ReidNetConfig {
 inline constexpr int64_t kMinBaseChannels = 8, kMaxBaseChannels = 128, kMaxExtraBlocks = 4;
 // The input normalisations ReidNetConfig::input_norm accepts.
 bool IsReidInputNorm(const std::string& name);
+// chip-brightness and chip-colour: the module divides by the chip's own mean.
+bool NormalisesByChipMean(const std::string& input_norm);
 inline constexpr int64_t kMinInputPx = 32;
 // The backbone's feature map side for an input of `input_px` (12 for 100, 8 for 64).
 int64_t FeatureMapSide(int64_t input_px);

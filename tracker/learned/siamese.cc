@@ -136,12 +136,14 @@ void SiameseComparator::BeginFrame(const FrameInput& frame) {
   frame_embeddings_.assign(frame.observations.size(), nullptr);
   frame_background_.clear();
   std::vector<cv::Mat> chips;
+  std::vector<cv::Scalar> means;
   std::vector<size_t> at;
   for (size_t i = 0; i < frame.observations.size(); ++i) {
     const cv::Mat& c = frame.observations[i].chip_pixels;
     if (c.empty()) continue;
     frame_chips_[i] = c.data;
     chips.push_back(c);
+    means.push_back(frame.observations[i].frame_mean_bgr);
     at.push_back(i);
   }
   if (chips.empty()) return;
@@ -156,16 +158,19 @@ void SiameseComparator::BeginFrame(const FrameInput& frame) {
       std::min(with_background.size(), static_cast<size_t>(options_.background_patches));
   // The detections in a batch of their own, so that another comparator of the same model file
   // that embeds the frame's chips gets this batch's rows back (ChipEmbedder::Shared).
-  const Embeddings e = embedder_->Embed(chips);
+  const Embeddings e = embedder_->Embed(chips, means);
   embedded_ += static_cast<long>(at.size());
   for (size_t k = 0; k < at.size(); ++k)
     frame_embeddings_[at[k]] = std::make_shared<const std::vector<float>>(
         e.row(static_cast<int>(k)), e.row(static_cast<int>(k)) + e.dim);
   if (n_background == 0) return;
   std::vector<cv::Mat> background;
-  for (size_t k = 0; k < n_background; ++k)
+  std::vector<cv::Scalar> background_means;
+  for (size_t k = 0; k < n_background; ++k) {
     background.push_back(frame.observations[with_background[k]].background_pixels);
-  const Embeddings b = embedder_->Embed(background);
+    background_means.push_back(frame.observations[with_background[k]].frame_mean_bgr);
+  }
+  const Embeddings b = embedder_->Embed(background, background_means);
   background_embedded_ += static_cast<long>(n_background);
   for (int k = 0; k < b.rows; ++k) frame_background_.emplace_back(b.row(k), b.row(k) + b.dim);
 }
@@ -177,7 +182,7 @@ std::shared_ptr<const std::vector<float>> SiameseComparator::EmbeddingOf(
       obs.index < static_cast<int>(frame_chips_.size()) &&
       frame_chips_[size_t(obs.index)] == obs.chip_pixels.data && frame_embeddings_[size_t(obs.index)])
     return frame_embeddings_[size_t(obs.index)];
-  const Embeddings e = embedder_->Embed({obs.chip_pixels});
+  const Embeddings e = embedder_->Embed({obs.chip_pixels}, {obs.frame_mean_bgr});
   ++embedded_outside_;
   return std::make_shared<const std::vector<float>>(e.row(0), e.row(0) + e.dim);
 }
