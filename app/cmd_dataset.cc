@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "learn/reid_dataset.h"
+#include "learn/sequence_chips.h"
 #include "learn/tracklets.h"
 
 #ifndef SKYTRACK_SCENES_DIR
@@ -163,6 +164,30 @@ void AddDatasetCommand(CLI::App& app) {
               << s.dropped_test_identities << " test identities dropped (< 2 cameras), "
               << s.sequences << " sequences, people " << s.chip_height_min_px << "-"
               << s.chip_height_max_px << " px tall\n";
+  });
+
+  auto sc = std::make_shared<learn::SequenceChipsOptions>();
+  CLI::App* from_seq = dataset->add_subcommand(
+      "reid-from-sequences",
+      "Cut a re-identification test set from MOTChallenge sequences (e.g. simulated scenarios): "
+      "each sequence split in time into --cameras parts (cameras), the truth boxes of people "
+      "(with --vehicles all classes) at least --min-height px tall cut with the tracker's chip "
+      "cutter, per identity and part the middle chip a query and the others the gallery; writes "
+      "the Market-1501 layout, frame_colour.csv and manifest.json for skytrack eval-reid.");
+  from_seq->add_option("sequences", sc->sequences, "sequence folders (gt/gt.txt, images)")->required();
+  from_seq->add_option("--out", sc->out_dir, "dataset folder (created if needed)")->required();
+  from_seq->add_option("--cameras", sc->cameras, "parts per sequence (2-9)")->capture_default_str();
+  from_seq->add_option("--chips-per-camera", sc->chips_per_camera, "chips kept per identity and part")
+      ->capture_default_str();
+  from_seq->add_option("--min-height", sc->min_height_px, "smallest box height, px")->capture_default_str();
+  from_seq->add_option("--min-visibility", sc->min_visibility, "smallest truth visibility")
+      ->capture_default_str();
+  from_seq->add_flag("--vehicles", sc->vehicles, "also the vehicles (every class, not only people)");
+  from_seq->callback([sc] {
+    const learn::SequenceChipsSummary s = learn::CutSequenceChips(*sc);
+    std::cout << "wrote " << sc->out_dir << ": " << s.identities << " identities (" << s.query_chips
+              << " query, " << s.gallery_chips << " gallery chips), " << s.dropped_identities
+              << " dropped (seen in < 2 parts)\n";
   });
 
   auto t = std::make_shared<learn::TrackletDatasetOptions>();

@@ -7,6 +7,7 @@ add_library(skytrack_learn_data
   market.cc
   scene_randomizer.cc
   reid_dataset.cc
+  sequence_chips.cc
   tracklets_dataset.cc
   tracklets_io.cc
   tracklet_sampler.cc

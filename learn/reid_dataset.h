@@ -82,8 +82,9 @@ struct ReidDatasetSummary {
 };
 
 // The small fixed dataset on which `skytrack train reid` records a model card's "check" figures
-// and a test re-scores the shipped models: 40 identities, seed 4242, 3 cameras, the defaults
-// otherwise (about 10 s to render).
+// and a test re-scores the shipped models: 40 identities, seed 4242, 3 cameras, the cameras and
+// look-alikes drawn as before issue 25 (log-uniform, same-scene), the defaults otherwise (about
+// 10 s to render).
 ReidDatasetOptions CheckDatasetOptions(const std::string& out_dir, const std::string& assets_dir);
 
 // Writes the dataset (the three split folders are emptied of images first). Throws InputError

@@ -67,7 +67,7 @@ struct DrawnHeights {
 
 DrawnHeights ReadDrawnHeights(const nlohmann::json& m, const std::string& path) {
   DrawnHeights d;
-  if (!m.is_object() || m.value("format", std::string()) != "skytrack-reid-dataset-1") return d;
+  if (!m.is_object() || (m.value("format", std::string()) != "skytrack-reid-dataset-1" && m.value("format", std::string()) != "skytrack-reid-sequences-1")) return d;
   try {
     for (const auto& p : m.at("identities")) d.group_of[p.at("id").get<int>()] = p.at("group").get<int>();
     for (const auto& c : m.at("cameras"))

@@ -12,6 +12,8 @@
 
 #include "core/error.h"
 #include "learn/market.h"
+#include "learn/sequence_chips.h"
+#include <opencv2/imgproc.hpp>
 #include "tests/learn/test_data.h"
 
 namespace skytrack::learn {
@@ -213,6 +215,59 @@ TEST(FrameColours, BadRowsNameTheFileLineFieldAndRule) {
   EXPECT_NE(error_of("file,b,g,r\na.jpg,1,2,3\na.jpg,1,2,3\n").find("repeat"), std::string::npos);
   EXPECT_NE(error_of("file,b,g,r\na.jpg,1,2,300\n").find("300"), std::string::npos);
   EXPECT_NE(error_of("file,b,g,r\na.jpg,1,2\n").find("4 fields"), std::string::npos);
+}
+
+// A test set cut from a user's own sequences: the thirds are cameras, people only by default,
+// identities under one third dropped, one query per identity and third, frame colours written.
+TEST(SequenceChips, CutsTheTruthOfASequenceIntoTheMarketLayout) {
+  const fs::path seq = fs::path(testing::FreshDir("seq_chips_in")) / "s1";
+  fs::create_directories(seq / "img1");
+  fs::create_directories(seq / "gt");
+  std::ofstream(seq / "seqinfo.ini") << "[Sequence]\nname=s1\nimDir=img1\nframeRate=5\nseqLength=30\n"
+                                        "imWidth=160\nimHeight=120\nimExt=.jpg\n";
+  std::ofstream gt(seq / "gt" / "gt.txt");
+  for (int f = 1; f <= 30; ++f) {
+    cv::Mat img(120, 160, CV_8UC3, cv::Scalar(60 + f, 90, 70));
+    const int x = 10 + 3 * f;
+    img(cv::Rect(x, 30, 8, 20)).setTo(cv::Scalar(0, 0, 200));
+    img(cv::Rect(x, 70, 8, 20)).setTo(cv::Scalar(200, 0, 0));
+    cv::imwrite((seq / "img1" / cv::format("%06d.jpg", f)).string(), img);
+    gt << f << ",1," << x << ",30,8,20,1,1,1\n" << f << ",2," << x << ",70,8,20,1,1,1\n";
+    if (f <= 10) gt << f << ",3,100,10,8,20,1,1,1\n";          // a person of the first third only
+    gt << f << ",4,120,90,20,16,1,3,1\n";                        // a vehicle
+    gt << f << ",5,60,5,4,6,1,1,1\n";                            // too small
+  }
+  gt.close();
+  const std::string out = testing::FreshDir("seq_chips_out");
+  SequenceChipsOptions o;
+  o.sequences = {seq.string()};
+  o.out_dir = out;
+  o.chips_per_camera = 3;
+  const SequenceChipsSummary s = CutSequenceChips(o);
+  EXPECT_EQ(s.identities, 2);
+  EXPECT_EQ(s.dropped_identities, 1);
+  EXPECT_EQ(s.query_chips, 6);    // 2 identities x 3 thirds
+  EXPECT_EQ(s.gallery_chips, 12);
+  const auto query = ReadMarketSplit(out, kQueryDir), gallery = ReadMarketSplit(out, kGalleryDir);
+  EXPECT_TRUE(ReadMarketSplit(out, kTrainDir).empty());
+  ASSERT_EQ(query.size(), 6u);
+  std::set<std::pair<int, int>> seen;
+  for (const auto& q : query) seen.insert({q.name.identity, q.name.camera});
+  EXPECT_EQ(seen.size(), 6u);
+  const cv::Mat chip = cv::imread(query.front().path);
+  EXPECT_EQ(chip.size(), cv::Size(100, 100));
+  EXPECT_EQ(ReadFrameColours(out).size(), query.size() + gallery.size());
+  const auto m = nlohmann::json::parse(Slurp(fs::path(out) / "manifest.json"));
+  EXPECT_EQ(m["format"], "skytrack-reid-sequences-1");
+  EXPECT_EQ(m["cameras"].size(), 3u);
+  o.vehicles = true;
+  EXPECT_EQ(CutSequenceChips(o).identities, 3);
+  o.sequences = {(fs::path(out) / "missing").string()};
+  EXPECT_THROW(CutSequenceChips(o), InputError);
+  o.cameras = 1;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--cameras: 1: must be in [2, 9]");
 }
 
 TEST(ReidDataset, BadOptionsNameTheField) {
