@@ -76,7 +76,8 @@ std::string DatasetCommand(const std::string& data_dir) {
            {"--group-size", "group_size"}, {"--frames", "frames"},
            {"--chips-per-camera", "chips_per_camera"}, {"--width", "width_px"},
            {"--height", "height_px"}, {"--lookalike-fraction", "lookalike_fraction"},
-           {"--vehicle-fraction", "vehicle_fraction"}, {"--looks", "looks"}})
+           {"--vehicle-fraction", "vehicle_fraction"}, {"--looks", "looks"},
+           {"--camera-draw", "camera_draw"}, {"--lookalikes", "lookalikes"}})
     if (op.contains(key))
       cmd += " " + flag + " " + (op[key].is_string() ? op[key].get<std::string>() : op[key].dump());
   return cmd;
