@@ -131,6 +131,18 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fewer than P = 16"), std::string::npos) << e.what();
   }
+  // The frame-grey-world input needs each chip's frame colour: without the file, the file named.
+  fs::remove(fs::path(dir) / kFrameColourFile);
+  o.p = 2;
+  o.input_norm = "frame-grey-world";
+  try {
+    TrainReid(o);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_colour.csv"), std::string::npos) << e.what();
+  }
+  o.input_norm = "fixed";
+  o.p = 16;
   o.arch = "resnet";
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));
@@ -152,7 +164,7 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   o.brightness_min = 0.6;
   o.input_norm = "per-pixel";
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_EQ(error, "--input-norm: per-pixel: must be fixed, chip-brightness or chip-colour");
+  EXPECT_EQ(error, "--input-norm: per-pixel: must be fixed, chip-brightness, chip-colour or frame-grey-world");
   o.input_norm = "fixed";
   o.base_channels = 4;
   EXPECT_FALSE(o.IsValid(&error));
@@ -170,6 +182,14 @@ TEST(TrainReid, BadOptionsAndTooFewIdentitiesAreInputErrors) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "--random-erasing: -0.100000: must be in [0, 1]");
   o.random_erasing = 0.5;
+  o.weight_decay = 1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--weight-decay: 1.000000: must be in [0, 1)");
+  o.weight_decay = 5e-4;
+  o.lr_schedule = "linear";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "--lr-schedule: linear: must be step or cosine");
+  o.lr_schedule = "cosine";
   EXPECT_TRUE(o.IsValid(&error)) << error;
 }
 
