@@ -7,9 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "core/mot_io.h"
 
 namespace skytrack::learn {
 namespace fs = std::filesystem;
@@ -67,6 +69,27 @@ std::vector<MarketImage> ReadMarketSplit(const std::string& dir, const std::stri
   return out;
 }
 
+std::vector<int> EvenlySpread(int n, int k) {
+  std::vector<int> at;
+  for (int i = 0; i < k; ++i)
+    at.push_back(k == 1 ? n / 2 : static_cast<int>(std::lround(double(i) * (n - 1) / (k - 1))));
+  return at;
+}
+
+void WriteChipJpeg(const std::string& path, const cv::Mat& chip) {
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".jpg", chip, bytes, {cv::IMWRITE_JPEG_QUALITY, kChipJpegQuality}))
+    throw InputError(path, "cannot encode the chip as JPEG");
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    out.flush();
+    if (!out) throw InputError(tmp, "cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
 void WriteFrameColours(const std::string& dir, std::vector<FrameColour> rows) {
   std::sort(rows.begin(), rows.end(), [](const FrameColour& a, const FrameColour& b) { return a.file < b.file; });
   const fs::path path = fs::path(dir) / kFrameColourFile, tmp = path.string() + ".tmp";
@@ -101,9 +124,7 @@ std::map<std::string, cv::Scalar> ReadFrameColours(const std::string& dir) {
       continue;
     }
     if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    const std::vector<std::string> f = SplitFields(line, ',');
     if (f.size() != 4) throw InputError({path.string(), n, 0}, "row", line, "must have 4 fields: file,b,g,r");
     cv::Scalar bgr;
     for (int c = 0; c < 3; ++c) {

@@ -51,6 +51,13 @@ struct MarketImage {
 // when it does not exist, and naming the file when a name is not in the layout.
 std::vector<MarketImage> ReadMarketSplit(const std::string& dir, const std::string& split);
 
+// k of n items (k <= n) evenly spread over them in order: indices round(i (n - 1) / (k - 1)), the
+// middle one for k = 1. How both re-identification datasets keep a camera's chips in time.
+std::vector<int> EvenlySpread(int n, int k);
+// Writes a chip as a JPEG file of the datasets' quality (95). Throws InputError naming the path.
+inline constexpr int kChipJpegQuality = 95;
+void WriteChipJpeg(const std::string& path, const cv::Mat& chip);
+
 struct FrameColour {
   std::string file;   // file name, no folder
   cv::Scalar bgr;     // the frame's mean B, G, R

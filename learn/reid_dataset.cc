@@ -32,7 +32,6 @@ using sim::pipeline::Uniform01;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinVisibility = 0.6;
 constexpr double kMinChipHeight_px = 6;
-constexpr int kChipJpegQuality = 95;
 constexpr double kCastShare = 0.25;  // cameras with a strong cast (camera_draw "scenarios")
 
 struct Identity {
@@ -220,11 +219,8 @@ void WriteChip(const fs::path& dir, const Chip& c, std::vector<FrameColour>* col
   n.sequence = 1;
   n.frame = c.frame;
   n.box = 1;
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".jpg", c.pixels, bytes, {cv::IMWRITE_JPEG_QUALITY, kChipJpegQuality}))
-    throw std::runtime_error("JPEG encoding failed");
   const std::string name = FormatMarketName(n);
-  WriteFileOrThrow(dir / name, std::string(bytes.begin(), bytes.end()));
+  WriteChipJpeg((dir / name).string(), c.pixels);
   colours->push_back({name, c.frame_mean_bgr});
   if (mask_dir.empty() || c.mask.empty()) return;
   std::vector<uchar> png;
@@ -448,9 +444,8 @@ ReidDatasetSummary GenerateReidDataset(const ReidDatasetOptions& o,
       }
       // Evenly spread in time.
       for (auto& [entity, list] : candidates) {
-        const int n = static_cast<int>(list.size()), k = std::min(n, o.chips_per_camera);
-        for (int i = 0; i < k; ++i) {
-          const int at = k == 1 ? n / 2 : static_cast<int>(std::lround(double(i) * (n - 1) / (k - 1)));
+        const int n = static_cast<int>(list.size());
+        for (int at : EvenlySpread(n, std::min(n, o.chips_per_camera))) {
           Chip& chip = list[size_t(at)];
           if (members[size_t(entity - 1)]->look.kind != EntityKind::kVehicle) {
             sum.chip_height_min_px = std::min(sum.chip_height_min_px, chip.box_height_px);

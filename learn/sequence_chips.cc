@@ -19,8 +19,6 @@ namespace skytrack::learn {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr int kChipJpegQuality = 95;  // as the simulated dataset's chips
-
 struct Candidate {
   int frame = 0;
   BoundingBox box;
@@ -89,9 +87,8 @@ SequenceChipsSummary CutSequenceChips(const SequenceChipsOptions& o) {
     std::map<std::pair<int, int>, std::vector<int>> kept_frames;     // (truth id, part) -> frames
     for (const auto& [key, list] : cand) {
       if (parts_of[key.first].size() < 2) continue;
-      const int n = static_cast<int>(list.size()), k = std::min(n, o.chips_per_camera);
-      for (int i = 0; i < k; ++i) {
-        const int at = k == 1 ? n / 2 : static_cast<int>(std::lround(double(i) * (n - 1) / (k - 1)));
+      const int n = static_cast<int>(list.size());
+      for (int at : EvenlySpread(n, std::min(n, o.chips_per_camera))) {
         wanted[list[size_t(at)].frame].emplace_back(key.first, list[size_t(at)].box);
         kept_frames[key].push_back(list[size_t(at)].frame);
       }
@@ -124,12 +121,7 @@ SequenceChipsSummary CutSequenceChips(const SequenceChipsOptions& o) {
         n.frame = frame;
         n.box = 1;
         const std::string file = FormatMarketName(n);
-        std::vector<uchar> bytes;
-        if (!cv::imencode(".jpg", tracker::CutChipPixels(image, box), bytes, {cv::IMWRITE_JPEG_QUALITY, kChipJpegQuality}))
-          throw InputError(path.string(), "cannot encode a chip");
-        std::ofstream f(out / (query ? kQueryDir : kGalleryDir) / file, std::ios::binary);
-        f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        if (!f) throw InputError((out / file).string(), "cannot write");
+        WriteChipJpeg((out / (query ? kQueryDir : kGalleryDir) / file).string(), tracker::CutChipPixels(image, box));
         colours.push_back({file, mean});
         ++(query ? sum.query_chips : sum.gallery_chips);
       }
