@@ -10,8 +10,11 @@
 #include "app/commands.h"
 #include "app/tracker_setup.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/mot_io.h"
 #include "experiment/experiment.h"
+#include "experiment/regress.h"
+#include "experiment/seeds.h"
 #include "scenario/load.h"
 #include "tracker/configurations.h"
 
@@ -24,6 +27,7 @@ struct RunArgs {
   std::string out;
   int width = 0, height = 0, frames = 0;
   long long seed = -1;
+  std::string seeds;  // --seeds LIST; empty: one run
   bool quiet = false;
   eval::ScorecardOptions scorecard;
   TrackerSetupArgs setup;
@@ -43,7 +47,21 @@ experiment::RunOptions ToOptions(const RunArgs& a) {
 }
 
 void RunCommand(const RunArgs& a) {
+  std::vector<uint64_t> seeds;
+  if (!a.seeds.empty()) {
+    seeds = experiment::ParseSeeds(a.seeds);
+    if (a.seed >= 0)
+      throw InputError(SourceLocation{}, "--seed", std::to_string(a.seed),
+                       "give either --seed or --seeds, not both");
+  }
   const scenario::Scenario s = scenario::LoadScenario(a.scenario);
+  if (!seeds.empty()) {
+    const experiment::SeedRunReport report = experiment::RunSeeds(s, ToOptions(a), seeds, a.out);
+    experiment::PrintSeedTable(std::cout, report);
+    std::cout << "wrote " << (std::filesystem::path(a.out) / "scores.json").string()
+              << " (each seed's run in " << (std::filesystem::path(a.out) / "seeds").string() << "/SEED)\n";
+    return;
+  }
   const experiment::RunReport report = experiment::RunScenario(s, ToOptions(a), a.out);
   experiment::PrintScoreTable(std::cout, report);
   std::cout << "wrote " << (std::filesystem::path(a.out) / "scores.json").string() << '\n';
@@ -56,6 +74,9 @@ struct RegressArgs {
   bool update = false;
   int width = 0, height = 0;
   double margin = -1;  // < 0: not given
+  std::string seeds;   // --seeds LIST (with --update)
+  std::string floors;  // --floors FILE
+  std::string table;   // --table FILE.md
   bool quiet = false;
   TrackerSetupArgs setup;
 };
@@ -72,23 +93,32 @@ void RegressCommand(const RegressArgs& a) {
   if (a.margin >= 0) o.margin = a.margin;
   o.quiet = a.quiet;
   o.tracker_setup = ToTrackerSetup(a.setup);
+  if (!a.seeds.empty()) o.seeds = experiment::ParseSeeds(a.seeds);
+  o.floors_path = a.floors;
   if (!a.update && (o.width_px || o.height_px || o.margin))
     throw InputError("skytrack regress", "--width, --height and --margin are only for --update "
                                          "(a check runs at the baseline's own resolution)");
   const experiment::RegressResult r = experiment::Regress(scenarios, o);
   for (const auto& report : r.reports) experiment::PrintScoreTable(std::cout, report);
+  for (const auto& report : r.seed_reports) experiment::PrintSeedTable(std::cout, report);
+  if (!a.table.empty()) {
+    WriteFileAtomically(a.table, experiment::HeadlineTable(r));
+    std::cout << "regress: wrote the headline table " << a.table << '\n';
+  }
   for (const auto& [scenario, configuration] : r.not_in_baseline)
     std::cout << "regress: " << scenario << ": " << configuration
               << ": not in baseline (not checked; add it with --update)\n";
-  if (a.update) {
+  if (a.update && r.failures.empty()) {
     std::cout << "regress: baseline written: " << a.baseline << '\n';
     return;
   }
   if (r.failures.empty()) {
     std::cout << "regress: every score within " << r.baseline["margin"].get<double>()
-              << " of its baseline\n";
+              << (r.baseline.contains("seeds") ? " (or the baseline's 95 % interval over its seeds)" : "")
+              << " of its baseline" << (a.floors.empty() ? "" : ", and none below its floor") << '\n';
     return;
   }
+  if (a.update) std::cerr << "regress: baseline NOT written: a score fell below its floor\n";
   for (const auto& f : r.failures) {
     std::cerr << "regress: " << f.scenario << ": ";
     if (!f.configuration.empty()) std::cerr << f.configuration << ": ";
@@ -122,6 +152,9 @@ void AddRunCommand(CLI::App& app) {
       ->check(IntegerIn(1, kMaxSequenceFrames));
   run->add_option("--seed", args->seed, "Override the scenario seed")
       ->check(IntegerIn(0, std::numeric_limits<long long>::max()));
+  run->add_option("--seeds", args->seeds,
+                  "Run once per scenario seed (e.g. 1-10 or 1,3,5) into DIR/seeds/SEED and report "
+                  "each score as the mean with its 95 % interval (DIR/scores.json); not with --seed");
   run->add_option("--event-look-back", args->scorecard.look_back_frames,
                   "Per-event scorecard: frames before an event searched for the entity's track id")
       ->check(IntegerIn(0, 100000))
@@ -156,6 +189,18 @@ void AddRunCommand(CLI::App& app) {
   reg->add_option("--margin", rargs->margin,
                   "With --update: allowed drop below baseline (default: the file's, else 0.02)")
       ->check(NumberIn(0, 1));
+  reg->add_option("--seeds", rargs->seeds,
+                  "With --update: the scenario seeds to record (e.g. 1-5); each score becomes the "
+                  "mean over them with its 95 % interval, and a check fails only when the mean over "
+                  "the same seeds is more than max(margin, interval) below it")
+      ;
+  reg->add_option("--floors", rargs->floors,
+                  "Floors file (tests/scenarios/floors.json): fail (exit 1) when a score of a "
+                  "scenario that ran is below its floor; with --update nothing is written then")
+      ;
+  reg->add_option("--table", rargs->table,
+                  "Write the headline table (a row per configuration, a column per scenario: EAO "
+                  "oUID with HOTA and IDF1, mean +- 95 % interval over the seeds) as Markdown");
   AddTrackerSetupOptions(reg, &rargs->setup,
                          "check mode only: the baseline's configurations run with them; each "
                          "part must be in one");

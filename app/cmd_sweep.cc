@@ -12,6 +12,7 @@
 #include "cluster/slurm.h"
 #include "core/error.h"
 #include "experiment/family.h"
+#include "experiment/regress.h"
 #include "experiment/search.h"
 #include "experiment/sweep.h"
 
@@ -28,6 +29,7 @@ struct SweepArgs {
   std::string search;
   std::string target = "IDSW<=0";
   int search_seeds = 3;
+  std::string floors;  // --floors FILE (with --search)
   int jobs = 1;
   std::vector<std::string> trackers;
   long long seed = -1;
@@ -108,8 +110,8 @@ void SweepCommand(const SweepArgs& a) {
   if (modes != 1)
     throw InputError("skytrack sweep", "give exactly one of --samples N, --grid and --search PARAM");
   // Options that belong to another mode are refused rather than ignored.
-  if (a.search.empty() && (a.target_given || a.search_seeds_given))
-    throw InputError("skytrack sweep", "--target and --search-seeds are for --search");
+  if (a.search.empty() && (a.target_given || a.search_seeds_given || !a.floors.empty()))
+    throw InputError("skytrack sweep", "--target, --search-seeds and --floors are for --search");
   if (!a.slurm && a.slurm_only_given)
     throw InputError("skytrack sweep", "--partition, --array-parallel, --sbatch-option and "
                                        "--dry-run are for --slurm");
@@ -149,11 +151,28 @@ void SweepCommand(const SweepArgs& a) {
     so.target = target;
     so.seeds = a.search_seeds;
     if (a.seed >= 0) so.first_seed = static_cast<uint64_t>(a.seed);
+    // The floors are read before anything runs: a bad file is found at once.
+    nlohmann::json floors;
+    if (!a.floors.empty()) {
+      floors = experiment::ReadFloors(a.floors);
+      if (!floors.contains("breaking_points") || !floors["breaking_points"].contains(family.name))
+        throw InputError(SourceLocation{a.floors, 0, 0}, "breaking_points." + family.name, "",
+                         "no floors for this family (add breaking_points." + family.name + ")");
+    }
     const nlohmann::json s = experiment::RunSearch(family, run, so, dir, TaskCommand(dir), workers);
     const experiment::Plan plan = experiment::ReadPlan(dir);
     experiment::WriteMerge(dir, plan, experiment::MergeSweep(dir, plan));
     experiment::PrintSearch(std::cout, s);
     std::cout << "wrote " << (fs::path(dir) / experiment::kSearchFile).string() << '\n';
+    if (!floors.is_null()) {
+      const std::vector<std::string> failures = experiment::CheckBreakingPointFloors(s, floors, a.floors);
+      for (const std::string& f : failures) std::cerr << "sweep: breaking point: " << f << '\n';
+      if (!failures.empty())
+        throw CLI::RuntimeError("sweep: " + std::to_string(failures.size()) +
+                                    " breaking point(s) below their floor",
+                                1);
+      std::cout << "sweep: every breaking point at or above its floor (" << a.floors << ")\n";
+    }
     return;
   }
 
@@ -224,6 +243,10 @@ void AddSweepCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--search-seeds", a->search_seeds, "With --search: seeds per probe (default 3)")
       ->check(IntegerIn(1, 1000));
+  cmd->add_option("--floors", a->floors,
+                  "With --search: floors file (tests/scenarios/floors.json); exit 1 when a "
+                  "configuration meets the target only up to a value below its floor "
+                  "(breaking_points.FAMILY)");
   cmd->add_option("--jobs", a->jobs, "Worker processes at once (default 1)")->check(IntegerIn(1, 256));
   cmd->add_option("--trackers", a->trackers,
                   "Comma-separated configurations (default: the family's run.trackers, else all)")

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -218,6 +219,45 @@ void PrintSearch(std::ostream& out, const json& s) {
     std::snprintf(buf, sizeof buf, "%-*s %3zu probes  ", static_cast<int>(w), c.c_str(), r["probes"].size());
     out << buf << text << '\n';
   }
+}
+
+std::optional<double> HeldUpTo(const json& r) {
+  const std::string outcome = r.value("outcome", "");
+  if (outcome == "boundary" && r.value("passes", "") == "below") return r["last_pass"].get<double>();
+  if (outcome != "meets_everywhere") return std::nullopt;
+  double top = -std::numeric_limits<double>::infinity();
+  for (const json& p : r["probes"]) top = std::max(top, p["value"].get<double>());
+  return top;
+}
+
+std::vector<std::string> CheckBreakingPointFloors(const json& search, const json& floors,
+                                                  const std::string& file) {
+  const std::string family = search.at("family").get<std::string>();
+  if (!floors.contains("breaking_points") || !floors["breaking_points"].contains(family))
+    throw InputError(SourceLocation{file, 0, 0}, "breaking_points." + family, "",
+                     "no floors for this family (add breaking_points." + family + ")");
+  const json& f = floors["breaking_points"][family];
+  for (const char* key : {"parameter", "target"})
+    if (f[key] != search.at(key))
+      throw InputError(SourceLocation{file, 0, 0}, "breaking_points." + family + "." + key,
+                       f[key].get<std::string>(),
+                       "the search ran with " + std::string(key) + " " + search.at(key).get<std::string>() +
+                           ": floors hold for the same search only");
+  std::vector<std::string> failures;
+  char buf[256];
+  for (const auto& [config, floor] : f["configurations"].items()) {
+    if (!search["configurations"].contains(config)) {
+      failures.push_back(config + ": has a floor in " + file + " but was not searched");
+      continue;
+    }
+    const std::optional<double> held = HeldUpTo(search["configurations"][config]);
+    if (held && *held >= floor.get<double>()) continue;
+    std::snprintf(buf, sizeof buf, "%s: meets %s up to %s, below its floor %s (%s)", config.c_str(),
+                  search["target"].get<std::string>().c_str(),
+                  held ? Num(*held).c_str() : "nowhere", Num(floor.get<double>()).c_str(), file.c_str());
+    failures.push_back(buf);
+  }
+  return failures;
 }
 
 }  // namespace skytrack::experiment

@@ -6,6 +6,7 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -36,5 +37,19 @@ nlohmann::json RunSearch(const Family& family, const SampleRunSettings& run,
                          const SearchOptions& options, const std::string& dir,
                          const WorkerCommand& command, const WorkerOptions& workers);
 void PrintSearch(std::ostream& out, const nlohmann::json& search);
+
+// The value up to which a configuration of search.json still meets the target (the breaking
+// point the README states): the whole range's top for meets_everywhere, last_pass for a
+// boundary passing below; none (nullopt) for fails_everywhere, an error, or a boundary passing
+// above (a target met only at high values has no "up to").
+std::optional<double> HeldUpTo(const nlohmann::json& configuration_result);
+
+// The breaking points of `search` (search.json) against the floors file's
+// breaking_points.FAMILY (experiment/regress.h, ReadFloors): one message per configuration
+// whose held value is below its floor, or that has a floor and did not run. InputError when
+// the floors have no entry for the family or their parameter or target is not the search's.
+std::vector<std::string> CheckBreakingPointFloors(const nlohmann::json& search,
+                                                  const nlohmann::json& floors,
+                                                  const std::string& file);
 
 }  // namespace skytrack::experiment

@@ -87,63 +87,6 @@ void PrintScoreTable(std::ostream& out, const RunReport& report);
 // "per_class": ..., "scorecard": ...}}} (eval --json's layout, docs/metrics.md).
 nlohmann::json ScoresToJson(const RunReport& report);
 
-// ---- Scenario regression (tests/scenarios/) ----
-// The scores compared against the baseline: higher is better for each.
-const std::vector<std::string>& RegressionMetrics();
-// A closed-loop scenario's entries also hold the loop's time on target (compared the same way).
-inline constexpr const char* kClosedLoopMetric = "time_on_target";
-
-// One regression finding: `metric` of `configuration` on `scenario` fell more than the margin
-// below its baseline (or the baseline has no entry for it).
-struct RegressionFailure {
-  std::string scenario, configuration, metric;
-  double baseline = 0, measured = 0;
-  std::string message;
-};
-
-// Baseline file layout: {"margin": M, "width_px": W, "height_px": H,
-//   "scenarios": {SCENARIO: {CONFIGURATION: {METRIC: value}}}}.
-nlohmann::json BaselineEntry(const RunReport& report);
-std::vector<RegressionFailure> CompareToBaseline(const RunReport& report,
-                                                 const nlohmann::json& baseline);
-
-// Checks the baseline layout strictly: exactly the four top-level keys, margin a number in
-// [0, 1], width_px/height_px integers in [16, 8192], every configuration holding every
-// RegressionMetrics() value as a finite number and nothing else. Throws InputError
-// "FILE: error: KEY.PATH: VALUE: RULE" (e.g. scenarios.S.mht-ekf.HOTA: "high": must be a number).
-void ValidateBaseline(const nlohmann::json& baseline, const std::string& file);
-// Parses and validates a baseline file (InputError naming the file on any problem).
-nlohmann::json ReadBaseline(const std::string& path);
-
-struct RegressOptions {
-  std::string baseline_path;
-  std::string out_dir = "runs/regress";  // runs go to OUT/SCENARIO_NAME
-  // Rewrite the baseline from this run: every registered configuration of each scenario is run
-  // and its entry replaced; other entries (configurations or scenarios not run) are kept.
-  // Without an existing file, or with a width/height other than the file's (a fresh baseline),
-  // width_px and height_px are required.
-  bool update = false;
-  std::optional<int> width_px, height_px;
-  std::optional<double> margin;          // with update: replaces the margin (default 0.02)
-  bool quiet = false;
-  // Check mode only: the configurations run with these settings (--tracker-file, --set,
-  // --models) and are compared with the baseline of the registered ones; with update it must be
-  // empty (a baseline records the configurations as registered), else InputError.
-  tracker::TrackerSetup tracker_setup;
-};
-
-struct RegressResult {
-  std::vector<RunReport> reports;        // one per scenario that ran
-  std::vector<RegressionFailure> failures;
-  // Registered configurations the baseline has no entry for (check mode): reported, not run,
-  // not a failure. Pairs of (scenario, configuration).
-  std::vector<std::pair<std::string, std::string>> not_in_baseline;
-  nlohmann::json baseline;               // the baseline checked against, or as written (update)
-};
-
-// The scenario regression. Check mode runs, for each scenario, the configurations its baseline
-// entry holds (at the baseline's resolution) and compares; a scenario missing from the baseline
-// and a baseline configuration that is not registered are failures. Bad baseline: InputError.
-RegressResult Regress(const std::vector<scenario::Scenario>& scenarios, const RegressOptions& options);
+// The scenario regression (baselines, floors, seeds): experiment/regress.h.
 
 }  // namespace skytrack::experiment

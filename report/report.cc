@@ -556,6 +556,10 @@ std::string SweepReportHtml(const json& summary, const json* search, const std::
 std::string BuildRunReport(const std::string& run_dir, const ReportOptions& options) {
   const fs::path dir(run_dir);
   const json run = ReadJson(dir / "run.json");
+  if (run.contains("kind") && run["kind"] == "seeds")
+    throw InputError((dir / "run.json").string(),
+                     "a run over several seeds (skytrack run --seeds): its scores.json is the "
+                     "summary; report one seed's run, e.g. " + (dir / "seeds" / "SEED").string());
   const json scores = ReadJson(dir / "scores.json");
   if (!scores.contains("configurations") || !scores["configurations"].is_object())
     throw InputError((dir / "scores.json").string(), "configurations: missing: a run's scores.json "

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "experiment/experiment.h"
+#include "experiment/regress.h"
 #include "scenario/load.h"
 #include "sim/flight/commands.h"
 #include "sim/pipeline/simulator.h"

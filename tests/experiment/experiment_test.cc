@@ -31,44 +31,6 @@ RunReport MakeReport(bool perfect) {
   return r;
 }
 
-nlohmann::json BaselineFrom(const RunReport& r, double margin) {
-  return {{"margin", margin}, {"width_px", 64}, {"height_px", 48},
-          {"scenarios", {{r.scenario_name, BaselineEntry(r)}}}};
-}
-
-TEST(Regression, SameScoresPass) {
-  const RunReport r = MakeReport(true);
-  EXPECT_TRUE(CompareToBaseline(r, BaselineFrom(r, 0.02)).empty());
-}
-
-TEST(Regression, AScoreBelowBaselineByMoreThanTheMarginFails) {
-  const RunReport good = MakeReport(true);
-  const RunReport bad = MakeReport(false);
-  const auto failures = CompareToBaseline(bad, BaselineFrom(good, 0.02));
-  ASSERT_EQ(failures.size(), RegressionMetrics().size());
-  EXPECT_EQ(failures[0].configuration, "greedy-ekf");
-  EXPECT_EQ(failures[0].metric, "EAO_oUID");
-  EXPECT_DOUBLE_EQ(failures[0].baseline, 1.0);
-  EXPECT_DOUBLE_EQ(failures[0].measured, 0.0);
-  EXPECT_NE(failures[0].message.find("below the baseline"), std::string::npos);
-}
-
-TEST(Regression, BetterScoresPassAndMarginIsRespected) {
-  const RunReport good = MakeReport(true);
-  const RunReport bad = MakeReport(false);
-  EXPECT_TRUE(CompareToBaseline(good, BaselineFrom(bad, 0.02)).empty());
-  EXPECT_TRUE(CompareToBaseline(bad, BaselineFrom(good, 1.0)).empty());
-}
-
-TEST(Regression, MissingBaselineEntryIsReported) {
-  const RunReport r = MakeReport(true);
-  nlohmann::json b = {{"margin", 0.02}, {"width_px", 64}, {"height_px", 48},
-                      {"scenarios", nlohmann::json::object()}};
-  const auto failures = CompareToBaseline(r, b);
-  ASSERT_FALSE(failures.empty());
-  EXPECT_NE(failures[0].message.find("no baseline value"), std::string::npos);
-}
-
 TEST(Scores, JsonHoldsEveryConfigurationWithItsMetrics) {
   const RunReport r = MakeReport(true);
   const nlohmann::json j = ScoresToJson(r);
@@ -91,50 +53,6 @@ TEST(Run, UnknownTrackerIsAnErrorListingTheValidNamesBeforeAnythingRuns) {
   }
 }
 
-
-// ---- The baseline file is checked strictly: file, key path, value, rule ----
-
-std::string BaselineError(const nlohmann::json& b) {
-  return skytrack::testing::ErrorOf([&] { ValidateBaseline(b, "baseline.json"); });
-}
-
-TEST(Baseline, AStringWhereANumberBelongsNamesFileAndKeyPath) {
-  const RunReport r = MakeReport(true);
-  nlohmann::json b = BaselineFrom(r, 0.02);
-  EXPECT_EQ(BaselineError(b), "");
-  b["scenarios"]["toy"]["greedy-ekf"]["HOTA"] = "high";
-  EXPECT_EQ(BaselineError(b),
-            "baseline.json: error: scenarios.toy.greedy-ekf.HOTA: \"high\": must be a number");
-}
-
-TEST(Baseline, EveryLayoutRuleHasItsMessage) {
-  const RunReport r = MakeReport(true);
-  const nlohmann::json good = BaselineFrom(r, 0.02);
-  nlohmann::json b = good;
-  b["margin"] = "0.02";
-  EXPECT_EQ(BaselineError(b), "baseline.json: error: margin: \"0.02\": must be a number in [0, 1]");
-  b = good;
-  b["width_px"] = 64.5;
-  EXPECT_EQ(BaselineError(b), "baseline.json: error: width_px: 64.5: must be an integer in [16, 8192]");
-  b = good;
-  b.erase("scenarios");
-  EXPECT_EQ(BaselineError(b), "baseline.json: error: scenarios: required key missing from the baseline");
-  b = good;
-  b["colour"] = 1;
-  EXPECT_NE(BaselineError(b).find("colour: unknown key"), std::string::npos);
-  b = good;
-  b["scenarios"]["toy"]["greedy-ekf"].erase("IDF1");
-  EXPECT_EQ(BaselineError(b), "baseline.json: error: scenarios.toy.greedy-ekf.IDF1: required metric missing");
-  b = good;
-  b["scenarios"]["toy"]["greedy-ekf"] = 3;
-  EXPECT_EQ(BaselineError(b), "baseline.json: error: scenarios.toy.greedy-ekf: 3: must be an object of metrics");
-  EXPECT_EQ(BaselineError(nlohmann::json::array()),
-            "baseline.json: error: (top level): []: must be a JSON object");
-}
-
-TEST(Baseline, TheCommittedBaselineIsValid) {
-  EXPECT_NO_THROW(ReadBaseline(std::string(SKYTRACK_SOURCE_DIR) + "/tests/scenarios/baseline.json"));
-}
 
 }  // namespace
 }  // namespace skytrack::experiment

@@ -3,11 +3,13 @@
 // adds it while keeping every other entry. Its own executable: it registers a configuration.
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "experiment/experiment.h"
+#include "experiment/regress.h"
 #include "scenario/load.h"
 #include "tracker/configurations.h"
 
@@ -110,6 +112,81 @@ TEST(Regress, ABaselineConfigurationThatIsNotRegisteredFailsWithoutRunningAnythi
   EXPECT_EQ(r.failures[0].configuration, "retired-tracker");
   EXPECT_EQ(r.failures[0].message, "in the baseline but not a registered configuration");
   EXPECT_TRUE(r.reports.empty());
+}
+
+std::string FileText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Regress, SeedsAreRecordedAndCheckedAndAFloorThatFellWritesNothing) {
+  const fs::path dir = Fresh("seeds");
+  const std::string baseline = (dir / "baseline.json").string();
+  const std::vector<scenario::Scenario> scenarios = {ShortScenario()};
+  const std::string name = scenarios[0].name;
+  RegressOptions o;
+  o.baseline_path = baseline;
+  o.out_dir = (dir / "runs").string();
+  o.quiet = true;
+  o.update = true;
+  o.width_px = 96;
+  o.height_px = 64;
+  o.seeds = {1, 2};
+
+  // A floor no configuration can reach: the update fails and writes nothing.
+  const fs::path floors = dir / "floors.json";
+  std::ofstream(floors) << R"({"about": "t", "scenarios": {")" << name
+                        << R"(": {"greedy-ekf": {"HOTA": 1.0}}}})";
+  o.floors_path = floors.string();
+  const RegressResult fell = Regress(scenarios, o);
+  ASSERT_EQ(fell.failures.size(), 1u);
+  EXPECT_EQ(fell.failures[0].metric, "HOTA");
+  EXPECT_NE(fell.failures[0].message.find("below its floor 1.0000"), std::string::npos) << fell.failures[0].message;
+  EXPECT_FALSE(fs::exists(baseline)) << "a floor that fell stops the update";
+
+  // Without it the baseline records both seeds: each metric's values, mean and interval.
+  o.floors_path.clear();
+  const RegressResult written = Regress(scenarios, o);
+  ASSERT_TRUE(written.failures.empty());
+  const nlohmann::json b = ReadJsonFile(baseline);
+  EXPECT_EQ(b["seeds"], nlohmann::json({1, 2}));
+  EXPECT_EQ(b["scenarios"][name]["greedy-ekf"]["IDF1"]["values"].size(), 2u);
+  ASSERT_EQ(written.seed_reports.size(), 1u);
+  EXPECT_TRUE(written.reports.empty());
+
+  // Seed 2 of the regression is byte for byte `run --seed 2`.
+  RunOptions single;
+  single.trackers = {"greedy-ekf"};
+  single.width_px = 96;
+  single.height_px = 64;
+  single.quiet = true;
+  single.seed = 2;
+  RunScenario(scenarios[0], single, (dir / "single").string());
+  EXPECT_EQ(FileText(dir / "single" / "tracks" / "greedy-ekf.txt"),
+            FileText(dir / "runs" / name / "seeds" / "2" / "tracks" / "greedy-ekf.txt"));
+  EXPECT_EQ(FileText(dir / "single" / "sequence" / "det" / "det.txt"),
+            FileText(dir / "runs" / name / "seeds" / "2" / "sequence" / "det" / "det.txt"));
+  EXPECT_NE(FileText(dir / "single" / "sequence" / "det" / "det.txt"),
+            FileText(dir / "runs" / name / "seeds" / "1" / "sequence" / "det" / "det.txt"))
+      << "another seed is another draw of the detections";
+
+  // A check runs the baseline's seeds and passes; reachable floors pass too.
+  RegressOptions check;
+  check.baseline_path = baseline;
+  check.out_dir = o.out_dir;
+  check.quiet = true;
+  std::ofstream(floors) << R"({"scenarios": {")" << name << R"(": {"greedy-ekf": {"HOTA": 0}}}})";
+  check.floors_path = floors.string();
+  const RegressResult r = Regress(scenarios, check);
+  EXPECT_TRUE(r.failures.empty()) << r.failures.front().message;
+  ASSERT_EQ(r.seed_reports.size(), 1u);
+  EXPECT_EQ(r.seed_reports[0].runs.size(), 2u);
+
+  // --seeds is for --update only: a check runs the baseline's own.
+  check.seeds = {3};
+  EXPECT_THROW(Regress(scenarios, check), InputError);
 }
 
 }  // namespace

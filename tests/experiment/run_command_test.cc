@@ -83,4 +83,38 @@ TEST(RegressCommand, RegisteredConfigurationsTheBaselineLacksAreReportedAndDoNot
       << "only the baseline's configurations run";
 }
 
+TEST(RunCommand, BadSeedListsAreExitTwoBeforeAnythingRuns) {
+  const std::string out = (Scratch() / "skytrack_run_command_seeds").string();
+  Result r = RunSkytrack("run " + kScenario + " --out " + out + " --seeds 5-1");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.out.find("--seeds: 5-1: range '5-1': A-B needs A <= B"), std::string::npos) << r.out;
+  r = RunSkytrack("run " + kScenario + " --out " + out + " --seeds 1-2 --seed 4");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.out.find("--seed: 4: give either --seed or --seeds, not both"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out)) << "nothing runs on a bad option";
+}
+
+TEST(RunCommand, ASeedsRunWritesEachSeedsRunAndTheSummaryWithIntervals) {
+  const fs::path out = Scratch() / "skytrack_run_command_seeds_ok";
+  fs::remove_all(out);
+  const Result r = RunSkytrack("run " + kScenario + " --out " + out.string() +
+                               " --seeds 3-4 --trackers greedy-ekf --width 96 --height 64 --frames 12 --quiet");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("seeds 3-4 (2): mean +- 95 % interval of the mean"), std::string::npos) << r.out;
+  std::ifstream in(out / "scores.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"ci95\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "seeds" / "3" / "run.json"));
+  EXPECT_TRUE(fs::exists(out / "seeds" / "4" / "tracks" / "greedy-ekf.txt"));
+  EXPECT_TRUE(fs::exists(out / "run.json"));
+}
+
+TEST(SweepFloorsCommand, FloorsWithoutASearchAreExitTwo) {
+  const Result r = RunSkytrack("sweep " + std::string(SKYTRACK_SCENARIOS_DIR) +
+                               "/families/walker_gap.yaml --samples 2 --floors x.json --out " +
+                               (Scratch() / "never").string());
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("--target, --search-seeds and --floors are for --search"), std::string::npos) << r.out;
+}
+
 }  // namespace

@@ -1,10 +1,13 @@
 # Scenario regression: both scenarios end to end (simulate, every tracker configuration,
-# evaluate) at the baseline's reduced resolution; fails when a score falls more than the
-# baseline's margin below its committed value. Rewrite the baseline on purpose with
-#   skytrack regress --update --width 640 --height 360 --baseline tests/scenarios/baseline.json \
-#     scenarios/three_walkers_field.yaml scenarios/two_runners_road.yaml
+# evaluate) at the baseline's reduced resolution, over the baseline's scenario seeds 1-10; fails
+# when a score's mean falls more than max(margin, its 95 % interval) below the committed mean,
+# or a headline figure below its floor (floors.json; then --update writes nothing either).
+# About 2 min. Rewrite the baseline on purpose with
+#   skytrack regress --update --seeds 1-10 --width 640 --height 360 --floors tests/scenarios/floors.json \
+#     --baseline tests/scenarios/baseline.json scenarios/three_walkers_field.yaml scenarios/two_runners_road.yaml
 add_test(NAME scenario_regression
   COMMAND skytrack regress --baseline ${CMAKE_CURRENT_SOURCE_DIR}/baseline.json
+          --floors ${CMAKE_CURRENT_SOURCE_DIR}/floors.json
           --out ${CMAKE_CURRENT_BINARY_DIR}/runs
           ${SKYTRACK_SCENARIOS_DIR}/three_walkers_field.yaml
           ${SKYTRACK_SCENARIOS_DIR}/two_runners_road.yaml)
@@ -37,3 +40,20 @@ add_test(NAME scenario_regression_closed_loop
           --out ${CMAKE_CURRENT_BINARY_DIR}/runs_closed_loop ${SKYTRACK_CLOSED_LOOP_SCENARIOS})
 set_tests_properties(scenario_regression_closed_loop PROPERTIES TIMEOUT 900
                      ENVIRONMENT "${SKYTRACK_TEST_ENVIRONMENT}")
+
+# The breaking points the README states (floors.json, breaking_points): each family's search
+# (IDSW<=0 on seeds 1-3 at 640 x 360, as the README's commands), failing when a configuration
+# keeps its identity only up to less than its floor. About 2 min each.
+foreach(family walker_gap wall_crossing)
+  if(family STREQUAL "walker_gap")
+    set(parameter gap_frames)
+  else()
+    set(parameter wall_length_m)
+  endif()
+  add_test(NAME breaking_points_${family}
+    COMMAND skytrack sweep ${SKYTRACK_SCENARIOS_DIR}/families/${family}.yaml --search ${parameter}
+            --jobs 2 --quiet --floors ${CMAKE_CURRENT_SOURCE_DIR}/floors.json
+            --out ${CMAKE_CURRENT_BINARY_DIR}/search_${family})
+  set_tests_properties(breaking_points_${family} PROPERTIES TIMEOUT 900
+                       ENVIRONMENT "${SKYTRACK_TEST_ENVIRONMENT}")
+endforeach()
