@@ -316,4 +316,34 @@ std::map<std::string, double> GeoEkfComparator::Counters() const {
           {"geo_ekf_behind_camera", static_cast<double>(behind_camera_)}};
 }
 
+bool GeoEkfComparator::GateRegion(const SignatureState& predicted, const FrameContext& frame,
+                                  BoundingBox* region) const {
+  const GeoEkfState& s = AsGeo(predicted);
+  if (!s.has_prediction || s.frame != frame.frame || !s.projectable) return false;
+  const Matrix4d& L = s.S_factor.L;
+  const auto sii = [&L](int i) {
+    double v = 0;
+    for (int j = 0; j <= i; ++j) v += L(i, j) * L(i, j);
+    return v;
+  };
+  // The rounding of the triangular solve only adds non-negative terms (as PixelEkfComparator's
+  // region): a relative 1e-9 on the half-widths and the edges keeps every gated centre inside.
+  constexpr double kRel = 1e-9;
+  const double hx = std::sqrt(options_.gate_chi2 * sii(0)) * (1 + kRel);
+  const double hy = std::sqrt(options_.gate_chi2 * sii(1)) * (1 + kRel);
+  const double hh = std::sqrt(options_.gate_chi2 * sii(3)) * (1 + kRel);
+  const Vector4d& z = s.z_pred;
+  const double x0 = z(0) - hx, x1 = z(0) + hx;
+  const double y0 = z(1) - hy - 0.5 * (z(3) + hh), y1 = z(1) + hy - 0.5 * (z(3) - hh);
+  const double mx = kRel * (std::fabs(x0) + std::fabs(x1) + hx);
+  const double my = kRel * (std::fabs(y0) + std::fabs(y1) + hy + hh);
+  region->x_px = x0 - mx;
+  region->y_px = y0 - my;
+  region->w_px = (x1 + mx) - region->x_px;
+  region->h_px = (y1 + my) - region->y_px;
+  return std::isfinite(region->x_px) && std::isfinite(region->y_px) &&
+         std::isfinite(region->w_px) && std::isfinite(region->h_px) && region->w_px >= 0 &&
+         region->h_px >= 0;
+}
+
 }  // namespace skytrack::tracker

@@ -118,6 +118,13 @@ class GeoEkfComparator final : public SignatureComparator {
   std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
                                          const FrameContext& frame) const override;
   bool PredictedBox(const SignatureState& state, BoundingBox* box) const override;
+  // Gate region: the foot measurement's marginal bounds |nu_i| <= sqrt(gate_chi2 * S_ii) (every
+  // nu in the 4-d gate meets them), turned into the box centre's range: centre x = foot x, and
+  // centre y = foot y - h / 2 with both foot y and h bounded. Conservative, so skipping the
+  // detections outside changes no result; none for a state not predicted to this frame or
+  // that does not project (every detection is then out of the gate anyway).
+  bool GateRegion(const SignatureState& predicted, const FrameContext& frame,
+                  BoundingBox* region) const override;
   NumericalHealth health() const override { return health_; }
   std::map<std::string, double> Counters() const override;
 

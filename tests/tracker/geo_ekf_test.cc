@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -250,6 +251,75 @@ TEST(GeoEkf, LocalFrameIsAnchoredAtTheFirstMetadataRowsFrameCentreWhenNotGiven) 
   ASSERT_TRUE(geo.local_frame().has_value());
   EXPECT_DOUBLE_EQ(geo.local_frame()->origin().latitude_deg, 47.0);
   EXPECT_DOUBLE_EQ(geo.local_frame()->origin().altitude_m, 400.0);
+}
+
+bool CentreInRegion(const BoundingBox& r, const BoundingBox& b) {
+  return b.cx_px() >= r.x_px && b.cx_px() <= r.x_px + r.w_px && b.cy_px() >= r.y_px &&
+         b.cy_px() <= r.y_px + r.h_px;
+}
+
+// The gate region is a speed-up only: random tracks (positions, speeds, updates) and random
+// detections around each prediction, many near the gate boundary: every detection the 4-d gate
+// passes has its centre in the region (so the associators may skip the others), and the region
+// is not the whole image.
+TEST(GeoEkf, GateRegionContainsEveryDetectionCentreThatPassesTheGate) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u01(0, 1);
+  std::normal_distribution<double> n01(0, 1);
+  const FrameMetadata md = Row(1, {0, -400, 300}, 0, 0, -35, 15);
+  long in_gate = 0, outside = 0, pairs = 0;
+  for (int c = 0; c < 200; ++c) {
+    GeoEkfOptions opt;
+    opt.gate_chi2 = c % 3 == 0 ? kChi2Dof4P999 : kChi2Dof4P99;
+    GeoEkfComparator geo(opt, geometry::Geodetic{47.0, 8.0, 400.0});
+    std::vector<FrameMetadata> rows;
+    for (int f = 1; f <= 12; ++f) rows.push_back(Row(f, {2.0 * f, -400, 300}, 0, 0, -35, 15));
+    const FrameContext first = Ctx(1, &rows[0]);
+    Eigen::Vector3d p(40 * (u01(rng) - 0.5), 40 * (u01(rng) - 0.5), 0);
+    const Eigen::Vector3d v(3 * n01(rng), 3 * n01(rng), 0);
+    auto st = geo.Initiate(Detect(*geo.CameraFor(first), p, 0.5, 1.7), first);
+    int f = 1;
+    for (int k = 0, updates = static_cast<int>(u01(rng) * 5); k < updates; ++k) {
+      f += 1 + static_cast<int>(u01(rng) * 2);
+      p += v * (1 / 30.0);
+      const FrameContext ctx = Ctx(f, &rows[f - 1]);
+      geo.Predict(*st, ctx);
+      st = geo.Update(*st, Detect(*geo.CameraFor(ctx), p, 0.5, 1.7), ctx);
+    }
+    f += 1 + static_cast<int>(u01(rng) * 3);
+    const FrameContext frame = Ctx(f, &rows[f - 1]);
+    geo.Predict(*st, frame);
+    BoundingBox region;
+    ASSERT_TRUE(geo.GateRegion(*st, frame, &region)) << "case " << c;
+    const auto& s = static_cast<const GeoEkfState&>(*st);
+    for (int d = 0; d < 50; ++d) {
+      Vector4d y{n01(rng), n01(rng), n01(rng), n01(rng)};
+      y *= std::sqrt(opt.gate_chi2) * (0.5 + 1.5 * u01(rng)) / y.norm();
+      Observation o;
+      o.detection.box = FootMeasurementToBox(s.z_pred + s.S_factor.L * y);
+      ++pairs;
+      const bool inside = CentreInRegion(region, o.detection.box);
+      if (geo.Compare(*st, o, frame).in_gate) {
+        ++in_gate;
+        EXPECT_TRUE(inside) << "case " << c << " det " << d;
+      }
+      if (!inside) ++outside;
+    }
+  }
+  EXPECT_GT(in_gate, pairs / 5);
+  EXPECT_GT(outside, pairs / 20);
+  (void)md;
+}
+
+TEST(GeoEkf, NoGateRegionForAStateNotPredictedToTheFrame) {
+  const FrameMetadata md1 = Row(1, {0, -400, 300}, 0, 0, -35, 15), md2 = Row(2, {1, -400, 300}, 0, 0, -35, 15);
+  GeoEkfComparator geo({}, geometry::Geodetic{47.0, 8.0, 400.0});
+  const FrameContext c1 = Ctx(1, &md1), c2 = Ctx(2, &md2);
+  auto st = geo.Initiate(Detect(*geo.CameraFor(c1), {0, 0, 0}, 0.5, 1.7), c1);
+  BoundingBox r;
+  EXPECT_FALSE(geo.GateRegion(*st, c2, &r));
+  geo.Predict(*st, c2);
+  EXPECT_TRUE(geo.GateRegion(*st, c2, &r));
 }
 
 }  // namespace

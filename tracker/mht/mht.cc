@@ -33,6 +33,9 @@ const OptionTable<MhtOptions>& MhtOptionTable() {
            "N-scan pruning depth in frames (decisions are fixed N frames back)")
       .Int("max_leaves_per_tree", &O::max_leaves_per_tree, OptionRange::Closed(1, 10000),
            "leaves kept per track tree after branching")
+      .Real("prune_llr", &O::prune_llr, OptionRange::Closed(0, 1e6),
+            "a tree also drops children scoring more than this below its best child (0: off); "
+            "the children of its leaf in the last global hypothesis are kept")
       .Real("detection_probability", &O::detection_probability, OptionRange::Open(0, 1),
             "P_D, probability that a target is detected in a frame")
       .Bool("field_of_view_pd", &O::field_of_view_pd,
@@ -391,10 +394,20 @@ void MhtAssociator::PruneCandidates() {
       std::stable_partition(candidates_.begin(), candidates_.end(),
                             [&](const Candidate& c) { return leaves_[c.parent].selected; });
   const size_t n_protected = static_cast<size_t>(protected_end - candidates_.begin());
+  if (opt_.prune_llr > 0 && !candidates_.empty()) {
+    // Score-ratio pruning of the unprotected children against the tree's best child.
+    double best = -std::numeric_limits<double>::infinity();
+    for (const Candidate& c : candidates_) best = std::max(best, c.score);
+    const double floor = best - opt_.prune_llr;
+    const auto kept_end = std::stable_partition(
+        protected_end, candidates_.end(), [floor](const Candidate& c) { return c.score >= floor; });
+    candidates_.erase(kept_end, candidates_.end());
+  }
   const size_t keep =
       std::max(n_protected, std::min<size_t>(candidates_.size(), opt_.max_leaves_per_tree));
   if (keep < candidates_.size()) {
-    std::nth_element(protected_end, candidates_.begin() + keep, candidates_.end(), better);
+    std::nth_element(candidates_.begin() + n_protected, candidates_.begin() + keep,
+                     candidates_.end(), better);
     candidates_.resize(keep);
   }
   std::sort(candidates_.begin(), candidates_.end(), better);

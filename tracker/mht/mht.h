@@ -42,6 +42,13 @@ struct MhtOptions {
   // global hypothesis can always be extended, e.g. by a miss, rather than forced into a swap
   // when the local cap fills with branches that take neighbours' detections).
   int max_leaves_per_tree = 16;
+  // Score-ratio pruning (Blackman 2004, "hypothesis pruning"): after branching, a tree also
+  // drops every child whose score is more than prune_llr below its best child's (a likelihood
+  // ratio of exp(-prune_llr) against it), except the children of its leaf in the last global
+  // hypothesis (as above). In a crowd most trees then keep a few leaves instead of
+  // max_leaves_per_tree, and the conflict graph's clusters (the global hypothesis' cost) shrink
+  // with them. 0: off (only max_leaves_per_tree bounds a tree).
+  double prune_llr = 0;
   // Probability that a target is detected in a frame, P_D.
   double detection_probability = 0.9;
   // Field of view (Blackman 2004: P_D is zero outside the sensor's coverage): a leaf whose
