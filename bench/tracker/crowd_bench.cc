@@ -12,6 +12,9 @@
 //   total_ms_per_frame    including reading the detections and images and cutting the chips
 //   detections_per_frame  what the tracker was given
 //   leaves_mean, leaves_max   MHT hypotheses (leaves) per frame
+//   solver_ms_per_frame   the MHT's global hypothesis (MWIS per cluster) alone, per frame;
+//                         cluster_leaves_max its largest cluster; mwis_fallbacks the clusters
+//                         whose node budget ran out (solved greedy + 1-swap)
 //   pairs_per_frame       (hypothesis, detection) pairs scored; pairs_skipped_per_frame: outside
 //                         the comparator's gate
 //   networks_per_frame    network evaluations a frame: chips embedded (siamese, deepekf),
@@ -21,6 +24,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -31,6 +35,7 @@
 #include "scenario/load.h"
 #include "sim/pipeline/simulator.h"
 #include "tracker/configurations.h"
+#include "tracker/options.h"
 #include "tracker/learned/learned_parts.h"
 #include "tracker/run.h"
 
@@ -107,8 +112,18 @@ void BM_Crowd(benchmark::State& state, const std::string& configuration) {
   tracker::learned::RegisterLearnedParts();
   const int walkers = static_cast<int>(state.range(0)), clutter = static_cast<int>(state.range(1));
   const CrowdSequence& seq = Sequence(walkers, clutter);
+  // SKYTRACK_BENCH_SET="PART.KEY=VALUE,..." measures a setting (as --set), applied to the
+  // configurations that have its part.
+  tracker::TrackerSetup setup;
+  setup.skip_absent_parts = true;
+  if (const char* set = std::getenv("SKYTRACK_BENCH_SET")) {
+    std::stringstream list(set);
+    for (std::string item; std::getline(list, item, ',');)
+      if (!item.empty())
+        setup.settings.push_back(tracker::ParseOptionSetting(item, {"SKYTRACK_BENCH_SET", 0, 0}));
+  }
   tracker::TrackerRun run;
-  for (auto _ : state) run = tracker::RunTracker(configuration, seq.dir);
+  for (auto _ : state) run = tracker::RunTracker(configuration, seq.dir, nullptr, setup);
   const double frames = std::max(1, run.frames);
   const auto& s = run.stats;
   state.counters["ms_per_frame"] = 1000.0 * run.track_s / frames;
@@ -116,6 +131,9 @@ void BM_Crowd(benchmark::State& state, const std::string& configuration) {
   state.counters["detections_per_frame"] = seq.detections_per_frame;
   state.counters["leaves_mean"] = Stat(s, "hypotheses_mean");
   state.counters["leaves_max"] = Stat(s, "hypotheses_max");
+  state.counters["solver_ms_per_frame"] = Stat(s, "solver_time_total_ms") / frames;
+  state.counters["cluster_leaves_max"] = Stat(s, "cluster_leaves_max");
+  state.counters["mwis_fallbacks"] = Stat(s, "mwis_fallbacks");
   state.counters["pairs_per_frame"] = Stat(s, "compare_calls") / frames;
   state.counters["pairs_skipped_per_frame"] = Stat(s, "compare_skipped") / frames;
   const double embedded = Stat(s, "siamese_embedded") + Stat(s, "siamese_background_embedded");

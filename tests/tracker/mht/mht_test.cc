@@ -552,6 +552,33 @@ TEST(Mht, WalkingGroupWithDroppedDetectionsKeepsEveryId) {
   EXPECT_EQ(m.truths_of_id.size(), 4u);
 }
 
+// Score-ratio pruning (MhtOptions::prune_llr): in the walking group with dropped detections,
+// where each tree's branches to its neighbours' detections score a few points below its own,
+// pruning far below the best child keeps fewer leaves (105 against 121 a frame at 10) and still
+// every id; a tight ratio (1) keeps far fewer (38) and, here, every id too.
+TEST(Mht, ScoreRatioPruningKeepsFewerLeavesAndEveryId) {
+  const Scene scene = WalkingGroup(120);
+  auto full = MakeMht();
+  RunScene(*full, scene);
+  MhtOptions o;
+  o.prune_llr = 10;
+  auto pruned = MakeMht(o);
+  const auto rows = RunScene(*pruned, scene);
+  EXPECT_LT(pruned->Stats().at("hypotheses_mean"), full->Stats().at("hypotheses_mean"));
+  const IdMap m = MapIds(scene, rows);
+  for (int k = 1; k <= 4; ++k) {
+    SCOPED_TRACE(testing::Message() << "walker " << k);
+    EXPECT_EQ(RowsOffMajorityId(scene, rows, k), 0);
+    ASSERT_EQ(m.ids_of_truth.count(k), 1u);
+    EXPECT_EQ(m.ids_of_truth.at(k).size(), 1u);
+  }
+  o.prune_llr = 1;
+  auto tight = MakeMht(o);
+  const auto tight_rows = RunScene(*tight, scene);
+  for (int k = 1; k <= 4; ++k) EXPECT_EQ(RowsOffMajorityId(scene, tight_rows, k), 0) << "walker " << k;
+  EXPECT_LT(tight->Stats().at("hypotheses_mean"), pruned->Stats().at("hypotheses_mean"));
+}
+
 TEST(Mht, TrackOutOfMissesEndsInsteadOfTakingAnotherTargetsDetection) {
   // Regression: A (moving right) is last seen on frame 20; B walks down through A's predicted
   // position, reaching it on frame 36, the first frame A's tree has no miss branch left
@@ -625,7 +652,9 @@ TEST(Mht, ConfirmedTracksAreWhatIsKnownAtEachFrameAndTheQueryChangesNothing) {
     queried->ProcessFrame(MakeFrame(f, dets));
     plain->ProcessFrame(MakeFrame(f, dets));
     const std::vector<TrackBox> now = queried->ConfirmedTracks();
-    if (f == 1) EXPECT_TRUE(now.empty());
+    if (f == 1) {
+      EXPECT_TRUE(now.empty());
+    }
     if (now.empty()) {
       EXPECT_FALSE(confirmed) << "a confirmed track vanished at frame " << f;
       continue;
