@@ -31,13 +31,14 @@ skytrack_add_test(test_scenarios_edge SOURCES edge_events_test.cc
 
 # The closed-loop scenarios (scenarios/closed_loop/, gimbal mode track: each configuration
 # steers its own camera, docs/closed_loop.md), their own baseline with the loop's time on
-# target beside the scores. Rewrite on purpose with
+# target beside the scores, and the README's time on target held by its floors (floors.json).
+# Rewrite on purpose with
 #   skytrack regress --update --width 640 --height 360 \
 #     --baseline tests/scenarios/closed_loop_baseline.json scenarios/closed_loop/*.yaml
 file(GLOB SKYTRACK_CLOSED_LOOP_SCENARIOS CONFIGURE_DEPENDS ${SKYTRACK_SCENARIOS_DIR}/closed_loop/*.yaml)
 add_test(NAME scenario_regression_closed_loop
   COMMAND skytrack regress --baseline ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop_baseline.json
-          --out ${CMAKE_CURRENT_BINARY_DIR}/runs_closed_loop ${SKYTRACK_CLOSED_LOOP_SCENARIOS})
+          --floors ${CMAKE_CURRENT_SOURCE_DIR}/floors.json --out ${CMAKE_CURRENT_BINARY_DIR}/runs_closed_loop ${SKYTRACK_CLOSED_LOOP_SCENARIOS})
 set_tests_properties(scenario_regression_closed_loop PROPERTIES TIMEOUT 900
                      ENVIRONMENT "${SKYTRACK_TEST_ENVIRONMENT}")
 
