@@ -110,7 +110,7 @@ std::vector<std::string> TrackerSpec::Parts() const {
   std::vector<std::string> p{associator, kinematic};
   if (!visual.empty()) {
     p.push_back(visual);
-    p.push_back("fuser");
+    p.push_back(fuser);
   }
   p.push_back("reacquire");
   return p;
@@ -123,6 +123,9 @@ void RegisterConfiguration(TrackerSpec spec) {
   if (spec.associator.empty() || spec.kinematic.empty())
     throw std::invalid_argument("RegisterConfiguration: " + spec.name +
                                 ": needs an associator and a kinematic part");
+  if (!spec.visual.empty() && spec.fuser.empty())
+    throw std::invalid_argument("RegisterConfiguration: " + spec.name +
+                                ": a visual part needs a fuser part");
   Registry().push_back(std::move(spec));
 }
 
@@ -179,7 +182,7 @@ ResolvedTracker ResolveTracker(const std::string& name, const TrackerSetup& setu
     const PartRole slot_role = p == spec->associator ? PartRole::kAssociator
                                : p == spec->kinematic ? PartRole::kKinematic
                                : p == spec->visual    ? PartRole::kVisual
-                               : p == "fuser"         ? PartRole::kFuser
+                               : p == spec->fuser     ? PartRole::kFuser
                                                       : PartRole::kStage;
     if (part.role != slot_role)
       throw std::invalid_argument("configuration " + spec->name + ": part " + p + " is a " +
@@ -236,9 +239,8 @@ std::unique_ptr<Associator> BuildTracker(const ResolvedTracker& r, const Tracker
       PartOf(spec, spec.kinematic).make_comparator(r.options.at(spec.kinematic), pc);
   if (!spec.visual.empty()) {
     auto visual = PartOf(spec, spec.visual).make_comparator(r.options.at(spec.visual), pc);
-    const FuserWeights w = ReadFuserWeights(r.options.at("fuser"));
-    scorer = MakeKinematicVisualFuser(std::move(scorer), std::move(visual), w.kinematic_weight,
-                                      w.visual_weight);
+    scorer = PartOf(spec, spec.fuser)
+                 .make_fuser(r.options.at(spec.fuser), std::move(scorer), std::move(visual), pc);
   }
   const ReacquireAppearance* appearance = scorer->reacquire_appearance();
   auto associator =
@@ -292,12 +294,13 @@ void CheckTrackerSetup(const std::vector<std::string>& names, const TrackerSetup
 }
 
 std::string TrackersMarkdown() {
-  std::string md = "| configuration | associator | kinematic | visual | presets | what |\n|---|---|---|---|---|---|\n";
+  std::string md = "| configuration | associator | kinematic | visual | fuser | presets | what |\n|---|---|---|---|---|---|---|\n";
   for (const TrackerSpec& s : Registry()) {
     std::string presets;
     for (const auto& [k, v] : s.presets) presets += (presets.empty() ? "" : ", ") + k + "=" + v;
     md += "| `" + s.name + "` | " + s.associator + " | " + s.kinematic + " | " +
-          (s.visual.empty() ? "-" : s.visual) + " | " + (presets.empty() ? "-" : presets) + " | " +
+          (s.visual.empty() ? "-" : s.visual) + " | " + (s.visual.empty() ? "-" : s.fuser) + " | " +
+          (presets.empty() ? "-" : presets) + " | " +
           s.description + " |\n";
   }
   for (const PartDefinition* p : ListParts()) {

@@ -35,8 +35,11 @@ struct TrackerSpec {
   // This configuration's own option values ("PART.KEY", VALUE), applied over the parts' defaults
   // and before the user's settings.
   std::vector<std::pair<std::string, std::string>> presets;
+  // The fuser part joining kinematic and visual (only with a visual part): the built-in fixed
+  // weights, or a registered fuser part (parts.h, RegisterPart).
+  std::string fuser = "fuser";
 
-  // associator, kinematic, then visual and "fuser" when there is a visual part.
+  // associator, kinematic, then visual and the fuser when there is a visual part, then reacquire.
   std::vector<std::string> Parts() const;
 };
 

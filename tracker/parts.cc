@@ -109,10 +109,19 @@ std::vector<PartDefinition> BuiltInParts() {
     };
     parts.push_back(std::move(p));
   }
-  parts.push_back({"fuser", PartRole::kFuser,
-                   "similarity fuser: weighted sum of the kinematic (gates) and visual scores",
-                   FuserOptionTable().specs(), nullptr, nullptr,
-                   [](const OptionValues& v, std::string* e) { return ReadFuserWeights(v).IsValid(e); }});
+  {
+    PartDefinition p{"fuser", PartRole::kFuser,
+                     "similarity fuser: weighted sum of the kinematic (gates) and visual scores",
+                     FuserOptionTable().specs(), nullptr, nullptr,
+                     [](const OptionValues& v, std::string* e) { return ReadFuserWeights(v).IsValid(e); }};
+    p.make_fuser = [](const OptionValues& v, std::unique_ptr<SignatureComparator> kinematic,
+                      std::unique_ptr<SignatureComparator> visual, const PartContext&) {
+      const FuserWeights w = ReadFuserWeights(v);
+      return MakeKinematicVisualFuser(std::move(kinematic), std::move(visual), w.kinematic_weight,
+                                      w.visual_weight);
+    };
+    parts.push_back(std::move(p));
+  }
   parts.push_back({"reacquire", PartRole::kStage,
                    "re-acquisition: a confirmed track that ended leaves its identity (class, ground "
                    "state, appearance) in a store; a newly confirmed track within reach that matches "
@@ -150,10 +159,11 @@ void RegisterPart(PartDefinition part) {
   if (part.name.find('.') != std::string::npos)
     throw std::invalid_argument("RegisterPart: " + part.name + ": a name has no '.'");
   if (FindPart(part.name)) throw std::invalid_argument("RegisterPart: " + part.name + " exists");
-  if (part.role == PartRole::kFuser) throw std::invalid_argument("RegisterPart: the fuser is built in");
   if (part.role == PartRole::kStage) throw std::invalid_argument("RegisterPart: stages are built in");
-  if (part.role == PartRole::kAssociator ? !part.make_associator : !part.make_comparator)
-    throw std::invalid_argument("RegisterPart: " + part.name + ": no factory for its role");
+  const bool has_factory = part.role == PartRole::kAssociator ? bool(part.make_associator)
+                           : part.role == PartRole::kFuser    ? bool(part.make_fuser)
+                                                              : bool(part.make_comparator);
+  if (!has_factory) throw std::invalid_argument("RegisterPart: " + part.name + ": no factory for its role");
   Registry().push_back(std::move(part));
 }
 

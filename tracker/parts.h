@@ -3,7 +3,9 @@
 //   associator   greedy | mht                        (GreedyOptions, MhtOptions)
 //   kinematic    pixel-ekf | geo-ekf                  (PixelEkfOptions, GeoEkfOptions; they gate)
 //   visual       ssd                                  (SsdOptions; optional, never gates)
-//   fuser        the weights of kinematic and visual  (when a configuration has a visual part)
+//   fuser        joins kinematic and visual           (FuserWeights for the built-in "fuser": a
+//                                                      fixed weighted sum; registrable, e.g. an
+//                                                      adaptive one; when there is a visual part)
 //   reacquire    re-acquisition of lost identities    (ReacquireOptions, every configuration; a
 //                                                      stage after the associator)
 // Each part has a table of typed options (options.h), keyed "PART.KEY" (e.g. "mht.n_scan",
@@ -56,6 +58,11 @@ using ComparatorPartFactory =
     std::function<std::unique_ptr<SignatureComparator>(const OptionValues&, const PartContext&)>;
 using AssociatorPartFactory = std::function<std::unique_ptr<Associator>(
     const OptionValues&, std::unique_ptr<SignatureComparator>)>;
+// A fuser part joins a configuration's kinematic and visual comparators into the one comparator
+// the associator sees (SignatureComparator; the kinematic one gates, tracker/fuser.h).
+using FuserPartFactory = std::function<std::unique_ptr<SignatureComparator>(
+    const OptionValues&, std::unique_ptr<SignatureComparator> kinematic,
+    std::unique_ptr<SignatureComparator> visual, const PartContext&)>;
 
 // The rules between a part's options that no single option's range can say (mht's
 // min_detection_probability <= detection_probability): true when `values` keep them, else false
@@ -71,10 +78,12 @@ struct PartDefinition {
   ComparatorPartFactory make_comparator;  // kKinematic, kVisual
   AssociatorPartFactory make_associator;  // kAssociator
   PartOptionsCheck check_options;         // null: the option ranges say everything
+  FuserPartFactory make_fuser;            // kFuser
 };
 
 // Adds a part; throws std::invalid_argument when the name is empty or taken, or the factory of
-// its role is missing. The built-in parts are registered first.
+// its role is missing (a fuser part needs make_fuser; stages are built in). The built-in parts
+// are registered first; "fuser" (the fixed weighted sum) is the built-in fuser.
 void RegisterPart(PartDefinition part);
 // Null for an unknown name.
 const PartDefinition* FindPart(const std::string& name);

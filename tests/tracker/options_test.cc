@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "tests/common/error_of.h"
 #include "tracker/configurations.h"
+#include "tracker/fuser.h"
 #include "tracker/gaussian.h"
 #include "tracker/options.h"
 #include "tracker/parts.h"
@@ -243,6 +244,61 @@ TEST(Options, RegistriesRefuseDuplicatesAndPartsWithoutAFactory) {
   EXPECT_THROW(RegisterPart({"a.b", PartRole::kVisual, "", {}, nullptr, nullptr, nullptr}), std::invalid_argument);
   EXPECT_THROW(RegisterConfiguration({"mht-ekf", "", "mht", "pixel-ekf", "", {}}), std::invalid_argument);
   EXPECT_THROW(RegisterConfiguration({"test-no-kinematic", "", "mht", "", "", {}}), std::invalid_argument);
+  EXPECT_THROW(RegisterPart({"test-fuser-no-factory", PartRole::kFuser, "", {}, nullptr, nullptr, nullptr}),
+               std::invalid_argument);
+  EXPECT_THROW(RegisterConfiguration({"test-no-fuser", "", "mht", "pixel-ekf", "ssd", {}, ""}),
+               std::invalid_argument);
+}
+
+// ---- A registered fuser part (the adaptive fuser's slot): built by its own factory ----
+struct TestFuserOptions {
+  double visual_weight = 0.25;
+};
+
+const OptionTable<TestFuserOptions>& TestFuserTable() {
+  static const auto t = OptionTable<TestFuserOptions>().Real(
+      "visual_weight", &TestFuserOptions::visual_weight, OptionRange::Closed(0, 1), "visual weight");
+  return t;
+}
+
+int* FuserBuilds() {
+  static int builds = 0;
+  return &builds;
+}
+
+TEST(FuserPart, ARegisteredFuserJoinsTheKinematicAndVisualPartsWithItsOwnOptions) {
+  static const bool once = [] {
+    PartDefinition p{"test-fuser", PartRole::kFuser, "test-only fuser", TestFuserTable().specs(),
+                     nullptr, nullptr, nullptr};
+    p.make_fuser = [](const OptionValues& v, std::unique_ptr<SignatureComparator> kinematic,
+                      std::unique_ptr<SignatureComparator> visual, const PartContext&) {
+      ++*FuserBuilds();
+      const double w = TestFuserTable().Read(v).visual_weight;
+      return MakeKinematicVisualFuser(std::move(kinematic), std::move(visual), 1 - w, w);
+    };
+    RegisterPart(std::move(p));
+    TrackerSpec spec{"test-mht-ekf-ssd-fuser", "test", "mht", "pixel-ekf", "ssd", {}};
+    spec.fuser = "test-fuser";
+    RegisterConfiguration(spec);
+    return true;
+  }();
+  (void)once;
+  const TrackerSpec* spec = FindConfiguration("test-mht-ekf-ssd-fuser");
+  ASSERT_NE(spec, nullptr);
+  const std::vector<std::string> parts = spec->Parts();
+  EXPECT_NE(std::find(parts.begin(), parts.end(), "test-fuser"), parts.end());
+  EXPECT_EQ(std::find(parts.begin(), parts.end(), "fuser"), parts.end());
+  // Its options are set like any part's; the built-in fuser's are not this configuration's.
+  const ResolvedTracker r = ResolveTracker("test-mht-ekf-ssd-fuser", Settings({"test-fuser.visual_weight=0.75"}));
+  EXPECT_EQ(TestFuserTable().Read(r.options.at("test-fuser")).visual_weight, 0.75);
+  EXPECT_NE(ErrorOf([] { ResolveTracker("test-mht-ekf-ssd-fuser", Settings({"fuser.visual_weight=0.5"})); }), "");
+  const int before = *FuserBuilds();
+  const fs::path seq = TwoTargets(FreshDir("_fuser_seq"));
+  const TrackerRun run = RunTracker("test-mht-ekf-ssd-fuser", seq.string(), nullptr, Settings({}));
+  EXPECT_EQ(*FuserBuilds(), before + 1);
+  EXPECT_FALSE(run.tracks.empty());
+  EXPECT_NE(TrackersMarkdown().find("| `test-mht-ekf-ssd-fuser` | mht | pixel-ekf | ssd | test-fuser |"),
+            std::string::npos);
 }
 
 // ---- A test-only learned part: a visual comparator whose weights are a model file ----
