@@ -6,4 +6,4 @@ skytrack_add_benchmark(bench_tracker SOURCES tracker_bench.cc reacquire_bench.cc
 # Every registered configuration (the learned ones with the shipped models) on simulated crowds
 # of 10 / 40 / 100 walkers with 0 / 10 / 30 false alarms a frame (crowd_bench.cc, BM_Crowd).
 skytrack_add_benchmark(bench_crowd SOURCES crowd_bench.cc
-  LIBS skytrack_tracker_learned skytrack_tracker skytrack_sim skytrack_scenario skytrack_core)
+  LIBS skytrack_tracker_learned skytrack_tracker skytrack_sim skytrack_eval skytrack_scenario skytrack_core)

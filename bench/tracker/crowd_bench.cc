@@ -20,6 +20,7 @@
 //   networks_per_frame    network evaluations a frame: chips embedded (siamese, deepekf),
 //                         hypotheses encoded and projected (DeepEKF)
 //   embedded_per_frame, encoded_per_frame   those two kinds alone
+//   HOTA, IDF1, IDSW      the tracks scored against the sequence's truth (what the time buys)
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,6 +33,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "core/mot_io.h"
+#include "eval/evaluate.h"
 #include "scenario/load.h"
 #include "sim/pipeline/simulator.h"
 #include "tracker/configurations.h"
@@ -86,6 +89,7 @@ std::string CrowdYaml(int walkers, int clutter) {
 struct CrowdSequence {
   std::string dir;
   double detections_per_frame = 0;
+  std::vector<GroundTruthBox> gt;
 };
 
 const CrowdSequence& Sequence(int walkers, int clutter) {
@@ -99,7 +103,8 @@ const CrowdSequence& Sequence(int walkers, int clutter) {
   const scenario::Scenario s = scenario::ParseScenario(CrowdYaml(walkers, clutter), "crowd_bench.yaml", SKYTRACK_SCENARIOS_DIR);
   sim::pipeline::SimulateOptions o;
   const sim::pipeline::SimulateSummary summary = sim::pipeline::SimulateToDirectory(s, o, dir);
-  CrowdSequence c{dir, double(summary.det_rows) / std::max(1, summary.frames)};
+  CrowdSequence c{dir, double(summary.det_rows) / std::max(1, summary.frames),
+                  ReadGroundTruth(dir + "/gt/gt.txt")};
   return cache.emplace(key, c).first->second;
 }
 
@@ -138,6 +143,15 @@ void BM_Crowd(benchmark::State& state, const std::string& configuration) {
   state.counters["pairs_skipped_per_frame"] = Stat(s, "compare_skipped") / frames;
   const double embedded = Stat(s, "siamese_embedded") + Stat(s, "siamese_background_embedded");
   const double encoded = Stat(s, "deepekf_encoded") + Stat(s, "deepekf_projected");
+  // What the speed buys: the tracks scored against the sequence's truth.
+  eval::SequenceInput in;
+  in.name = configuration;
+  in.gt = seq.gt;
+  in.tracks = run.tracks;
+  const eval::SequenceMetrics m = eval::EvaluateSequence(in);
+  state.counters["HOTA"] = m.hota.HOTA();
+  state.counters["IDF1"] = m.identity.idf1;
+  state.counters["IDSW"] = static_cast<double>(m.clear.idsw);
   state.counters["embedded_per_frame"] = embedded / frames;
   state.counters["encoded_per_frame"] = encoded / frames;
   state.counters["networks_per_frame"] = (embedded + encoded) / frames;
