@@ -51,10 +51,16 @@ foreach(family walker_gap wall_crossing)
   else()
     set(parameter wall_length_m)
   endif()
+  # A search resumes from the samples already in its folder: start from an empty one, so the
+  # code under test computes every probe.
+  add_test(NAME breaking_points_${family}_clean
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/search_${family})
+  set_tests_properties(breaking_points_${family}_clean PROPERTIES FIXTURES_SETUP search_${family})
   add_test(NAME breaking_points_${family}
     COMMAND skytrack sweep ${SKYTRACK_SCENARIOS_DIR}/families/${family}.yaml --search ${parameter}
             --jobs 2 --quiet --floors ${CMAKE_CURRENT_SOURCE_DIR}/floors.json
             --out ${CMAKE_CURRENT_BINARY_DIR}/search_${family})
   set_tests_properties(breaking_points_${family} PROPERTIES TIMEOUT 900
+                       FIXTURES_REQUIRED search_${family}
                        ENVIRONMENT "${SKYTRACK_TEST_ENVIRONMENT}")
 endforeach()

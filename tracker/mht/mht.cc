@@ -36,6 +36,8 @@ const OptionTable<MhtOptions>& MhtOptionTable() {
       .Real("prune_llr", &O::prune_llr, OptionRange::Closed(0, 1e6),
             "a tree also drops children scoring more than this below its best child (0: off); "
             "the children of its leaf in the last global hypothesis are kept")
+      .Int("prune_above_leaves", &O::prune_above_leaves, OptionRange::Closed(0, 100000000),
+           "prune_llr applies on the frames after one with more leaves than this (0: every frame)")
       .Real("detection_probability", &O::detection_probability, OptionRange::Open(0, 1),
             "P_D, probability that a target is detected in a frame")
       .Bool("field_of_view_pd", &O::field_of_view_pd,
@@ -227,8 +229,10 @@ class MhtAssociator final : public Associator {
   std::vector<SignatureState*> step_states_;  // the frame's live leaves' states
   std::vector<GatedPair> gated_;               // their gated detections
 
+  bool prune_now_ = false;  // score-ratio pruning on this frame (Branch)
+
   // Statistics.
-  long frames_ = 0, trees_created_ = 0, trees_confirmed_ = 0;
+  long frames_ = 0, trees_created_ = 0, trees_confirmed_ = 0, pruned_frames_ = 0;
   double leaves_sum_ = 0, leaves_max_ = 0, clusters_sum_ = 0, clusters_max_ = 0;
   double cluster_leaves_max_ = 0;
   int64_t solver_nodes_ = 0;
@@ -292,6 +296,10 @@ void MhtAssociator::InViewDetectionProbability(const SignatureState& predicted,
 // detection in the gate, parent + log(1 - P_D) for the missed-detection branch.
 void MhtAssociator::Branch(const FrameInput& frame, int slot) {
   next_leaves_.clear();
+  // Score-ratio pruning this frame: when on, and the last frame's leaves exceeded the threshold.
+  prune_now_ = opt_.prune_llr > 0 &&
+               static_cast<int64_t>(leaves_.size()) > static_cast<int64_t>(opt_.prune_above_leaves);
+  if (prune_now_) ++pruned_frames_;
   HypothesiseLeaves(frame);
   int state_index = 0;
   size_t next_pair = 0;
@@ -394,7 +402,7 @@ void MhtAssociator::PruneCandidates() {
       std::stable_partition(candidates_.begin(), candidates_.end(),
                             [&](const Candidate& c) { return leaves_[c.parent].selected; });
   const size_t n_protected = static_cast<size_t>(protected_end - candidates_.begin());
-  if (opt_.prune_llr > 0 && !candidates_.empty()) {
+  if (prune_now_ && !candidates_.empty()) {
     // Score-ratio pruning of the unprotected children against the tree's best child.
     double best = -std::numeric_limits<double>::infinity();
     for (const Candidate& c : candidates_) best = std::max(best, c.score);
@@ -918,6 +926,7 @@ std::map<std::string, double> MhtAssociator::Stats() const {
   s["cluster_leaves_max"] = cluster_leaves_max_;
   s["mwis_exact"] = static_cast<double>(mwis_exact_);
   s["mwis_fallbacks"] = static_cast<double>(mwis_fallbacks_);
+  s["pruned_frames"] = static_cast<double>(pruned_frames_);
   s["solver_nodes"] = static_cast<double>(solver_nodes_);
   s["solver_time_total_ms"] = solver_time_total_ms_;
   s["solver_time_max_ms"] = solver_time_max_ms_;

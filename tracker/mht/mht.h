@@ -48,7 +48,14 @@ struct MhtOptions {
   // hypothesis (as above). In a crowd most trees then keep a few leaves instead of
   // max_leaves_per_tree, and the conflict graph's clusters (the global hypothesis' cost) shrink
   // with them. 0: off (only max_leaves_per_tree bounds a tree).
-  double prune_llr = 0;
+  double prune_llr = 8;
+  // ... and only on a frame after one that ended with more than this many leaves (0: every
+  // frame): a scene that stays below it is tracked exactly as without pruning, a crowd is pruned.
+  // 500 is above every frame of the shipped, edge and closed-loop scenarios over their seeds
+  // (at most about 320 leaves), so their tracks are byte for byte those without pruning; a crowd
+  // of 10 walkers with 10 false alarms a frame exceeds it (docs/experiments.md, 2026-12-24,
+  // "Where the time goes").
+  int prune_above_leaves = 500;
   // Probability that a target is detected in a frame, P_D.
   double detection_probability = 0.9;
   // Field of view (Blackman 2004: P_D is zero outside the sensor's coverage): a leaf whose

@@ -558,9 +558,12 @@ TEST(Mht, WalkingGroupWithDroppedDetectionsKeepsEveryId) {
 // every id; a tight ratio (1) keeps far fewer (38) and, here, every id too.
 TEST(Mht, ScoreRatioPruningKeepsFewerLeavesAndEveryId) {
   const Scene scene = WalkingGroup(120);
-  auto full = MakeMht();
+  MhtOptions off;
+  off.prune_llr = 0;
+  auto full = MakeMht(off);
   RunScene(*full, scene);
   MhtOptions o;
+  o.prune_above_leaves = 0;  // every frame (the default prunes only crowds, above 500 leaves)
   o.prune_llr = 10;
   auto pruned = MakeMht(o);
   const auto rows = RunScene(*pruned, scene);
@@ -577,6 +580,33 @@ TEST(Mht, ScoreRatioPruningKeepsFewerLeavesAndEveryId) {
   const auto tight_rows = RunScene(*tight, scene);
   for (int k = 1; k <= 4; ++k) EXPECT_EQ(RowsOffMajorityId(scene, tight_rows, k), 0) << "walker " << k;
   EXPECT_LT(tight->Stats().at("hypotheses_mean"), pruned->Stats().at("hypotheses_mean"));
+}
+
+// prune_above_leaves: a scene whose leaves stay below the threshold is tracked exactly as
+// without pruning (no frame pruned); above it, every frame after a large one is pruned.
+TEST(Mht, PruningAboveALeafCountLeavesSmallScenesExactlyAsTheyWere) {
+  const Scene scene = WalkingGroup(60);
+  MhtOptions off;
+  off.prune_llr = 0;
+  auto full = MakeMht(off);
+  const auto full_rows = RunScene(*full, scene);
+  MhtOptions o;
+  o.prune_llr = 1;
+  o.prune_above_leaves = 100000;
+  auto high = MakeMht(o);
+  const auto rows = RunScene(*high, scene);
+  EXPECT_EQ(high->Stats().at("pruned_frames"), 0);
+  ASSERT_EQ(rows.size(), full_rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].frame, full_rows[i].frame);
+    EXPECT_EQ(rows[i].id, full_rows[i].id);
+    EXPECT_EQ(rows[i].box.x_px, full_rows[i].box.x_px);
+  }
+  o.prune_above_leaves = 0;
+  auto always = MakeMht(o);
+  RunScene(*always, scene);
+  EXPECT_EQ(always->Stats().at("pruned_frames"), 59);  // all but the first (no leaves before it)
+  EXPECT_LT(always->Stats().at("hypotheses_mean"), full->Stats().at("hypotheses_mean"));
 }
 
 TEST(Mht, TrackOutOfMissesEndsInsteadOfTakingAnotherTargetsDetection) {
