@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/ranges.h"
 
 namespace skytrack::cluster {
 namespace {
@@ -80,15 +81,7 @@ std::string Submit(const std::string& command) {
 }  // namespace
 
 std::string ArraySpec(const std::vector<size_t>& indices, int parallel) {
-  std::string spec;
-  for (size_t i = 0; i < indices.size();) {
-    size_t j = i;
-    while (j + 1 < indices.size() && indices[j + 1] == indices[j] + 1) ++j;
-    if (!spec.empty()) spec += ',';
-    spec += std::to_string(indices[i]);
-    if (j > i) spec += '-' + std::to_string(indices[j]);
-    i = j + 1;
-  }
+  std::string spec = FormatRuns(indices);
   if (parallel > 0) spec += '%' + std::to_string(parallel);
   return spec;
 }

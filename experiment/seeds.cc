@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/ranges.h"
 #include "eval/evaluate.h"
 #include "experiment/regress.h"
 
@@ -67,18 +68,7 @@ std::vector<uint64_t> ParseSeeds(const std::string& text, const std::string& fie
   return seeds;
 }
 
-std::string SeedsToString(const std::vector<uint64_t>& seeds) {
-  std::string out;
-  for (size_t i = 0; i < seeds.size();) {
-    size_t j = i;
-    while (j + 1 < seeds.size() && seeds[j + 1] == seeds[j] + 1) ++j;
-    if (!out.empty()) out += ',';
-    out += std::to_string(seeds[i]);
-    if (j > i) out += "-" + std::to_string(seeds[j]);
-    i = j + 1;
-  }
-  return out;
-}
+std::string SeedsToString(const std::vector<uint64_t>& seeds) { return FormatRuns(seeds); }
 
 double StudentT975(int df) {
   static const double kTable[30] = {12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646,

@@ -7,31 +7,12 @@
 #include "core/error.h"
 #include "eval/evaluate.h"
 #include "tests/common/error_of.h"
+#include "tests/experiment/report_fixture.h"
 
 namespace skytrack::experiment {
 namespace {
 
-// A report with one configuration whose tracker output is the ground truth itself (all scores 1)
-// or nothing at all (all scores 0).
-RunReport MakeReport(bool perfect) {
-  eval::SequenceInput in;
-  in.name = "cfg";
-  for (int f = 1; f <= 20; ++f) {
-    in.gt.push_back({f, 1, {10.0 + f, 20, 30, 60}, true, 1, 1.0});
-    in.gt.push_back({f, 2, {200.0 - f, 40, 30, 60}, true, 1, 1.0});
-    if (perfect) {
-      in.tracks.push_back({f, 7, {10.0 + f, 20, 30, 60}, 1});
-      in.tracks.push_back({f, 8, {200.0 - f, 40, 30, 60}, 1});
-    }
-  }
-  RunReport r;
-  r.scenario_name = "toy";
-  ConfigurationResult c;
-  c.configuration = "greedy-ekf";
-  c.metrics = eval::EvaluateSequence(in);
-  r.results.push_back(c);
-  return r;
-}
+using testing::MakeReport;
 
 nlohmann::json BaselineFrom(const RunReport& r, double margin) {
   return {{"margin", margin}, {"width_px", 64}, {"height_px", 48},

@@ -531,6 +531,20 @@ Scene WalkingGroup(int frames) {
   return scene;
 }
 
+// Each of the group's four walkers is one output id, on every row, with at least `min_rows`
+// rows, and no id covers two walkers.
+void ExpectEveryWalkerKeepsOneId(const Scene& scene, const std::vector<TrackBox>& rows, int min_rows) {
+  const IdMap m = MapIds(scene, rows);
+  for (int k = 1; k <= 4; ++k) {
+    SCOPED_TRACE(testing::Message() << "walker " << k);
+    EXPECT_EQ(RowsOffMajorityId(scene, rows, k), 0);
+    ASSERT_EQ(m.ids_of_truth.count(k), 1u);
+    EXPECT_EQ(m.ids_of_truth.at(k).size(), 1u);
+    EXPECT_GE(m.rows_of_truth.at(k), min_rows);
+  }
+  EXPECT_EQ(m.truths_of_id.size(), 4u);
+}
+
 TEST(Mht, WalkingGroupWithDroppedDetectionsKeepsEveryId) {
   // Regression: a tree keeps only max_leaves_per_tree leaves, and in a group nearly all of them
   // take some neighbour's detection (a few log-likelihood points below the own one, ~10 above a
@@ -540,16 +554,7 @@ TEST(Mht, WalkingGroupWithDroppedDetectionsKeepsEveryId) {
   // global hypothesis are now always kept.
   const Scene scene = WalkingGroup(120);
   auto mht = MakeMht();
-  const auto rows = RunScene(*mht, scene);
-  const IdMap m = MapIds(scene, rows);
-  for (int k = 1; k <= 4; ++k) {
-    SCOPED_TRACE(testing::Message() << "walker " << k);
-    EXPECT_EQ(RowsOffMajorityId(scene, rows, k), 0);
-    ASSERT_EQ(m.ids_of_truth.count(k), 1u);
-    EXPECT_EQ(m.ids_of_truth.at(k).size(), 1u);
-    EXPECT_GE(m.rows_of_truth.at(k), 90);
-  }
-  EXPECT_EQ(m.truths_of_id.size(), 4u);
+  ExpectEveryWalkerKeepsOneId(scene, RunScene(*mht, scene), 90);
 }
 
 // Score-ratio pruning (MhtOptions::prune_llr): in the walking group with dropped detections,
@@ -568,17 +573,10 @@ TEST(Mht, ScoreRatioPruningKeepsFewerLeavesAndEveryId) {
   auto pruned = MakeMht(o);
   const auto rows = RunScene(*pruned, scene);
   EXPECT_LT(pruned->Stats().at("hypotheses_mean"), full->Stats().at("hypotheses_mean"));
-  const IdMap m = MapIds(scene, rows);
-  for (int k = 1; k <= 4; ++k) {
-    SCOPED_TRACE(testing::Message() << "walker " << k);
-    EXPECT_EQ(RowsOffMajorityId(scene, rows, k), 0);
-    ASSERT_EQ(m.ids_of_truth.count(k), 1u);
-    EXPECT_EQ(m.ids_of_truth.at(k).size(), 1u);
-  }
+  ExpectEveryWalkerKeepsOneId(scene, rows, 90);
   o.prune_llr = 1;
   auto tight = MakeMht(o);
-  const auto tight_rows = RunScene(*tight, scene);
-  for (int k = 1; k <= 4; ++k) EXPECT_EQ(RowsOffMajorityId(scene, tight_rows, k), 0) << "walker " << k;
+  ExpectEveryWalkerKeepsOneId(scene, RunScene(*tight, scene), 90);
   EXPECT_LT(tight->Stats().at("hypotheses_mean"), pruned->Stats().at("hypotheses_mean"));
 }
 
