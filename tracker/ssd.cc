@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include <opencv2/core/hal/hal.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace skytrack::tracker {
@@ -22,7 +23,15 @@ const OptionTable<SsdOptions>& SsdOptionTable() {
 
 bool SsdOptions::IsValid(std::string* error) const { return SsdOptionTable().Check(*this, error); }
 
-double ChipSsd(const cv::Mat& a, const cv::Mat& b) { return cv::norm(a, b, cv::NORM_L2SQR); }
+double ChipSsd(const cv::Mat& a, const cv::Mat& b) {
+  if (a.depth() == CV_32F && a.type() == b.type() && a.size() == b.size() && a.isContinuous() &&
+      b.isContinuous()) {
+    const size_t n = a.total() * a.channels();
+    if (n <= static_cast<size_t>(std::numeric_limits<int>::max()))
+      return cv::hal::normL2Sqr_(a.ptr<float>(), b.ptr<float>(), static_cast<int>(n));
+  }
+  return cv::norm(a, b, cv::NORM_L2SQR);
+}
 
 SsdComparator::SsdComparator(SsdOptions options) : options_(options) {
   std::string error;
@@ -132,17 +141,26 @@ void SsdComparator::Describe(const FrameInput& frame,
     if (chip.empty()) continue;
     cv::Mat small;
     cv::resize(chip, small, cv::Size(kReacquireChipPx, kReacquireChipPx), 0, 0, cv::INTER_AREA);
-    small = small.reshape(1, kReacquireChipPx * kReacquireChipPx).clone();  // one row per pixel
+    if (small.type() != CV_32FC3) continue;  // what CutChip gives; anything else has no feature
+    if (!small.isContinuous()) small = small.clone();
+    // Per channel: zero mean, unit (population) standard deviation, as cv::meanStdDev.
+    const int pixels = kReacquireChipPx * kReacquireChipPx;
+    const float* px = small.ptr<float>();
     AppearanceFeature& f = (*features)[i];
     f.kind = AppearanceFeature::Kind::kChip;
-    f.values.resize(static_cast<size_t>(small.rows) * 3);
+    f.values.resize(static_cast<size_t>(pixels) * 3);
     for (int c = 0; c < 3; ++c) {
-      cv::Scalar mean, stddev;
-      cv::meanStdDev(small.col(c), mean, stddev);
-      const double sd = stddev[0] > 1e-6 ? stddev[0] : 1.0;
-      for (int r = 0; r < small.rows; ++r)
-        f.values[static_cast<size_t>(r) * 3 + c] =
-            static_cast<float>((small.at<float>(r, c) - mean[0]) / sd);
+      double sum = 0, sum2 = 0;
+      for (int r = 0; r < pixels; ++r) {
+        const double v = px[r * 3 + c];
+        sum += v;
+        sum2 += v * v;
+      }
+      const double mean = sum / pixels;
+      const double sd_raw = std::sqrt(std::max(0.0, sum2 / pixels - mean * mean));
+      const double sd = sd_raw > 1e-6 ? sd_raw : 1.0;
+      for (int r = 0; r < pixels; ++r)
+        f.values[static_cast<size_t>(r) * 3 + c] = static_cast<float>((px[r * 3 + c] - mean) / sd);
     }
   }
 }

@@ -141,6 +141,7 @@ void BM_Crowd(benchmark::State& state, const std::string& configuration) {
   state.counters["mwis_fallbacks"] = Stat(s, "mwis_fallbacks");
   state.counters["pairs_per_frame"] = Stat(s, "compare_calls") / frames;
   state.counters["pairs_skipped_per_frame"] = Stat(s, "compare_skipped") / frames;
+  state.counters["ssd_per_frame"] = Stat(s, "ssd_computed") / frames;
   const double embedded = Stat(s, "siamese_embedded") + Stat(s, "siamese_background_embedded");
   const double encoded = Stat(s, "deepekf_encoded") + Stat(s, "deepekf_projected");
   // What the speed buys: the tracks scored against the sequence's truth.

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -313,6 +314,45 @@ TEST(DeepEkfComparator, FrameBatchEqualsOneByOne) {
   }
   EXPECT_EQ(b.Counters().at("deepekf_outside_frame"), outside_before);  // all from the batch
   EXPECT_GT(c.Counters().at("deepekf_outside_frame"), 0);  // embedded one by one
+}
+
+// A frame's projections in one batch, horizons of 1 to 5 frames mixed (each row decodes only its
+// own frames), equal each projected alone.
+TEST(DeepEkfModel, ABatchOfMixedHorizonsEqualsEachRowAlone) {
+  const DeepEkfModel& net = *Net().net;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<TrackletInput> tracklets(6);
+  for (size_t i = 0; i < tracklets.size(); ++i) {
+    for (size_t t = 0; t <= i % 4; ++t) {
+      StepFeatureVector f{};
+      for (float& x : f) x = u(rng);
+      tracklets[i].steps.push_back(f);
+      tracklets[i].embeddings.push_back(nullptr);
+    }
+  }
+  const auto enc = net.Encode(tracklets);
+  std::vector<ProjectionInput> in(tracklets.size());
+  const int lengths[6] = {1, 5, 2, 1, 3, 5};
+  for (size_t i = 0; i < in.size(); ++i) {
+    in[i].encoding = enc[i].get();
+    for (int j = 0; j < lengths[i]; ++j) {
+      DecoderFeatureVector d{};
+      for (float& x : d) x = u(rng);
+      in[i].horizon.push_back(d);
+    }
+  }
+  const std::vector<LatentGaussian> batch = net.Project(in);
+  ASSERT_EQ(batch.size(), in.size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    const std::vector<LatentGaussian> alone = net.Project({in[i]});
+    ASSERT_EQ(alone[0].mean.size(), batch[i].mean.size());
+    for (size_t k = 0; k < batch[i].mean.size(); ++k) {
+      EXPECT_NEAR(batch[i].mean[k], alone[0].mean[k], 1e-5) << i;
+      EXPECT_NEAR(batch[i].log_var[k], alone[0].log_var[k], 1e-5) << i;
+    }
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(batch[i].box_mean[size_t(k)], alone[0].box_mean[size_t(k)], 1e-5) << i;
+  }
 }
 
 TEST(DeepEkfComparator, WithoutMetadataItCountsTheFramesAndStillScores) {

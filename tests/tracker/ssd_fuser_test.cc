@@ -41,6 +41,54 @@ TEST(Ssd, IdenticalChipsScoreHigherThanDifferentOnes) {
   EXPECT_LT(other.llr(), -5);  // unrelated chips: SSD/N ~ 2
 }
 
+TEST(Ssd, ChipSsdIsTheSumOfSquaredDifferencesOnEveryChipLayout) {
+  const cv::Mat a = RandomChip(3), b = RandomChip(4);
+  const double reference = cv::norm(a, b, cv::NORM_L2SQR);  // double accumulation
+  EXPECT_NEAR(ChipSsd(a, b), reference, 1e-6 * reference);  // the vectorised float kernel
+  EXPECT_EQ(ChipSsd(a, a.clone()), 0.0);
+  // A view into a larger image (not continuous) and 8-bit chips take cv::norm.
+  cv::Mat big(3 * kChipSizePx, 3 * kChipSizePx, CV_32FC3, cv::Scalar(0, 0, 0));
+  a.copyTo(big(cv::Rect(kChipSizePx, kChipSizePx, kChipSizePx, kChipSizePx)));
+  const cv::Mat view = big(cv::Rect(kChipSizePx, kChipSizePx, kChipSizePx, kChipSizePx));
+  ASSERT_FALSE(view.isContinuous());
+  EXPECT_NEAR(ChipSsd(view, b), reference, 1e-6 * reference);
+  cv::Mat a8, b8;
+  a.convertTo(a8, CV_8UC3, 20, 128);
+  b.convertTo(b8, CV_8UC3, 20, 128);
+  EXPECT_EQ(ChipSsd(a8, b8), cv::norm(a8, b8, cv::NORM_L2SQR));
+}
+
+// Re-acquisition's appearance: the chip shrunk to 20 x 20 and normalised per channel, so a
+// change of brightness and contrast per channel leaves it as it was; no chip, no feature.
+TEST(Ssd, TheReacquisitionFeatureIsNormalisedPerChannel) {
+  const SsdComparator ssd;
+  const cv::Mat a = RandomChip(5);
+  cv::Mat brighter;
+  a.convertTo(brighter, CV_32FC3, 1.7, 0.4);
+  FrameInput frame;
+  frame.observations = {WithChip(a), WithChip(brighter), WithChip(RandomChip(6)), WithChip(cv::Mat())};
+  std::vector<AppearanceFeature> f;
+  ssd.Describe(frame, &f);
+  ASSERT_EQ(f.size(), 4u);
+  ASSERT_EQ(f[0].values.size(), size_t(kReacquireChipPx * kReacquireChipPx * 3));
+  EXPECT_TRUE(f[3].values.empty());
+  for (int c = 0; c < 3; ++c) {
+    double sum = 0, sum2 = 0;
+    for (size_t r = 0; r < f[0].values.size() / 3; ++r) {
+      sum += f[0].values[r * 3 + size_t(c)];
+      sum2 += double(f[0].values[r * 3 + size_t(c)]) * f[0].values[r * 3 + size_t(c)];
+    }
+    const double n = f[0].values.size() / 3.0;
+    EXPECT_NEAR(sum / n, 0.0, 1e-5);
+    EXPECT_NEAR(sum2 / n, 1.0, 1e-4);
+  }
+  double same = 0, other = 0;
+  ASSERT_TRUE(ssd.Distance({f[0]}, {f[1]}, &same));
+  ASSERT_TRUE(ssd.Distance({f[0]}, {f[2]}, &other));
+  EXPECT_NEAR(same, 0.0, 1e-8);
+  EXPECT_GT(other, 1.0);  // unrelated chips: SSD/N ~ 2
+}
+
 TEST(Ssd, GalleryKeepsTheMostRecentChipsAndTheBestMatchCounts) {
   SsdOptions opt;
   opt.gallery_size = 2;

@@ -2,11 +2,14 @@
 // tracker/learned/deepekf_model.h.
 #include "tracker/learned/deepekf_net.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <numeric>
 #include <stdexcept>
+#include <vector>
 
 #include "core/error.h"
 #include "tracker/learned/embedder.h"
@@ -120,16 +123,50 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
                                               const torch::Tensor& horizon,
                                               const torch::Tensor& lengths) {
   const int64_t B = horizon.size(0), D = horizon.size(1), H = config_.hidden;
-  torch::Tensor h = e.h, c = e.c;
-  torch::Tensor out = torch::zeros({B, H}), result = torch::zeros({B, H});
-  const torch::Tensor enc_keys = e.keys.defined() ? e.keys : EncoderKeys(e.outputs);
-  const torch::Tensor ctx_keys = ContextKeys(context);
-  for (int64_t j = 0; j < D; ++j) {
-    out = DecoderStep(torch::cat({horizon.select(1, j), out}, 1), h, c, e, enc_keys, context,
-                      ctx_keys);
-    const torch::Tensor pick = (lengths == (j + 1)).to(torch::kFloat32).unsqueeze(1);
-    result = result + pick * out;
+  // Rows by decreasing length (stable), so that the rows still decoding at step j are a prefix:
+  // each row runs its own lengths[b] steps, not the batch's longest (one track coasting 30 frames
+  // no longer makes every other row of the frame decode 30 steps). Rows are independent, so
+  // this is the same function as decoding every row D steps and picking step lengths[b].
+  const torch::Tensor len_cpu = lengths.to(torch::kCPU).to(torch::kInt64).contiguous();
+  std::vector<int64_t> order(static_cast<size_t>(B));
+  std::iota(order.begin(), order.end(), int64_t{0});
+  const int64_t* len = len_cpu.data_ptr<int64_t>();
+  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return len[a] > len[b]; });
+  std::vector<int64_t> inverse(static_cast<size_t>(B));
+  for (int64_t r = 0; r < B; ++r) inverse[size_t(order[size_t(r)])] = r;
+  const torch::Tensor perm = torch::tensor(order, torch::kInt64);
+  const torch::Tensor enc_keys_all = e.keys.defined() ? e.keys : EncoderKeys(e.outputs);
+  const Encoded es{e.outputs.index_select(0, perm), e.mask.index_select(0, perm),
+                   e.h.index_select(0, perm), e.c.index_select(0, perm),
+                   enc_keys_all.index_select(0, perm)};
+  const torch::Tensor ctx_s = context.index_select(0, perm);
+  const torch::Tensor ctx_keys_s = ContextKeys(ctx_s);
+  const torch::Tensor horizon_s = horizon.index_select(0, perm);
+  // active[j]: rows with length > j (a prefix of the sorted rows).
+  std::vector<int64_t> active(static_cast<size_t>(D) + 1, 0);
+  for (int64_t r = 0; r < B; ++r) {
+    const int64_t l = std::min<int64_t>(std::max<int64_t>(len[order[size_t(r)]], 0), D);
+    for (int64_t j = 0; j < l; ++j) ++active[size_t(j)];
   }
+  torch::Tensor h = es.h, c = es.c, out = torch::zeros({B, H});
+  std::vector<torch::Tensor> finished;  // rows ending at step j: [active[j+1], active[j])
+  for (int64_t j = 0; j < D && active[size_t(j)] > 0; ++j) {
+    const int64_t n = active[size_t(j)];
+    h = h.narrow(0, 0, n);
+    c = c.narrow(0, 0, n);
+    const Encoded en{es.outputs.narrow(0, 0, n), es.mask.narrow(0, 0, n), h, c,
+                     es.keys.narrow(0, 0, n)};
+    out = DecoderStep(torch::cat({horizon_s.select(1, j).narrow(0, 0, n), out.narrow(0, 0, n)}, 1),
+                      h, c, en, en.keys, ctx_s.narrow(0, 0, n), ctx_keys_s.narrow(0, 0, n));
+    const int64_t next = active[size_t(j) + 1];
+    if (n > next) finished.push_back(out.narrow(0, next, n - next));
+  }
+  // Sorted order is longest first: the rows that finished last come first.
+  std::reverse(finished.begin(), finished.end());
+  torch::Tensor result_s = finished.empty() ? torch::zeros({B, H}) : torch::cat(finished, 0);
+  if (result_s.size(0) < B)  // rows of length 0 (not a valid input): zeros, as before
+    result_s = torch::cat({result_s, torch::zeros({B - result_s.size(0), H})}, 0);
+  const torch::Tensor result = result_s.index_select(0, torch::tensor(inverse, torch::kInt64));
   Latent l = Heads(result);
   // The box head predicts a correction on top of the camera's and the target's constant ground
   // velocity: the box at frame dt of a target whose foot keeps the tracklet's ground velocity

@@ -60,6 +60,12 @@ const OptionTable<MhtOptions>& MhtOptionTable() {
       .Real("solver_budget_ms", &O::solver_budget_ms, OptionRange::Closed(0, 1e9),
             "opt-in wall-clock safety net per frame, milliseconds (0: none; outputs then depend "
             "on machine speed)")
+      .Int("exact_cluster_leaves", &O::exact_cluster_leaves, OptionRange::Closed(2, 1000000),
+           "clusters with more positive leaves skip the exact search: greedy + local search")
+      .Int("local_window_trees", &O::local_window_trees, OptionRange::Closed(2, 64),
+           "trees re-solved together in one window of the local search")
+      .Int64("local_window_nodes", &O::local_window_nodes, OptionRange::Closed(1, 1e9),
+             "branch-and-bound nodes per local-search window")
       .Bool("output_missed_frames", &O::output_missed_frames,
             "also output boxes on frames the best path missed between two of its detections "
             "(confidence 0)")
@@ -236,7 +242,7 @@ class MhtAssociator final : public Associator {
   double leaves_sum_ = 0, leaves_max_ = 0, clusters_sum_ = 0, clusters_max_ = 0;
   double cluster_leaves_max_ = 0;
   int64_t solver_nodes_ = 0;
-  long mwis_exact_ = 0, mwis_fallbacks_ = 0;
+  long mwis_exact_ = 0, mwis_fallbacks_ = 0, mwis_local_ = 0, mwis_local_improved_ = 0;
   double solver_time_total_ms_ = 0, solver_time_max_ms_ = 0;
 };
 
@@ -715,19 +721,31 @@ void MhtAssociator::SolveClusters(int num_keys,
       continue;
     }
     BuildClusterProblem(tb, te, &local_key, &touched_keys);
-    if (!budget_spent && std::chrono::steady_clock::now() < deadline && nodes_left > 0) {
+    bool solved = false;
+    if (cluster_size[c] <= opt_.exact_cluster_leaves && !budget_spent &&
+        std::chrono::steady_clock::now() < deadline && nodes_left > 0) {
       solver_.set_node_limit(nodes_left);
       solver_.Solve(problem_, deadline, &result_);
       nodes_left -= result_.nodes;
       solver_nodes_ += result_.nodes;
-    } else {
-      solver_.SolveGreedy(problem_, &result_);
+      solved = result_.exact;
     }
-    if (result_.exact) {
+    if (!solved) {
+      // Too large for the exact search, or its budget ran out: greedy + local search.
+      MwisSolver::LocalSearchLimits limits;
+      limits.window_groups = opt_.local_window_trees;
+      limits.window_nodes = opt_.local_window_nodes;
+      limits.deadline = deadline;
+      solver_.SolveLocal(problem_, limits, &result_);
+      solver_nodes_ += result_.nodes;
+      ++mwis_local_;
+      mwis_local_improved_ += solver_.improved_windows();
+    }
+    if (solved) {
       ++mwis_exact_;
     } else {
       ++mwis_fallbacks_;
-      budget_spent = true;
+      if (cluster_size[c] <= opt_.exact_cluster_leaves) budget_spent = true;
     }
     for (int i : result_.chosen) leaves_[item_leaf_[i]].selected = true;
   }
@@ -926,6 +944,8 @@ std::map<std::string, double> MhtAssociator::Stats() const {
   s["cluster_leaves_max"] = cluster_leaves_max_;
   s["mwis_exact"] = static_cast<double>(mwis_exact_);
   s["mwis_fallbacks"] = static_cast<double>(mwis_fallbacks_);
+  s["mwis_local"] = static_cast<double>(mwis_local_);
+  s["mwis_local_improved"] = static_cast<double>(mwis_local_improved_);
   s["pruned_frames"] = static_cast<double>(pruned_frames_);
   s["solver_nodes"] = static_cast<double>(solver_nodes_);
   s["solver_time_total_ms"] = solver_time_total_ms_;

@@ -100,6 +100,21 @@ struct MhtOptions {
   //    already bounds the work per frame.
   int64_t solver_node_budget = 5000;
   double solver_budget_ms = 0.0;
+  // A cluster with more positive leaves than this is not searched exactly at all: it is solved
+  // by greedy + 1-swap followed by local search (MwisSolver::SolveLocal: windows of
+  // local_window_trees neighbouring trees re-solved exactly, at most local_window_nodes
+  // branch-and-bound nodes each), as is every cluster after the node budget ran out. The exact
+  // search of a crowd's cluster (hundreds of leaves, every node a bound over all of them) almost
+  // never finishes within the budget, so its nodes bought nothing: bench_crowd at 40 walkers +
+  // 10 false alarms spent 14 ms a frame there and then took greedy (docs/experiments.md,
+  // 2026-12-24, "The solver under crowds"). 250 is above every cluster of the shipped and edge
+  // scenarios over their seeds (at most about 160 leaves), whose tracks therefore stay those
+  // of the exact search. Clusters so handled count in Stats()["mwis_local"] (and in
+  // "mwis_fallbacks", as not proved optimal); "mwis_local_improved" counts the windows that
+  // raised a cluster's weight.
+  int exact_cluster_leaves = 250;
+  int local_window_trees = 8;
+  int64_t local_window_nodes = 200;
   // Whether Finish() also outputs the frames on which a track's best path missed between two
   // of its detections (bridged misses; misses after a track's last detection are never
   // output). Their rows have confidence 0. Default true: a track has a box on every frame
@@ -147,7 +162,7 @@ const OptionTable<MhtOptions>& MhtOptionTable();
 // output_missed_frames). Stats(): "frames", "trees" (alive now), "trees_created",
 // "trees_confirmed", "hypotheses_mean" / "hypotheses_max" (leaves per frame), "clusters_mean",
 // "clusters_max", "cluster_leaves_max", "mwis_exact", "mwis_fallbacks" (clusters solved exactly
-// / approximately), "solver_time_total_ms", "solver_time_max_ms" and the ScoringCounters of
+// / approximately), "mwis_local", "mwis_local_improved" (see exact_cluster_leaves), "solver_time_total_ms", "solver_time_max_ms" and the ScoringCounters of
 // tracker/counters.h (the shared step's "compare_calls", "compare_skipped", "non_finite_scores",
 // the scorer's health "non_positive_definite", "non_finite" and its Counters());
 // tracker/README.md "Counters".

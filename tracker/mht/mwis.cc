@@ -190,6 +190,116 @@ void MwisSolver::SolveGreedy(const MwisProblem& problem, MwisResult* result) {
   result->nodes = 0;
 }
 
+void MwisSolver::SolveLocal(const MwisProblem& original, const LocalSearchLimits& limits,
+                            MwisResult* result) {
+  Reduce(original);
+  const MwisProblem& p = reduced_;
+  Prepare(p);
+  deadline_ = Clock::time_point::max();
+  Greedy(p);
+  improved_windows_ = 0;
+  const int g_count = p.num_groups;
+  // Current choice per group, and the keys it holds in key_use_.
+  ls_choice_.assign(g_count, -1);
+  for (int i : best_) {
+    ls_choice_[p.group[i]] = i;
+    Choose(i, +1);
+  }
+  // Group adjacency: groups whose items hold a key in common (each list by increasing group).
+  {
+    std::vector<std::vector<int>>& key_groups = red_key_items_;  // reuse: key -> groups
+    for (int k = 0; k < p.num_keys; ++k) key_groups[k].clear();
+    for (int i = 0; i < p.num_items(); ++i) {
+      for (int k = p.key_begin[i]; k < p.key_begin[i + 1]; ++k) {
+        std::vector<int>& list = key_groups[p.keys[k]];
+        if (list.empty() || list.back() != p.group[i]) list.push_back(p.group[i]);
+      }
+    }
+    std::vector<std::vector<int>> adj(g_count);
+    for (int k = 0; k < p.num_keys; ++k) {
+      const std::vector<int>& list = key_groups[k];
+      for (size_t a = 0; a < list.size(); ++a)
+        for (size_t b = 0; b < list.size(); ++b)
+          if (list[a] != list[b]) adj[list[a]].push_back(list[b]);
+    }
+    ls_adj_begin_.assign(g_count + 1, 0);
+    ls_adj_.clear();
+    for (int g = 0; g < g_count; ++g) {
+      std::sort(adj[g].begin(), adj[g].end());
+      adj[g].erase(std::unique(adj[g].begin(), adj[g].end()), adj[g].end());
+      ls_adj_.insert(ls_adj_.end(), adj[g].begin(), adj[g].end());
+      ls_adj_begin_[g + 1] = static_cast<int>(ls_adj_.size());
+    }
+  }
+  int64_t total_nodes = 0;
+  const int64_t saved_node_limit = node_limit_;
+  ls_seen_.assign(g_count, -1);
+  int window_serial = 0;
+  std::vector<int> window;
+  for (int pass = 0; pass < limits.max_passes; ++pass) {
+    bool improved = false;
+    for (int centre : group_order_) {
+      if (limits.deadline != Clock::time_point::max() && Clock::now() > limits.deadline) break;
+      // The window: breadth first from the centre.
+      ++window_serial;
+      window.assign(1, centre);
+      ls_seen_[centre] = window_serial;
+      for (size_t head = 0; head < window.size() && static_cast<int>(window.size()) < limits.window_groups; ++head) {
+        const int g = window[head];
+        for (int a = ls_adj_begin_[g]; a < ls_adj_begin_[g + 1]; ++a) {
+          const int h = ls_adj_[a];
+          if (ls_seen_[h] == window_serial || group_items_begin_[h + 1] == group_items_begin_[h]) continue;
+          ls_seen_[h] = window_serial;
+          window.push_back(h);
+          if (static_cast<int>(window.size()) >= limits.window_groups) break;
+        }
+      }
+      if (window.size() < 2) continue;
+      // Release the window's choices; re-solve it against the rest.
+      double current = 0;
+      for (int g : window) {
+        if (ls_choice_[g] >= 0) {
+          current += p.weight[ls_choice_[g]];
+          Choose(ls_choice_[g], -1);
+        }
+      }
+      nodes_ = 0;
+      node_limit_ = limits.window_nodes;
+      timed_out_ = false;
+      ls_found_.clear();
+      double value = 0;
+      const double eps = 1e-9 * std::max(1.0, current);
+      const bool better = SolveGroups(window, current + eps, 0, &value, &ls_found_);
+      total_nodes += nodes_;
+      if (better && !timed_out_) {
+        for (int g : window) ls_choice_[g] = -1;
+        for (int i : ls_found_) ls_choice_[p.group[i]] = i;
+        ++improved_windows_;
+        improved = true;
+      }
+      for (int g : window) {
+        if (ls_choice_[g] >= 0) Choose(ls_choice_[g], +1);
+      }
+    }
+    if (!improved) break;
+  }
+  timed_out_ = false;
+  node_limit_ = saved_node_limit;
+  best_.clear();
+  best_weight_ = 0;
+  for (int g = 0; g < g_count; ++g) {
+    if (ls_choice_[g] >= 0) {
+      best_.push_back(red_map_[ls_choice_[g]]);
+      best_weight_ += p.weight[ls_choice_[g]];
+    }
+  }
+  std::sort(best_.begin(), best_.end());
+  result->chosen = best_;
+  result->weight = best_weight_;
+  result->exact = false;
+  result->nodes = total_nodes;
+}
+
 // Exact presolve by dominance inside a tree. Item B is dropped when another item A of its group
 // has keys K_A containing K_B and
 //   w_A - w_B >= sum of the |F| largest M_g,  F = K_A \ K_B,

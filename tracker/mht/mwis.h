@@ -56,6 +56,24 @@ class MwisSolver final {
   // Greedy by decreasing weight, then 1-swap local search (insert one item, remove the chosen
   // items it conflicts with, when that gains weight) until no move improves. Never exact.
   void SolveGreedy(const MwisProblem& problem, MwisResult* result);
+  // For clusters too large for the exact search: the same presolve and greedy + 1-swap start,
+  // then large-neighbourhood search. Each window is a group and its neighbours in the conflict
+  // graph (groups holding a key in common, breadth first, nearest first) up to
+  // `window_groups` groups; with every other group held at its current choice, the window is
+  // re-solved exactly by the branch and bound (at most `window_nodes` nodes; a window that
+  // runs out keeps its choice) and takes the better choice. Windows are centred on every group
+  // in branching order, in passes, until a pass improves nothing or `max_passes` are done.
+  // Never worse than SolveGreedy; never exact. result->nodes: nodes over all windows;
+  // improved_windows(): the windows that raised the weight in the last call. Deterministic.
+  struct LocalSearchLimits {
+    int window_groups = 8;
+    int64_t window_nodes = 200;
+    int max_passes = 3;
+    // Wall clock: no window starts after it (greedy + 1-swap is always done).
+    Clock::time_point deadline = Clock::time_point::max();
+  };
+  void SolveLocal(const MwisProblem& problem, const LocalSearchLimits& limits, MwisResult* result);
+  int64_t improved_windows() const { return improved_windows_; }
   // Work budget of the next Solve calls, in branch-and-bound nodes (a deterministic measure of
   // time: the same problem stops at the same node on every machine). Default: unlimited.
   void set_node_limit(int64_t nodes) { node_limit_ = nodes; }
@@ -106,6 +124,9 @@ class MwisSolver final {
   int64_t node_limit_ = INT64_MAX;
   bool timed_out_ = false;
   Clock::time_point deadline_;
+  // Local search (SolveLocal): each group's current item, the groups of each key, adjacency.
+  std::vector<int> ls_choice_, ls_adj_begin_, ls_adj_, ls_window_, ls_found_, ls_seen_;
+  int64_t improved_windows_ = 0;
 };
 
 // Exhaustive search over all subsets, for tests (num_items <= 24).

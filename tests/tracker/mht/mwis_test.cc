@@ -80,6 +80,59 @@ TEST(MwisSolver, GreedyIsIndependentAndNeverBetterThanExact) {
   EXPECT_GT(strictly_worse, 0);
 }
 
+TEST(MwisSolver, LocalSearchIsIndependentBetweenGreedyAndExact) {
+  std::mt19937_64 rng(11);
+  MwisSolver solver;
+  MwisResult exact, greedy, local;
+  int beats_greedy = 0, reaches_exact = 0, greedy_short = 0;
+  const MwisSolver::LocalSearchLimits limits;
+  for (int trial = 0; trial < 300; ++trial) {
+    const MwisProblem p = RandomProblem(rng, 16);
+    solver.Solve(p, Far(), &exact);
+    solver.SolveGreedy(p, &greedy);
+    solver.SolveLocal(p, limits, &local);
+    ASSERT_FALSE(local.exact);
+    ASSERT_TRUE(IsIndependent(p, local.chosen)) << "trial " << trial;
+    ASSERT_NEAR(local.weight, WeightOf(p, local.chosen), 1e-9) << "trial " << trial;
+    ASSERT_GE(local.weight, greedy.weight - 1e-9) << "trial " << trial;
+    ASSERT_LE(local.weight, exact.weight + 1e-9) << "trial " << trial;
+    if (greedy.weight < exact.weight - 1e-9) {
+      ++greedy_short;
+      beats_greedy += local.weight > greedy.weight + 1e-9;
+      reaches_exact += local.weight > exact.weight - 1e-9;
+    }
+  }
+  // Where greedy + 1-swap falls short, windows of 8 groups recover most of the optimum.
+  ASSERT_GT(greedy_short, 0);
+  EXPECT_GT(beats_greedy, greedy_short / 2) << beats_greedy << " of " << greedy_short;
+  EXPECT_GT(reaches_exact, greedy_short / 2) << reaches_exact << " of " << greedy_short;
+}
+
+// Many trees in a chain of shared detections: tree t's heavy leaf takes detections t and t + 1,
+// its light leaf detection t alone. Greedy takes every other heavy leaf; the optimum (all light
+// leaves plus the last heavy one) needs the whole chain changed. Local search, window by window,
+// climbs to it; the same problem and limits give the same set every time.
+TEST(MwisSolver, LocalSearchImprovesALongChainDeterministically) {
+  MwisProblem p;
+  p.Clear();
+  const int trees = 60;
+  for (int t = 0; t < trees; ++t) {
+    const int both[2] = {t, t + 1};
+    p.AddItem(3.0, t, both, 2);
+    p.AddItem(2.0, t, both, 1);
+  }
+  MwisSolver solver;
+  MwisResult greedy, local, again;
+  solver.SolveGreedy(p, &greedy);
+  solver.SolveLocal(p, {}, &local);
+  solver.SolveLocal(p, {}, &again);
+  ASSERT_TRUE(IsIndependent(p, local.chosen));
+  EXPECT_EQ(local.chosen, again.chosen);
+  EXPECT_GT(solver.improved_windows(), 0);
+  EXPECT_DOUBLE_EQ(local.weight, 2.0 * (trees - 1) + 3.0);  // the optimum
+  EXPECT_LT(greedy.weight, local.weight);
+}
+
 TEST(MwisSolver, OneItemPerGroupEvenWithoutSharedKeys) {
   // Two trees, no shared detections: the best leaf of each.
   MwisProblem p;
