@@ -14,9 +14,10 @@
 //   leaves_mean, leaves_max   MHT hypotheses (leaves) per frame
 //   solver_ms_per_frame   the MHT's global hypothesis (MWIS per cluster) alone, per frame;
 //                         cluster_leaves_max its largest cluster; mwis_fallbacks the clusters
-//                         whose node budget ran out (solved greedy + 1-swap)
+//                         not proved optimal (above mht.exact_cluster_leaves or past the node
+//                         budget: greedy + 1-swap + local search)
 //   pairs_per_frame       (hypothesis, detection) pairs scored; pairs_skipped_per_frame: outside
-//                         the comparator's gate
+//                         the comparator's gate; ssd_per_frame: chip SSDs computed
 //   networks_per_frame    network evaluations a frame: chips embedded (siamese, deepekf),
 //                         hypotheses encoded and projected (DeepEKF)
 //   embedded_per_frame, encoded_per_frame   those two kinds alone

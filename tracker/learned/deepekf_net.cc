@@ -121,7 +121,8 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Heads(const torch::Tensor& out) {
 
 DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Tensor& context,
                                               const torch::Tensor& horizon,
-                                              const torch::Tensor& lengths) {
+                                              const torch::Tensor& lengths,
+                                              const torch::Tensor& context_keys) {
   const int64_t B = horizon.size(0), D = horizon.size(1), H = config_.hidden;
   // Rows by decreasing length (stable), so that the rows still decoding at step j are a prefix:
   // each row runs its own lengths[b] steps, not the batch's longest (one track coasting 30 frames
@@ -140,7 +141,8 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
                    e.h.index_select(0, perm), e.c.index_select(0, perm),
                    enc_keys_all.index_select(0, perm)};
   const torch::Tensor ctx_s = context.index_select(0, perm);
-  const torch::Tensor ctx_keys_s = ContextKeys(ctx_s);
+  const torch::Tensor ctx_keys_s =
+      context_keys.defined() ? context_keys.index_select(0, perm) : ContextKeys(ctx_s);
   const torch::Tensor horizon_s = horizon.index_select(0, perm);
   // active[j]: rows with length > j (a prefix of the sorted rows).
   std::vector<int64_t> active(static_cast<size_t>(D) + 1, 0);
@@ -451,14 +453,20 @@ std::vector<LatentGaussian> DeepEkfModel::Project(const std::vector<ProjectionIn
   const int64_t B = int64_t(inputs.size()), H = cfg.hidden,
                 L = int64_t(kContextTokens) * cfg.context_channels;
   int64_t D = 1;
+  // Leaves that took the same detection share its context: its tokens and their attention keys
+  // are made once and gathered per row.
   std::vector<const TrackletEncoding*> enc;
   std::vector<const std::vector<float>*> ctx;
+  std::map<const std::vector<float>*, int64_t> ctx_at;
+  std::vector<int64_t> ctx_index;
   for (const ProjectionInput& p : inputs) {
     if (!p.encoding || p.horizon.empty() || int(p.horizon.size()) > cfg.max_horizon)
       throw std::invalid_argument("DeepEkfModel::Project: horizon must be in [1, max_horizon]");
     D = std::max<int64_t>(D, int64_t(p.horizon.size()));
     enc.push_back(p.encoding);
-    ctx.push_back(p.anchor_context);
+    auto x = ctx_at.emplace(p.anchor_context, int64_t(ctx.size()));
+    if (x.second) ctx.push_back(p.anchor_context);
+    ctx_index.push_back(x.first->second);
   }
   torch::Tensor horizon = torch::zeros({B, D, kDecoderFeatures});
   torch::Tensor lengths = torch::zeros({B}, torch::kInt64);
@@ -469,8 +477,12 @@ std::vector<LatentGaussian> DeepEkfModel::Project(const std::vector<ProjectionIn
                   sizeof(float) * kDecoderFeatures);
     lengths[b] = int64_t(p.horizon.size());
   }
-  const torch::Tensor context = RowsTensor(ctx, L).view({B, kContextTokens, cfg.context_channels});
-  const DeepEkfNetImpl::Latent l = impl_->net->Decode(Gather(enc, H), context, horizon, lengths);
+  const torch::Tensor unique_context =
+      RowsTensor(ctx, L).view({int64_t(ctx.size()), kContextTokens, cfg.context_channels});
+  const torch::Tensor ci = torch::tensor(ctx_index, torch::kInt64);
+  const torch::Tensor context_keys = impl_->net->ContextKeys(unique_context).index_select(0, ci);
+  const DeepEkfNetImpl::Latent l = impl_->net->Decode(
+      Gather(enc, H), unique_context.index_select(0, ci), horizon, lengths, context_keys);
   for (int64_t b = 0; b < B; ++b) out.push_back(RowOf(l, b));
   return out;
 }

@@ -55,9 +55,11 @@ class DeepEkfNetImpl : public torch::nn::Module {
     torch::Tensor box_mean, box_log_var;  // [B, 4]
   };
   // Decoder over horizon [B, D, kDecoderFeatures]; lengths [B] int64 in [1, D]: the output at
-  // frame lengths[b] is the projection. encoded.* and context [B, 64, C] row b belong to row b.
+  // frame lengths[b] is the projection. encoded.* and context [B, 64, C] row b belong to row b;
+  // context_keys (ContextKeys of context) or undefined: computed. Each row runs its own
+  // lengths[b] decoder steps (rows sorted by length, the batch shrinking as rows finish).
   Latent Decode(const Encoded& encoded, const torch::Tensor& context, const torch::Tensor& horizon,
-                const torch::Tensor& lengths);
+                const torch::Tensor& lengths, const torch::Tensor& context_keys = torch::Tensor());
   // Candidates: encoded rows already gathered per candidate; step [B, kStepFeatures],
   // embedding [B, E], context [B, 64, C], decoder [B, kDecoderFeatures]; context_keys
   // (ContextKeys of context) or undefined: computed.
