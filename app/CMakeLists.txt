@@ -13,6 +13,7 @@ add_executable(skytrack
   cmd_train.cc
   cmd_eval_reid.cc
   cmd_calibrate_reacquire.cc
+  cmd_calibrate_fuser.cc
   cmd_deepekf.cc
   cmd_report.cc
   cmd_media.cc

@@ -23,6 +23,7 @@ void AddTrainDeepEkfSubcommand(CLI::App& train);  // cmd_deepekf.cc (learn: trai
 void AddEvalDeepEkfCommand(CLI::App& app);         // cmd_deepekf.cc (learn: eval-deepekf)
 void AddReportCommand(CLI::App& app);     // cmd_report.cc   (report: the HTML page)
 void AddCalibrateReacquireCommand(CLI::App& app);
+void AddCalibrateFuserCommand(CLI::App& app);
 void AddMediaCommands(CLI::App& app);
 void AddDetectCommand(CLI::App& app);      // cmd_detect.cc   (detect: detectors that read the pixels)      // cmd_media.cc    (media: export, import; STANAG 4609)  // cmd_calibrate_reacquire.cc (learn: re-acquisition)
 

@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   app::AddTrainCommand(app);
   app::AddEvalReidCommand(app);
   app::AddCalibrateReacquireCommand(app);
+  app::AddCalibrateFuserCommand(app);
   app::AddEvalDeepEkfCommand(app);
   app::AddReportCommand(app);
   app::AddMediaCommands(app);

@@ -27,6 +27,7 @@ add_library(skytrack_learn
   deepekf_train.cc
   deepekf_eval.cc
   reacquire_calibration.cc
+  fuser_calibration.cc
 )
 target_link_libraries(skytrack_learn
   PUBLIC skytrack_learn_data skytrack_eval skytrack_tracker_learned nlohmann_json::nlohmann_json

@@ -27,6 +27,7 @@ add_library(skytrack_tracker_base
   geo_ekf.cc
   ssd.cc
   fuser.cc
+  adaptive_fuser.cc
   greedy.cc
   sequence.cc
   track_class.cc

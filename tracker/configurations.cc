@@ -48,6 +48,11 @@ std::deque<TrackerSpec>& Registry() {
        "track-oriented MHT, 50/50 fusion of ground-plane EKF (through the metadata camera) and "
        "chip SSD; pixel EKF without metadata",
        "mht", "geo-ekf", "ssd", {}},
+      {"mht-geoekf-ssd-adaptive",
+       "as mht-geoekf-ssd, the two scores weighed per pair by the adaptive fuser fitted for it "
+       "(models/fuser-mht-geoekf-ssd.json)",
+       "mht", "geo-ekf", "ssd", {{"adaptive-fuser.weights", "fuser-mht-geoekf-ssd.json"}},
+       "adaptive-fuser"},
   };
   return registry;
 }

@@ -4,17 +4,40 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/mot_io.h"
+#include "geometry/metadata.h"
+
 namespace skytrack::tracker {
 
 std::unique_ptr<SignatureState> FusedState::Clone() const {
   auto c = std::make_unique<FusedState>();
   c->children.reserve(children.size());
   for (const auto& s : children) c->children.push_back(s->Clone());
+  c->frames_since_update = frames_since_update;
   return c;
 }
 
-SimilarityFuser::SimilarityFuser(std::vector<Child> children) : children_(std::move(children)) {
+double CameraTurnDeg(const FrameMetadata* previous, const FrameMetadata* current) {
+  if (!previous || !current || IsFrameWithoutMetadata(*previous) || IsFrameWithoutMetadata(*current))
+    return 0;
+  // Orientation only: both cameras in the local frame at the current sensor position.
+  if (!(std::fabs(current->sensor_latitude_deg) <= 90) || !(std::fabs(current->sensor_longitude_deg) <= 180))
+    return 0;
+  const geometry::LocalFrame frame(current->sensor_latitude_deg, current->sensor_longitude_deg,
+                                   current->sensor_true_altitude_m);
+  const Eigen::Vector3d a = geometry::CameraFromMetadata(*previous, frame, 640, 480).OpticalAxis_W();
+  const Eigen::Vector3d b = geometry::CameraFromMetadata(*current, frame, 640, 480).OpticalAxis_W();
+  const double c = std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0);
+  const double deg = std::acos(c) * 180.0 / M_PI;
+  return std::isfinite(deg) ? deg : 0;
+}
+
+SimilarityFuser::SimilarityFuser(std::vector<Child> children,
+                                 std::shared_ptr<const FusionWeightModel> model)
+    : children_(std::move(children)), model_(std::move(model)) {
   if (children_.empty()) throw std::invalid_argument("SimilarityFuser: needs at least one child");
+  if (model_ && (children_.size() != 2 || !children_[0].gates || children_[1].gates))
+    throw std::invalid_argument("SimilarityFuser: a weight model needs a gating child and a visual one");
   for (size_t i = 0; i < children_.size(); ++i) {
     if (!children_[i].comparator)
       throw std::invalid_argument("SimilarityFuser: child " + std::to_string(i) + " is null");
@@ -27,7 +50,7 @@ SimilarityFuser::SimilarityFuser(std::vector<Child> children) : children_(std::m
 std::string SimilarityFuser::name() const {
   std::string n;
   for (const auto& c : children_) n += (n.empty() ? "" : "-") + c.comparator->name();
-  return n;
+  return model_ ? n + "-adaptive" : n;
 }
 
 std::unique_ptr<SignatureState> SimilarityFuser::Initiate(const Observation& obs,
@@ -35,6 +58,18 @@ std::unique_ptr<SignatureState> SimilarityFuser::Initiate(const Observation& obs
   auto s = std::make_unique<FusedState>();
   for (const auto& c : children_) s->children.push_back(c.comparator->Initiate(obs, frame));
   return s;
+}
+
+void SimilarityFuser::PairWeights(const FusedState& s, const Observation& obs, double* w) const {
+  if (!model_) {
+    for (size_t i = 0; i < children_.size(); ++i) w[i] = children_[i].weight;
+    return;
+  }
+  FusionConditions c;
+  c.box_height_px = obs.detection.box.h_px;
+  c.frames_since_update = s.frames_since_update;
+  c.camera_turn_deg = camera_turn_deg_;
+  model_->Weights(c, &w[0], &w[1]);
 }
 
 void SimilarityFuser::Predict(SignatureState& state, const FrameContext& frame) const {
@@ -46,6 +81,8 @@ void SimilarityFuser::Predict(SignatureState& state, const FrameContext& frame) 
 Score SimilarityFuser::Compare(const SignatureState& state, const Observation& obs,
                                const FrameContext& frame) const {
   const auto& s = static_cast<const FusedState&>(state);
+  std::vector<double> w(children_.size());
+  PairWeights(s, obs, w.data());
   Score fused;
   fused.log_likelihood = 0;
   fused.log_likelihood_null = 0;
@@ -56,8 +93,8 @@ Score SimilarityFuser::Compare(const SignatureState& state, const Observation& o
       const Child& c = children_[i];
       if (c.gates != (pass == 0)) continue;
       const Score sc = c.comparator->Compare(*s.children[i], obs, frame);
-      fused.log_likelihood += c.weight * sc.log_likelihood;
-      fused.log_likelihood_null += c.weight * sc.log_likelihood_null;
+      fused.log_likelihood += w[i] * sc.log_likelihood;
+      fused.log_likelihood_null += w[i] * sc.log_likelihood_null;
       if (c.gates && !sc.in_gate) fused.in_gate = false;
     }
     if (!fused.in_gate) break;
@@ -67,6 +104,12 @@ Score SimilarityFuser::Compare(const SignatureState& state, const Observation& o
 
 void SimilarityFuser::BeginFrame(const FrameInput& frame) {
   for (auto& c : children_) c.comparator->BeginFrame(frame);
+  if (model_) {
+    camera_turn_deg_ = CameraTurnDeg(previous_metadata_ ? &*previous_metadata_ : nullptr,
+                                     frame.context.metadata);
+    if (frame.context.metadata) previous_metadata_ = *frame.context.metadata;
+    else previous_metadata_.reset();
+  }
 }
 
 void SimilarityFuser::PredictBatch(const std::vector<SignatureState*>& states,
@@ -111,8 +154,16 @@ void SimilarityFuser::CompareBatch(const std::vector<const SignatureState*>& sta
       for (size_t b = 0; b < batch->size(); ++b) {
         Score& fused = (*scores)[pass == 0 ? b : in_gate_index[b]];
         const Score& sc = child_scores[b];
-        fused.log_likelihood += c.weight * sc.log_likelihood;
-        fused.log_likelihood_null += c.weight * sc.log_likelihood_null;
+        double weight = c.weight;
+        if (model_) {
+          const ComparePair& pr = (*batch)[b];
+          double w[2];
+          PairWeights(static_cast<const FusedState&>(*states[size_t(pr.state)]),
+                      observations[size_t(pr.observation)], w);
+          weight = w[i];
+        }
+        fused.log_likelihood += weight * sc.log_likelihood;
+        fused.log_likelihood_null += weight * sc.log_likelihood_null;
         if (c.gates && !sc.in_gate) fused.in_gate = false;
       }
     }
@@ -133,6 +184,7 @@ void SimilarityFuser::Miss(SignatureState& state, const FrameContext& frame) con
   auto& s = static_cast<FusedState&>(state);
   for (size_t i = 0; i < children_.size(); ++i)
     children_[i].comparator->Miss(*s.children[i], frame);
+  ++s.frames_since_update;
 }
 
 bool SimilarityFuser::PredictedBox(const SignatureState& state, BoundingBox* box) const {

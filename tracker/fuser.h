@@ -10,6 +10,7 @@
 // The paper's configurations weigh kinematic and visual 50/50 (docs/architecture.md
 // "Tracker configurations").
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,27 @@ class FusedState final : public SignatureState {
  public:
   std::unique_ptr<SignatureState> Clone() const override;
   std::vector<std::unique_ptr<SignatureState>> children;
+  int frames_since_update = 0;  // Miss calls since Initiate or the last Update
+};
+
+// What an adaptive fuser's weights may depend on at a (hypothesis, detection) pair: all things
+// the tracker sees.
+struct FusionConditions {
+  double box_height_px = 0;      // the detection's box height
+  int frames_since_update = 0;   // the hypothesis' missed frames since its last detection
+  double camera_turn_deg = 0;    // the optical axis' turn since the previous frame (metadata)
+};
+
+// The angle between the optical axes of two metadata rows' cameras (geometry/metadata.h),
+// degrees; 0 when either row is null or a frame without metadata.
+double CameraTurnDeg(const FrameMetadata* previous, const FrameMetadata* current);
+
+// Per-pair weights of a kinematic (first) and a visual (second) child.
+class FusionWeightModel {
+ public:
+  virtual ~FusionWeightModel() = default;
+  // Both finite and >= 0.
+  virtual void Weights(const FusionConditions& c, double* kinematic, double* visual) const = 0;
 };
 
 class SimilarityFuser final : public SignatureComparator {
@@ -32,10 +54,14 @@ class SimilarityFuser final : public SignatureComparator {
   };
 
   // Throws std::invalid_argument when there are no children, a child is null or a weight is
-  // negative or not finite.
-  explicit SimilarityFuser(std::vector<Child> children);
+  // negative or not finite. With a weight model (adaptive fusion) there must be two children,
+  // the first gating: every pair is then weighed by model->Weights of its conditions instead of
+  // the children's fixed weights.
+  explicit SimilarityFuser(std::vector<Child> children,
+                           std::shared_ptr<const FusionWeightModel> model = nullptr);
 
-  // name: children's names joined by '-', e.g. "ekf-ssd" (as in the configuration names).
+  // name: children's names joined by '-', e.g. "ekf-ssd" (as in the configuration names), and
+  // "-adaptive" after them with a weight model.
   std::string name() const override;
   std::unique_ptr<SignatureState> Initiate(const Observation& obs,
                                            const FrameContext& frame) const override;
@@ -75,7 +101,13 @@ class SimilarityFuser final : public SignatureComparator {
   double weight(int i) const { return children_.at(i).weight; }
 
  private:
+  // The weight of child i for this pair: its fixed weight, or the model's.
+  void PairWeights(const FusedState& s, const Observation& obs, double* w) const;
+
   std::vector<Child> children_;
+  std::shared_ptr<const FusionWeightModel> model_;
+  double camera_turn_deg_ = 0;              // of the frame begun (BeginFrame)
+  std::optional<FrameMetadata> previous_metadata_;
 };
 
 // The paper's kinematic + visual fusion: `kinematic` gates, both weighted (default 0.5 / 0.5).

@@ -7,6 +7,8 @@
 #include <optional>
 #include <stdexcept>
 
+#include "core/error.h"
+#include "tracker/adaptive_fuser.h"
 #include "tracker/fuser.h"
 #include "tracker/gaussian.h"
 
@@ -119,6 +121,30 @@ std::vector<PartDefinition> BuiltInParts() {
       const FuserWeights w = ReadFuserWeights(v);
       return MakeKinematicVisualFuser(std::move(kinematic), std::move(visual), w.kinematic_weight,
                                       w.visual_weight);
+    };
+    parts.push_back(std::move(p));
+  }
+  {
+    PartDefinition p{"adaptive-fuser", PartRole::kFuser,
+                     "adaptive similarity fuser: the kinematic and visual weights of each pair from "
+                     "its box height, frames since the last detection and the camera's turn, "
+                     "fitted on tracklets (skytrack calibrate-fuser)",
+                     AdaptiveFuserOptionTable().specs(), nullptr, nullptr,
+                     [](const OptionValues& v, std::string* e) {
+                       return AdaptiveFuserOptionTable().Read(v).IsValid(e);
+                     }};
+    p.make_fuser = [](const OptionValues& v, std::unique_ptr<SignatureComparator> kinematic,
+                      std::unique_ptr<SignatureComparator> visual, const PartContext& pc) {
+      const AdaptiveFuserOptions o = AdaptiveFuserOptionTable().Read(v);
+      if (o.weights.empty())
+        throw InputError({"", 0, 0}, "adaptive-fuser.weights", "",
+                         "configuration " + pc.configuration +
+                             ": must name a weights file (skytrack calibrate-fuser)");
+      auto model = std::make_shared<AdaptiveFusionWeights>(ReadAdaptiveFusionWeights(o.weights));
+      std::vector<SimilarityFuser::Child> children;
+      children.push_back({std::move(kinematic), 0.5, true});
+      children.push_back({std::move(visual), 0.5, false});
+      return std::make_unique<SimilarityFuser>(std::move(children), std::move(model));
     };
     parts.push_back(std::move(p));
   }

@@ -13,6 +13,7 @@
 
 #include "tests/common/command.h"
 #include "tests/learn/test_data.h"
+#include "tracker/adaptive_fuser.h"
 #include "tracker/reacquire_stage.h"
 
 namespace skytrack::learn {
@@ -139,6 +140,39 @@ TEST(LearnCommands, CalibrateReacquireWritesTheCalibrationTheStageReads) {
   r = RunSkytrack(dir, "calibrate-reacquire --data '" + dir + "/noimg' --out '" + dir + "/x.json'");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--images"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/x.json"));
+}
+
+// calibrate-fuser on a small tracklet dataset: the weights file the adaptive-fuser part reads, its
+// card (the commands that remake it, held-out pairs and AUCs); a configuration without a visual
+// part and a dataset without images are exit 2 naming them.
+TEST(LearnCommands, CalibrateFuserWritesTheWeightsTheAdaptiveFuserReads) {
+  const std::string dir = testing::FreshDir("calibrate_fuser");
+  const std::string data = dir + "/data";
+  RunResult r = RunSkytrack(dir, "dataset tracklets --out '" + data +
+                             "' --sequences 4 --frames 40 --width 320 --height 240 --seed 7 "
+                             "--test-fraction 0.25 --validation-fraction 0 --images --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSkytrack(dir, "calibrate-fuser --data '" + data + "' --out '" + dir +
+                   "/w.json' --configuration mht-geoekf-ssd --seed 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto w = nlohmann::json::parse(Slurp(dir + "/w.json"));
+  EXPECT_EQ(w["format"], "skytrack-fuser-weights");
+  EXPECT_EQ(w["weights"]["kinematic"].size(), 4u);
+  EXPECT_EQ(w["card"]["configuration"], "mht-geoekf-ssd");
+  EXPECT_NE(w["card"]["dataset_command"].get<std::string>().find("--sequences 4 --seed 7"),
+            std::string::npos) << w["card"];
+  EXPECT_NE(w["card"]["calibrate_command"].get<std::string>().find("--seed 3"), std::string::npos);
+  EXPECT_GT(w["card"]["fit_figures"]["pairs_same"].get<int>(), 0);
+  EXPECT_TRUE(w["card"]["held_out_figures"]["auc_adaptive"].is_number());
+  EXPECT_NO_THROW(tracker::ReadAdaptiveFusionWeights(dir + "/w.json"));
+  // The file drives the adaptive fuser of a run.
+  r = RunSkytrack(dir, "track '" + data + "/seq00001' --tracker mht-geoekf-ssd-adaptive --set "
+                   "adaptive-fuser.weights='" + dir + "/w.json' --out '" + dir + "/t.txt'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = RunSkytrack(dir, "calibrate-fuser --data '" + data + "' --out '" + dir + "/x.json' --configuration mht-ekf");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("mht-ekf"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir + "/x.json"));
 }
 

@@ -4,6 +4,7 @@ skytrack_add_test(test_tracker
     geo_ekf_test.cc
     ssd_fuser_test.cc
     fuser_test.cc
+    adaptive_fuser_test.cc
     greedy_test.cc
     counters_test.cc
     sequence_test.cc

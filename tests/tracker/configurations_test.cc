@@ -84,7 +84,7 @@ TEST(Configurations, EachConfigurationTracksTwoTargetsOnAWrittenSequence) {
     for (const TrackBox& t : run.tracks) ids.insert(t.id);
     EXPECT_EQ(ids.size(), 2u) << n;
     EXPECT_GE(run.tracks.size(), 70u) << n;
-    EXPECT_EQ(run.stats.count("geo_ekf_fallback_pixel"), n == "mht-geoekf-ssd" ? 1u : 0u) << n;
+    EXPECT_EQ(run.stats.count("geo_ekf_fallback_pixel"), n.rfind("mht-geoekf-ssd", 0) == 0 ? 1u : 0u) << n;
     EXPECT_GT(run.tracking_fps(), 0) << n;
   }
 }
