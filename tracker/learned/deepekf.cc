@@ -400,6 +400,12 @@ void RegisterDeepEkfParts() {
                            "track-oriented MHT, 50/50 fusion of DeepEKF (gates) and Siamese "
                            "re-identification with attention heads (models/reid-attn.pt)",
                            "mht", "deepekf", "siamese-attn", {}});
+    RegisterConfiguration({"mht-deepekf-siamese-attn-adaptive",
+                           "as mht-deepekf-siamese-attn, the two scores weighed per pair by the "
+                           "adaptive fuser fitted for it (models/fuser-mht-deepekf-siamese-attn.json)",
+                           "mht", "deepekf", "siamese-attn",
+                           {{"adaptive-fuser.weights", "fuser-mht-deepekf-siamese-attn.json"}},
+                           "adaptive-fuser"});
   });
 }
 
