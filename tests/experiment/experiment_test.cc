@@ -30,7 +30,7 @@ TEST(Run, UnknownTrackerIsAnErrorListingTheValidNamesBeforeAnythingRuns) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(),
                  "error: --trackers: bogus: unknown tracker configuration; valid names: greedy-ekf, "
-                 "mht-ekf, mht-ekf-ssd, mht-geoekf-ssd");
+                 "mht-ekf, mht-ekf-ssd, mht-geoekf-ssd, mht-geoekf-ssd-adaptive");
   }
 }
 

@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "tracker/configurations.h"
 #include "tracker/fuser.h"
+#include "tracker/options.h"
 
 namespace skytrack::tracker {
 namespace {
@@ -158,6 +160,25 @@ TEST(AdaptiveFuser, TheWeightsFileIsReadStrictlyNamingTheField) {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     }
   }
+}
+
+// The configuration's weights file is a model file: a missing one is bad input naming the
+// option and the file, before anything runs.
+TEST(AdaptiveFuser, AMissingWeightsFileIsAnInputErrorNamingTheOption) {
+  TrackerSetup setup;
+  setup.settings.push_back(ParseOptionSetting("adaptive-fuser.weights=/nonexistent/w.json", {"--set", 0, 0}));
+  try {
+    ResolveTracker("mht-geoekf-ssd-adaptive", setup);
+    ADD_FAILURE() << "accepted a missing weights file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("adaptive-fuser.weights"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/w.json"), std::string::npos) << e.what();
+  }
+  // The shipped weights load.
+  SequenceInfo info;
+  info.image_width_px = 640;
+  info.image_height_px = 480;
+  EXPECT_NE(MakeTracker("mht-geoekf-ssd-adaptive", info, true), nullptr);
 }
 
 }  // namespace

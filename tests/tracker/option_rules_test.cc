@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/common/error_of.h"
+#include "tracker/adaptive_fuser.h"
 #include "tracker/configurations.h"
 #include "tracker/geo_ekf.h"
 #include "tracker/greedy.h"
@@ -35,9 +36,14 @@ TEST(OptionRules, SetAndIsValidAgreeForEveryBuiltInPart) {
   ExpectOneRuleSet<SsdOptions>("ssd", SsdOptionTable(), IsValidOf<SsdOptions>());
   ExpectOneRuleSet<FuserWeights>("fuser", FuserOptionTable(), IsValidOf<FuserWeights>());
   ExpectOneRuleSet<ReacquireOptions>("reacquire", ReacquireOptionTable(), IsValidOf<ReacquireOptions>());
+  // adaptive-fuser has one option, a file: no range to refuse (a missing file is refused where
+  // it is set, tests/tracker/adaptive_fuser_test.cc).
+  EXPECT_EQ(AdaptiveFuserOptionTable().specs().size(), 1u);
+  EXPECT_EQ(AdaptiveFuserOptionTable().specs()[0].type, OptionType::kFile);
   // A part added to the registry gets its line above (parts this test binary registers itself
   // are named test-*; the learned parts are checked in tests/learn).
-  const std::set<std::string> covered = {"greedy", "mht", "pixel-ekf", "geo-ekf", "ssd", "fuser", "reacquire"};
+  const std::set<std::string> covered = {"greedy", "mht", "pixel-ekf", "geo-ekf", "ssd", "fuser",
+                                         "reacquire", "adaptive-fuser"};
   for (const PartDefinition* p : ListParts()) {
     if (p->name.rfind("test-", 0) == 0) continue;
     EXPECT_TRUE(covered.count(p->name)) << p->name << ": no rule-set check";
