@@ -31,16 +31,8 @@ void RunCalibrateFuser(const CalibrateFuserArgs& a) {
   nlohmann::json card;
   card["calibrate_command"] = a.command;
   card["dataset"] = ReadDatasetManifest(o.data_dir);
-  if (card["dataset"].is_object() && card["dataset"].contains("options")) {
-    const nlohmann::json& d = card["dataset"]["options"];
-    std::ostringstream c;
-    c << "skytrack dataset tracklets --out " << o.data_dir << " --sequences " << d.value("sequences", 0)
-      << " --seed " << d.value("seed", 0) << " --frames " << d.value("frames", 0) << " --width "
-      << d.value("width_px", 0) << " --height " << d.value("height_px", 0)
-      << " --validation-fraction " << d.value("validation_fraction", 0.0) << " --test-fraction "
-      << d.value("test_fraction", 0.0) << (d.value("write_images", false) ? " --images" : "");
-    card["dataset_command"] = c.str();
-  }
+  if (const std::string c = TrackletDatasetCommand(o.data_dir, card["dataset"]); !c.empty())
+    card["dataset_command"] = c;
   card["time_s"] = std::round(seconds * 10) / 10;
   card["machine"] = "2 cores, no GPU";
   WriteFileAtomically(a.out, learn::FuserCalibrationJson(o, r, card).dump(2) + '\n');

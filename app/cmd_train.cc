@@ -47,6 +47,18 @@ nlohmann::json ReadDatasetManifest(const std::string& data_dir) {
   }
 }
 
+std::string TrackletDatasetCommand(const std::string& data_dir, const nlohmann::json& manifest) {
+  if (!manifest.is_object() || !manifest.contains("options")) return "";
+  const nlohmann::json& d = manifest["options"];
+  std::ostringstream c;
+  c << "skytrack dataset tracklets --out " << data_dir << " --sequences " << d.value("sequences", 0)
+    << " --seed " << d.value("seed", 0) << " --frames " << d.value("frames", 0) << " --width "
+    << d.value("width_px", 0) << " --height " << d.value("height_px", 0)
+    << " --validation-fraction " << d.value("validation_fraction", 0.0) << " --test-fraction "
+    << d.value("test_fraction", 0.0) << (d.value("write_images", false) ? " --images" : "");
+  return c.str();
+}
+
 namespace {
 
 // torch's BLAS interface and the library it resolved to in this process (Debian's libtorch

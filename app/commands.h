@@ -30,6 +30,9 @@ void AddDetectCommand(CLI::App& app);      // cmd_detect.cc   (detect: detectors
 // A dataset's DIR/manifest.json as a model card records it: its path and its format, options and
 // summary (null without a manifest; InputError when it is not JSON). cmd_train.cc.
 nlohmann::json ReadDatasetManifest(const std::string& data_dir);
+// The `skytrack dataset tracklets` command that remakes a tracklet dataset, from the options
+// its manifest (as ReadDatasetManifest gives it) records; "" without them. cmd_train.cc.
+std::string TrackletDatasetCommand(const std::string& data_dir, const nlohmann::json& manifest);
 
 // True when standard error is a terminal: long work shows progress only then.
 bool ProgressWanted();

@@ -99,4 +99,20 @@ nlohmann::json ToJson(const DistanceCalibration& c) {
           {"bin_width", c.bin_width}};
 }
 
+double PairAuc(std::vector<std::pair<double, int>> s) {
+  std::sort(s.begin(), s.end());
+  double npos = 0, nneg = 0, rank_sum = 0;
+  for (size_t i = 0; i < s.size();) {
+    size_t j = i;
+    while (j < s.size() && s[j].first == s[i].first) ++j;
+    const double mid = 0.5 * (double(i) + double(j - 1)) + 1.0;
+    for (size_t k = i; k < j; ++k)
+      if (s[k].second) rank_sum += mid, npos += 1;
+      else nneg += 1;
+    i = j;
+  }
+  if (npos == 0 || nneg == 0) return 0;
+  return (rank_sum - npos * (npos + 1) / 2) / (npos * nneg);
+}
+
 }  // namespace skytrack::learn

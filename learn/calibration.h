@@ -5,6 +5,7 @@
 // the total (so the fitted logit is the log-likelihood ratio, free of the class prior). Newton's
 // method on the weighted log-loss.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -38,5 +39,9 @@ OffsetLogisticFit FitLogisticWithOffset(const std::vector<double>& same_x,
                                         const std::vector<double>& same_offset,
                                         const std::vector<double>& other_x,
                                         const std::vector<double>& other_offset);
+
+// P(score of a positive > score of a negative) over (score, 1 positive / 0 negative) pairs, ties
+// counted half (the area under the ROC curve); 0 without one of each.
+double PairAuc(std::vector<std::pair<double, int>> scored);
 
 }  // namespace skytrack::learn

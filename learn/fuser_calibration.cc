@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "learn/calibration.h"
 #include "learn/tracklets_io.h"
 #include "tracker/configurations.h"
 #include "tracker/parts.h"
@@ -34,21 +35,6 @@ Eigen::Matrix<double, kParams, 1> Row(const FusionPair& p) {
   return x;
 }
 
-double Auc(std::vector<std::pair<double, int>> s) {
-  std::sort(s.begin(), s.end());
-  double npos = 0, nneg = 0, rank_sum = 0;
-  for (size_t i = 0; i < s.size();) {
-    size_t j = i;
-    while (j < s.size() && s[j].first == s[i].first) ++j;
-    const double mid = 0.5 * (double(i) + double(j - 1)) + 1.0;
-    for (size_t k = i; k < j; ++k)
-      if (s[k].second) rank_sum += mid, npos += 1;
-      else nneg += 1;
-    i = j;
-  }
-  if (npos == 0 || nneg == 0) return 0;
-  return (rank_sum - npos * (npos + 1) / 2) / (npos * nneg);
-}
 
 // The comparator of one part of `configuration` with the configuration's resolved options.
 std::unique_ptr<tracker::SignatureComparator> BuildPart(const tracker::ResolvedTracker& r,
@@ -267,8 +253,8 @@ FusionFigures FusionFiguresOf(const std::vector<FusionPair>& pairs,
     h_sum[hb] += share, h_n[hb] += 1;
     m_sum[mb] += share, m_n[mb] += 1;
   }
-  f.auc_fixed = Auc(fixed);
-  f.auc_adaptive = Auc(adaptive);
+  f.auc_fixed = PairAuc(fixed);
+  f.auc_adaptive = PairAuc(adaptive);
   for (int b = 0; b < 4; ++b) {
     if (h_n[b] > 0) f.visual_weight_by_height_px.push_back({height_edges[b], h_sum[b] / h_n[b]});
     if (m_n[b] > 0) f.visual_weight_by_misses.push_back({miss_edges[b], m_sum[b] / m_n[b]});

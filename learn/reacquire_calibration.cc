@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "learn/calibration.h"
 #include "learn/tracklets_io.h"
 #include "sim/pipeline/random.h"
 #include "tracker/configurations.h"
@@ -122,23 +123,6 @@ void FitLogistic(const std::vector<double>& x, const std::vector<double>& offset
   }
   *b = p1 / sd;
   *a = p0 - p1 * mean / sd;
-}
-
-// P(score of a positive > score of a negative), ties counted half.
-double Auc(std::vector<std::pair<double, int>> s) {
-  std::sort(s.begin(), s.end());
-  double npos = 0, nneg = 0, rank_sum = 0;
-  for (size_t i = 0; i < s.size();) {
-    size_t j = i;
-    while (j < s.size() && s[j].first == s[i].first) ++j;
-    const double mid = 0.5 * (double(i) + double(j - 1)) + 1.0;
-    for (size_t k = i; k < j; ++k)
-      if (s[k].second) rank_sum += mid, npos += 1;
-      else nneg += 1;
-    i = j;
-  }
-  if (npos == 0 || nneg == 0) return 0;
-  return (rank_sum - npos * (npos + 1) / 2) / (npos * nneg);
 }
 
 double Clamp(double v, double m) { return std::clamp(v, -m, m); }
@@ -354,8 +338,8 @@ ReacquireCalibrationResult CalibrateReacquire(const ReacquireCalibrationOptions&
         tot.push_back({s, p.same ? 1 : 0});
         if (std::isfinite(p.distance)) app.push_back({-p.distance, p.same ? 1 : 0});
       }
-      f.auc_appearance = n > 0 ? Auc(app) : 0.5;
-      f.auc_total = Auc(tot);
+      f.auc_appearance = n > 0 ? PairAuc(app) : 0.5;
+      f.auc_total = PairAuc(tot);
       f.replay = replay(threshold, margin, test);
       (test ? result.held_out : result.fit)[name] = f;
     }

@@ -81,8 +81,15 @@ void SimilarityFuser::Predict(SignatureState& state, const FrameContext& frame) 
 Score SimilarityFuser::Compare(const SignatureState& state, const Observation& obs,
                                const FrameContext& frame) const {
   const auto& s = static_cast<const FusedState&>(state);
-  std::vector<double> w(children_.size());
-  PairWeights(s, obs, w.data());
+  // The pair's weights, on the stack for the usual two children (no allocation per pair).
+  double small[4];
+  std::vector<double> large;
+  double* w = small;
+  if (children_.size() > 4) {
+    large.resize(children_.size());
+    w = large.data();
+  }
+  PairWeights(s, obs, w);
   Score fused;
   fused.log_likelihood = 0;
   fused.log_likelihood_null = 0;
