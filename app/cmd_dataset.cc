@@ -214,6 +214,14 @@ void AddDatasetCommand(CLI::App& app) {
   tracklets->add_option("--test-fraction", t->test_fraction,
                         "share of the sequences in the test split (0.05-0.5)")
       ->capture_default_str();
+  tracklets->add_option("--road-fraction", t->road_fraction,
+                        "share of the sequences with a road crossing the area and 1-3 vehicles "
+                        "at 15-30 m/s driving it across the view and out (0-1)")
+      ->capture_default_str();
+  tracklets->add_option("--hill-fraction", t->hill_fraction,
+                        "share of the sequences on hilly ground, a height field of 3-15 m "
+                        "amplitude (0-1)")
+      ->capture_default_str();
   tracklets->add_option("--assets", t->assets_dir, "folder of the meshes")->capture_default_str();
   auto tquiet = std::make_shared<bool>(false);
   tracklets->add_flag("--quiet", *tquiet, "No progress on stderr (default: a bar on a terminal, a "

@@ -98,7 +98,7 @@ DeepEkfSample BuildSample(const std::vector<PreparedSequence>& prepared, const T
   DeepEkfSample out;
   const DeepEkfStep& anchor = *history.back();
   out.anchor = &anchor;
-  const tracker::learned::GroundMotion motion = tracker::learned::EstimateGroundMotion(history);
+  const tracker::learned::GeoPrior prior = tracker::learned::FilterGeoPrior(history, trouble);
   const DeepEkfStep* previous = nullptr;
   for (const DeepEkfStep* step : history) {
     out.steps.push_back(StepFeatures(anchor, *step, previous, ViewOfStep(*step), trouble));
@@ -118,7 +118,7 @@ DeepEkfSample BuildSample(const std::vector<PreparedSequence>& prepared, const T
   for (int f = s.last_input_frame + 1; f <= s.target_frame; ++f) {
     const DeepEkfFrameView* prev = f - 1 > s.last_input_frame ? &p.views[size_t(f - 2)] : nullptr;
     out.horizon.push_back(
-        DecoderFeatures(anchor, motion, p.views[size_t(f - 1)], prev, f - s.last_input_frame,
+        DecoderFeatures(anchor, prior, p.views[size_t(f - 1)], prev, f - s.last_input_frame,
                         trouble));
   }
   // Candidates: the true detection and the others nearest to the anchor.
@@ -145,7 +145,7 @@ DeepEkfSample BuildSample(const std::vector<PreparedSequence>& prepared, const T
     out.candidate_contexts.push_back(size_t(d) < ctx.size() ? ctx[size_t(d)] : cv::Mat());
     out.candidate_boxes.push_back(c.box);
   }
-  out.candidate_decoder = DecoderFeatures(anchor, motion, view, nullptr, 0, trouble);
+  out.candidate_decoder = DecoderFeatures(anchor, prior, view, nullptr, 0, trouble);
   out.truth = target_row->truth;
   out.box_target = tracker::learned::BoxTarget(anchor, target_row->truth);
   return out;

@@ -213,6 +213,11 @@ bool DeepEkfTrainOptions::IsValid(std::string* error) const {
   };
   if (data_dir.empty()) return fail("--data", "\"\"", "required");
   if (out_path.empty()) return fail("--out", "\"\"", "required");
+  {
+    const std::filesystem::path parent = std::filesystem::path(out_path).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      return fail("--out", out_path, "its folder " + parent.string() + " must exist");
+  }
   if (reid_model.empty()) return fail("--reid-model", "\"\"", "required");
   if (epochs < 1 || epochs > 10000) return fail("--epochs", std::to_string(epochs), "must be in [1, 10000]");
   if (steps_per_epoch < 1 || steps_per_epoch > 1000000)

@@ -722,6 +722,72 @@ TrackletScene DrawTrackletScene(Rng& rng, const TrackletSceneOptions& o) {
     s.events.push_back(IlluminationEvent(fx, first, last));
     d.illumination_change = true;
   }
+
+  // 10. Extra coverage (only drawn when asked for, so the draws above stay as they were).
+  if (o.road_fraction > 0 && Uniform01(rng) < o.road_fraction) {
+    // A straight road through the area at a random heading, clear of the occluders, 2-3.5 R to
+    // either side of its point nearest the centre: its ends are out of view. 1-3 vehicles drive
+    // it end to end and back (loop) at 15-30 m/s, each starting at a drawn point of its loop.
+    const int vehicles = 1 + UniformIndex(rng, 3);
+    const double half_m = U(rng, 2.0, 3.5) * radius_m;
+    const double offset_m = U(rng, -0.5, 0.5) * radius_m;
+    double heading = U(rng, 0, kPi);
+    PathLine road_line;
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      if (attempt > 0) heading = U(rng, 0, kPi);
+      const Vec2 u = {std::cos(heading), std::sin(heading)}, nrm = {-u[1], u[0]};
+      road_line.points = {{offset_m * nrm[0] - half_m * u[0], offset_m * nrm[1] - half_m * u[1]},
+                          {offset_m * nrm[0] + half_m * u[0], offset_m * nrm[1] + half_m * u[1]}};
+      bool clear = true;
+      for (const auto& [c, rc] : placed) clear = clear && DistanceToPath(c, road_line) >= rc + 5;
+      if (clear) break;
+      road_line.points.clear();
+    }
+    if (!road_line.points.empty()) {
+      scenario::RoadSpec road;
+      road.id = "road1";
+      road.points_m = road_line.points;
+      road.width_m = U(rng, 7, 10);
+      s.roads.push_back(road);
+      const Vec2 a = road_line.points[0], b = road_line.points[1];
+      const Vec2 u = {std::cos(heading), std::sin(heading)}, nrm = {-u[1], u[0]};
+      for (int k = 0; k < vehicles; ++k) {
+        EntityLook look;
+        DrawVehicleLook(rng, &look);
+        scenario::EntitySpec e;
+        e.kind = look.kind;
+        e.mesh = look.mesh;
+        e.appearance = look.appearance;
+        e.speed_mps = U(rng, 15, 30);
+        // Its lane (either side of the centre line) and where on its loop it starts.
+        const double lane = (k % 2 == 0 ? 1 : -1) * 0.25 * road.width_m;
+        const bool reverse = Uniform01(rng) < 0.5;
+        const double start = Uniform01(rng);
+        Vec2 p0 = {a[0] + lane * nrm[0], a[1] + lane * nrm[1]};
+        Vec2 p1 = {b[0] + lane * nrm[0], b[1] + lane * nrm[1]};
+        if (reverse) std::swap(p0, p1);
+        const Vec2 ps = {p0[0] + start * (p1[0] - p0[0]), p0[1] + start * (p1[1] - p0[1])};
+        for (const Vec2& q : {ps, p1, p0}) {
+          scenario::Waypoint w;
+          w.position_m = q;
+          e.waypoints.push_back(w);
+        }
+        e.loop = true;
+        e.id = "e" + std::to_string(s.entities.size() + 1);
+        s.entities.push_back(e);
+        ++d.vehicles;
+        ++d.road_vehicles;
+      }
+      d.entities = int(s.entities.size());
+    }
+  }
+  if (o.hill_fraction > 0 && Uniform01(rng) < o.hill_fraction) {
+    s.terrain.kind = scenario::TerrainKind::kHeightField;
+    s.terrain.grid_spacing_m = 4;
+    s.terrain.hill_amplitude_m = U(rng, 3, 15);
+    s.terrain.hill_wavelength_m = U(rng, 80, 300);
+    d.hill_amplitude_m = s.terrain.hill_amplitude_m;
+  }
   return out;
 }
 

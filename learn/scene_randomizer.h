@@ -120,6 +120,12 @@ struct TrackletSceneOptions {
   std::string assets_dir;     // absolute folder of the meshes
   int frames = 150;
   int width_px = 640, height_px = 480;
+  // Extra coverage, drawn after everything else (so 0 leaves a scene byte for byte as before):
+  // with probability road_fraction a road crossing the area with 1-3 vehicles at 15-30 m/s
+  // driving it end to end and back (they cross the view and leave it); with probability
+  // hill_fraction hilly ground (a height field). Each in [0, 1].
+  double road_fraction = 0;
+  double hill_fraction = 0;
 };
 
 // What DrawTrackletScene drew, beside the scenario itself (manifest.json records it).
@@ -137,6 +143,8 @@ struct TrackletSceneDraw {
   double zoom_ratio = 1;           // widest / narrowest field of view
   int detection_gaps = 0;
   bool motion_blur = false, sensor_noise = false, illumination_change = false;
+  int road_vehicles = 0;           // the road's fast vehicles (road_fraction)
+  double hill_amplitude_m = 0;     // 0: flat ground (hill_fraction)
 };
 
 struct TrackletScene {

@@ -106,7 +106,7 @@ std::string TrackletsCsv(const std::vector<FrameRecord>& frames) {
 json ColourJson(const scenario::Colour& c) { return json::array({c[0], c[1], c[2]}); }
 
 json DrawJson(const TrackletSceneDraw& d, const scenario::Scenario& s) {
-  return {{"frame_rate_hz", d.frame_rate_hz},
+  json j = {{"frame_rate_hz", d.frame_rate_hz},
           {"entities", d.entities},
           {"vehicles", d.vehicles},
           {"groups", d.groups},
@@ -135,6 +135,9 @@ json DrawJson(const TrackletSceneDraw& d, const scenario::Scenario& s) {
           {"clutter_per_frame", s.detector.clutter_per_frame},
           {"terrain_texture", s.terrain.texture},
           {"terrain_colour", ColourJson(s.terrain.colour)}};
+  if (d.road_vehicles > 0) j["road_vehicles"] = d.road_vehicles;
+  if (d.hill_amplitude_m > 0) j["hill_amplitude_m"] = d.hill_amplitude_m;
+  return j;
 }
 
 // The split of sequence i: a seeded shuffle of the sequences, test first, then validation.
@@ -172,6 +175,10 @@ bool TrackletDatasetOptions::IsValid(std::string* error) const {
     return fail("--validation-fraction", Num(validation_fraction), "must be in [0, 0.5]");
   if (!(test_fraction >= 0.05 && test_fraction <= 0.5))
     return fail("--test-fraction", Num(test_fraction), "must be in [0.05, 0.5]");
+  if (!(road_fraction >= 0 && road_fraction <= 1))
+    return fail("--road-fraction", Num(road_fraction), "must be in [0, 1]");
+  if (!(hill_fraction >= 0 && hill_fraction <= 1))
+    return fail("--hill-fraction", Num(hill_fraction), "must be in [0, 1]");
   if (assets_dir.empty() || !fs::is_directory(assets_dir))
     return fail("--assets", "\"" + assets_dir + "\"", "must be a folder with the meshes");
   return true;
@@ -181,13 +188,17 @@ namespace {
 
 // The manifest's "options" (what every sequence and the split were made with).
 json OptionsJson(const TrackletDatasetOptions& o) {
-  return {{"sequences", o.sequences}, {"seed", o.seed}, {"frames", o.frames},
+  json j = {{"sequences", o.sequences}, {"seed", o.seed}, {"frames", o.frames},
           {"width_px", o.width_px}, {"height_px", o.height_px}, {"write_images", o.write_images},
           {"validation_fraction", o.validation_fraction}, {"test_fraction", o.test_fraction},
           {"jpeg_quality", sim::pipeline::SimulateOptions{}.jpeg_quality},
           {"chip_size_px", tracker::kChipSizePx}, {"context_size_px", tracker::kContextSizePx},
           {"context_scale", tracker::kContextScale},
           {"context_min_side_px", tracker::kContextMinSide_px}};
+  // Only when used: a dataset made without them keeps its manifest and sequence keys.
+  if (o.road_fraction > 0) j["road_fraction"] = o.road_fraction;
+  if (o.hill_fraction > 0) j["hill_fraction"] = o.hill_fraction;
+  return j;
 }
 
 // What sequence i's files depend on, hashed (FNV-1a 64): its seed and the options that shape
@@ -301,6 +312,8 @@ TrackletPlan ReadTrackletPlan(const std::string& dir) {
     o.write_images = op.at("write_images").get<bool>();
     o.validation_fraction = op.at("validation_fraction").get<double>();
     o.test_fraction = op.at("test_fraction").get<double>();
+    o.road_fraction = op.value("road_fraction", 0.0);
+    o.hill_fraction = op.value("hill_fraction", 0.0);
     o.assets_dir = j.at("assets_dir").get<std::string>();
   } catch (const json::exception& e) {
     throw bad(std::string("options: ") + e.what());
@@ -333,6 +346,8 @@ void GenerateTrackletSequence(const TrackletPlan& plan, int i) {
   so.frames = o.frames;
   so.width_px = o.width_px;
   so.height_px = o.height_px;
+  so.road_fraction = o.road_fraction;
+  so.hill_fraction = o.hill_fraction;
   const TrackletScene drawn = DrawTrackletScene(scene_rng, so);
   scenario::Scenario sc;
   try {

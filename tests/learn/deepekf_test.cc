@@ -135,13 +135,13 @@ TEST(DeepEkfFeatures, AZoomInScalesTheAnchorAndMovesItsFootAwayFromTheCentre) {
   EXPECT_GT(ego[1], 0.0f);  // and further down
 }
 
-TEST(DeepEkfFeatures, AWalkersGroundVelocityIsEstimatedAndProjectedIntoTheHorizon) {
+TEST(DeepEkfFeatures, TheGeoEkfPriorFollowsAWalkerIntoTheHorizonAndGrowsItsSpread) {
   DeepEkfViewBuilder views;
   const FrameMetadata md = Metadata(10);
   // A walker at 1.5 m/s north, seen every 0.5 s by the same camera: its foot pixels.
   const Eigen::Vector2d v_W(0.3, 1.5);
   std::vector<DeepEkfStep> steps;
-  for (int f = 1; f <= 5; ++f) {
+  for (int f = 1; f <= 9; ++f) {
     const double t = (f - 1) * 0.5;
     const DeepEkfFrameView view = views.View(f, t, 640, 480, &md);
     Eigen::Vector2d uv;
@@ -151,30 +151,42 @@ TEST(DeepEkfFeatures, AWalkersGroundVelocityIsEstimatedAndProjectedIntoTheHorizo
   }
   std::vector<const DeepEkfStep*> history;
   for (const DeepEkfStep& s : steps) history.push_back(&s);
-  const GroundMotion m = EstimateGroundMotion(history);
-  ASSERT_TRUE(m.known);
-  EXPECT_NEAR(m.velocity_W_mps.x(), v_W.x(), 1e-3);
-  EXPECT_NEAR(m.velocity_W_mps.y(), v_W.y(), 1e-3);
-  // One step (no span) gives no velocity.
-  EXPECT_FALSE(EstimateGroundMotion({history.back()}).known);
-
-  // Two seconds after the anchor, features 8-11 put the foot where the walker will be.
-  const DeepEkfStep& anchor = steps.back();
-  const DeepEkfFrameView later = views.View(9, 4.0, 640, 480, &md);
-  Eigen::Vector2d uv;
-  ASSERT_TRUE(later.camera->Project(Eigen::Vector3d(v_W.x() * 4.0, v_W.y() * 4.0, 0.0), &uv));
   FeatureTrouble trouble;
-  const DecoderFeatureVector f = DecoderFeatures(anchor, m, later, nullptr, 4, &trouble);
-  EXPECT_FLOAT_EQ(f[11], 1.0f);
-  EXPECT_NEAR(f[8], (uv.x() - anchor.foot_px.x()) / anchor.box.h_px, 1e-3);
-  EXPECT_NEAR(f[9], (uv.y() - anchor.foot_px.y()) / anchor.box.h_px, 1e-3);
+  const GeoPrior prior = FilterGeoPrior(history, &trouble);
+  ASSERT_TRUE(prior.known);
+  EXPECT_NEAR(prior.x(2), v_W.x(), 0.2);  // the filtered ground velocity
+  EXPECT_NEAR(prior.x(3), v_W.y(), 0.2);
+  EXPECT_DOUBLE_EQ(prior.t_s, steps.back().t_s);
+  // One step starts a prior too (at rest, with the speed prior's spread), as the geo EKF does.
+  EXPECT_TRUE(FilterGeoPrior({history.back()}, &trouble).known);
+
+  // Two seconds after the anchor, features 8-11 put the box where the walker will be.
+  const DeepEkfStep& anchor = steps.back();
+  const double t_later = anchor.t_s + 2.0;
+  const DeepEkfFrameView later = views.View(13, t_later, 640, 480, &md);
+  Eigen::Vector2d uv;
+  ASSERT_TRUE(later.camera->Project(Eigen::Vector3d(v_W.x() * t_later, v_W.y() * t_later, 0.0), &uv));
+  const DecoderFeatureVector f = DecoderFeatures(anchor, prior, later, nullptr, 4, &trouble);
+  EXPECT_FLOAT_EQ(f[12], 1.0f);
+  const double cx0 = anchor.box.x_px + 0.5 * anchor.box.w_px, cy0 = anchor.box.y_px + 0.5 * anchor.box.h_px;
+  EXPECT_NEAR(f[8], (uv.x() - cx0) / anchor.box.h_px, 0.15);
+  EXPECT_NEAR(f[9], (uv.y() - 15 - cy0) / anchor.box.h_px, 0.15);
   EXPECT_LT(f[9], -0.5f);  // walking away from the camera: up the image
+  EXPECT_NEAR(f[11], 0.0f, 0.05);  // about the same size
   // The static point (0-3) stays put: the camera does not move.
   EXPECT_NEAR(f[0], 0.0f, 1e-5);
   EXPECT_NEAR(f[1], 0.0f, 1e-5);
-  // Without a velocity, 8-11 are zero.
-  const DecoderFeatureVector g = DecoderFeatures(anchor, GroundMotion{}, later, nullptr, 4, &trouble);
-  for (int i = 8; i < 12; ++i) EXPECT_EQ(g[size_t(i)], 0.0f) << i;
+  // The spread grows with the horizon.
+  const DeepEkfFrameView next = views.View(10, anchor.t_s + 0.5, 640, 480, &md);
+  const DecoderFeatureVector f1 = DecoderFeatures(anchor, prior, next, nullptr, 1, &trouble);
+  EXPECT_GT(f[13], f1[13]);
+  EXPECT_GT(f[14], f1[14]);
+  // Without a prior, or in a frame without a camera, 8-16 are zero.
+  for (const DecoderFeatureVector& g :
+       {DecoderFeatures(anchor, GeoPrior{}, later, nullptr, 4, &trouble),
+        DecoderFeatures(anchor, prior, views.View(14, t_later + 0.5, 640, 480, nullptr), nullptr, 5,
+                        &trouble)})
+    for (int i = 8; i < kDecoderFeatures; ++i) EXPECT_EQ(g[size_t(i)], 0.0f) << i;
   EXPECT_EQ(trouble.non_finite, 0);
 }
 
@@ -511,6 +523,17 @@ TEST(DeepEkfCommands, BadModelFileExitsTwoNamingIt) {
       dir);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("bad.pt"), std::string::npos) << r.err;
+}
+
+TEST(DeepEkfCommands, AnOutFolderThatDoesNotExistExitsTwoNamingIt) {
+  const std::string dir = learn::testing::FreshDir("deepekf_no_out");
+  const skytrack::testing::CommandResult r = skytrack::testing::RunSkytrack(
+      "train deepekf --data '" + TinyTracklets() + "' --reid-model '" + kReidModel + "' --out '" +
+          dir + "/missing/m.pt' --epochs 1 --steps-per-epoch 1 --quiet --no-eval",
+      dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
 }
 
 }  // namespace

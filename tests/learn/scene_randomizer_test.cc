@@ -97,6 +97,55 @@ TEST(SceneRandomizer, EveryDrawnTrackletSceneIsValidAndTheDrawsCoverEveryVariati
   EXPECT_GT(follows, 100);
 }
 
+TEST(SceneRandomizer, RoadsWithFastVehiclesAndHillsAreDrawnOnlyWhenAskedAndLeaveTheRestAsItWas) {
+  int roads = 0, hills = 0;
+  for (int i = 0; i < 60; ++i) {
+    TrackletSceneOptions with = Options();
+    with.road_fraction = 1;
+    with.hill_fraction = 0.5;
+    Rng a(uint64_t(5000 + i)), b(uint64_t(5000 + i));
+    const TrackletScene plain = DrawTrackletScene(a, Options());
+    const TrackletScene extra = DrawTrackletScene(b, with);
+    EXPECT_TRUE(plain.scenario.roads.empty());
+    EXPECT_EQ(plain.scenario.terrain.kind, scenario::TerrainKind::kFlat);
+    EXPECT_EQ(plain.draw.road_vehicles, 0);
+    ASSERT_NO_THROW(scenario::ValidateScenario(extra.scenario)) << i;
+    // Everything drawn before the extras is the plain scene's.
+    ASSERT_GE(extra.scenario.entities.size(), plain.scenario.entities.size());
+    for (size_t k = 0; k < plain.scenario.entities.size(); ++k)
+      EXPECT_TRUE(extra.scenario.entities[k] == plain.scenario.entities[k]) << i << " " << k;
+    EXPECT_TRUE(extra.scenario.occluders == plain.scenario.occluders);
+    EXPECT_TRUE(extra.scenario.events == plain.scenario.events);
+    if (!extra.scenario.roads.empty()) {
+      ++roads;
+      const int added = int(extra.scenario.entities.size() - plain.scenario.entities.size());
+      EXPECT_EQ(added, extra.draw.road_vehicles);
+      EXPECT_GE(added, 1);
+      EXPECT_LE(added, 3);
+      const auto& road = extra.scenario.roads[0];
+      const double half_m = 0.5 * std::hypot(road.points_m[1][0] - road.points_m[0][0],
+                                             road.points_m[1][1] - road.points_m[0][1]);
+      // The road's ends are out of the area the other paths keep to (so out of view).
+      EXPECT_GE(half_m, 2.0 * extra.draw.area_radius_m - 1e-9);
+      for (size_t k = plain.scenario.entities.size(); k < extra.scenario.entities.size(); ++k) {
+        const auto& e = extra.scenario.entities[k];
+        EXPECT_EQ(e.kind, scenario::EntityKind::kVehicle);
+        EXPECT_GE(e.speed_mps, 15.0);
+        EXPECT_LE(e.speed_mps, 30.0);
+        EXPECT_TRUE(e.loop);
+      }
+    }
+    if (extra.scenario.terrain.kind == scenario::TerrainKind::kHeightField) {
+      ++hills;
+      EXPECT_GE(extra.draw.hill_amplitude_m, 3.0);
+      EXPECT_LE(extra.draw.hill_amplitude_m, 15.0);
+    }
+  }
+  EXPECT_GT(roads, 40);  // the road fails only where occluders block every heading tried
+  EXPECT_GT(hills, 15);
+  EXPECT_LT(hills, 45);
+}
+
 TEST(SceneRandomizer, TheSameGeneratorStateGivesTheSameScene) {
   Rng a(9), b(9), c(10);
   const TrackletScene sa = DrawTrackletScene(a, Options()), sb = DrawTrackletScene(b, Options());

@@ -162,6 +162,7 @@ std::unique_ptr<SignatureState> DeepEkfComparator::Initiate(const Observation& o
                                                             const FrameContext& frame) const {
   auto s = std::make_unique<DeepEkfState>();
   s->steps.push_back(StepOf(obs, frame));
+  s->prior = FilterGeoPrior({s->steps.back().get()}, &trouble_);
   s->frame = frame.frame;
   s->last_view = WithoutCamera(ViewFor(frame));
   return s;
@@ -176,7 +177,7 @@ std::unique_ptr<SignatureState> DeepEkfComparator::Update(const SignatureState& 
   {
     std::vector<const DeepEkfStep*> history;
     for (const auto& step : s->steps) history.push_back(step.get());
-    s->motion = EstimateGroundMotion(history);
+    s->prior = FilterGeoPrior(history, &trouble_);
   }
   s->horizon.clear();
   s->encoding.reset();
@@ -198,7 +199,7 @@ void DeepEkfComparator::PredictBatch(const std::vector<SignatureState*>& states,
   for (SignatureState* base : states) {
     auto& s = static_cast<DeepEkfState&>(*base);
     if (s.frame != frame.frame) {
-      s.horizon.push_back(DecoderFeatures(s.anchor(), s.motion, view, &s.last_view,
+      s.horizon.push_back(DecoderFeatures(s.anchor(), s.prior, view, &s.last_view,
                                           static_cast<int>(s.horizon.size()) + 1, &trouble_));
       s.last_view = WithoutCamera(view);
       s.frame = frame.frame;
@@ -265,7 +266,7 @@ bool DeepEkfComparator::InGate(const DeepEkfState& s, const Observation& obs,
   input->step = StepFeatures(anchor, det, &anchor, view, &trouble_);
   input->embedding = keep->embedding.get();
   input->context = keep->context.get();
-  input->decoder = DecoderFeatures(anchor, s.motion, view, nullptr, 0, &trouble_);
+  input->decoder = DecoderFeatures(anchor, s.prior, view, nullptr, 0, &trouble_);
   return true;
 }
 

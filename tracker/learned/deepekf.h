@@ -75,7 +75,7 @@ class DeepEkfState final : public SignatureState {
     return std::make_unique<DeepEkfState>(*this);
   }
   std::deque<std::shared_ptr<const DeepEkfStep>> steps;  // oldest first; back() is the anchor
-  GroundMotion motion;                                   // of `steps` at the anchor
+  GeoPrior prior;                                         // the geo EKF over `steps`
   std::vector<DecoderFeatureVector> horizon;             // frames after the anchor so far
   DeepEkfFrameView last_view;                            // of the last frame predicted (no camera)
   int frame = 0;                                         // last frame predicted or updated

@@ -6,6 +6,8 @@
 #include "geometry/attitude.h"
 #include "geometry/metadata.h"
 #include "geometry/ray.h"
+#include "tracker/gaussian.h"
+#include "tracker/geo_ekf.h"
 
 namespace skytrack::tracker::learned {
 namespace {
@@ -126,35 +128,132 @@ std::array<float, 4> EgoMotion(const DeepEkfStep& anchor, const DeepEkfFrameView
   return {c(du), c(dv), c(ls), 1.0f};
 }
 
-GroundMotion EstimateGroundMotion(const std::vector<const DeepEkfStep*>& steps) {
-  GroundMotion m;
-  if (steps.empty() || !steps.back() || !steps.back()->geo_ok) return m;
-  const double t0 = steps.back()->t_s;
-  double n = 0, st = 0, stt = 0;
-  Eigen::Vector2d sp = Eigen::Vector2d::Zero(), stp = Eigen::Vector2d::Zero();
-  double t_min = t0;
-  for (const DeepEkfStep* s : steps) {
-    if (!s || !s->geo_ok || !(s->t_s >= t0 - kVelocityWindow_s) || s->t_s > t0) continue;
-    const double t = s->t_s - t0;
-    const Eigen::Vector2d p = s->foot_W.head<2>() - steps.back()->foot_W.head<2>();
-    if (!std::isfinite(t) || !p.allFinite()) continue;
-    n += 1;
-    st += t;
-    stt += t * t;
-    sp += p;
-    stp += t * p;
-    t_min = std::min(t_min, s->t_s);
+namespace {
+
+constexpr double kPriorMinEig = 1e-9;
+
+// The geo EKF with its default options: its process and measurement noise.
+const GeoEkfComparator& PriorModel() {
+  static const GeoEkfComparator model{GeoEkfOptions{}};
+  return model;
+}
+
+// GeoEkfComparator::Initiate for a step whose foot ray met the ground (foot_W).
+GeoPrior StartPrior(const DeepEkfStep& step) {
+  GeoPrior g;
+  const geometry::PinholeCamera& cam = *step.camera;
+  const GeoEkfOptions options;
+  const Vector4d zm = BoxToFootMeasurement(step.box);
+  const Matrix4d R = PriorModel().MeasurementNoise(zm(3));
+  const Eigen::Vector3d c = cam.pose().p_WC, p = step.foot_W;
+  double d = cam.OpticalAxis_W().dot(p - c);
+  if (!(d > geometry::PinholeCamera::kMinDepth_m)) return g;
+  const double fx = cam.intrinsics().fx_px, fy = cam.intrinsics().fy_px;
+  g.x << p.x(), p.y(), 0, 0, zm(2) * d / fx, zm(3) * d / fy;
+  g.P.setZero();
+  Eigen::Matrix2d Pp = Eigen::Matrix2d::Identity() * options.max_range_m;
+  const Eigen::Matrix2d Jg = cam.ProjectJacobian(p).leftCols<2>();
+  if (std::fabs(Jg.determinant()) > 1e-12) {
+    const Eigen::Matrix2d Ji = Jg.inverse();
+    Pp = Ji * R.block<2, 2>(0, 0) * Ji.transpose();
   }
-  if (n < 2 || t0 - t_min < kMinVelocitySpan_s) return m;
-  const double den = n * stt - st * st;
-  if (!(den > 1e-12)) return m;
-  Eigen::Vector2d v = (n * stp - st * sp) / den;
-  if (!v.allFinite()) return m;
-  const double speed = v.norm();
-  if (speed > kMaxGroundSpeed_mps) v *= kMaxGroundSpeed_mps / speed;
-  m.known = true;
-  m.velocity_W_mps = v;
-  return m;
+  g.P.block<2, 2>(0, 0) = Pp;
+  const double v = IsVehicleClass(step.class_id) ? options.init_speed_std_vehicle_m_s
+                                                 : options.init_speed_std_m_s;
+  g.P(2, 2) = g.P(3, 3) = v * v;
+  g.P(4, 4) = (d / fx) * (d / fx) * R(2, 2);
+  g.P(5, 5) = (d / fy) * (d / fy) * R(3, 3);
+  g.ground_z_m = p.z();
+  g.t_s = step.t_s;
+  g.known = g.x.allFinite() && g.P.allFinite();
+  return g;
+}
+
+// The time update to t_s.
+void PredictPrior(GeoPrior* g, double t_s, NumericalHealth* health) {
+  const double dt = t_s - g->t_s;
+  if (dt == 0 || !std::isfinite(dt)) return;
+  const Matrix6d F = GeoEkfComparator::Transition(dt);
+  g->x = F * g->x;
+  g->P = F * g->P * F.transpose() + PriorModel().ProcessNoise(std::fabs(dt));
+  RepairCovariance<6>(&g->P, kPriorMinEig, health);
+  g->t_s = t_s;
+}
+
+}  // namespace
+
+GeoPrior FilterGeoPrior(const std::vector<const DeepEkfStep*>& steps, FeatureTrouble* trouble) {
+  GeoPrior g;
+  NumericalHealth health;
+  for (const DeepEkfStep* step : steps) {
+    if (!step || !step->camera) continue;
+    if (!g.known) {
+      if (step->geo_ok) g = StartPrior(*step);
+      continue;
+    }
+    GeoPrior next = g;
+    PredictPrior(&next, step->t_s, &health);
+    Vector4d z;
+    Matrix46d H;
+    if (!GeoEkfComparator::Measure(next.x, next.ground_z_m, *step->camera, &z, &H) ||
+        !z.allFinite()) {
+      if (step->geo_ok) g = StartPrior(*step);  // as the geo EKF: restart from this step
+      continue;
+    }
+    const Matrix4d R = PriorModel().MeasurementNoise(z(3));
+    const Matrix4d S = H * next.P * H.transpose() + R;
+    FactoredCovariance<4> Sf;
+    if (!Factor<4>(S, kPriorMinEig, &health, &Sf)) continue;
+    const Vector4d nu = BoxToFootMeasurement(step->box) - z;
+    const Eigen::Matrix<double, 4, 6> HP = H * next.P;
+    Eigen::Matrix<double, 4, 6> Kt = Sf.L.triangularView<Eigen::Lower>().solve(HP);
+    Kt = Sf.L.transpose().triangularView<Eigen::Upper>().solve(Kt);
+    const Eigen::Matrix<double, 6, 4> K = Kt.transpose();
+    next.x += K * nu;
+    const Matrix6d IKH = Matrix6d::Identity() - K * H;
+    next.P = IKH * next.P * IKH.transpose() + K * R * K.transpose();
+    if (!next.x.allFinite() || !RepairCovariance<6>(&next.P, kPriorMinEig, &health)) {
+      ++health.non_finite;
+      if (step->geo_ok) g = StartPrior(*step);
+      continue;
+    }
+    g = next;
+  }
+  if (trouble) trouble->non_finite += health.non_finite;
+  return g;
+}
+
+PriorBox PredictGeoPrior(const DeepEkfStep& anchor, const GeoPrior& prior,
+                         const DeepEkfFrameView& view, FeatureTrouble* trouble) {
+  PriorBox out;
+  if (!prior.known || !view.camera) return out;
+  GeoPrior g = prior;
+  NumericalHealth health;
+  PredictPrior(&g, view.t_s, &health);
+  Vector4d z;
+  Matrix46d H;
+  if (!GeoEkfComparator::Measure(g.x, g.ground_z_m, *view.camera, &z, &H) || !z.allFinite())
+    return out;
+  const Matrix4d S = H * g.P * H.transpose() + PriorModel().MeasurementNoise(z(3));
+  const double h0 = SafeHeight(anchor.box), w0 = SafeWidth(anchor.box);
+  const BoundingBox& a = anchor.box;
+  const double w = std::max(1.0, z(2)), h = std::max(1.0, z(3));
+  const double mean[4] = {(z(0) - (a.x_px + 0.5 * a.w_px)) / h0,
+                          (z(1) - 0.5 * z(3) - (a.y_px + 0.5 * a.h_px)) / h0, std::log(w / w0),
+                          std::log(h / h0)};
+  const double var[4] = {S(0, 0) / (h0 * h0), (S(1, 1) - S(1, 3) + 0.25 * S(3, 3)) / (h0 * h0),
+                         S(2, 2) / (w * w), S(3, 3) / (h * h)};
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(mean[i]) || !(var[i] > 0) || !std::isfinite(var[i])) {
+      if (trouble) ++trouble->non_finite;
+      return PriorBox{};
+    }
+    out.mean[size_t(i)] = Clean(mean[i], nullptr);
+    out.log_std[size_t(i)] = static_cast<float>(std::clamp(0.5 * std::log(var[i]), -7.0, 5.0));
+  }
+  if (trouble) trouble->non_finite += health.non_finite;
+  out.known = true;
+  return out;
 }
 
 StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& step,
@@ -186,7 +285,7 @@ StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& ste
   return f;
 }
 
-DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GroundMotion& motion,
+DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GeoPrior& prior,
                                      const DeepEkfFrameView& view,
                                      const DeepEkfFrameView* previous, int j,
                                      FeatureTrouble* trouble) {
@@ -202,11 +301,13 @@ DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GroundMoti
     f[6] = Clean(HeadingRate(view.heading_deg, prev_heading, view.t_s - prev_t), trouble);
   }
   f[7] = Clean(j / 15.0, trouble);
-  if (motion.known) {
-    const double dt = view.t_s - anchor.t_s;
-    const Eigen::Vector2d offset = motion.velocity_W_mps * (std::isfinite(dt) ? dt : 0.0);
-    const std::array<float, 4> cv = EgoMotion(anchor, view, offset);
-    for (int i = 0; i < 4; ++i) f[size_t(8 + i)] = cv[size_t(i)];
+  const PriorBox p = PredictGeoPrior(anchor, prior, view, trouble);
+  if (p.known) {
+    for (int i = 0; i < 4; ++i) {
+      f[size_t(8 + i)] = p.mean[size_t(i)];
+      f[size_t(13 + i)] = p.log_std[size_t(i)];
+    }
+    f[12] = 1.0f;
   }
   return f;
 }

@@ -30,11 +30,18 @@
 //   5    log(hfov_j / hfov_{j-1})
 //   6    heading rate between frames j-1 and j, degrees per second / 10
 //   7    j / 15
-//   8-11 the constant-velocity motion of frame j: as 0-3, for the anchor's ground point moved by
-//        the tracklet's ground velocity (GroundMotion) over t_j - t0: where a target that keeps
-//        its ground velocity appears in frame j's camera; 11 is 0 (and 8-10 are 0) when the
-//        velocity or the projection is not known. The box head's prior is this point when known,
-//        else the static point (0-3).
+//   8-11 the geo EKF prior's box in frame j (GeoPrior below: the ground-frame EKF of
+//        tracker/geo_ekf.h run over the tracklet's steps, predicted to frame j through its
+//        camera), against the anchor in BoxTarget's units: (cx - cx0) / h0, (cy - cy0) / h0,
+//        log(w / w0), log(h / h0)
+//   12   1 when 8-11 and 13-16 are known (the prior exists and projects in frame j), else 0 (and
+//        they are 0)
+//   13-16 the prior's standard deviations in the same units, as logs (clamped to [-7, 5]): of
+//        the centre from the foot measurement's covariance S = H P H' + R (centre y = foot y -
+//        h / 2), of log w and log h as S_ww / w^2, S_hh / h^2
+//        The box head predicts a residual on this prior and a log-variance correction to it
+//        (deepekf_net.h): it can only add what the geo EKF misses. Without a prior the box
+//        head's prior is the static point (0-3).
 // Every feature is clamped to [-kFeatureClamp, kFeatureClamp]; a non-finite one becomes 0 and
 // is counted by the caller (numerical trouble).
 #include <array>
@@ -51,7 +58,7 @@
 namespace skytrack::tracker::learned {
 
 inline constexpr int kStepFeatures = 17;
-inline constexpr int kDecoderFeatures = 12;
+inline constexpr int kDecoderFeatures = 17;
 inline constexpr float kFeatureClamp = 20.0f;
 using StepFeatureVector = std::array<float, kStepFeatures>;
 using DecoderFeatureVector = std::array<float, kDecoderFeatures>;
@@ -113,33 +120,48 @@ DeepEkfFrameView ViewOfStep(const DeepEkfStep& step);
 std::array<float, 4> EgoMotion(const DeepEkfStep& anchor, const DeepEkfFrameView& view,
                                const Eigen::Vector2d& offset_W_m = Eigen::Vector2d::Zero());
 
-// The tracklet's ground velocity at its anchor: the least-squares slope of the steps' ground foot
-// points (each met with the ground in its own frame's camera) over the last kVelocityWindow_s
-// seconds before the anchor. Unknown when the anchor has no ground point, or fewer than two
-// steps with one span at least kMinVelocitySpan_s; the speed is clamped to kMaxGroundSpeed_mps.
-inline constexpr double kVelocityWindow_s = 2.0;
-inline constexpr double kMinVelocitySpan_s = 0.25;
-inline constexpr double kMaxGroundSpeed_mps = 50.0;
-struct GroundMotion {
-  bool known = false;
-  Eigen::Vector2d velocity_W_mps = Eigen::Vector2d::Zero();
-};
-// `steps` oldest first, the anchor last.
-GroundMotion EstimateGroundMotion(const std::vector<const DeepEkfStep*>& steps);
-
 // Counts features that were not finite (set to 0).
 struct FeatureTrouble {
   long non_finite = 0;
 };
+
+// The geo EKF prior of a tracklet: the ground-frame EKF of tracker/geo_ekf.h (its default
+// GeoEkfOptions: constant velocity on the ground plane with white acceleration, the box size in
+// metres, the measurement the box's foot point and size) run over the tracklet's steps, each
+// measured through its own frame's camera. It starts at the first step whose foot ray meets the
+// ground (as GeoEkfComparator::Initiate: the speed prior by class), on that step's ground height;
+// a step without a camera is skipped, and one whose predicted point does not project restarts
+// it. Unknown (known = false) when no step can start it.
+struct GeoPrior {
+  bool known = false;
+  Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();  // e, n, ve, vn, w_m, h_m
+  Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Identity();
+  double ground_z_m = 0;
+  double t_s = 0;  // of the last step filtered (the anchor's when it had a camera)
+};
+// `steps` oldest first, the anchor last. Numerical trouble is counted in *trouble.
+GeoPrior FilterGeoPrior(const std::vector<const DeepEkfStep*>& steps, FeatureTrouble* trouble);
+
+// The prior's box in frame `view`, against `anchor` in BoxTarget's units, and the log standard
+// deviations (decoder features 8-11 and 13-16); known = false when there is no prior, the view
+// has no camera or the predicted point does not project.
+struct PriorBox {
+  bool known = false;
+  std::array<float, 4> mean{}, log_std{};
+};
+PriorBox PredictGeoPrior(const DeepEkfStep& anchor, const GeoPrior& prior,
+                         const DeepEkfFrameView& view, FeatureTrouble* trouble);
+
 
 // Step features of `step` against `anchor`; `previous` is the step before it (null for the
 // first); `view` is the step's frame.
 StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& step,
                                const DeepEkfStep* previous, const DeepEkfFrameView& view,
                                FeatureTrouble* trouble);
-// Decoder features of frame `view` (horizon step j >= 0) after `anchor`, whose tracklet moves as
-// `motion`; `previous` is frame j - 1's view (for j = 0 and j = 1: the anchor's values are used).
-DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GroundMotion& motion,
+// Decoder features of frame `view` (horizon step j >= 0) after `anchor`, whose tracklet's geo EKF
+// prior is `prior`; `previous` is frame j - 1's view (for j = 0 and j = 1: the anchor's values
+// are used).
+DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GeoPrior& prior,
                                      const DeepEkfFrameView& view,
                                      const DeepEkfFrameView* previous, int j,
                                      FeatureTrouble* trouble);

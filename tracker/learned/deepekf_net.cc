@@ -19,7 +19,7 @@ namespace skytrack::tracker::learned {
 namespace {
 
 namespace nn = torch::nn;
-constexpr const char* kFormat = "skytrack-deepekf-2";
+constexpr const char* kFormat = "skytrack-deepekf-3";
 constexpr float kInputMean = 0.45f, kInputSd = 0.25f;
 constexpr double kLog2Pi = 1.8378770664093453;
 
@@ -114,9 +114,12 @@ torch::Tensor DeepEkfNetImpl::DecoderStep(const torch::Tensor& input, torch::Ten
   return torch::tanh(combine_->forward(torch::cat({h, a_enc, a_ctx}, 1)));
 }
 
-DeepEkfNetImpl::Latent DeepEkfNetImpl::Heads(const torch::Tensor& out) {
+DeepEkfNetImpl::Latent DeepEkfNetImpl::Heads(const torch::Tensor& out,
+                                             const torch::Tensor& box_log_var_prior) {
+  torch::Tensor box_log_var = box_log_var_->forward(out);
+  if (box_log_var_prior.defined()) box_log_var = box_log_var + box_log_var_prior;
   return {latent_mean_->forward(out), torch::clamp(latent_log_var_->forward(out), -8.0, 6.0),
-          box_mean_->forward(out), torch::clamp(box_log_var_->forward(out), -10.0, 6.0)};
+          box_mean_->forward(out), torch::clamp(box_log_var, -10.0, 6.0)};
 }
 
 DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Tensor& context,
@@ -169,20 +172,20 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
   if (result_s.size(0) < B)  // rows of length 0 (not a valid input): zeros, as before
     result_s = torch::cat({result_s, torch::zeros({B - result_s.size(0), H})}, 0);
   const torch::Tensor result = result_s.index_select(0, torch::tensor(inverse, torch::kInt64));
-  Latent l = Heads(result);
-  // The box head predicts a correction on top of the camera's and the target's constant ground
-  // velocity: the box at frame dt of a target whose foot keeps the tracklet's ground velocity
-  // (its size scaled by the camera) is added to it.
+  // The box head predicts a residual on the geo EKF prior of frame dt (decoder features 8-11,
+  // known: 12) and a correction of its log variance (2 x the log standard deviations 13-16);
+  // without a prior, on the static target's point (0-3: the camera's motion alone), or on zero
+  // when that is unknown too.
   const torch::Tensor last = horizon.gather(
       1, (lengths - 1).view({B, 1, 1}).expand({B, 1, kDecoderFeatures})).squeeze(1);  // [B, Fd]
-  // The constant-velocity point (features 8-11) where it is known, else the static one (0-3).
-  const torch::Tensor cv_known = last.select(1, 11).unsqueeze(1);
-  const torch::Tensor motion =
-      cv_known * last.narrow(1, 8, 4) + (1 - cv_known) * last.narrow(1, 0, 4);
-  const torch::Tensor known = motion.select(1, 3);
-  const torch::Tensor du = motion.select(1, 0), dv = motion.select(1, 1), ls = motion.select(1, 2);
-  const torch::Tensor prior =
-      torch::stack({du, dv + 0.5 - 0.5 * torch::exp(ls), ls, ls}, 1) * known.unsqueeze(1);
+  const torch::Tensor known = last.select(1, 12).unsqueeze(1);
+  const torch::Tensor ego = last.narrow(1, 0, 4);
+  const torch::Tensor ego_known = ego.select(1, 3).unsqueeze(1);
+  const torch::Tensor du = ego.select(1, 0), dv = ego.select(1, 1), ls = ego.select(1, 2);
+  const torch::Tensor static_point =
+      torch::stack({du, dv + 0.5 - 0.5 * torch::exp(ls), ls, ls}, 1) * ego_known;
+  const torch::Tensor prior = known * last.narrow(1, 8, 4) + (1 - known) * static_point;
+  Latent l = Heads(result, known * 2.0 * last.narrow(1, 13, 4));
   l.box_mean = l.box_mean + prior;
   return l;
 }
@@ -232,9 +235,17 @@ DeepEkfNet LoadDeepEkfNet(const std::string& path) {
     torch::serialize::InputArchive archive;
     archive.load_from(path);
     torch::IValue v;
-    if (!archive.try_read("skytrack_format", v) || !v.isString() || v.toStringRef() != kFormat)
+    if (!archive.try_read("skytrack_format", v) || !v.isString())
       throw InputError(path, "not a skytrack DeepEKF model (no skytrack_format '" +
                                  std::string(kFormat) + "')");
+    if (v.toStringRef() == "skytrack-deepekf-2")
+      throw InputError(path, "skytrack_format: skytrack-deepekf-2: a DeepEKF model from before "
+                             "the geo EKF prior (its decoder reads 12 features, this one " +
+                                 std::to_string(kDecoderFeatures) +
+                                 "); retrain it with skytrack train deepekf");
+    if (v.toStringRef() != kFormat)
+      throw InputError(path, "skytrack_format: " + v.toStringRef() + ": must be '" +
+                                 std::string(kFormat) + "'");
     DeepEkfConfig c;
     auto read_int = [&](const char* key, int* out) {
       archive.read(key, v);

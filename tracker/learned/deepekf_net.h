@@ -15,10 +15,12 @@
 //                  out = tanh(Linear([h, a_enc, a_ctx])).
 //   heads          from the output at frame dt: latent mean and log variance (n each, log variance
 //                  clamped to [-8, 6]) and the box head's mean and log variance (4 each, BoxTarget
-//                  units, log variance clamped to [-10, 6]). The box mean is a residual on the
-//                  physics: the box a target keeping the tracklet's ground velocity would have at
-//                  frame dt (decoder features 8-11; where unknown, the static target's ego-motion,
-//                  0-3; zero when that is unknown too) plus the head's output.
+//                  units). Both are corrections on the geo EKF prior of frame dt (decoder
+//                  features 8-16, deepekf_features.h): the box mean is the prior's box plus the
+//                  head's output, the log variance the prior's plus the head's (clamped to
+//                  [-10, 6]), so that an untrained head starts from the geo EKF and training
+//                  only adds what it misses. Without a prior: the static target's ego-motion
+//                  (features 0-3) plus the head, or the head alone when that is unknown too.
 //   candidate      one encoder step over the detection's step features from the tracklet's final
 //                  state, then one decoder step (j = 0 features, zero input feeding) with
 //                  attention over the tracklet's encoder outputs and the detection's own context
@@ -78,7 +80,9 @@ class DeepEkfNetImpl : public torch::nn::Module {
   torch::Tensor DecoderStep(const torch::Tensor& input, torch::Tensor& h, torch::Tensor& c,
                             const Encoded& encoded, const torch::Tensor& encoder_keys,
                             const torch::Tensor& context, const torch::Tensor& context_keys);
-  Latent Heads(const torch::Tensor& out);
+  // The heads of decoder outputs; box_log_var_prior [B, 4] (or undefined: none) is added to the
+  // box head's log variance before its clamp.
+  Latent Heads(const torch::Tensor& out, const torch::Tensor& box_log_var_prior = torch::Tensor());
 
   DeepEkfConfig config_;
   torch::nn::Sequential context_cnn_{nullptr};
@@ -92,7 +96,7 @@ class DeepEkfNetImpl : public torch::nn::Module {
 TORCH_MODULE(DeepEkfNet);
 
 // MODEL.pt: parameters, buffers and the config in a torch::serialize archive (format
-// "skytrack-deepekf-2"), written to PATH.tmp and renamed. Load throws InputError naming the file.
+// "skytrack-deepekf-3"), written to PATH.tmp and renamed. Load throws InputError naming the file.
 void SaveDeepEkfNet(DeepEkfNet& net, const std::string& path);
 DeepEkfNet LoadDeepEkfNet(const std::string& path);
 
