@@ -29,7 +29,8 @@ using tracker::SignatureComparator;
 using tracker::SignatureState;
 
 const char* const kModels[] = {"deepekf", "pixel-ekf", "geo-ekf"};
-const char* const kConditions[] = {"steady", "zoom_change", "platform_turn", "gimbal_slew", "gap"};
+const char* const kConditions[] = {"steady", "zoom_change", "platform_turn", "gimbal_slew", "gap",
+                                    "vehicle"};
 
 struct Outcome {  // one model on one sample
   bool right = false;
@@ -300,6 +301,8 @@ DeepEkfEvalResult EvaluateDeepEkf(const DeepEkfEvalOptions& o) {
       }
       if (d.horizon_frames() >= 5) cond.insert("gap");
       if (cond.empty()) cond.insert("steady");
+      // Beside the events: the anchor is a vehicle (cars and trucks, fast on the roads).
+      if (tracker::IsVehicleClass(s.anchor->class_id)) cond.insert("vehicle");
       for (const auto& [name, outcome] : out) {
         overall[name].Add(outcome, d.horizon_frames());
         for (const std::string& c : cond) by_condition[c][name].Add(outcome, d.horizon_frames());
