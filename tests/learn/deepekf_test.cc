@@ -157,6 +157,13 @@ TEST(DeepEkfFeatures, TheGeoEkfPriorFollowsAWalkerIntoTheHorizonAndGrowsItsSprea
   EXPECT_NEAR(prior.x(2), v_W.x(), 0.2);  // the filtered ground velocity
   EXPECT_NEAR(prior.x(3), v_W.y(), 0.2);
   EXPECT_DOUBLE_EQ(prior.t_s, steps.back().t_s);
+  // Step by step it is the same filter, number for number (what the comparator's Update does).
+  GeoPrior stepped;
+  for (const DeepEkfStep& s : steps) FilterGeoPriorStep(&stepped, s, &trouble);
+  EXPECT_EQ(stepped.known, prior.known);
+  EXPECT_EQ(stepped.x, prior.x);
+  EXPECT_EQ(stepped.P, prior.P);
+  EXPECT_EQ(stepped.t_s, prior.t_s);
   // One step starts a prior too (at rest, with the speed prior's spread), as the geo EKF does.
   EXPECT_TRUE(FilterGeoPrior({history.back()}, &trouble).known);
 

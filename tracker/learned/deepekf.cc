@@ -173,11 +173,14 @@ std::unique_ptr<SignatureState> DeepEkfComparator::Update(const SignatureState& 
                                                           const FrameContext& frame) const {
   auto s = std::make_unique<DeepEkfState>(static_cast<const DeepEkfState&>(predicted));
   s->steps.push_back(StepOf(obs, frame));
-  while (static_cast<int>(s->steps.size()) > model_->config().max_steps) s->steps.pop_front();
-  {
+  if (static_cast<int>(s->steps.size()) > model_->config().max_steps) {
+    // The oldest step leaves the window: filter the window again (as training does).
+    while (static_cast<int>(s->steps.size()) > model_->config().max_steps) s->steps.pop_front();
     std::vector<const DeepEkfStep*> history;
     for (const auto& step : s->steps) history.push_back(step.get());
     s->prior = FilterGeoPrior(history, &trouble_);
+  } else {
+    FilterGeoPriorStep(&s->prior, *s->steps.back(), &trouble_);  // the parent's prior, one step on
   }
   s->horizon.clear();
   s->encoding.reset();

@@ -182,44 +182,50 @@ void PredictPrior(GeoPrior* g, double t_s, NumericalHealth* health) {
 
 }  // namespace
 
+void FilterGeoPriorStep(GeoPrior* g, const DeepEkfStep& step, FeatureTrouble* trouble) {
+  if (!step.camera) return;
+  if (!g->known) {
+    if (step.geo_ok) *g = StartPrior(step);
+    return;
+  }
+  NumericalHealth health;
+  auto done = [&] {
+    if (trouble) trouble->non_finite += health.non_finite;
+  };
+  GeoPrior next = *g;
+  PredictPrior(&next, step.t_s, &health);
+  Vector4d z;
+  Matrix46d H;
+  if (!GeoEkfComparator::Measure(next.x, next.ground_z_m, *step.camera, &z, &H) ||
+      !z.allFinite()) {
+    if (step.geo_ok) *g = StartPrior(step);  // as the geo EKF: restart from this step
+    return done();
+  }
+  const Matrix4d R = PriorModel().MeasurementNoise(z(3));
+  const Matrix4d S = H * next.P * H.transpose() + R;
+  FactoredCovariance<4> Sf;
+  if (!Factor<4>(S, kPriorMinEig, &health, &Sf)) return done();
+  const Vector4d nu = BoxToFootMeasurement(step.box) - z;
+  const Eigen::Matrix<double, 4, 6> HP = H * next.P;
+  Eigen::Matrix<double, 4, 6> Kt = Sf.L.triangularView<Eigen::Lower>().solve(HP);
+  Kt = Sf.L.transpose().triangularView<Eigen::Upper>().solve(Kt);
+  const Eigen::Matrix<double, 6, 4> K = Kt.transpose();
+  next.x += K * nu;
+  const Matrix6d IKH = Matrix6d::Identity() - K * H;
+  next.P = IKH * next.P * IKH.transpose() + K * R * K.transpose();
+  if (!next.x.allFinite() || !RepairCovariance<6>(&next.P, kPriorMinEig, &health)) {
+    ++health.non_finite;
+    if (step.geo_ok) *g = StartPrior(step);
+    return done();
+  }
+  *g = next;
+  done();
+}
+
 GeoPrior FilterGeoPrior(const std::vector<const DeepEkfStep*>& steps, FeatureTrouble* trouble) {
   GeoPrior g;
-  NumericalHealth health;
-  for (const DeepEkfStep* step : steps) {
-    if (!step || !step->camera) continue;
-    if (!g.known) {
-      if (step->geo_ok) g = StartPrior(*step);
-      continue;
-    }
-    GeoPrior next = g;
-    PredictPrior(&next, step->t_s, &health);
-    Vector4d z;
-    Matrix46d H;
-    if (!GeoEkfComparator::Measure(next.x, next.ground_z_m, *step->camera, &z, &H) ||
-        !z.allFinite()) {
-      if (step->geo_ok) g = StartPrior(*step);  // as the geo EKF: restart from this step
-      continue;
-    }
-    const Matrix4d R = PriorModel().MeasurementNoise(z(3));
-    const Matrix4d S = H * next.P * H.transpose() + R;
-    FactoredCovariance<4> Sf;
-    if (!Factor<4>(S, kPriorMinEig, &health, &Sf)) continue;
-    const Vector4d nu = BoxToFootMeasurement(step->box) - z;
-    const Eigen::Matrix<double, 4, 6> HP = H * next.P;
-    Eigen::Matrix<double, 4, 6> Kt = Sf.L.triangularView<Eigen::Lower>().solve(HP);
-    Kt = Sf.L.transpose().triangularView<Eigen::Upper>().solve(Kt);
-    const Eigen::Matrix<double, 6, 4> K = Kt.transpose();
-    next.x += K * nu;
-    const Matrix6d IKH = Matrix6d::Identity() - K * H;
-    next.P = IKH * next.P * IKH.transpose() + K * R * K.transpose();
-    if (!next.x.allFinite() || !RepairCovariance<6>(&next.P, kPriorMinEig, &health)) {
-      ++health.non_finite;
-      if (step->geo_ok) g = StartPrior(*step);
-      continue;
-    }
-    g = next;
-  }
-  if (trouble) trouble->non_finite += health.non_finite;
+  for (const DeepEkfStep* step : steps)
+    if (step) FilterGeoPriorStep(&g, *step, trouble);
   return g;
 }
 

@@ -141,6 +141,10 @@ struct GeoPrior {
 };
 // `steps` oldest first, the anchor last. Numerical trouble is counted in *trouble.
 GeoPrior FilterGeoPrior(const std::vector<const DeepEkfStep*>& steps, FeatureTrouble* trouble);
+// One step of that filter: FilterGeoPrior of steps s_1..s_n is this applied to s_1, ..., s_n in
+// turn from GeoPrior{}, so a hypothesis that takes a detection without dropping its oldest step
+// extends its parent's prior by one step (the same numbers as filtering them all again).
+void FilterGeoPriorStep(GeoPrior* prior, const DeepEkfStep& step, FeatureTrouble* trouble);
 
 // The prior's box in frame `view`, against `anchor` in BoxTarget's units, and the log standard
 // deviations (decoder features 8-11 and 13-16); known = false when there is no prior, the view
