@@ -374,6 +374,77 @@ TEST(DeepEkfModel, ABatchOfMixedHorizonsEqualsEachRowAlone) {
   }
 }
 
+// The tracker's path (rows read shared contexts and encodings by index, DecodeShared /
+// EncodeCandidateShared) computes what training's arithmetic computes on a gathered copy per row:
+// leaves of one tracklet and pairs of one detection mixed, horizons of 1 to 5 frames, contexts
+// and embeddings present or missing.
+TEST(DeepEkfModel, SharedSourcesGiveTheArithmeticOfTraining) {
+  const DeepEkfModel& net = *Net().net;
+  const DeepEkfConfig& cfg = net.config();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  auto row = [&](size_t n) {
+    auto v = std::make_shared<std::vector<float>>(n);
+    for (float& x : *v) x = u(rng);
+    return v;
+  };
+  std::vector<TrackletInput> tracklets(4);
+  std::vector<std::shared_ptr<std::vector<float>>> keep;
+  for (size_t i = 0; i < tracklets.size(); ++i)
+    for (size_t t = 0; t <= (3 * i) % 5; ++t) {
+      StepFeatureVector f{};
+      for (float& x : f) x = u(rng);
+      tracklets[i].steps.push_back(f);
+      keep.push_back(row(size_t(cfg.embedding_dim)));
+      tracklets[i].embeddings.push_back(t % 2 ? nullptr : keep.back());
+    }
+  const auto enc = net.Encode(tracklets);
+  std::vector<std::shared_ptr<std::vector<float>>> contexts;
+  for (int k = 0; k < 3; ++k) contexts.push_back(row(size_t(kContextTokens * cfg.context_channels)));
+  std::vector<ProjectionInput> proj;
+  std::vector<CandidateInput> cand;
+  const int lengths[9] = {1, 5, 2, 1, 3, 5, 4, 1, 2};
+  for (int i = 0; i < 9; ++i) {
+    ProjectionInput p;
+    p.encoding = enc[size_t(i % 4)].get();
+    p.anchor_context = i == 7 ? nullptr : contexts[size_t(i % 3)].get();
+    for (int j = 0; j < lengths[i]; ++j) {
+      DecoderFeatureVector d{};
+      for (float& x : d) x = u(rng);
+      p.horizon.push_back(d);
+    }
+    proj.push_back(p);
+    CandidateInput c;
+    c.encoding = enc[size_t((i * 7) % 4)].get();
+    for (float& x : c.step) x = u(rng);
+    for (float& x : c.decoder) x = u(rng);
+    keep.push_back(row(size_t(cfg.embedding_dim)));
+    c.embedding = i == 4 ? nullptr : keep.back().get();
+    c.context = i == 2 ? nullptr : contexts[size_t((i + 1) % 3)].get();
+    cand.push_back(c);
+  }
+  auto expect_near = [](const std::vector<LatentGaussian>& a, const std::vector<LatentGaussian>& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a[i].mean.size(), b[i].mean.size());
+      for (size_t k = 0; k < a[i].mean.size(); ++k) {
+        EXPECT_NEAR(a[i].mean[k], b[i].mean[k], 1e-5) << i;
+        EXPECT_NEAR(a[i].log_var[k], b[i].log_var[k], 1e-5) << i;
+      }
+      for (size_t k = 0; k < 4; ++k) {
+        EXPECT_NEAR(a[i].box_mean[k], b[i].box_mean[k], 1e-5) << i;
+        EXPECT_NEAR(a[i].box_log_var[k], b[i].box_log_var[k], 1e-5) << i;
+      }
+    }
+  };
+  expect_near(net.Project(proj), net.ProjectAsTrained(proj));
+  expect_near(net.EncodeCandidates(cand), net.EncodeCandidatesAsTrained(cand));
+  // And it is not the same for any input: another context moves the projection.
+  std::vector<ProjectionInput> other = proj;
+  other[1].anchor_context = contexts[2].get();
+  EXPECT_NE(net.Project(other)[1].mean, net.Project(proj)[1].mean);
+}
+
 TEST(DeepEkfComparator, WithoutMetadataItCountsTheFramesAndStillScores) {
   DeepEkfComparator c = MakeComparator();
   auto s = c.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, nullptr));

@@ -105,8 +105,15 @@ class DeepEkfModel final {
       const std::vector<cv::Mat>& crops) const;
   std::vector<std::shared_ptr<const TrackletEncoding>> Encode(
       const std::vector<TrackletInput>& tracklets) const;
+  // The projections and the candidates' latents of a frame's rows. Rows that share a source
+  // (an anchor's or a detection's context, a tracklet's encoding) read one copy of it by index
+  // (DeepEkfNetImpl::DecodeShared / EncodeCandidateShared).
   std::vector<LatentGaussian> Project(const std::vector<ProjectionInput>& inputs) const;
   std::vector<LatentGaussian> EncodeCandidates(const std::vector<CandidateInput>& inputs) const;
+  // The same through the arithmetic of training (a gathered copy of every source per row,
+  // torch's attention); equal to the above within float rounding (tested), slower.
+  std::vector<LatentGaussian> ProjectAsTrained(const std::vector<ProjectionInput>& inputs) const;
+  std::vector<LatentGaussian> EncodeCandidatesAsTrained(const std::vector<CandidateInput>& inputs) const;
 
  private:
   struct Impl;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <map>
 #include <numeric>
@@ -37,6 +38,61 @@ torch::Tensor Attend(const torch::Tensor& q, const torch::Tensor& keys, const to
   if (mask.defined()) scores = scores.masked_fill(mask <= 0.5, -1e9);
   const torch::Tensor w = torch::softmax(scores, 1);
   return torch::bmm(w.unsqueeze(1), values).squeeze(1);
+}
+
+// a . b over n floats, in eight independent sums (so that the compiler vectorises it).
+inline float Dot(const float* a, const float* b, int64_t n) {
+  float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int64_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int k = 0; k < 8; ++k) acc[k] += a[i + k] * b[i + k];
+  float sum = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+  for (; i < n; ++i) sum += a[i] * b[i];
+  return sum;
+}
+
+// Attend for rows that read shared sources by index: row r of q [n, A] attends over source
+// index[r]'s keys and values, as Attend does over its own gathered copy.
+torch::Tensor AttendShared(const torch::Tensor& q_in, const DeepEkfNetImpl::SharedSource& s) {
+  if (torch::GradMode::is_enabled())
+    throw std::logic_error("DeepEKF: shared attention sources are for inference only");
+  const torch::Tensor q = q_in.contiguous();
+  const int64_t n = q.size(0), A = q.size(1), U = s.keys.size(0), L = s.keys.size(1),
+                V = s.values.size(2);
+  if (!s.keys.is_contiguous() || !s.values.is_contiguous() || s.keys.size(2) != A ||
+      s.values.size(0) != U || s.values.size(1) != L || int64_t(s.index.size()) < n ||
+      (s.mask.defined() && (!s.mask.is_contiguous() || s.mask.size(0) != U || s.mask.size(1) != L)))
+    throw std::invalid_argument("DeepEKF: shared attention sources of unexpected shape");
+  torch::Tensor out = torch::zeros({n, V});
+  const float *pq = q.data_ptr<float>(), *pk = s.keys.data_ptr<float>(),
+              *pv = s.values.data_ptr<float>(),
+              *pm = s.mask.defined() ? s.mask.data_ptr<float>() : nullptr;
+  float* po = out.data_ptr<float>();
+  const float root = float(std::sqrt(double(A)));
+  std::vector<float> w(static_cast<size_t>(L));
+  for (int64_t r = 0; r < n; ++r) {
+    const int64_t u = s.index[size_t(r)];
+    if (u < 0 || u >= U) throw std::invalid_argument("DeepEKF: a shared source index is out of range");
+    const float* k = pk + u * L * A;
+    float top = -std::numeric_limits<float>::infinity();
+    for (int64_t l = 0; l < L; ++l) {
+      float x = Dot(pq + r * A, k + l * A, A) / root;
+      if (pm && pm[u * L + l] <= 0.5f) x = -1e9f;
+      w[size_t(l)] = x;
+      top = std::max(top, x);
+    }
+    float sum = 0;
+    for (int64_t l = 0; l < L; ++l) sum += (w[size_t(l)] = std::exp(w[size_t(l)] - top));
+    const float inv = 1.0f / sum;
+    float* o = po + r * V;
+    const float* v = pv + u * L * V;
+    for (int64_t l = 0; l < L; ++l) {
+      const float wl = w[size_t(l)] * inv;
+      if (wl == 0.0f) continue;
+      for (int64_t d = 0; d < V; ++d) o[d] += wl * v[l * V + d];
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -106,11 +162,19 @@ torch::Tensor DeepEkfNetImpl::DecoderStep(const torch::Tensor& input, torch::Ten
                                           const torch::Tensor& encoder_keys,
                                           const torch::Tensor& context,
                                           const torch::Tensor& context_keys) {
+  return DecoderStepWith(
+      input, h, c, [&](const torch::Tensor& q) { return Attend(q, encoder_keys, e.outputs, e.mask); },
+      [&](const torch::Tensor& q) { return Attend(q, context_keys, context, torch::Tensor()); });
+}
+
+torch::Tensor DeepEkfNetImpl::DecoderStepWith(const torch::Tensor& input, torch::Tensor& h,
+                                              torch::Tensor& c, const AttendFn& attend_encoder,
+                                              const AttendFn& attend_context) {
   auto [h1, c1] = decoder_->forward(input, std::make_tuple(h, c));
   h = h1;
   c = c1;
-  const torch::Tensor a_enc = Attend(query_enc_->forward(h), encoder_keys, e.outputs, e.mask);
-  const torch::Tensor a_ctx = Attend(query_ctx_->forward(h), context_keys, context, torch::Tensor());
+  const torch::Tensor a_enc = attend_encoder(query_enc_->forward(h));
+  const torch::Tensor a_ctx = attend_context(query_ctx_->forward(h));
   return torch::tanh(combine_->forward(torch::cat({h, a_enc, a_ctx}, 1)));
 }
 
@@ -172,12 +236,17 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
   if (result_s.size(0) < B)  // rows of length 0 (not a valid input): zeros, as before
     result_s = torch::cat({result_s, torch::zeros({B - result_s.size(0), H})}, 0);
   const torch::Tensor result = result_s.index_select(0, torch::tensor(inverse, torch::kInt64));
+  const torch::Tensor last = horizon.gather(
+      1, (lengths - 1).view({B, 1, 1}).expand({B, 1, kDecoderFeatures})).squeeze(1);  // [B, Fd]
+  return ProjectionHeads(result, last);
+}
+
+DeepEkfNetImpl::Latent DeepEkfNetImpl::ProjectionHeads(const torch::Tensor& result,
+                                                       const torch::Tensor& last) {
   // The box head predicts a residual on the geo EKF prior of frame dt (decoder features 8-11,
   // known: 12) and a correction of its log variance (2 x the log standard deviations 13-16);
   // without a prior, on the static target's point (0-3: the camera's motion alone), or on zero
   // when that is unknown too.
-  const torch::Tensor last = horizon.gather(
-      1, (lengths - 1).view({B, 1, 1}).expand({B, 1, kDecoderFeatures})).squeeze(1);  // [B, Fd]
   const torch::Tensor known = last.select(1, 12).unsqueeze(1);
   const torch::Tensor ego = last.narrow(1, 0, 4);
   const torch::Tensor ego_known = ego.select(1, 3).unsqueeze(1);
@@ -202,6 +271,60 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::EncodeCandidate(const Encoded& e, const t
       torch::cat({decoder, torch::zeros({B, H})}, 1), h, c, e,
       e.keys.defined() ? e.keys : EncoderKeys(e.outputs), context,
       context_keys.defined() ? context_keys : ContextKeys(context));
+  return Heads(out);
+}
+
+DeepEkfNetImpl::Latent DeepEkfNetImpl::DecodeShared(const torch::Tensor& h0, const torch::Tensor& c0,
+                                                    const SharedSource& encoder,
+                                                    const SharedSource& context,
+                                                    const torch::Tensor& horizon,
+                                                    const std::vector<int64_t>& lengths) {
+  const int64_t B = horizon.size(0), D = horizon.size(1), H = config_.hidden;
+  if (int64_t(lengths.size()) != B || int64_t(encoder.index.size()) != B ||
+      int64_t(context.index.size()) != B)
+    throw std::invalid_argument("DeepEKF: DecodeShared needs a length and an index per row");
+  std::vector<int64_t> active(static_cast<size_t>(D) + 1, 0);  // rows with length > j
+  for (int64_t b = 0; b < B; ++b) {
+    const int64_t l = lengths[size_t(b)];
+    if (l < 1 || l > D || (b > 0 && l > lengths[size_t(b) - 1]))
+      throw std::invalid_argument("DeepEKF: DecodeShared needs lengths in [1, D], decreasing");
+    for (int64_t j = 0; j < l; ++j) ++active[size_t(j)];
+  }
+  torch::Tensor h = h0, c = c0, out = torch::zeros({B, H});
+  const auto enc = [&](const torch::Tensor& q) { return AttendShared(q, encoder); };
+  const auto ctx = [&](const torch::Tensor& q) { return AttendShared(q, context); };
+  std::vector<torch::Tensor> finished;  // rows ending at step j: [active[j+1], active[j])
+  for (int64_t j = 0; j < D && active[size_t(j)] > 0; ++j) {
+    const int64_t n = active[size_t(j)];
+    h = h.narrow(0, 0, n);
+    c = c.narrow(0, 0, n);
+    out = DecoderStepWith(torch::cat({horizon.select(1, j).narrow(0, 0, n), out.narrow(0, 0, n)}, 1),
+                          h, c, enc, ctx);
+    const int64_t next = active[size_t(j) + 1];
+    if (n > next) finished.push_back(out.narrow(0, next, n - next));
+  }
+  std::reverse(finished.begin(), finished.end());  // longest first
+  const torch::Tensor result = torch::cat(finished, 0);
+  std::vector<int64_t> last_step(lengths);
+  for (int64_t& l : last_step) --l;
+  const torch::Tensor last =
+      horizon
+          .gather(1, torch::tensor(last_step, torch::kInt64).view({B, 1, 1}).expand({B, 1, kDecoderFeatures}))
+          .squeeze(1);
+  return ProjectionHeads(result, last);
+}
+
+DeepEkfNetImpl::Latent DeepEkfNetImpl::EncodeCandidateShared(
+    const torch::Tensor& h0, const torch::Tensor& c0, const SharedSource& encoder,
+    const torch::Tensor& step, const torch::Tensor& embedding, const SharedSource& context,
+    const torch::Tensor& decoder) {
+  const int64_t B = step.size(0), H = config_.hidden;
+  auto [h1, c1] = encoder_->forward(EncoderInput(step, embedding), std::make_tuple(h0, c0));
+  torch::Tensor h = h1, c = c1;
+  const torch::Tensor out = DecoderStepWith(
+      torch::cat({decoder, torch::zeros({B, H})}, 1), h, c,
+      [&](const torch::Tensor& q) { return AttendShared(q, encoder); },
+      [&](const torch::Tensor& q) { return AttendShared(q, context); });
   return Heads(out);
 }
 
@@ -354,11 +477,6 @@ int DeepEkfModel::parameters() const { return impl_->parameters; }
 
 namespace {
 
-std::vector<float> ToVector(const torch::Tensor& row) {
-  const torch::Tensor r = row.contiguous();
-  return std::vector<float>(r.data_ptr<float>(), r.data_ptr<float>() + r.numel());
-}
-
 // [B, len] tensor of rows (null rows: zeros).
 torch::Tensor RowsTensor(const std::vector<const std::vector<float>*>& rows, int64_t len) {
   torch::Tensor t = torch::zeros({int64_t(rows.size()), len});
@@ -372,33 +490,49 @@ torch::Tensor RowsTensor(const std::vector<const std::vector<float>*>& rows, int
   return t;
 }
 
-// Encoded rows from encodings (padded to the longest).
+// Encoded rows from encodings (padded to the longest). Filled through raw pointers: indexing a
+// tensor per row costs a dispatch each (microseconds), more than the copy itself.
 DeepEkfNetImpl::Encoded Gather(const std::vector<const TrackletEncoding*>& enc, int64_t H) {
   const int64_t B = int64_t(enc.size());
   int64_t T = 1;
   for (const TrackletEncoding* e : enc) T = std::max<int64_t>(T, e->steps);
   torch::Tensor outputs = torch::zeros({B, T, H}), mask = torch::zeros({B, T});
-  torch::Tensor h = torch::zeros({B, H}), c = torch::zeros({B, H});
+  torch::Tensor h = torch::empty({B, H}), c = torch::empty({B, H});
+  float *po = outputs.data_ptr<float>(), *pm = mask.data_ptr<float>(), *ph = h.data_ptr<float>(),
+        *pc = c.data_ptr<float>();
   for (int64_t b = 0; b < B; ++b) {
     const TrackletEncoding& e = *enc[size_t(b)];
-    std::memcpy(h[b].data_ptr<float>(), e.h.data(), sizeof(float) * size_t(H));
-    std::memcpy(c[b].data_ptr<float>(), e.c.data(), sizeof(float) * size_t(H));
-    std::memcpy(outputs[b].data_ptr<float>(), e.outputs.data(), sizeof(float) * e.outputs.size());
-    mask[b].narrow(0, 0, e.steps).fill_(1.0);
+    if (int64_t(e.h.size()) != H || int64_t(e.c.size()) != H ||
+        int64_t(e.outputs.size()) != int64_t(e.steps) * H || e.steps > T)
+      throw std::invalid_argument("DeepEKF: an encoding has the wrong size");
+    std::memcpy(ph + b * H, e.h.data(), sizeof(float) * size_t(H));
+    std::memcpy(pc + b * H, e.c.data(), sizeof(float) * size_t(H));
+    std::memcpy(po + b * T * H, e.outputs.data(), sizeof(float) * e.outputs.size());
+    std::fill(pm + b * T, pm + b * T + e.steps, 1.0f);
   }
   return {outputs, mask, h, c, torch::Tensor()};
 }
 
-LatentGaussian RowOf(const DeepEkfNetImpl::Latent& l, int64_t b) {
-  LatentGaussian g;
-  g.mean = ToVector(l.mean[b]);
-  g.log_var = ToVector(l.log_var[b]);
-  const std::vector<float> bm = ToVector(l.box_mean[b]), bv = ToVector(l.box_log_var[b]);
-  for (int i = 0; i < 4; ++i) {
-    g.box_mean[size_t(i)] = bm[size_t(i)];
-    g.box_log_var[size_t(i)] = bv[size_t(i)];
+// The rows of a batch's heads, read through raw pointers of contiguous copies (see Gather).
+std::vector<LatentGaussian> RowsOf(const DeepEkfNetImpl::Latent& l) {
+  const torch::Tensor mean = l.mean.contiguous(), log_var = l.log_var.contiguous(),
+                      box_mean = l.box_mean.contiguous(), box_log_var = l.box_log_var.contiguous();
+  const int64_t B = mean.size(0), n = mean.size(1);
+  if (box_mean.size(1) != 4 || box_log_var.size(1) != 4 || log_var.size(1) != n)
+    throw std::invalid_argument("DeepEKF: heads of unexpected sizes");
+  const float *pm = mean.data_ptr<float>(), *pv = log_var.data_ptr<float>(),
+              *pbm = box_mean.data_ptr<float>(), *pbv = box_log_var.data_ptr<float>();
+  std::vector<LatentGaussian> out(static_cast<size_t>(B));
+  for (int64_t b = 0; b < B; ++b) {
+    LatentGaussian& g = out[size_t(b)];
+    g.mean.assign(pm + b * n, pm + (b + 1) * n);
+    g.log_var.assign(pv + b * n, pv + (b + 1) * n);
+    for (int i = 0; i < 4; ++i) {
+      g.box_mean[size_t(i)] = pbm[b * 4 + i];
+      g.box_log_var[size_t(i)] = pbv[b * 4 + i];
+    }
   }
-  return g;
+  return out;
 }
 
 }  // namespace
@@ -408,9 +542,11 @@ std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeat
   std::vector<std::shared_ptr<const std::vector<float>>> out;
   if (crops.empty()) return out;
   torch::NoGradGuard no_grad;
-  const torch::Tensor t = impl_->net->ContextTokens(ContextsToTensor(crops));
+  const torch::Tensor t = impl_->net->ContextTokens(ContextsToTensor(crops)).contiguous();
+  const int64_t n = t.numel() / std::max<int64_t>(1, t.size(0));
+  const float* p = t.data_ptr<float>();
   for (int64_t i = 0; i < t.size(0); ++i)
-    out.push_back(std::make_shared<const std::vector<float>>(ToVector(t[i])));
+    out.push_back(std::make_shared<const std::vector<float>>(p + i * n, p + (i + 1) * n));
   return out;
 }
 
@@ -429,34 +565,35 @@ std::vector<std::shared_ptr<const TrackletEncoding>> DeepEkfModel::Encode(
   }
   torch::Tensor steps = torch::zeros({B, T, kStepFeatures}), emb = torch::zeros({B, T, E}),
                 mask = torch::zeros({B, T});
+  float *ps = steps.data_ptr<float>(), *pe = emb.data_ptr<float>(), *pm = mask.data_ptr<float>();
   for (int64_t b = 0; b < B; ++b) {
     const TrackletInput& t = tracklets[size_t(b)];
     for (size_t k = 0; k < t.steps.size(); ++k) {
-      std::memcpy(steps[b][int64_t(k)].data_ptr<float>(), t.steps[k].data(),
-                  sizeof(float) * kStepFeatures);
+      const int64_t bk = b * T + int64_t(k);
+      std::memcpy(ps + bk * kStepFeatures, t.steps[k].data(), sizeof(float) * kStepFeatures);
       if (t.embeddings[k]) {
         if (int64_t(t.embeddings[k]->size()) != E)
           throw std::invalid_argument("DeepEkfModel::Encode: embedding length differs from the model's");
-        std::memcpy(emb[b][int64_t(k)].data_ptr<float>(), t.embeddings[k]->data(),
-                    sizeof(float) * size_t(E));
+        std::memcpy(pe + bk * E, t.embeddings[k]->data(), sizeof(float) * size_t(E));
       }
-      mask[b][int64_t(k)] = 1.0;
+      pm[bk] = 1.0f;
     }
   }
   const DeepEkfNetImpl::Encoded e = impl_->net->Encode(steps, emb, mask);
+  const torch::Tensor eh = e.h.contiguous(), ec = e.c.contiguous(), eo = e.outputs.contiguous();
+  const float *ph = eh.data_ptr<float>(), *pc = ec.data_ptr<float>(), *po = eo.data_ptr<float>();
   for (int64_t b = 0; b < B; ++b) {
     auto enc = std::make_shared<TrackletEncoding>();
     enc->steps = int(tracklets[size_t(b)].steps.size());
-    enc->h = ToVector(e.h[b]);
-    enc->c = ToVector(e.c[b]);
-    enc->outputs = ToVector(e.outputs[b].narrow(0, 0, enc->steps));
-    (void)H;
+    enc->h.assign(ph + b * H, ph + (b + 1) * H);
+    enc->c.assign(pc + b * H, pc + (b + 1) * H);
+    enc->outputs.assign(po + b * T * H, po + (b * T + enc->steps) * H);
     out.push_back(std::move(enc));
   }
   return out;
 }
 
-std::vector<LatentGaussian> DeepEkfModel::Project(const std::vector<ProjectionInput>& inputs) const {
+std::vector<LatentGaussian> DeepEkfModel::ProjectAsTrained(const std::vector<ProjectionInput>& inputs) const {
   std::vector<LatentGaussian> out;
   if (inputs.empty()) return out;
   torch::NoGradGuard no_grad;
@@ -481,12 +618,14 @@ std::vector<LatentGaussian> DeepEkfModel::Project(const std::vector<ProjectionIn
   }
   torch::Tensor horizon = torch::zeros({B, D, kDecoderFeatures});
   torch::Tensor lengths = torch::zeros({B}, torch::kInt64);
+  float* ph = horizon.data_ptr<float>();
+  int64_t* pl = lengths.data_ptr<int64_t>();
   for (int64_t b = 0; b < B; ++b) {
     const ProjectionInput& p = inputs[size_t(b)];
     for (size_t j = 0; j < p.horizon.size(); ++j)
-      std::memcpy(horizon[b][int64_t(j)].data_ptr<float>(), p.horizon[j].data(),
+      std::memcpy(ph + (b * D + int64_t(j)) * kDecoderFeatures, p.horizon[j].data(),
                   sizeof(float) * kDecoderFeatures);
-    lengths[b] = int64_t(p.horizon.size());
+    pl[b] = int64_t(p.horizon.size());
   }
   const torch::Tensor unique_context =
       RowsTensor(ctx, L).view({int64_t(ctx.size()), kContextTokens, cfg.context_channels});
@@ -494,11 +633,10 @@ std::vector<LatentGaussian> DeepEkfModel::Project(const std::vector<ProjectionIn
   const torch::Tensor context_keys = impl_->net->ContextKeys(unique_context).index_select(0, ci);
   const DeepEkfNetImpl::Latent l = impl_->net->Decode(
       Gather(enc, H), unique_context.index_select(0, ci), horizon, lengths, context_keys);
-  for (int64_t b = 0; b < B; ++b) out.push_back(RowOf(l, b));
-  return out;
+  return RowsOf(l);
 }
 
-std::vector<LatentGaussian> DeepEkfModel::EncodeCandidates(
+std::vector<LatentGaussian> DeepEkfModel::EncodeCandidatesAsTrained(
     const std::vector<CandidateInput>& inputs) const {
   std::vector<LatentGaussian> out;
   if (inputs.empty()) return out;
@@ -514,6 +652,7 @@ std::vector<LatentGaussian> DeepEkfModel::EncodeCandidates(
   std::map<const std::vector<float>*, int64_t> ctx_at;
   std::vector<int64_t> enc_index, ctx_index;
   torch::Tensor step = torch::zeros({B, kStepFeatures}), dec = torch::zeros({B, kDecoderFeatures});
+  float *pstep = step.data_ptr<float>(), *pdec = dec.data_ptr<float>();
   for (int64_t b = 0; b < B; ++b) {
     const CandidateInput& c = inputs[size_t(b)];
     if (!c.encoding) throw std::invalid_argument("DeepEkfModel::EncodeCandidates: no encoding");
@@ -524,8 +663,8 @@ std::vector<LatentGaussian> DeepEkfModel::EncodeCandidates(
     if (x.second) ctx.push_back(c.context);
     ctx_index.push_back(x.first->second);
     emb.push_back(c.embedding);
-    std::memcpy(step[b].data_ptr<float>(), c.step.data(), sizeof(float) * kStepFeatures);
-    std::memcpy(dec[b].data_ptr<float>(), c.decoder.data(), sizeof(float) * kDecoderFeatures);
+    std::memcpy(pstep + b * kStepFeatures, c.step.data(), sizeof(float) * kStepFeatures);
+    std::memcpy(pdec + b * kDecoderFeatures, c.decoder.data(), sizeof(float) * kDecoderFeatures);
   }
   const torch::Tensor ei = torch::tensor(enc_index, torch::kInt64);
   const torch::Tensor ci = torch::tensor(ctx_index, torch::kInt64);
@@ -541,8 +680,108 @@ std::vector<LatentGaussian> DeepEkfModel::EncodeCandidates(
   const DeepEkfNetImpl::Latent l = impl_->net->EncodeCandidate(
       per_pair, step, RowsTensor(emb, E), context.index_select(0, ci), dec,
       context_keys.index_select(0, ci));
-  for (int64_t b = 0; b < B; ++b) out.push_back(RowOf(l, b));
+  return RowsOf(l);
+}
+
+namespace {
+
+// One copy of each distinct source row (by address) and each input row's index into them.
+template <typename T>
+struct Distinct {
+  std::vector<const T*> rows;
+  std::vector<int64_t> index;
+  void Add(const T* p) {
+    auto x = at.emplace(p, int64_t(rows.size()));
+    if (x.second) rows.push_back(p);
+    index.push_back(x.first->second);
+  }
+  std::map<const T*, int64_t> at;
+};
+
+// The encodings' outputs as a shared source (their keys computed once each), and each row's
+// final encoder state [B, H].
+DeepEkfNetImpl::SharedSource EncoderSource(DeepEkfNetImpl& net, const Distinct<TrackletEncoding>& enc,
+                                           int64_t H, torch::Tensor* h, torch::Tensor* c) {
+  const DeepEkfNetImpl::Encoded unique = Gather(enc.rows, H);
+  const torch::Tensor i = torch::tensor(enc.index, torch::kInt64);
+  *h = unique.h.index_select(0, i);
+  *c = unique.c.index_select(0, i);
+  return {unique.outputs, net.EncoderKeys(unique.outputs).contiguous(), unique.mask, enc.index};
+}
+
+DeepEkfNetImpl::SharedSource ContextSource(DeepEkfNetImpl& net, const Distinct<std::vector<float>>& ctx,
+                                           const DeepEkfConfig& cfg) {
+  const torch::Tensor values =
+      RowsTensor(ctx.rows, int64_t(kContextTokens) * cfg.context_channels)
+          .view({int64_t(ctx.rows.size()), kContextTokens, cfg.context_channels});
+  return {values, net.ContextKeys(values).contiguous(), torch::Tensor(), ctx.index};
+}
+
+}  // namespace
+
+std::vector<LatentGaussian> DeepEkfModel::Project(const std::vector<ProjectionInput>& inputs) const {
+  if (inputs.empty()) return {};
+  torch::NoGradGuard no_grad;
+  const DeepEkfConfig& cfg = config();
+  const int64_t B = int64_t(inputs.size());
+  // Rows by decreasing horizon (stable): the rows still decoding at frame j are a prefix.
+  std::vector<size_t> order(inputs.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  for (const ProjectionInput& p : inputs)
+    if (!p.encoding || p.horizon.empty() || int(p.horizon.size()) > cfg.max_horizon)
+      throw std::invalid_argument("DeepEkfModel::Project: horizon must be in [1, max_horizon]");
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return inputs[a].horizon.size() > inputs[b].horizon.size();
+  });
+  const int64_t D = int64_t(inputs[order[0]].horizon.size());
+  Distinct<TrackletEncoding> enc;
+  Distinct<std::vector<float>> ctx;
+  std::vector<int64_t> lengths;
+  torch::Tensor horizon = torch::zeros({B, D, kDecoderFeatures});
+  float* ph = horizon.data_ptr<float>();
+  for (int64_t r = 0; r < B; ++r) {
+    const ProjectionInput& p = inputs[order[size_t(r)]];
+    enc.Add(p.encoding);
+    ctx.Add(p.anchor_context);
+    lengths.push_back(int64_t(p.horizon.size()));
+    for (size_t j = 0; j < p.horizon.size(); ++j)
+      std::memcpy(ph + (r * D + int64_t(j)) * kDecoderFeatures, p.horizon[j].data(),
+                  sizeof(float) * kDecoderFeatures);
+  }
+  DeepEkfNetImpl& net = *impl_->net;
+  torch::Tensor h, c;
+  const DeepEkfNetImpl::SharedSource es = EncoderSource(net, enc, cfg.hidden, &h, &c);
+  const DeepEkfNetImpl::SharedSource cs = ContextSource(net, ctx, cfg);
+  std::vector<LatentGaussian> sorted = RowsOf(net.DecodeShared(h, c, es, cs, horizon, lengths));
+  std::vector<LatentGaussian> out(inputs.size());
+  for (size_t r = 0; r < order.size(); ++r) out[order[r]] = std::move(sorted[r]);
   return out;
+}
+
+std::vector<LatentGaussian> DeepEkfModel::EncodeCandidates(const std::vector<CandidateInput>& inputs) const {
+  if (inputs.empty()) return {};
+  torch::NoGradGuard no_grad;
+  const DeepEkfConfig& cfg = config();
+  const int64_t B = int64_t(inputs.size());
+  Distinct<TrackletEncoding> enc;
+  Distinct<std::vector<float>> ctx;
+  std::vector<const std::vector<float>*> emb;
+  torch::Tensor step = torch::zeros({B, kStepFeatures}), dec = torch::zeros({B, kDecoderFeatures});
+  float *pstep = step.data_ptr<float>(), *pdec = dec.data_ptr<float>();
+  for (int64_t b = 0; b < B; ++b) {
+    const CandidateInput& in = inputs[size_t(b)];
+    if (!in.encoding) throw std::invalid_argument("DeepEkfModel::EncodeCandidates: no encoding");
+    enc.Add(in.encoding);
+    ctx.Add(in.context);
+    emb.push_back(in.embedding);
+    std::memcpy(pstep + b * kStepFeatures, in.step.data(), sizeof(float) * kStepFeatures);
+    std::memcpy(pdec + b * kDecoderFeatures, in.decoder.data(), sizeof(float) * kDecoderFeatures);
+  }
+  DeepEkfNetImpl& net = *impl_->net;
+  torch::Tensor h, c;
+  const DeepEkfNetImpl::SharedSource es = EncoderSource(net, enc, cfg.hidden, &h, &c);
+  const DeepEkfNetImpl::SharedSource cs = ContextSource(net, ctx, cfg);
+  return RowsOf(net.EncodeCandidateShared(h, c, es, step, RowsTensor(emb, cfg.embedding_dim), cs, dec));
 }
 
 }  // namespace skytrack::tracker::learned

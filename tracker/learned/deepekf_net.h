@@ -25,7 +25,9 @@
 //                  state, then one decoder step (j = 0 features, zero input feeding) with
 //                  attention over the tracklet's encoder outputs and the detection's own context
 //                  tokens -> latent mean and log variance (the same heads).
+#include <functional>
 #include <string>
+#include <vector>
 
 #include <torch/torch.h>
 
@@ -74,12 +76,44 @@ class DeepEkfNetImpl : public torch::nn::Module {
   torch::Tensor EncoderKeys(const torch::Tensor& outputs);
   torch::Tensor ContextKeys(const torch::Tensor& context);
 
+  // Inference on rows that share what they attend to (a detection's context tokens read by
+  // every pair and leaf that holds it, a tracklet's encoder outputs by every pair of its leaf):
+  // one copy of each source and an index per row, instead of a gathered copy per row (megabytes
+  // a frame under crowds, docs/experiments.md). Inference only: no autograd through the sources.
+  // The same function as Decode / EncodeCandidate on gathered rows, within float rounding
+  // (tested).
+  struct SharedSource {
+    torch::Tensor values;        // [U, L, V], contiguous
+    torch::Tensor keys;          // [U, L, A], contiguous
+    torch::Tensor mask;          // [U, L] float, contiguous, 1 keep; or undefined: every one kept
+    std::vector<int64_t> index;  // per row, in [0, U)
+  };
+  // h, c [B, H]: the rows' encoder final states; horizon [B, D, kDecoderFeatures]; lengths[b] in
+  // [1, D], the rows sorted by decreasing length.
+  Latent DecodeShared(const torch::Tensor& h, const torch::Tensor& c, const SharedSource& encoder,
+                      const SharedSource& context, const torch::Tensor& horizon,
+                      const std::vector<int64_t>& lengths);
+  // h, c [B, H]: each candidate's tracklet's final encoder state; step, embedding, decoder as
+  // EncodeCandidate.
+  Latent EncodeCandidateShared(const torch::Tensor& h, const torch::Tensor& c,
+                               const SharedSource& encoder, const torch::Tensor& step,
+                               const torch::Tensor& embedding, const SharedSource& context,
+                               const torch::Tensor& decoder);
+
  private:
   torch::Tensor EncoderInput(const torch::Tensor& steps, const torch::Tensor& embeddings);
   // One decoder step: returns the new output; updates h, c.
   torch::Tensor DecoderStep(const torch::Tensor& input, torch::Tensor& h, torch::Tensor& c,
                             const Encoded& encoded, const torch::Tensor& encoder_keys,
                             const torch::Tensor& context, const torch::Tensor& context_keys);
+  // The same with the attention over the encoder outputs and over the context given as
+  // functions of the query [n, A] -> [n, V].
+  using AttendFn = std::function<torch::Tensor(const torch::Tensor& query)>;
+  torch::Tensor DecoderStepWith(const torch::Tensor& input, torch::Tensor& h, torch::Tensor& c,
+                                const AttendFn& attend_encoder, const AttendFn& attend_context);
+  // The projection's heads from each row's final decoder output and final horizon features
+  // last [B, kDecoderFeatures]: the box as a residual on the geo EKF prior (Decode).
+  Latent ProjectionHeads(const torch::Tensor& out, const torch::Tensor& last);
   // The heads of decoder outputs; box_log_var_prior [B, 4] (or undefined: none) is added to the
   // box head's log variance before its clamp.
   Latent Heads(const torch::Tensor& out, const torch::Tensor& box_log_var_prior = torch::Tensor());

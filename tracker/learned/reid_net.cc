@@ -19,6 +19,9 @@
 namespace skytrack::tracker::learned {
 namespace {
 
+// Chips a forward pass of inference embeds at most (ChipEmbedder::Run).
+constexpr int64_t kEmbedChunk = 8;
+
 namespace nn = torch::nn;
 constexpr int64_t kNeckDim = 64;
 constexpr const char* kFormat = "skytrack-reid-1";
@@ -406,8 +409,19 @@ Embeddings ChipEmbedder::Run(const std::vector<cv::Mat>& chips_in,
   }
   torch::NoGradGuard no_grad;
   const torch::Tensor x = ChipsToTensor(chips);
-  const torch::Tensor out = (as_trained ? impl_->net->EmbedAsTrained(x) : impl_->net->Embed(x)).contiguous();
-  e.data.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+  if (as_trained) {
+    const torch::Tensor out = impl_->net->EmbedAsTrained(x).contiguous();
+    e.data.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+  } else {
+    // In chunks of kEmbedChunk chips: a frame's 30-50 chips in one batch ran 2-4x slower per
+    // chip on the 2-core machine (intermediates of 10+ MB out of cache; docs/experiments.md,
+    // "DeepEKF under crowds"); each chip's embedding does not depend on the others.
+    for (int64_t i = 0; i < x.size(0); i += kEmbedChunk) {
+      const torch::Tensor out =
+          impl_->net->Embed(x.narrow(0, i, std::min<int64_t>(kEmbedChunk, x.size(0) - i))).contiguous();
+      e.data.insert(e.data.end(), out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+    }
+  }
   if (as_trained) return e;  // never kept for reuse
   impl_->last_chips.clear();
   for (const cv::Mat& c : chips) impl_->last_chips.push_back(c.clone());
