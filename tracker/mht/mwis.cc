@@ -198,6 +198,7 @@ void MwisSolver::SolveLocal(const MwisProblem& original, const LocalSearchLimits
   deadline_ = Clock::time_point::max();
   Greedy(p);
   improved_windows_ = 0;
+  skipped_windows_ = 0;
   const int g_count = p.num_groups;
   // Current choice per group, and the keys it holds in key_use_.
   ls_choice_.assign(g_count, -1);
@@ -236,6 +237,21 @@ void MwisSolver::SolveLocal(const MwisProblem& original, const LocalSearchLimits
   ls_seen_.assign(g_count, -1);
   int window_serial = 0;
   std::vector<int> window;
+  // A window's re-solve reads only the choices of its groups and of their neighbours (the keys
+  // its items hold). A window solved without improvement whose groups and neighbours have kept
+  // their choices since would be solved the same way again: it is skipped (the same result,
+  // fewer nodes; most of a pass after the first).
+  int64_t step = 0;
+  ls_changed_at_.assign(g_count, 0);
+  ls_unimproved_at_.assign(g_count, -1);
+  const auto unchanged_since = [&](const std::vector<int>& w, int64_t at) {
+    for (int g : w) {
+      if (ls_changed_at_[g] > at) return false;
+      for (int a = ls_adj_begin_[g]; a < ls_adj_begin_[g + 1]; ++a)
+        if (ls_changed_at_[ls_adj_[a]] > at) return false;
+    }
+    return true;
+  };
   for (int pass = 0; pass < limits.max_passes; ++pass) {
     bool improved = false;
     for (int centre : group_order_) {
@@ -255,6 +271,12 @@ void MwisSolver::SolveLocal(const MwisProblem& original, const LocalSearchLimits
         }
       }
       if (window.size() < 2) continue;
+      ++step;
+      if (limits.skip_unchanged_windows && ls_unimproved_at_[centre] >= 0 &&
+          unchanged_since(window, ls_unimproved_at_[centre])) {
+        ++skipped_windows_;
+        continue;
+      }
       // Release the window's choices; re-solve it against the rest.
       double current = 0;
       for (int g : window) {
@@ -272,10 +294,19 @@ void MwisSolver::SolveLocal(const MwisProblem& original, const LocalSearchLimits
       const bool better = SolveGroups(window, current + eps, 0, &value, &ls_found_);
       total_nodes += nodes_;
       if (better && !timed_out_) {
-        for (int g : window) ls_choice_[g] = -1;
+        ls_before_.clear();
+        for (int g : window) {
+          ls_before_.push_back(ls_choice_[g]);
+          ls_choice_[g] = -1;
+        }
         for (int i : ls_found_) ls_choice_[p.group[i]] = i;
+        for (size_t w = 0; w < window.size(); ++w)
+          if (ls_choice_[window[w]] != ls_before_[w]) ls_changed_at_[window[w]] = step;
+        ls_unimproved_at_[centre] = -1;
         ++improved_windows_;
         improved = true;
+      } else {
+        ls_unimproved_at_[centre] = step;
       }
       for (int g : window) {
         if (ls_choice_[g] >= 0) Choose(ls_choice_[g], +1);

@@ -69,11 +69,16 @@ class MwisSolver final {
     int window_groups = 8;
     int64_t window_nodes = 200;
     int max_passes = 3;
+    // Skip a window solved without improvement whose groups and neighbours kept their choices
+    // since (the same result, tested); false re-solves every window of every pass.
+    bool skip_unchanged_windows = true;
     // Wall clock: no window starts after it (greedy + 1-swap is always done).
     Clock::time_point deadline = Clock::time_point::max();
   };
   void SolveLocal(const MwisProblem& problem, const LocalSearchLimits& limits, MwisResult* result);
   int64_t improved_windows() const { return improved_windows_; }
+  // Windows of the last SolveLocal skipped as unchanged since they were solved without improvement.
+  int64_t skipped_windows() const { return skipped_windows_; }
   // Work budget of the next Solve calls, in branch-and-bound nodes (a deterministic measure of
   // time: the same problem stops at the same node on every machine). Default: unlimited.
   void set_node_limit(int64_t nodes) { node_limit_ = nodes; }
@@ -125,8 +130,9 @@ class MwisSolver final {
   bool timed_out_ = false;
   Clock::time_point deadline_;
   // Local search (SolveLocal): each group's current item, the groups of each key, adjacency.
-  std::vector<int> ls_choice_, ls_adj_begin_, ls_adj_, ls_window_, ls_found_, ls_seen_;
-  int64_t improved_windows_ = 0;
+  std::vector<int> ls_choice_, ls_adj_begin_, ls_adj_, ls_window_, ls_found_, ls_seen_, ls_before_;
+  std::vector<int64_t> ls_changed_at_, ls_unimproved_at_;
+  int64_t improved_windows_ = 0, skipped_windows_ = 0;
 };
 
 // Exhaustive search over all subsets, for tests (num_items <= 24).
