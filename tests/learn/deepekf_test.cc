@@ -439,6 +439,26 @@ TEST(DeepEkfModel, SharedSourcesGiveTheArithmeticOfTraining) {
   };
   expect_near(net.Project(proj), net.ProjectAsTrained(proj));
   expect_near(net.EncodeCandidates(cand), net.EncodeCandidatesAsTrained(cand));
+  // A horizon decoded one frame on from a carry of its shorter prefix (a miss's next frame) is
+  // the horizon decoded from its first frame; the carry covers the whole horizon.
+  std::vector<ProjectionInput> prefix = proj;
+  for (ProjectionInput& p : prefix)
+    if (p.horizon.size() > 1) p.horizon.pop_back();
+  std::vector<std::shared_ptr<const DecoderCarry>> carries, carries2;
+  net.Project(prefix, &carries);
+  ASSERT_EQ(carries.size(), proj.size());
+  std::vector<ProjectionInput> on = proj;
+  int carried = 0;
+  for (size_t i = 0; i < on.size(); ++i) {
+    EXPECT_EQ(carries[i]->steps, int(prefix[i].horizon.size()));
+    if (carries[i]->steps < int(on[i].horizon.size())) {
+      on[i].carry = carries[i].get();
+      ++carried;
+    }
+  }
+  EXPECT_GE(carried, 5);
+  expect_near(net.Project(on, &carries2), net.ProjectAsTrained(proj));
+  for (size_t i = 0; i < on.size(); ++i) EXPECT_EQ(carries2[i]->steps, int(proj[i].horizon.size()));
   // And it is not the same for any input: another context moves the projection.
   std::vector<ProjectionInput> other = proj;
   other[1].anchor_context = contexts[2].get();

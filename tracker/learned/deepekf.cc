@@ -185,6 +185,7 @@ std::unique_ptr<SignatureState> DeepEkfComparator::Update(const SignatureState& 
   s->horizon.clear();
   s->encoding.reset();
   s->projection.reset();
+  s->carry.reset();
   s->frame = frame.frame;
   s->last_view = WithoutCamera(ViewFor(frame));
   return s;
@@ -237,9 +238,15 @@ void DeepEkfComparator::PredictBatch(const std::vector<SignatureState*>& states,
       in[i].encoding = to_project[i]->encoding.get();
       in[i].anchor_context = to_project[i]->anchor().context.get();
       in[i].horizon = to_project[i]->horizon;
+      const DecoderCarry* carry = to_project[i]->carry.get();
+      if (carry && carry->steps < static_cast<int>(in[i].horizon.size())) in[i].carry = carry;
     }
-    const auto out = model_->Project(in);
-    for (size_t i = 0; i < to_project.size(); ++i) to_project[i]->projection = out[i];
+    std::vector<std::shared_ptr<const DecoderCarry>> carries;
+    const auto out = model_->Project(in, &carries);
+    for (size_t i = 0; i < to_project.size(); ++i) {
+      to_project[i]->projection = out[i];
+      to_project[i]->carry = carries[i];
+    }
     projected_ += static_cast<long>(out.size());
   }
 }

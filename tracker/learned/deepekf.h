@@ -81,6 +81,9 @@ class DeepEkfState final : public SignatureState {
   int frame = 0;                                         // last frame predicted or updated
   std::shared_ptr<const TrackletEncoding> encoding;      // of `steps` (null: not yet)
   std::optional<LatentGaussian> projection;              // for `frame` (null: none)
+  // The decoder after the horizon's frames projected so far (null: none): a miss's next frame
+  // decodes one step from it.
+  std::shared_ptr<const DecoderCarry> carry;
   const DeepEkfStep& anchor() const { return *steps.back(); }
 };
 

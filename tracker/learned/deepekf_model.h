@@ -56,10 +56,21 @@ struct TrackletInput {
   std::vector<std::shared_ptr<const std::vector<float>>> embeddings;  // per step, null: zeros
 };
 
+// The decoder's state after the first `steps` frames of a tracklet's horizon (its h and c and
+// the output fed to the next step): a projection one frame further then runs one decoder step
+// instead of the whole horizon again (DeepEkfModel::Project).
+struct DecoderCarry {
+  int steps = 0;
+  std::vector<float> h, c, out;  // hidden each
+};
+
 struct ProjectionInput {
   const TrackletEncoding* encoding = nullptr;
   const std::vector<float>* anchor_context = nullptr;     // null: zeros
   std::vector<DecoderFeatureVector> horizon;             // frames 1..dt, 1 <= dt <= max_horizon
+  // Null, or the decoder after the first carry->steps (< dt) frames of this very horizon, the
+  // encoding and the anchor context (a carry of Project on them).
+  const DecoderCarry* carry = nullptr;
 };
 
 struct CandidateInput {
@@ -108,10 +119,14 @@ class DeepEkfModel final {
   // The projections and the candidates' latents of a frame's rows. Rows that share a source
   // (an anchor's or a detection's context, a tracklet's encoding) read one copy of it by index
   // (DeepEkfNetImpl::DecodeShared / EncodeCandidateShared).
-  std::vector<LatentGaussian> Project(const std::vector<ProjectionInput>& inputs) const;
+  // With `carries`, also each row's decoder after its whole horizon.
+  std::vector<LatentGaussian> Project(
+      const std::vector<ProjectionInput>& inputs,
+      std::vector<std::shared_ptr<const DecoderCarry>>* carries = nullptr) const;
   std::vector<LatentGaussian> EncodeCandidates(const std::vector<CandidateInput>& inputs) const;
   // The same through the arithmetic of training (a gathered copy of every source per row,
-  // torch's attention); equal to the above within float rounding (tested), slower.
+  // torch's attention, every horizon decoded from its first frame: carries are ignored); equal
+  // to the above within float rounding (tested), slower.
   std::vector<LatentGaussian> ProjectAsTrained(const std::vector<ProjectionInput>& inputs) const;
   std::vector<LatentGaussian> EncodeCandidatesAsTrained(const std::vector<CandidateInput>& inputs) const;
 

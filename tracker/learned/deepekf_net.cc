@@ -275,10 +275,13 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::EncodeCandidate(const Encoded& e, const t
 }
 
 DeepEkfNetImpl::Latent DeepEkfNetImpl::DecodeShared(const torch::Tensor& h0, const torch::Tensor& c0,
+                                                    const torch::Tensor& out0,
                                                     const SharedSource& encoder,
                                                     const SharedSource& context,
                                                     const torch::Tensor& horizon,
-                                                    const std::vector<int64_t>& lengths) {
+                                                    const std::vector<int64_t>& lengths,
+                                                    torch::Tensor* h_end, torch::Tensor* c_end,
+                                                    torch::Tensor* out_end) {
   const int64_t B = horizon.size(0), D = horizon.size(1), H = config_.hidden;
   if (int64_t(lengths.size()) != B || int64_t(encoder.index.size()) != B ||
       int64_t(context.index.size()) != B)
@@ -290,10 +293,12 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::DecodeShared(const torch::Tensor& h0, con
       throw std::invalid_argument("DeepEKF: DecodeShared needs lengths in [1, D], decreasing");
     for (int64_t j = 0; j < l; ++j) ++active[size_t(j)];
   }
-  torch::Tensor h = h0, c = c0, out = torch::zeros({B, H});
+  (void)H;
+  torch::Tensor h = h0, c = c0, out = out0;
   const auto enc = [&](const torch::Tensor& q) { return AttendShared(q, encoder); };
   const auto ctx = [&](const torch::Tensor& q) { return AttendShared(q, context); };
-  std::vector<torch::Tensor> finished;  // rows ending at step j: [active[j+1], active[j])
+  // Rows ending at step j: [active[j+1], active[j]).
+  std::vector<torch::Tensor> finished, finished_h, finished_c;
   for (int64_t j = 0; j < D && active[size_t(j)] > 0; ++j) {
     const int64_t n = active[size_t(j)];
     h = h.narrow(0, 0, n);
@@ -301,10 +306,20 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::DecodeShared(const torch::Tensor& h0, con
     out = DecoderStepWith(torch::cat({horizon.select(1, j).narrow(0, 0, n), out.narrow(0, 0, n)}, 1),
                           h, c, enc, ctx);
     const int64_t next = active[size_t(j) + 1];
-    if (n > next) finished.push_back(out.narrow(0, next, n - next));
+    if (n > next) {
+      finished.push_back(out.narrow(0, next, n - next));
+      if (h_end) finished_h.push_back(h.narrow(0, next, n - next));
+      if (c_end) finished_c.push_back(c.narrow(0, next, n - next));
+    }
   }
-  std::reverse(finished.begin(), finished.end());  // longest first
+  // Longest first.
+  std::reverse(finished.begin(), finished.end());
+  std::reverse(finished_h.begin(), finished_h.end());
+  std::reverse(finished_c.begin(), finished_c.end());
   const torch::Tensor result = torch::cat(finished, 0);
+  if (h_end) *h_end = torch::cat(finished_h, 0);
+  if (c_end) *c_end = torch::cat(finished_c, 0);
+  if (out_end) *out_end = result;
   std::vector<int64_t> last_step(lengths);
   for (int64_t& l : last_step) --l;
   const torch::Tensor last =
@@ -719,42 +734,81 @@ DeepEkfNetImpl::SharedSource ContextSource(DeepEkfNetImpl& net, const Distinct<s
 
 }  // namespace
 
-std::vector<LatentGaussian> DeepEkfModel::Project(const std::vector<ProjectionInput>& inputs) const {
+std::vector<LatentGaussian> DeepEkfModel::Project(
+    const std::vector<ProjectionInput>& inputs,
+    std::vector<std::shared_ptr<const DecoderCarry>>* carries) const {
+  if (carries) carries->clear();
   if (inputs.empty()) return {};
   torch::NoGradGuard no_grad;
   const DeepEkfConfig& cfg = config();
-  const int64_t B = int64_t(inputs.size());
-  // Rows by decreasing horizon (stable): the rows still decoding at frame j are a prefix.
-  std::vector<size_t> order(inputs.size());
-  std::iota(order.begin(), order.end(), size_t{0});
-  for (const ProjectionInput& p : inputs)
+  const int64_t B = int64_t(inputs.size()), H = cfg.hidden;
+  // The frames each row still decodes: after its carry, if any.
+  std::vector<int64_t> first(inputs.size(), 0);
+  for (size_t b = 0; b < inputs.size(); ++b) {
+    const ProjectionInput& p = inputs[b];
     if (!p.encoding || p.horizon.empty() || int(p.horizon.size()) > cfg.max_horizon)
       throw std::invalid_argument("DeepEkfModel::Project: horizon must be in [1, max_horizon]");
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return inputs[a].horizon.size() > inputs[b].horizon.size();
-  });
-  const int64_t D = int64_t(inputs[order[0]].horizon.size());
+    if (p.carry) {
+      if (p.carry->steps < 1 || p.carry->steps >= int(p.horizon.size()) ||
+          int64_t(p.carry->h.size()) != H || int64_t(p.carry->c.size()) != H ||
+          int64_t(p.carry->out.size()) != H)
+        throw std::invalid_argument("DeepEkfModel::Project: a carry must hold fewer frames than the horizon");
+      first[b] = p.carry->steps;
+    }
+  }
+  // Rows by decreasing frames to decode (stable): the rows still decoding at step k are a prefix.
+  std::vector<size_t> order(inputs.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  const auto remaining = [&](size_t b) { return int64_t(inputs[b].horizon.size()) - first[b]; };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return remaining(a) > remaining(b); });
+  const int64_t D = remaining(order[0]);
   Distinct<TrackletEncoding> enc;
   Distinct<std::vector<float>> ctx;
   std::vector<int64_t> lengths;
   torch::Tensor horizon = torch::zeros({B, D, kDecoderFeatures});
-  float* ph = horizon.data_ptr<float>();
+  torch::Tensor h0 = torch::empty({B, H}), c0 = torch::empty({B, H}), out0 = torch::zeros({B, H});
+  float *ph = horizon.data_ptr<float>(), *p_h0 = h0.data_ptr<float>(), *p_c0 = c0.data_ptr<float>(),
+        *p_out0 = out0.data_ptr<float>();
   for (int64_t r = 0; r < B; ++r) {
-    const ProjectionInput& p = inputs[order[size_t(r)]];
+    const size_t b = order[size_t(r)];
+    const ProjectionInput& p = inputs[b];
     enc.Add(p.encoding);
     ctx.Add(p.anchor_context);
-    lengths.push_back(int64_t(p.horizon.size()));
-    for (size_t j = 0; j < p.horizon.size(); ++j)
-      std::memcpy(ph + (r * D + int64_t(j)) * kDecoderFeatures, p.horizon[j].data(),
+    lengths.push_back(remaining(b));
+    for (int64_t k = 0; k < remaining(b); ++k)
+      std::memcpy(ph + (r * D + k) * kDecoderFeatures, p.horizon[size_t(first[b] + k)].data(),
                   sizeof(float) * kDecoderFeatures);
+    const std::vector<float>& hs = p.carry ? p.carry->h : p.encoding->h;
+    const std::vector<float>& cs = p.carry ? p.carry->c : p.encoding->c;
+    if (int64_t(hs.size()) != H || int64_t(cs.size()) != H)
+      throw std::invalid_argument("DeepEKF: an encoding has the wrong size");
+    std::memcpy(p_h0 + r * H, hs.data(), sizeof(float) * size_t(H));
+    std::memcpy(p_c0 + r * H, cs.data(), sizeof(float) * size_t(H));
+    if (p.carry) std::memcpy(p_out0 + r * H, p.carry->out.data(), sizeof(float) * size_t(H));
   }
   DeepEkfNetImpl& net = *impl_->net;
-  torch::Tensor h, c;
-  const DeepEkfNetImpl::SharedSource es = EncoderSource(net, enc, cfg.hidden, &h, &c);
+  torch::Tensor unused_h, unused_c, h_end, c_end, out_end;
+  const DeepEkfNetImpl::SharedSource es = EncoderSource(net, enc, H, &unused_h, &unused_c);
   const DeepEkfNetImpl::SharedSource cs = ContextSource(net, ctx, cfg);
-  std::vector<LatentGaussian> sorted = RowsOf(net.DecodeShared(h, c, es, cs, horizon, lengths));
+  std::vector<LatentGaussian> sorted =
+      RowsOf(net.DecodeShared(h0, c0, out0, es, cs, horizon, lengths, carries ? &h_end : nullptr,
+                              carries ? &c_end : nullptr, carries ? &out_end : nullptr));
   std::vector<LatentGaussian> out(inputs.size());
   for (size_t r = 0; r < order.size(); ++r) out[order[r]] = std::move(sorted[r]);
+  if (carries) {
+    carries->assign(inputs.size(), nullptr);
+    const torch::Tensor he = h_end.contiguous(), ce = c_end.contiguous(), oe = out_end.contiguous();
+    const float *p_he = he.data_ptr<float>(), *p_ce = ce.data_ptr<float>(), *p_oe = oe.data_ptr<float>();
+    for (size_t r = 0; r < order.size(); ++r) {
+      auto carry = std::make_shared<DecoderCarry>();
+      carry->steps = int(inputs[order[r]].horizon.size());
+      carry->h.assign(p_he + int64_t(r) * H, p_he + int64_t(r + 1) * H);
+      carry->c.assign(p_ce + int64_t(r) * H, p_ce + int64_t(r + 1) * H);
+      carry->out.assign(p_oe + int64_t(r) * H, p_oe + int64_t(r + 1) * H);
+      (*carries)[order[r]] = std::move(carry);
+    }
+  }
   return out;
 }
 

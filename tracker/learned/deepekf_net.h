@@ -88,11 +88,16 @@ class DeepEkfNetImpl : public torch::nn::Module {
     torch::Tensor mask;          // [U, L] float, contiguous, 1 keep; or undefined: every one kept
     std::vector<int64_t> index;  // per row, in [0, U)
   };
-  // h, c [B, H]: the rows' encoder final states; horizon [B, D, kDecoderFeatures]; lengths[b] in
-  // [1, D], the rows sorted by decreasing length.
-  Latent DecodeShared(const torch::Tensor& h, const torch::Tensor& c, const SharedSource& encoder,
-                      const SharedSource& context, const torch::Tensor& horizon,
-                      const std::vector<int64_t>& lengths);
+  // h, c [B, H]: the rows' decoder states to start from (the encoder's final states at a
+  // horizon's first frame); out [B, H] the output fed to the first step (zeros at the first
+  // frame); horizon [B, D, kDecoderFeatures] the frames still to decode, lengths[b] in [1, D] of
+  // them, the rows sorted by decreasing length. With h_end / c_end: each row's states after its
+  // last step (its output is l.out_end when requested too).
+  Latent DecodeShared(const torch::Tensor& h, const torch::Tensor& c, const torch::Tensor& out,
+                      const SharedSource& encoder, const SharedSource& context,
+                      const torch::Tensor& horizon, const std::vector<int64_t>& lengths,
+                      torch::Tensor* h_end = nullptr, torch::Tensor* c_end = nullptr,
+                      torch::Tensor* out_end = nullptr);
   // h, c [B, H]: each candidate's tracklet's final encoder state; step, embedding, decoder as
   // EncodeCandidate.
   Latent EncodeCandidateShared(const torch::Tensor& h, const torch::Tensor& c,
