@@ -31,9 +31,10 @@ skytrack_add_test(test_scenarios_edge SOURCES edge_events_test.cc
 
 # The closed-loop scenarios (scenarios/closed_loop/, gimbal mode track: each configuration
 # steers its own camera, docs/closed_loop.md), their own baseline with the loop's time on
-# target beside the scores, and the README's time on target held by its floors (floors.json).
+# target beside the scores, over seeds 1-3 (one run cannot hold a figure: the loop amplifies any
+# difference), and the README's time on target held by its floors (floors.json).
 # Rewrite on purpose with
-#   skytrack regress --update --width 640 --height 360 \
+#   skytrack regress --update --seeds 1-3 --width 640 --height 360 --floors tests/scenarios/floors.json \
 #     --baseline tests/scenarios/closed_loop_baseline.json scenarios/closed_loop/*.yaml
 file(GLOB SKYTRACK_CLOSED_LOOP_SCENARIOS CONFIGURE_DEPENDS ${SKYTRACK_SCENARIOS_DIR}/closed_loop/*.yaml)
 add_test(NAME scenario_regression_closed_loop
