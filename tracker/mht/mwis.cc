@@ -453,10 +453,15 @@ int MwisSolver::BestCompatible(int g) const {
 
 // Splits `groups` into connected components of the conflict graph restricted to the items still
 // compatible (groups with none are dropped): union-find over groups through shared keys.
-void MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components) {
+MwisSolver::DepthScratch& MwisSolver::Scratch(int depth) {
+  while (static_cast<int>(scratch_.size()) <= depth) scratch_.push_back(std::make_unique<DepthScratch>());
+  return *scratch_[static_cast<size_t>(depth)];
+}
+
+int MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components) {
   const MwisProblem& p = *p_;
   ++stamp_;
-  components->clear();
+  int count = 0;
   const int n = static_cast<int>(groups.size());
   uf_.resize(n);
   for (int a = 0; a < n; ++a) uf_[a] = a;
@@ -488,11 +493,13 @@ void MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<i
     if (!live_[a]) continue;
     const int r = find(a);
     if (comp_index_[r] < 0) {
-      comp_index_[r] = static_cast<int>(components->size());
-      components->emplace_back();
+      comp_index_[r] = count++;
+      if (static_cast<int>(components->size()) < count) components->emplace_back();
+      (*components)[static_cast<size_t>(count - 1)].clear();
     }
-    (*components)[comp_index_[r]].push_back(groups[a]);
+    (*components)[static_cast<size_t>(comp_index_[r])].push_back(groups[a]);
   }
+  return count;
 }
 
 // AND/OR branch and bound. Finds the heaviest independent choice (at most one compatible item
@@ -508,33 +515,36 @@ bool MwisSolver::SolveGroups(const std::vector<int>& groups, double floor, int d
     timed_out_ = true;
     return false;
   }
-  std::vector<std::vector<int>> components;
-  Split(groups, &components);
-  if (components.empty()) {
+  DepthScratch& sc = Scratch(depth);
+  std::vector<std::vector<int>>& components = sc.components;
+  const int n_components = Split(groups, &components);
+  if (n_components == 0) {
     *value = 0;
     return 0 > floor;
   }
-  if (components.size() > 1) {
+  if (n_components > 1) {
     // Upper bounds of every component, so each can be given the floor it must beat.
-    std::vector<double> ub(components.size(), 0.0);
+    std::vector<double>& ub = sc.ub;
+    ub.assign(static_cast<size_t>(n_components), 0.0);
     double ub_total = 0;
-    for (size_t c = 0; c < components.size(); ++c) {
-      for (int g : components[c]) ub[c] += p_->weight[BestCompatible(g)];
-      ub_total += ub[c];
+    for (int c = 0; c < n_components; ++c) {
+      for (int g : components[static_cast<size_t>(c)]) ub[static_cast<size_t>(c)] += p_->weight[BestCompatible(g)];
+      ub_total += ub[static_cast<size_t>(c)];
     }
     if (ub_total <= floor) return false;
     // Largest bound first: the others' bounds then tighten its floor the most.
-    std::vector<int> order(components.size());
+    std::vector<int>& order = sc.order;
+    order.resize(static_cast<size_t>(n_components));
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int a, int b) { return ub[a] > ub[b] || (ub[a] == ub[b] && a < b); });
     const size_t mark = items->size();
     double total = 0, rest = ub_total;
     for (int c : order) {
-      rest -= ub[c];
+      rest -= ub[static_cast<size_t>(c)];
       double v = 0;
       // The component's optimum is needed exactly unless even it cannot lift the sum over floor.
       const double need = floor - total - rest;
-      if (!SolveComponent(components[c], need, depth, &v, items)) {
+      if (!SolveComponent(components[static_cast<size_t>(c)], need, depth, &v, items)) {
         items->resize(mark);
         return false;
       }
@@ -760,14 +770,17 @@ bool MwisSolver::SolveComponent(const std::vector<int>& groups, double floor, in
     *value = branch_w;
     return true;
   }
-  std::vector<int> rest;
-  rest.reserve(groups.size() - 1);
+  DepthScratch& sc = Scratch(depth);
+  std::vector<int>& rest = sc.rest;
+  rest.clear();
   for (int g : groups) {
     if (g != branch) rest.push_back(g);
   }
   double best = floor;
   bool found = false;
-  std::vector<int> best_items, sub_items;
+  std::vector<int>& best_items = sc.best_items;
+  std::vector<int>& sub_items = sc.sub_items;
+  best_items.clear();
   for (int q = group_items_begin_[branch]; q < group_items_begin_[branch + 1]; ++q) {
     const int item = group_items_[q];
     if (!Compatible(item)) continue;

@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cstdint>
 #include <utility>
+#include <memory>
 #include <vector>
 
 namespace skytrack::tracker::mht {
@@ -91,7 +92,8 @@ class MwisSolver final {
                    std::vector<int>* items);
   bool SolveComponent(const std::vector<int>& groups, double floor, int depth, double* value,
                       std::vector<int>* items);
-  void Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components);
+  // Fills (*components)[0 .. count) (the vectors beyond are kept for their capacity).
+  int Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components);
   int BestCompatible(int group) const;
   double ForestBound(const std::vector<int>& groups);
   double JointChildren(int v, int item);
@@ -133,6 +135,16 @@ class MwisSolver final {
   std::vector<int> ls_choice_, ls_adj_begin_, ls_adj_, ls_window_, ls_found_, ls_seen_, ls_before_;
   std::vector<int64_t> ls_changed_at_, ls_unimproved_at_;
   int64_t improved_windows_ = 0, skipped_windows_ = 0;
+  // The branch and bound's working vectors, one set per recursion depth (SolveGroups at depth d
+  // and the SolveComponent calls it makes use set d; deeper calls use deeper sets), kept between
+  // nodes and calls so that a node allocates nothing.
+  struct DepthScratch {
+    std::vector<std::vector<int>> components;
+    std::vector<double> ub;
+    std::vector<int> order, rest, best_items, sub_items;
+  };
+  DepthScratch& Scratch(int depth);
+  std::vector<std::unique_ptr<DepthScratch>> scratch_;
 };
 
 // Exhaustive search over all subsets, for tests (num_items <= 24).
