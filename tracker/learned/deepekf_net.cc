@@ -217,28 +217,56 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::Decode(const Encoded& e, const torch::Ten
     const int64_t l = std::min<int64_t>(std::max<int64_t>(len[order[size_t(r)]], 0), D);
     for (int64_t j = 0; j < l; ++j) ++active[size_t(j)];
   }
-  torch::Tensor h = es.h, c = es.c, out = torch::zeros({B, H});
-  std::vector<torch::Tensor> finished;  // rows ending at step j: [active[j+1], active[j])
-  for (int64_t j = 0; j < D && active[size_t(j)] > 0; ++j) {
-    const int64_t n = active[size_t(j)];
-    h = h.narrow(0, 0, n);
-    c = c.narrow(0, 0, n);
-    const Encoded en{es.outputs.narrow(0, 0, n), es.mask.narrow(0, 0, n), h, c,
-                     es.keys.narrow(0, 0, n)};
-    out = DecoderStep(torch::cat({horizon_s.select(1, j).narrow(0, 0, n), out.narrow(0, 0, n)}, 1),
-                      h, c, en, en.keys, ctx_s.narrow(0, 0, n), ctx_keys_s.narrow(0, 0, n));
-    const int64_t next = active[size_t(j) + 1];
-    if (n > next) finished.push_back(out.narrow(0, next, n - next));
-  }
-  // Sorted order is longest first: the rows that finished last come first.
-  std::reverse(finished.begin(), finished.end());
-  torch::Tensor result_s = finished.empty() ? torch::zeros({B, H}) : torch::cat(finished, 0);
+  torch::Tensor result_s = DecodeSorted(
+      es.h, es.c, torch::zeros({B, H}), horizon_s, active,
+      [&](const torch::Tensor& q, int64_t n) {
+        return Attend(q, es.keys.narrow(0, 0, n), es.outputs.narrow(0, 0, n), es.mask.narrow(0, 0, n));
+      },
+      [&](const torch::Tensor& q, int64_t n) {
+        return Attend(q, ctx_keys_s.narrow(0, 0, n), ctx_s.narrow(0, 0, n), torch::Tensor());
+      },
+      nullptr, nullptr);
+  if (!result_s.defined()) result_s = torch::zeros({B, H});
   if (result_s.size(0) < B)  // rows of length 0 (not a valid input): zeros, as before
     result_s = torch::cat({result_s, torch::zeros({B - result_s.size(0), H})}, 0);
   const torch::Tensor result = result_s.index_select(0, torch::tensor(inverse, torch::kInt64));
   const torch::Tensor last = horizon.gather(
       1, (lengths - 1).view({B, 1, 1}).expand({B, 1, kDecoderFeatures})).squeeze(1);  // [B, Fd]
   return ProjectionHeads(result, last);
+}
+
+torch::Tensor DeepEkfNetImpl::DecodeSorted(torch::Tensor h, torch::Tensor c, torch::Tensor out,
+                                           const torch::Tensor& horizon,
+                                           const std::vector<int64_t>& active,
+                                           const AttendRowsFn& attend_encoder,
+                                           const AttendRowsFn& attend_context,
+                                           torch::Tensor* h_end, torch::Tensor* c_end) {
+  const int64_t D = horizon.size(1);
+  // Rows ending at step j: [active[j+1], active[j]).
+  std::vector<torch::Tensor> finished, finished_h, finished_c;
+  for (int64_t j = 0; j < D && active[size_t(j)] > 0; ++j) {
+    const int64_t n = active[size_t(j)];
+    h = h.narrow(0, 0, n);
+    c = c.narrow(0, 0, n);
+    out = DecoderStepWith(
+        torch::cat({horizon.select(1, j).narrow(0, 0, n), out.narrow(0, 0, n)}, 1), h, c,
+        [&](const torch::Tensor& q) { return attend_encoder(q, n); },
+        [&](const torch::Tensor& q) { return attend_context(q, n); });
+    const int64_t next = active[size_t(j) + 1];
+    if (n > next) {
+      finished.push_back(out.narrow(0, next, n - next));
+      if (h_end) finished_h.push_back(h.narrow(0, next, n - next));
+      if (c_end) finished_c.push_back(c.narrow(0, next, n - next));
+    }
+  }
+  if (finished.empty()) return torch::Tensor();
+  // Sorted order is longest first: the rows that finished last come first.
+  std::reverse(finished.begin(), finished.end());
+  std::reverse(finished_h.begin(), finished_h.end());
+  std::reverse(finished_c.begin(), finished_c.end());
+  if (h_end) *h_end = torch::cat(finished_h, 0);
+  if (c_end) *c_end = torch::cat(finished_c, 0);
+  return torch::cat(finished, 0);
 }
 
 DeepEkfNetImpl::Latent DeepEkfNetImpl::ProjectionHeads(const torch::Tensor& result,
@@ -282,7 +310,7 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::DecodeShared(const torch::Tensor& h0, con
                                                     const std::vector<int64_t>& lengths,
                                                     torch::Tensor* h_end, torch::Tensor* c_end,
                                                     torch::Tensor* out_end) {
-  const int64_t B = horizon.size(0), D = horizon.size(1), H = config_.hidden;
+  const int64_t B = horizon.size(0), D = horizon.size(1);
   if (int64_t(lengths.size()) != B || int64_t(encoder.index.size()) != B ||
       int64_t(context.index.size()) != B)
     throw std::invalid_argument("DeepEKF: DecodeShared needs a length and an index per row");
@@ -293,32 +321,10 @@ DeepEkfNetImpl::Latent DeepEkfNetImpl::DecodeShared(const torch::Tensor& h0, con
       throw std::invalid_argument("DeepEKF: DecodeShared needs lengths in [1, D], decreasing");
     for (int64_t j = 0; j < l; ++j) ++active[size_t(j)];
   }
-  (void)H;
-  torch::Tensor h = h0, c = c0, out = out0;
-  const auto enc = [&](const torch::Tensor& q) { return AttendShared(q, encoder); };
-  const auto ctx = [&](const torch::Tensor& q) { return AttendShared(q, context); };
-  // Rows ending at step j: [active[j+1], active[j]).
-  std::vector<torch::Tensor> finished, finished_h, finished_c;
-  for (int64_t j = 0; j < D && active[size_t(j)] > 0; ++j) {
-    const int64_t n = active[size_t(j)];
-    h = h.narrow(0, 0, n);
-    c = c.narrow(0, 0, n);
-    out = DecoderStepWith(torch::cat({horizon.select(1, j).narrow(0, 0, n), out.narrow(0, 0, n)}, 1),
-                          h, c, enc, ctx);
-    const int64_t next = active[size_t(j) + 1];
-    if (n > next) {
-      finished.push_back(out.narrow(0, next, n - next));
-      if (h_end) finished_h.push_back(h.narrow(0, next, n - next));
-      if (c_end) finished_c.push_back(c.narrow(0, next, n - next));
-    }
-  }
-  // Longest first.
-  std::reverse(finished.begin(), finished.end());
-  std::reverse(finished_h.begin(), finished_h.end());
-  std::reverse(finished_c.begin(), finished_c.end());
-  const torch::Tensor result = torch::cat(finished, 0);
-  if (h_end) *h_end = torch::cat(finished_h, 0);
-  if (c_end) *c_end = torch::cat(finished_c, 0);
+  const torch::Tensor result = DecodeSorted(
+      h0, c0, out0, horizon, active,
+      [&](const torch::Tensor& q, int64_t) { return AttendShared(q, encoder); },
+      [&](const torch::Tensor& q, int64_t) { return AttendShared(q, context); }, h_end, c_end);
   if (out_end) *out_end = result;
   std::vector<int64_t> last_step(lengths);
   for (int64_t& l : last_step) --l;
@@ -713,14 +719,17 @@ struct Distinct {
   std::map<const T*, int64_t> at;
 };
 
-// The encodings' outputs as a shared source (their keys computed once each), and each row's
-// final encoder state [B, H].
+// The encodings' outputs as a shared source (their keys computed once each) and, when asked,
+// each row's final encoder state [B, H].
 DeepEkfNetImpl::SharedSource EncoderSource(DeepEkfNetImpl& net, const Distinct<TrackletEncoding>& enc,
-                                           int64_t H, torch::Tensor* h, torch::Tensor* c) {
+                                           int64_t H, torch::Tensor* h = nullptr,
+                                           torch::Tensor* c = nullptr) {
   const DeepEkfNetImpl::Encoded unique = Gather(enc.rows, H);
-  const torch::Tensor i = torch::tensor(enc.index, torch::kInt64);
-  *h = unique.h.index_select(0, i);
-  *c = unique.c.index_select(0, i);
+  if (h || c) {
+    const torch::Tensor i = torch::tensor(enc.index, torch::kInt64);
+    if (h) *h = unique.h.index_select(0, i);
+    if (c) *c = unique.c.index_select(0, i);
+  }
   return {unique.outputs, net.EncoderKeys(unique.outputs).contiguous(), unique.mask, enc.index};
 }
 
@@ -788,8 +797,8 @@ std::vector<LatentGaussian> DeepEkfModel::Project(
     if (p.carry) std::memcpy(p_out0 + r * H, p.carry->out.data(), sizeof(float) * size_t(H));
   }
   DeepEkfNetImpl& net = *impl_->net;
-  torch::Tensor unused_h, unused_c, h_end, c_end, out_end;
-  const DeepEkfNetImpl::SharedSource es = EncoderSource(net, enc, H, &unused_h, &unused_c);
+  torch::Tensor h_end, c_end, out_end;
+  const DeepEkfNetImpl::SharedSource es = EncoderSource(net, enc, H);
   const DeepEkfNetImpl::SharedSource cs = ContextSource(net, ctx, cfg);
   std::vector<LatentGaussian> sorted =
       RowsOf(net.DecodeShared(h0, c0, out0, es, cs, horizon, lengths, carries ? &h_end : nullptr,

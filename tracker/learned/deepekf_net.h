@@ -116,6 +116,15 @@ class DeepEkfNetImpl : public torch::nn::Module {
   using AttendFn = std::function<torch::Tensor(const torch::Tensor& query)>;
   torch::Tensor DecoderStepWith(const torch::Tensor& input, torch::Tensor& h, torch::Tensor& c,
                                 const AttendFn& attend_encoder, const AttendFn& attend_context);
+  // The decoder over rows sorted by decreasing length: at step j the first active[j] rows decode
+  // frame j of horizon from (h, c, out); attend_* get the query and that row count. Returns each
+  // row's last output in sorted order (undefined when no row decodes a step) and, when asked,
+  // its last h and c.
+  using AttendRowsFn = std::function<torch::Tensor(const torch::Tensor& query, int64_t rows)>;
+  torch::Tensor DecodeSorted(torch::Tensor h, torch::Tensor c, torch::Tensor out,
+                             const torch::Tensor& horizon, const std::vector<int64_t>& active,
+                             const AttendRowsFn& attend_encoder, const AttendRowsFn& attend_context,
+                             torch::Tensor* h_end, torch::Tensor* c_end);
   // The projection's heads from each row's final decoder output and final horizon features
   // last [B, kDecoderFeatures]: the box as a residual on the geo EKF prior (Decode).
   Latent ProjectionHeads(const torch::Tensor& out, const torch::Tensor& last);
