@@ -192,28 +192,35 @@ std::unique_ptr<SignatureState> GeoEkfComparator::Initiate(const Observation& ob
   const Eigen::Vector3d a = cam->OpticalAxis_W();
   double d = a.dot(p - c);
   if (!(d > geometry::PinholeCamera::kMinDepth_m)) d = options_.max_range_m;
-  const double fx = cam->intrinsics().fx_px, fy = cam->intrinsics().fy_px;
-  s->x << p.x(), p.y(), 0, 0, zm(2) * d / fx, zm(3) * d / fy;
-  // Position covariance: pixel noise through the inverse ground-to-image Jacobian.
-  s->P.setZero();
-  Eigen::Matrix2d Pp = Eigen::Matrix2d::Identity() * options_.max_range_m;
   Eigen::Vector2d uv;
-  if (cam->Project(p, &uv)) {
-    const Eigen::Matrix2d Jg = cam->ProjectJacobian(p).leftCols<2>();
+  InitialState(*cam, p, d, zm, obs.detection.class_id, cam->Project(p, &uv), &s->x, &s->P);
+  RepairCovariance<6>(&s->P, kMinEig, &health_);
+  return s;
+}
+
+void GeoEkfComparator::InitialState(const geometry::PinholeCamera& cam, const Eigen::Vector3d& p,
+                                    double d, const Vector4d& zm, int class_id,
+                                    bool with_jacobian, Vector6d* x, Matrix6d* P) const {
+  const Matrix4d R = MeasurementNoise(zm(3));
+  const double fx = cam.intrinsics().fx_px, fy = cam.intrinsics().fy_px;
+  *x << p.x(), p.y(), 0, 0, zm(2) * d / fx, zm(3) * d / fy;
+  // Position covariance: pixel noise through the inverse ground-to-image Jacobian.
+  P->setZero();
+  Eigen::Matrix2d Pp = Eigen::Matrix2d::Identity() * options_.max_range_m;
+  if (with_jacobian) {
+    const Eigen::Matrix2d Jg = cam.ProjectJacobian(p).leftCols<2>();
     if (std::fabs(Jg.determinant()) > 1e-12) {
       const Eigen::Matrix2d Ji = Jg.inverse();
       Pp = Ji * R.block<2, 2>(0, 0) * Ji.transpose();
     }
   }
-  s->P.block<2, 2>(0, 0) = Pp;
-  const double v = IsVehicleClass(obs.detection.class_id) ? options_.init_speed_std_vehicle_m_s
-                                                          : options_.init_speed_std_m_s;
+  P->block<2, 2>(0, 0) = Pp;
+  const double v = IsVehicleClass(class_id) ? options_.init_speed_std_vehicle_m_s
+                                            : options_.init_speed_std_m_s;
   const double v2 = v * v;
-  s->P(2, 2) = s->P(3, 3) = v2;
-  s->P(4, 4) = (d / fx) * (d / fx) * R(2, 2);
-  s->P(5, 5) = (d / fy) * (d / fy) * R(3, 3);
-  RepairCovariance<6>(&s->P, kMinEig, &health_);
-  return s;
+  (*P)(2, 2) = (*P)(3, 3) = v2;
+  (*P)(4, 4) = (d / fx) * (d / fx) * R(2, 2);
+  (*P)(5, 5) = (d / fy) * (d / fy) * R(3, 3);
 }
 
 void GeoEkfComparator::CachePrediction(GeoEkfState& s, const FrameContext& frame) const {

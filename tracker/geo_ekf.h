@@ -133,6 +133,13 @@ class GeoEkfComparator final : public SignatureComparator {
   static bool Measure(const Vector6d& x, double ground_z_m, const geometry::PinholeCamera& camera,
                       Vector4d* z, Matrix46d* H);
   static Matrix6d Transition(double dt_s);
+  // The state and covariance Initiate starts from, for a foot point p_W on the ground at depth
+  // depth_m along the optical axis, measured as zm (BoxToFootMeasurement of the box) by a target
+  // of class_id; with_jacobian: the position's covariance is the pixel noise through the inverse
+  // ground-to-image Jacobian at p_W (else max_range_m on each axis). No covariance repair.
+  void InitialState(const geometry::PinholeCamera& camera, const Eigen::Vector3d& p_W,
+                    double depth_m, const Vector4d& zm, int class_id, bool with_jacobian,
+                    Vector6d* x, Matrix6d* P) const;
   Matrix6d ProcessNoise(double dt_s) const;
   Matrix4d MeasurementNoise(double h_ref_px) const;
   // The camera of a frame (cached for the last frame asked); null without metadata, and while no

@@ -138,31 +138,16 @@ const GeoEkfComparator& PriorModel() {
   return model;
 }
 
-// GeoEkfComparator::Initiate for a step whose foot ray met the ground (foot_W).
+// GeoEkfComparator::Initiate for a step whose foot ray met the ground (foot_W); unknown when
+// that point is not in front of the camera (Initiate would put it at max_range_m).
 GeoPrior StartPrior(const DeepEkfStep& step) {
   GeoPrior g;
   const geometry::PinholeCamera& cam = *step.camera;
-  const GeoEkfOptions options;
-  const Vector4d zm = BoxToFootMeasurement(step.box);
-  const Matrix4d R = PriorModel().MeasurementNoise(zm(3));
-  const Eigen::Vector3d c = cam.pose().p_WC, p = step.foot_W;
-  double d = cam.OpticalAxis_W().dot(p - c);
+  const Eigen::Vector3d p = step.foot_W;
+  const double d = cam.OpticalAxis_W().dot(p - cam.pose().p_WC);
   if (!(d > geometry::PinholeCamera::kMinDepth_m)) return g;
-  const double fx = cam.intrinsics().fx_px, fy = cam.intrinsics().fy_px;
-  g.x << p.x(), p.y(), 0, 0, zm(2) * d / fx, zm(3) * d / fy;
-  g.P.setZero();
-  Eigen::Matrix2d Pp = Eigen::Matrix2d::Identity() * options.max_range_m;
-  const Eigen::Matrix2d Jg = cam.ProjectJacobian(p).leftCols<2>();
-  if (std::fabs(Jg.determinant()) > 1e-12) {
-    const Eigen::Matrix2d Ji = Jg.inverse();
-    Pp = Ji * R.block<2, 2>(0, 0) * Ji.transpose();
-  }
-  g.P.block<2, 2>(0, 0) = Pp;
-  const double v = IsVehicleClass(step.class_id) ? options.init_speed_std_vehicle_m_s
-                                                 : options.init_speed_std_m_s;
-  g.P(2, 2) = g.P(3, 3) = v * v;
-  g.P(4, 4) = (d / fx) * (d / fx) * R(2, 2);
-  g.P(5, 5) = (d / fy) * (d / fy) * R(3, 3);
+  PriorModel().InitialState(cam, p, d, BoxToFootMeasurement(step.box), step.class_id,
+                            /*with_jacobian=*/true, &g.x, &g.P);
   g.ground_z_m = p.z();
   g.t_s = step.t_s;
   g.known = g.x.allFinite() && g.P.allFinite();
