@@ -216,19 +216,29 @@ void MwisSolver::SolveLocal(const MwisProblem& original, const LocalSearchLimits
         if (list.empty() || list.back() != p.group[i]) list.push_back(p.group[i]);
       }
     }
-    std::vector<std::vector<int>> adj(g_count);
-    for (int k = 0; k < p.num_keys; ++k) {
-      const std::vector<int>& list = key_groups[k];
-      for (size_t a = 0; a < list.size(); ++a)
-        for (size_t b = 0; b < list.size(); ++b)
-          if (list[a] != list[b]) adj[list[a]].push_back(list[b]);
-    }
+    // Each group's neighbours: through each distinct key of its items, the groups holding it,
+    // each once (stamped), sorted.
     ls_adj_begin_.assign(g_count + 1, 0);
     ls_adj_.clear();
+    ls_seen_.assign(g_count, -1);
+    ++stamp_;
     for (int g = 0; g < g_count; ++g) {
-      std::sort(adj[g].begin(), adj[g].end());
-      adj[g].erase(std::unique(adj[g].begin(), adj[g].end()), adj[g].end());
-      ls_adj_.insert(ls_adj_.end(), adj[g].begin(), adj[g].end());
+      ++stamp_;
+      const size_t first = ls_adj_.size();
+      for (int q = group_items_begin_[g]; q < group_items_begin_[g + 1]; ++q) {
+        const int i = group_items_[q];
+        for (int k = p.key_begin[i]; k < p.key_begin[i + 1]; ++k) {
+          const int key = p.keys[k];
+          if (key_stamp_[key] == stamp_) continue;
+          key_stamp_[key] = stamp_;
+          for (int h : key_groups[key]) {
+            if (h == g || ls_seen_[h] == g) continue;
+            ls_seen_[h] = g;
+            ls_adj_.push_back(h);
+          }
+        }
+      }
+      std::sort(ls_adj_.begin() + static_cast<std::ptrdiff_t>(first), ls_adj_.end());
       ls_adj_begin_[g + 1] = static_cast<int>(ls_adj_.size());
     }
   }
@@ -644,6 +654,7 @@ double MwisSolver::ForestBound(const std::vector<int>& groups) {
   double bound = 0;
   for (int o = n - 1; o >= 0; --o) {
     const int v = fb_order_[o];
+    SortChildCandidates(v);
     fb_none_[v] = JointChildren(v, -1);
     double best = fb_none_[v];
     for (int q = fb_items_begin_[v]; q < fb_items_begin_[v + 1]; ++q) {
@@ -656,14 +667,24 @@ double MwisSolver::ForestBound(const std::vector<int>& groups) {
   return bound;
 }
 
-bool MwisSolver::Disjoint(int x, int y) const {
-  const MwisProblem& p = *p_;
-  for (int k = p.key_begin[x]; k < p.key_begin[x + 1]; ++k) {
-    for (int m = p.key_begin[y]; m < p.key_begin[y + 1]; ++m) {
-      if (p.keys[k] == p.keys[m]) return false;
+// The candidates of each child of v, (subtree value, item) best first, those above the child's
+// "none" value only: fb_sorted_[fb_sorted_begin_[c - cb] ..) for child position c. Once per v;
+// JointChildren filters them per item of v (the order kept).
+void MwisSolver::SortChildCandidates(int v) {
+  const int cb = fb_child_begin_[v], ce = fb_child_begin_[v + 1];
+  fb_sorted_begin_.assign(ce - cb + 1, 0);
+  fb_sorted_.clear();
+  for (int c = cb; c < ce; ++c) {
+    const int ch = fb_children_[c];
+    for (int r = fb_items_begin_[ch]; r < fb_items_begin_[ch + 1]; ++r) {
+      if (fb_value_[r] > fb_none_[ch]) fb_sorted_.push_back({fb_value_[r], fb_items_[r]});
     }
+    std::sort(fb_sorted_.begin() + fb_sorted_begin_[c - cb], fb_sorted_.end(),
+              [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
+                return a.first > b.first || (a.first == b.first && a.second < b.second);
+              });
+    fb_sorted_begin_[c - cb + 1] = static_cast<int>(fb_sorted_.size());
   }
-  return true;
 }
 
 // Best total of the children of group v (positions in the forest) when v takes `item` (-1:
@@ -678,20 +699,26 @@ double MwisSolver::JointChildren(int v, int item) {
   fb_cand_begin_.assign(ce - cb + 1, 0);
   fb_cand_.clear();
   fb_child_max_.assign(ce - cb, 0.0);
+  // The keys of `item`, marked so that each candidate is checked in one pass over its keys.
+  const MwisProblem& p = *p_;
+  if (item >= 0) {
+    ++stamp_;
+    for (int k = p.key_begin[item]; k < p.key_begin[item + 1]; ++k) key_stamp_[p.keys[k]] = stamp_;
+  }
+  const auto clashes_with_item = [&](int x) {
+    for (int k = p.key_begin[x]; k < p.key_begin[x + 1]; ++k)
+      if (key_stamp_[p.keys[k]] == stamp_) return true;
+    return false;
+  };
   double independent = 0;
   for (int c = cb; c < ce; ++c) {
     const int ch = fb_children_[c];
     double mx = fb_none_[ch];
-    for (int r = fb_items_begin_[ch]; r < fb_items_begin_[ch + 1]; ++r) {
-      if (fb_value_[r] <= fb_none_[ch]) continue;
-      if (item >= 0 && !Disjoint(item, fb_items_[r])) continue;
-      fb_cand_.push_back({fb_value_[r], fb_items_[r]});
-      mx = std::max(mx, fb_value_[r]);
+    for (int r = fb_sorted_begin_[c - cb]; r < fb_sorted_begin_[c - cb + 1]; ++r) {
+      if (item >= 0 && clashes_with_item(fb_sorted_[r].second)) continue;
+      fb_cand_.push_back(fb_sorted_[r]);
+      mx = std::max(mx, fb_sorted_[r].first);
     }
-    std::sort(fb_cand_.begin() + fb_cand_begin_[c - cb], fb_cand_.end(),
-              [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
-                return a.first > b.first || (a.first == b.first && a.second < b.second);
-              });
     fb_cand_begin_[c - cb + 1] = static_cast<int>(fb_cand_.size());
     fb_child_max_[c - cb] = mx;
     independent += mx;
@@ -709,7 +736,7 @@ double MwisSolver::JointChildren(int v, int item) {
   if (!any_conflict_possible) return independent;
   fb_suffix_.assign(m + 1, 0.0);
   for (int c = m - 1; c >= 0; --c) fb_suffix_[c] = fb_suffix_[c + 1] + fb_child_max_[c];
-  fb_chosen_.clear();
+  fb_key_use_.resize(static_cast<size_t>(p.num_keys));  // all zero between calls
   double best = -1;
   long budget = 4000;
   // Recursive lambda over children 0..m-1.
@@ -728,17 +755,14 @@ double MwisSolver::JointChildren(int v, int item) {
       const int ch = self->fb_children_[cb + c];
       for (int r = self->fb_cand_begin_[c]; r < self->fb_cand_begin_[c + 1]; ++r) {
         const auto& cand = self->fb_cand_[r];
+        const MwisProblem& p = *self->p_;
+        const int x = cand.second;
         bool ok = true;
-        for (int x : self->fb_chosen_) {
-          if (!self->Disjoint(x, cand.second)) {
-            ok = false;
-            break;
-          }
-        }
+        for (int k = p.key_begin[x]; k < p.key_begin[x + 1] && ok; ++k) ok = self->fb_key_use_[p.keys[k]] == 0;
         if (!ok) continue;
-        self->fb_chosen_.push_back(cand.second);
+        for (int k = p.key_begin[x]; k < p.key_begin[x + 1]; ++k) ++self->fb_key_use_[p.keys[k]];
         Go(c + 1, sum + cand.first);
-        self->fb_chosen_.pop_back();
+        for (int k = p.key_begin[x]; k < p.key_begin[x + 1]; ++k) --self->fb_key_use_[p.keys[k]];
       }
       Go(c + 1, sum + self->fb_none_[ch]);
     }

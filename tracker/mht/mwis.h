@@ -96,8 +96,8 @@ class MwisSolver final {
   int Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components);
   int BestCompatible(int group) const;
   double ForestBound(const std::vector<int>& groups);
+  void SortChildCandidates(int v);
   double JointChildren(int v, int item);
-  bool Disjoint(int x, int y) const;
   bool Compatible(int item) const;
   void Choose(int item, int delta);
 
@@ -120,8 +120,10 @@ class MwisSolver final {
       fb_keys_, fb_used_keys_;
   std::vector<std::vector<int>> fb_key_groups_;  // per key: groups already placed that hold it
   std::vector<double> fb_best_, fb_value_, fb_none_, fb_subtree_, fb_child_max_, fb_suffix_;
-  std::vector<int> fb_child_begin_, fb_children_, fb_cursor_, fb_cand_begin_, fb_chosen_;
-  std::vector<std::pair<double, int>> fb_cand_;
+  std::vector<int> fb_child_begin_, fb_children_, fb_cursor_, fb_cand_begin_;
+  std::vector<int> fb_key_use_;  // JointChildren's search: chosen candidates holding each key (zero outside)
+  std::vector<std::pair<double, int>> fb_cand_, fb_sorted_;
+  std::vector<int> fb_sorted_begin_;
   std::vector<char> live_;
   int64_t stamp_ = 0;
   std::vector<int> key_owner_, group_owner_;  // greedy / local search
