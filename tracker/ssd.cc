@@ -33,6 +33,37 @@ double ChipSsd(const cv::Mat& a, const cv::Mat& b) {
   return cv::norm(a, b, cv::NORM_L2SQR);
 }
 
+std::shared_ptr<const ChipPlanes> MakeChipPlanes(const cv::Mat& chip_8u) {
+  if (chip_8u.empty() || chip_8u.type() != CV_8UC3) return nullptr;
+  auto p = std::make_shared<ChipPlanes>();
+  p->values_per_channel = static_cast<int>(chip_8u.total());
+  cv::split(chip_8u, p->plane);
+  for (int c = 0; c < 3; ++c) {
+    p->plane[c] = p->plane[c].reshape(1, 1);
+    // Exact: integers far below 2^53.
+    p->sum[c] = static_cast<int64_t>(cv::sum(p->plane[c])[0]);
+    p->sum_squares[c] = static_cast<int64_t>(p->plane[c].dot(p->plane[c]));
+  }
+  return p;
+}
+
+double ChipPlanesSsd(const ChipPlanes& a, const ChipPlanes& b) {
+  const int64_t n = a.values_per_channel;
+  double ssd = 0;
+  for (int c = 0; c < 3; ++c) {
+    const int64_t da = n * a.sum_squares[c] - a.sum[c] * a.sum[c];
+    const int64_t db = n * b.sum_squares[c] - b.sum[c] * b.sum[c];
+    double sc = (da > 0 ? double(n) : 0.0) + (db > 0 ? double(n) : 0.0);
+    if (da > 0 && db > 0) {
+      const int64_t sab = static_cast<int64_t>(a.plane[c].dot(b.plane[c]));
+      const double cross = double(n) * double(n * sab - a.sum[c] * b.sum[c]) / std::sqrt(double(da) * double(db));
+      sc -= 2.0 * cross;
+    }
+    ssd += std::max(0.0, sc);
+  }
+  return ssd;
+}
+
 SsdComparator::SsdComparator(SsdOptions options) : options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("SsdOptions: " + error);
@@ -43,7 +74,12 @@ void SsdComparator::BeginFrame(const FrameInput& frame) {
   frame_number_ = frame.context.frame;
   ++frame_serial_;
   frame_chips_.clear();
-  for (const Observation& o : frame.observations) frame_chips_.push_back(o.chip.data);
+  frame_planes_.clear();
+  for (const Observation& o : frame.observations) {
+    frame_chips_.push_back(o.chip.data);
+    frame_planes_.push_back(o.chip.empty() || o.chip_pixels.size() != o.chip.size() ? nullptr
+                                                                                    : MakeChipPlanes(o.chip_pixels));
+  }
   cache_.assign(frame.observations.size(), {});
 }
 
@@ -60,7 +96,12 @@ SsdState::Chip SsdComparator::GalleryChip(const Observation& obs, const FrameCon
   SsdState::Chip c;
   c.pixels = obs.chip;
   const int j = FrameIndex(obs, frame);
-  if (j >= 0) c.id = (frame_serial_ << 32) | static_cast<int64_t>(j);
+  if (j >= 0) {
+    c.id = (frame_serial_ << 32) | static_cast<int64_t>(j);
+    c.planes = frame_planes_[static_cast<size_t>(j)];
+  } else if (obs.chip_pixels.size() == obs.chip.size()) {
+    c.planes = MakeChipPlanes(obs.chip_pixels);
+  }
   return c;
 }
 
@@ -87,6 +128,20 @@ Score SsdComparator::Compare(const SignatureState& state, const Observation& obs
   // Smallest SSD over the gallery (chips of another size or type are skipped and counted),
   // through the frame's cache when both chips have an identity.
   const int j = FrameIndex(obs, frame);
+  std::shared_ptr<const ChipPlanes> own;
+  const ChipPlanes* planes = nullptr;
+  if (j >= 0) {
+    planes = frame_planes_[static_cast<size_t>(j)].get();
+  } else if (obs.chip_pixels.size() == obs.chip.size()) {
+    own = MakeChipPlanes(obs.chip_pixels);
+    planes = own.get();
+  }
+  // Both chips' planes: the integer form; else the float chips.
+  const auto ssd_of = [&](const SsdState::Chip& g) {
+    return planes && g.planes && g.planes->values_per_channel == planes->values_per_channel
+               ? ChipPlanesSsd(*g.planes, *planes)
+               : ChipSsd(g.pixels, obs.chip);
+  };
   double best = std::numeric_limits<double>::infinity();
   for (const SsdState::Chip& g : s.gallery) {
     if (g.pixels.size() != obs.chip.size() || g.pixels.type() != obs.chip.type()) {
@@ -98,12 +153,12 @@ Score SsdComparator::Compare(const SignatureState& state, const Observation& obs
       auto [it, inserted] = cache_[j].try_emplace(g.id, 0.0);
       if (inserted) {
         ++computed_;
-        it->second = ChipSsd(g.pixels, obs.chip);
+        it->second = ssd_of(g);
       }
       ssd = it->second;
     } else {
       ++computed_;
-      ssd = ChipSsd(g.pixels, obs.chip);
+      ssd = ssd_of(g);
     }
     best = std::min(best, ssd);
   }

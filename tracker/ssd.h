@@ -64,6 +64,9 @@ class SsdState final : public SignatureState {
   }
   struct Chip {
     cv::Mat pixels;  // shares pixels with the observation's chip; never written after creation
+    // The observation's 8-bit chip as planes with their sums (null when it had none): the SSD
+    // of the normalised chips from integer dot products (ChipPlanesSsd).
+    std::shared_ptr<const struct ChipPlanes> planes;
     // Identity for the SSD comparator's per-frame cache: (BeginFrame serial << 32) | detection
     // index of the frame it was cut for; -1 when unknown (then never cached).
     int64_t id = -1;
@@ -78,6 +81,22 @@ class SsdState final : public SignatureState {
 // relative 1e-6 of it: bench_crowd's ssd_per_frame counts the calls); anything else through
 // cv::norm(NORM_L2SQR).
 double ChipSsd(const cv::Mat& a, const cv::Mat& b);
+
+// An 8-bit BGR chip as three planes with each plane's sum and sum of squares. The SSD of two
+// chips normalised per channel (NormalizeChip: zero mean, unit population variance; a constant
+// channel all zeros) needs only these and the planes' dot products:
+//   SSD_c = n_a + n_b - 2 N (N S_ab - S_a S_b) / sqrt(D_a D_b),   D = N SS - S^2,
+// n = N when D > 0 else 0 (the cross term 0 when either is constant). The dot products are
+// exact integers over a quarter of the float chip's bytes, which is what makes it faster.
+struct ChipPlanes {
+  int values_per_channel = 0;  // N
+  cv::Mat plane[3];            // CV_8UC1, continuous, N values each
+  int64_t sum[3] = {0, 0, 0}, sum_squares[3] = {0, 0, 0};
+};
+// Planes of a CV_8UC3 chip; null when `chip_8u` is empty or of another type.
+std::shared_ptr<const ChipPlanes> MakeChipPlanes(const cv::Mat& chip_8u);
+// ChipSsd(NormalizeChip(a), NormalizeChip(b)) up to float rounding (a and b of one size).
+double ChipPlanesSsd(const ChipPlanes& a, const ChipPlanes& b);
 
 // Re-acquisition's appearance (reacquire_appearance.h): the chip shrunk to kReacquireChipPx square by
 // area averaging and normalised again per channel (zero mean, unit variance); the distance is the
@@ -118,6 +137,7 @@ class SsdComparator final : public SignatureComparator, public ReacquireAppearan
   int frame_number_ = 0;
   int64_t frame_serial_ = 0;
   std::vector<const uchar*> frame_chips_;
+  std::vector<std::shared_ptr<const ChipPlanes>> frame_planes_;
   mutable std::vector<std::unordered_map<int64_t, double>> cache_;
   mutable long computed_ = 0;
   mutable long no_chip_ = 0;

@@ -1,10 +1,12 @@
 // SSD comparator and similarity fuser.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
 #include "tracker/fuser.h"
+#include "tracker/sequence.h"
 #include "tracker/ssd.h"
 
 namespace skytrack::tracker {
@@ -56,6 +58,37 @@ TEST(Ssd, ChipSsdIsTheSumOfSquaredDifferencesOnEveryChipLayout) {
   a.convertTo(a8, CV_8UC3, 20, 128);
   b.convertTo(b8, CV_8UC3, 20, 128);
   EXPECT_EQ(ChipSsd(a8, b8), cv::norm(a8, b8, cv::NORM_L2SQR));
+}
+
+// The integer form (8-bit planes, their sums and dot products) is the SSD of the normalised
+// float chips, constant channels included; the comparator scores a pair the same either way.
+TEST(Ssd, ThePlanesGiveTheSsdOfTheNormalisedChips) {
+  cv::RNG rng(7);
+  cv::Mat a8(kChipSizePx, kChipSizePx, CV_8UC3), b8(kChipSizePx, kChipSizePx, CV_8UC3);
+  rng.fill(a8, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(b8, cv::RNG::UNIFORM, 40, 120);
+  cv::Mat c8 = a8.clone();
+  c8.forEach<cv::Vec3b>([](cv::Vec3b& v, const int*) { v[1] = 77; });  // a constant channel
+  const cv::Mat* chips[] = {&a8, &b8, &c8};
+  for (const cv::Mat* x : chips) {
+    for (const cv::Mat* y : chips) {
+      const double reference = ChipSsd(NormalizeChip(*x), NormalizeChip(*y));
+      const double planes = ChipPlanesSsd(*MakeChipPlanes(*x), *MakeChipPlanes(*y));
+      EXPECT_NEAR(planes, reference, 1e-4 * std::max(1.0, reference));
+    }
+  }
+  EXPECT_NEAR(ChipPlanesSsd(*MakeChipPlanes(a8), *MakeChipPlanes(a8)), 0.0, 1e-6);
+  EXPECT_EQ(MakeChipPlanes(NormalizeChip(a8)), nullptr);  // float chips have no planes
+  // The comparator: observations with 8-bit chips score as their float chips alone do.
+  SsdComparator ssd;
+  const FrameContext ctx;
+  Observation oa = WithChip(NormalizeChip(a8)), ob = WithChip(NormalizeChip(b8));
+  const Score floats = ssd.Compare(*ssd.Initiate(oa, ctx), ob, ctx);
+  oa.chip_pixels = a8;
+  ob.chip_pixels = b8;
+  const Score ints = ssd.Compare(*ssd.Initiate(oa, ctx), ob, ctx);
+  EXPECT_NEAR(ints.llr(), floats.llr(), 1e-6 * std::abs(floats.llr()));
+  EXPECT_NE(ints.llr(), ssd.Compare(*ssd.Initiate(oa, ctx), oa, ctx).llr());
 }
 
 // Re-acquisition's appearance: the chip shrunk to 20 x 20 and normalised per channel, so a
