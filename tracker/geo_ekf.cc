@@ -327,7 +327,12 @@ bool GeoEkfComparator::GateRegion(const SignatureState& predicted, const FrameCo
                                   BoundingBox* region) const {
   const GeoEkfState& s = AsGeo(predicted);
   if (!s.has_prediction || s.frame != frame.frame || !s.projectable) return false;
-  const Matrix4d& L = s.S_factor.L;
+  return FootGateRegion(s.z_pred, s.S_factor, options_.gate_chi2, region);
+}
+
+bool FootGateRegion(const Vector4d& z, const FactoredCovariance<4>& S, double gate_chi2,
+                    BoundingBox* region) {
+  const Matrix4d& L = S.L;
   const auto sii = [&L](int i) {
     double v = 0;
     for (int j = 0; j <= i; ++j) v += L(i, j) * L(i, j);
@@ -336,10 +341,9 @@ bool GeoEkfComparator::GateRegion(const SignatureState& predicted, const FrameCo
   // The rounding of the triangular solve only adds non-negative terms (as PixelEkfComparator's
   // region): a relative 1e-9 on the half-widths and the edges keeps every gated centre inside.
   constexpr double kRel = 1e-9;
-  const double hx = std::sqrt(options_.gate_chi2 * sii(0)) * (1 + kRel);
-  const double hy = std::sqrt(options_.gate_chi2 * sii(1)) * (1 + kRel);
-  const double hh = std::sqrt(options_.gate_chi2 * sii(3)) * (1 + kRel);
-  const Vector4d& z = s.z_pred;
+  const double hx = std::sqrt(gate_chi2 * sii(0)) * (1 + kRel);
+  const double hy = std::sqrt(gate_chi2 * sii(1)) * (1 + kRel);
+  const double hh = std::sqrt(gate_chi2 * sii(3)) * (1 + kRel);
   const double x0 = z(0) - hx, x1 = z(0) + hx;
   const double y0 = z(1) - hy - 0.5 * (z(3) + hh), y1 = z(1) + hy - 0.5 * (z(3) - hh);
   const double mx = kRel * (std::fabs(x0) + std::fabs(x1) + hx);

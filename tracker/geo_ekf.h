@@ -102,6 +102,12 @@ bool IsVehicleClass(int class_id);
 Vector4d BoxToFootMeasurement(const BoundingBox& box);
 BoundingBox FootMeasurementToBox(const Vector4d& z);
 
+// The gate region of a predicted foot measurement z with innovation covariance S (factored): the
+// box holding every detection whose foot measurement has d^2 <= gate_chi2 (GeoEkfComparator::
+// GateRegion). False when it is not finite.
+bool FootGateRegion(const Vector4d& z, const FactoredCovariance<4>& S, double gate_chi2,
+                    BoundingBox* region);
+
 class GeoEkfComparator final : public SignatureComparator {
  public:
   // `anchor`: origin of the local ENU frame; when absent, the first metadata row the comparator

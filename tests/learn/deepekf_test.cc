@@ -17,6 +17,7 @@
 #include "tests/common/command.h"
 #include "tests/learn/test_data.h"
 #include "tracker/configurations.h"
+#include "tracker/geo_ekf.h"
 #include "tracker/learned/deepekf.h"
 #include "tracker/learned/deepekf_features.h"
 #include "tracker/learned/deepekf_model.h"
@@ -499,6 +500,51 @@ TEST(DeepEkfComparator, GateRegionHoldsEveryDetectionInTheGate) {
     }
   EXPECT_GT(in, 0);
   EXPECT_GT(out, 0);
+}
+
+// prior_steps: a hypothesis of at most that many detections scores as the geo EKF over the same
+// detections (its likelihood, null and gate; its gate region), one with more through the network.
+TEST(DeepEkfComparator, YoungHypothesesScoreAsTheGeoEkfOverTheirDetections) {
+  const FrameMetadata md = Metadata(10);
+  DeepEkfOptions o;
+  o.prior_steps = 2;
+  DeepEkfComparator c(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5});
+  GeoEkfComparator geo;
+  std::unique_ptr<SignatureState> d = c.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
+  std::unique_ptr<SignatureState> g = geo.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
+  int compared = 0;
+  for (int f = 2; f <= 4; ++f) {
+    c.Predict(*d, Frame(f, &md));
+    geo.Predict(*g, Frame(f, &md));
+    const bool young = static_cast<const DeepEkfState&>(*d).steps.size() <= 2;
+    BoundingBox region;
+    ASSERT_TRUE(c.GateRegion(*d, Frame(f, &md), &region));
+    int differ = 0;
+    for (int dx = -60; dx <= 60; dx += 6) {
+      for (int dy = -40; dy <= 40; dy += 8) {
+        const Observation det = Obs(322 + dx, 241 + dy, 29, -1, 1);
+        const Score a = c.Compare(*d, det, Frame(f, &md)), b = geo.Compare(*g, det, Frame(f, &md));
+        if (young) {
+          EXPECT_EQ(a.in_gate, b.in_gate) << f << " " << dx << "," << dy;
+          EXPECT_NEAR(a.llr(), b.llr(), 1e-6 * std::max(1.0, std::abs(b.llr())));
+          const double cx = det.detection.box.x_px + 0.5 * det.detection.box.w_px;
+          const double cy = det.detection.box.y_px + 0.5 * det.detection.box.h_px;
+          if (a.in_gate)
+            EXPECT_TRUE(cx >= region.x_px && cx <= region.x_px + region.w_px && cy >= region.y_px &&
+                        cy <= region.y_px + region.h_px);
+          ++compared;
+        } else if (a.in_gate && b.in_gate && std::abs(a.llr() - b.llr()) > 1e-3) {
+          ++differ;
+        }
+      }
+    }
+    if (!young) EXPECT_GT(differ, 0);  // the network's score
+    const Observation next = Obs(322 + 2 * f, 240, 30, -1, f);
+    d = c.Update(*d, next, Frame(f, &md));
+    g = geo.Update(*g, next, Frame(f, &md));
+  }
+  EXPECT_EQ(c.Counters().at("deepekf_prior_compared"), compared);
+  EXPECT_GT(compared, 0);
 }
 
 TEST(DeepEkfComparator, ConfigurationsAreRegisteredInThePapersOrder) {

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "tracker/configurations.h"
+#include "tracker/geo_ekf.h"
 #include "tracker/learned/siamese.h"
 #include "tracker/parts.h"
 
@@ -27,6 +28,9 @@ const OptionTable<DeepEkfOptions>& DeepEkfTable() {
             "box heights added to the gate's standard deviation (in quadrature)")
       .Real("max_abs_llr", &T::max_abs_llr, OptionRange::Above(0),
             "clamp of the calibrated log-likelihood ratio")
+      .Int("prior_steps", &T::prior_steps, OptionRange::Closed(0, 1000),
+           "hypotheses of at most this many detections are scored by their geo EKF prior (its "
+           "likelihood against its null, its gate), not the network (0: never)")
       .Int("threads", &T::threads, OptionRange::Closed(1, 64), "libtorch threads");
   return t;
 }
@@ -186,6 +190,7 @@ std::unique_ptr<SignatureState> DeepEkfComparator::Update(const SignatureState& 
   s->encoding.reset();
   s->projection.reset();
   s->carry.reset();
+  s->prior_scored = false;
   s->frame = frame.frame;
   s->last_view = WithoutCamera(ViewFor(frame));
   return s;
@@ -209,6 +214,8 @@ void DeepEkfComparator::PredictBatch(const std::vector<SignatureState*>& states,
       s.frame = frame.frame;
     }
     s.projection.reset();
+    s.prior_scored = static_cast<int>(s.steps.size()) <= options_.prior_steps && !s.horizon.empty() &&
+                     PredictGeoPriorMeasurement(s.prior, view, &s.prior_z, &s.prior_S, &trouble_);
     if (s.horizon.empty()) continue;  // updated on this very frame: nothing to predict
     if (static_cast<int>(s.horizon.size()) > cfg.max_horizon) {
       ++beyond_horizon_;
@@ -299,6 +306,19 @@ void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& s
   keep.reserve(pairs.size());
   for (size_t k = 0; k < pairs.size(); ++k) {
     const auto& s = static_cast<const DeepEkfState&>(*states[size_t(pairs[k].state)]);
+    if (s.prior_scored && s.frame == frame.frame) {
+      // The geo EKF prior's score (GeoEkfComparator::Compare over the same detections).
+      Score& sc = (*scores)[k];
+      const Eigen::Vector4d nu =
+          BoxToFootMeasurement(observations[size_t(pairs[k].observation)].detection.box) - s.prior_z;
+      const double d2 = s.prior_S.Mahalanobis2(nu);
+      const double area = std::max(1.0, double(frame.image_width_px) * double(frame.image_height_px));
+      sc.log_likelihood = s.prior_S.LogDensity(nu);
+      sc.log_likelihood_null = -2.0 * std::log(area);
+      sc.in_gate = std::isfinite(d2) && d2 <= GeoEkfOptions{}.gate_chi2;
+      ++prior_compared_;
+      continue;
+    }
     CandidateInput c;
     Features f;
     if (!InGate(s, observations[size_t(pairs[k].observation)], frame, &c, &f)) {
@@ -342,6 +362,8 @@ bool DeepEkfComparator::PredictedBox(const SignatureState& state, BoundingBox* b
 bool DeepEkfComparator::GateRegion(const SignatureState& state, const FrameContext& frame,
                                    BoundingBox* region) const {
   const auto& s = static_cast<const DeepEkfState&>(state);
+  if (s.prior_scored && s.frame == frame.frame)
+    return FootGateRegion(s.prior_z, s.prior_S, GeoEkfOptions{}.gate_chi2, region);
   if (!s.projection || s.frame != frame.frame) {
     // Every pair is out of the gate: an empty region far from the image.
     region->x_px = -1e9;
@@ -381,6 +403,7 @@ std::map<std::string, double> DeepEkfComparator::Counters() const {
   return {{"deepekf_encoded", double(encoded_)},
           {"deepekf_projected", double(projected_)},
           {"deepekf_compared", double(compared_)},
+          {"deepekf_prior_compared", double(prior_compared_)},
           {"deepekf_no_metadata_frames", double(no_metadata_frames_)},
           {"deepekf_beyond_horizon", double(beyond_horizon_)},
           {"deepekf_no_chip", double(no_chip_)},

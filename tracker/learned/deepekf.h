@@ -48,6 +48,11 @@ struct DeepEkfOptions {
   double gate_chi2 = 13.82;                 // 2 dof, p = 0.999
   double gate_floor = 0.25;                 // box heights added (squared) to the gate's variance
   double max_abs_llr = 15;
+  // A hypothesis of at most this many detections is scored by its geo EKF prior instead of the
+  // network: the geo EKF's likelihood of the detection's foot point and size against its null
+  // (a detection uniform over the image) and its gate (4 dof, p = 0.99), the numbers of
+  // mht-geoekf-ssd's geo EKF over the same detections. 0: the network from the first detection.
+  int prior_steps = 0;
   int threads = 1;
 
   // Whether every option keeps its rule in DeepEkfOptionTable(); otherwise false and *error
@@ -84,6 +89,10 @@ class DeepEkfState final : public SignatureState {
   // The decoder after the horizon's frames projected so far (null: none): a miss's next frame
   // decodes one step from it.
   std::shared_ptr<const DecoderCarry> carry;
+  // The geo EKF prior's prediction for `frame` (when prior_scored: DeepEkfOptions::prior_steps).
+  bool prior_scored = false;
+  Eigen::Vector4d prior_z = Eigen::Vector4d::Zero();
+  FactoredCovariance<4> prior_S;
   const DeepEkfStep& anchor() const { return *steps.back(); }
 };
 
@@ -143,7 +152,8 @@ class DeepEkfComparator final : public SignatureComparator {
   std::vector<Features> frame_features_;
   mutable FeatureTrouble trouble_;
   mutable long encoded_ = 0, projected_ = 0, compared_ = 0, no_metadata_frames_ = 0,
-               beyond_horizon_ = 0, no_chip_ = 0, outside_frame_ = 0, non_finite_scores_ = 0;
+               beyond_horizon_ = 0, no_chip_ = 0, outside_frame_ = 0, non_finite_scores_ = 0,
+               prior_compared_ = 0;
 };
 
 // Registers the part `deepekf` and the configurations mht-deepekf-ssd, mht-deepekf-siamese and

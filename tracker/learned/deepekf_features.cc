@@ -247,6 +247,22 @@ PriorBox PredictGeoPrior(const DeepEkfStep& anchor, const GeoPrior& prior,
   return out;
 }
 
+bool PredictGeoPriorMeasurement(const GeoPrior& prior, const DeepEkfFrameView& view,
+                                Vector4d* z, FactoredCovariance<4>* S, FeatureTrouble* trouble) {
+  if (!prior.known || !view.camera) return false;
+  GeoPrior g = prior;
+  NumericalHealth health;
+  PredictPrior(&g, view.t_s, &health);
+  Matrix46d H;
+  bool ok = GeoEkfComparator::Measure(g.x, g.ground_z_m, *view.camera, z, &H) && z->allFinite();
+  if (ok) {
+    const Matrix4d cov = H * g.P * H.transpose() + PriorModel().MeasurementNoise((*z)(3));
+    ok = Factor<4>(cov, kPriorMinEig, &health, S);
+  }
+  if (trouble) trouble->non_finite += health.non_finite;
+  return ok;
+}
+
 StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& step,
                                const DeepEkfStep* previous, const DeepEkfFrameView& view,
                                FeatureTrouble* trouble) {

@@ -54,6 +54,7 @@
 #include "core/types.h"
 #include "geometry/camera.h"
 #include "geometry/geodesy.h"
+#include "tracker/gaussian.h"
 
 namespace skytrack::tracker::learned {
 
@@ -155,6 +156,13 @@ struct PriorBox {
 };
 PriorBox PredictGeoPrior(const DeepEkfStep& anchor, const GeoPrior& prior,
                          const DeepEkfFrameView& view, FeatureTrouble* trouble);
+// The prior's predicted foot measurement in frame `view` and its innovation covariance S = H P
+// H' + R, factored: what GeoEkfComparator::Predict caches (z_pred, S_factor) for the geo EKF
+// over the same steps. False when there is no prior, the view has no camera, the predicted point
+// does not project or S cannot be factored.
+bool PredictGeoPriorMeasurement(const GeoPrior& prior, const DeepEkfFrameView& view,
+                                Eigen::Vector4d* z, FactoredCovariance<4>* S,
+                                FeatureTrouble* trouble);
 
 
 // Step features of `step` against `anchor`; `previous` is the step before it (null for the
