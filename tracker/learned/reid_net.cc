@@ -408,17 +408,19 @@ Embeddings ChipEmbedder::Run(const std::vector<cv::Mat>& chips_in,
     return impl_->last;
   }
   torch::NoGradGuard no_grad;
-  const torch::Tensor x = ChipsToTensor(chips);
   if (as_trained) {
-    const torch::Tensor out = impl_->net->EmbedAsTrained(x).contiguous();
+    const torch::Tensor out = impl_->net->EmbedAsTrained(ChipsToTensor(chips)).contiguous();
     e.data.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
   } else {
     // In chunks of kEmbedChunk chips: a frame's 30-50 chips in one batch ran 2-4x slower per
     // chip on the 2-core machine (intermediates of 10+ MB out of cache; docs/experiments.md,
-    // "DeepEKF under crowds"); each chip's embedding does not depend on the others.
-    for (int64_t i = 0; i < x.size(0); i += kEmbedChunk) {
-      const torch::Tensor out =
-          impl_->net->Embed(x.narrow(0, i, std::min<int64_t>(kEmbedChunk, x.size(0) - i))).contiguous();
+    // "DeepEKF under crowds"); each chip's embedding does not depend on the others. The input
+    // tensor too is made per chunk (one of the whole frame, 4 MB, cost as much again).
+    std::vector<cv::Mat> chunk;
+    for (size_t i = 0; i < chips.size(); i += size_t(kEmbedChunk)) {
+      chunk.assign(chips.begin() + std::ptrdiff_t(i),
+                   chips.begin() + std::ptrdiff_t(std::min(chips.size(), i + size_t(kEmbedChunk))));
+      const torch::Tensor out = impl_->net->Embed(ChipsToTensor(chunk)).contiguous();
       e.data.insert(e.data.end(), out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
     }
   }
