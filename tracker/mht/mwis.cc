@@ -98,6 +98,9 @@ void MwisSolver::Prepare(const MwisProblem& problem) {
   key_use_.assign(problem.num_keys, 0);
   key_stamp_.assign(problem.num_keys, 0);
   key_group_.assign(problem.num_keys, 0);
+  split_best_.assign(g, -1);
+  split_begin_.assign(g, 0);
+  split_end_.assign(g, 0);
   stack_.clear();
   best_.clear();
   best_weight_ = 0;
@@ -453,13 +456,6 @@ void MwisSolver::Solve(const MwisProblem& original, Clock::time_point deadline, 
   result->nodes = nodes_;
 }
 
-// Heaviest item of group g compatible with the current choices, or -1.
-int MwisSolver::BestCompatible(int g) const {
-  for (int q = group_items_begin_[g]; q < group_items_begin_[g + 1]; ++q) {
-    if (Compatible(group_items_[q])) return group_items_[q];
-  }
-  return -1;
-}
 
 // Splits `groups` into connected components of the conflict graph restricted to the items still
 // compatible (groups with none are dropped): union-find over groups through shared keys.
@@ -468,7 +464,8 @@ MwisSolver::DepthScratch& MwisSolver::Scratch(int depth) {
   return *scratch_[static_cast<size_t>(depth)];
 }
 
-int MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components) {
+int MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components,
+                      std::vector<int>* compatible) {
   const MwisProblem& p = *p_;
   ++stamp_;
   int count = 0;
@@ -480,12 +477,17 @@ int MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<in
     return a;
   };
   live_.assign(n, 0);
+  compatible->clear();
   for (int a = 0; a < n; ++a) {
     const int g = groups[a];
+    split_best_[g] = -1;
+    split_begin_[g] = static_cast<int>(compatible->size());
     for (int q = group_items_begin_[g]; q < group_items_begin_[g + 1]; ++q) {
       const int item = group_items_[q];
       if (!Compatible(item)) continue;
+      if (!live_[a]) split_best_[g] = item;  // items are heaviest first
       live_[a] = 1;
+      compatible->push_back(item);
       for (int k = p.key_begin[item]; k < p.key_begin[item + 1]; ++k) {
         const int key = p.keys[k];
         if (key_stamp_[key] != stamp_) {
@@ -497,6 +499,7 @@ int MwisSolver::Split(const std::vector<int>& groups, std::vector<std::vector<in
         }
       }
     }
+    split_end_[g] = static_cast<int>(compatible->size());
   }
   comp_index_.assign(n, -1);
   for (int a = 0; a < n; ++a) {
@@ -527,7 +530,7 @@ bool MwisSolver::SolveGroups(const std::vector<int>& groups, double floor, int d
   }
   DepthScratch& sc = Scratch(depth);
   std::vector<std::vector<int>>& components = sc.components;
-  const int n_components = Split(groups, &components);
+  const int n_components = Split(groups, &components, &sc.compatible);
   if (n_components == 0) {
     *value = 0;
     return 0 > floor;
@@ -538,7 +541,7 @@ bool MwisSolver::SolveGroups(const std::vector<int>& groups, double floor, int d
     ub.assign(static_cast<size_t>(n_components), 0.0);
     double ub_total = 0;
     for (int c = 0; c < n_components; ++c) {
-      for (int g : components[static_cast<size_t>(c)]) ub[static_cast<size_t>(c)] += p_->weight[BestCompatible(g)];
+      for (int g : components[static_cast<size_t>(c)]) ub[static_cast<size_t>(c)] += p_->weight[split_best_[g]];
       ub_total += ub[static_cast<size_t>(c)];
     }
     if (ub_total <= floor) return false;
@@ -579,18 +582,16 @@ bool MwisSolver::SolveGroups(const std::vector<int>& groups, double floor, int d
 //          with i of f(j) ),   none(v) = sum over children c of best(c),
 //   best(v) = max(none(v), max over items i of v of f(i)),   bound = sum over roots of best.
 // Young trees that hold detections of an established tree's good leaves add nothing under them.
-double MwisSolver::ForestBound(const std::vector<int>& groups) {
+double MwisSolver::ForestBound(const std::vector<int>& groups, const std::vector<int>& compatible) {
   const MwisProblem& p = *p_;
   const int n = static_cast<int>(groups.size());
-  // Compatible items of each group (heaviest first).
+  // Compatible items of each group (heaviest first), as the Split before found them.
   fb_items_begin_.assign(n + 1, 0);
   fb_items_.clear();
   fb_best_.assign(n, 0.0);
   for (int a = 0; a < n; ++a) {
     const int g = groups[a];
-    for (int q = group_items_begin_[g]; q < group_items_begin_[g + 1]; ++q) {
-      if (Compatible(group_items_[q])) fb_items_.push_back(group_items_[q]);
-    }
+    fb_items_.insert(fb_items_.end(), compatible.begin() + split_begin_[g], compatible.begin() + split_end_[g]);
     fb_items_begin_[a + 1] = static_cast<int>(fb_items_.size());
     if (fb_items_begin_[a + 1] > fb_items_begin_[a]) fb_best_[a] = p.weight[fb_items_[fb_items_begin_[a]]];
   }
@@ -780,7 +781,7 @@ bool MwisSolver::SolveComponent(const std::vector<int>& groups, double floor, in
   double bound = 0, branch_w = -1;
   int branch = -1;
   for (int g : groups) {
-    const double w = p_->weight[BestCompatible(g)];
+    const double w = p_->weight[split_best_[g]];
     bound += w;
     if (branch < 0 || w > branch_w) {
       branch = g;
@@ -788,9 +789,9 @@ bool MwisSolver::SolveComponent(const std::vector<int>& groups, double floor, in
     }
   }
   if (bound <= floor) return false;
-  if (groups.size() > 1 && ForestBound(groups) <= floor) return false;
+  if (groups.size() > 1 && ForestBound(groups, Scratch(depth).compatible) <= floor) return false;
   if (groups.size() == 1) {
-    items->push_back(BestCompatible(branch));
+    items->push_back(split_best_[branch]);
     *value = branch_w;
     return true;
   }

@@ -93,9 +93,11 @@ class MwisSolver final {
   bool SolveComponent(const std::vector<int>& groups, double floor, int depth, double* value,
                       std::vector<int>* items);
   // Fills (*components)[0 .. count) (the vectors beyond are kept for their capacity).
-  int Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components);
-  int BestCompatible(int group) const;
-  double ForestBound(const std::vector<int>& groups);
+  // and (*compatible) the groups' compatible items, each group's at [split_begin_, split_end_).
+  int Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components,
+            std::vector<int>* compatible);
+  // `compatible`: the items the Split of these groups found (Split's third argument).
+  double ForestBound(const std::vector<int>& groups, const std::vector<int>& compatible);
   void SortChildCandidates(int v);
   double JointChildren(int v, int item);
   bool Compatible(int item) const;
@@ -109,6 +111,10 @@ class MwisSolver final {
   // Component splitting (Split).
   std::vector<int64_t> key_stamp_;
   std::vector<int> key_group_, uf_, comp_index_;
+  // Per group: its heaviest item compatible with the choices at the last Split that held it (-1:
+  // none). SolveGroups' and SolveComponent's bounds read it: the groups of a component are split
+  // again only below it.
+  std::vector<int> split_best_, split_begin_, split_end_;
   // Presolve (Reduce): the reduced problem and its items' indices in the original.
   MwisProblem reduced_;
   std::vector<int> red_map_, red_group_begin_, red_group_items_, red_cursor_, red_mark_, red_touched_;
@@ -143,7 +149,7 @@ class MwisSolver final {
   struct DepthScratch {
     std::vector<std::vector<int>> components;
     std::vector<double> ub;
-    std::vector<int> order, rest, best_items, sub_items;
+    std::vector<int> order, rest, best_items, sub_items, compatible;
   };
   DepthScratch& Scratch(int depth);
   std::vector<std::unique_ptr<DepthScratch>> scratch_;
