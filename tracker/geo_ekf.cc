@@ -263,17 +263,24 @@ Score GeoEkfComparator::Compare(const SignatureState& state, const Observation& 
     Predict(local, frame);
     s = &local;
   }
-  Score score;
-  score.log_likelihood_null = -2.0 * std::log(ImageArea(frame));
   if (!s->projectable) {
+    Score score;
+    score.log_likelihood_null = -2.0 * std::log(ImageArea(frame));
     score.in_gate = false;
     score.log_likelihood = -1e9;
     return score;
   }
-  const Vector4d nu = BoxToFootMeasurement(obs.detection.box) - s->z_pred;
-  const double d2 = s->S_factor.Mahalanobis2(nu);
-  score.log_likelihood = s->S_factor.LogDensity(nu);
-  score.in_gate = std::isfinite(d2) && d2 <= options_.gate_chi2;
+  return FootMeasurementScore(s->z_pred, s->S_factor, obs.detection.box, frame, options_.gate_chi2);
+}
+
+Score FootMeasurementScore(const Vector4d& z, const FactoredCovariance<4>& S, const BoundingBox& box,
+                           const FrameContext& frame, double gate_chi2) {
+  Score score;
+  score.log_likelihood_null = -2.0 * std::log(ImageArea(frame));
+  const Vector4d nu = BoxToFootMeasurement(box) - z;
+  const double d2 = S.Mahalanobis2(nu);
+  score.log_likelihood = S.LogDensity(nu);
+  score.in_gate = std::isfinite(d2) && d2 <= gate_chi2;
   return score;
 }
 

@@ -108,6 +108,12 @@ BoundingBox FootMeasurementToBox(const Vector4d& z);
 bool FootGateRegion(const Vector4d& z, const FactoredCovariance<4>& S, double gate_chi2,
                     BoundingBox* region);
 
+// The score of a detection `box` against a predicted foot measurement z with innovation
+// covariance S (factored): log N(foot(box) - z; 0, S) against the null of a detection uniform over
+// the image (-2 log of its area), in the gate when d^2 <= gate_chi2 (GeoEkfComparator::Compare).
+Score FootMeasurementScore(const Vector4d& z, const FactoredCovariance<4>& S, const BoundingBox& box,
+                           const FrameContext& frame, double gate_chi2);
+
 class GeoEkfComparator final : public SignatureComparator {
  public:
   // `anchor`: origin of the local ENU frame; when absent, the first metadata row the comparator

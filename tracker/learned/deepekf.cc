@@ -308,14 +308,9 @@ void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& s
     const auto& s = static_cast<const DeepEkfState&>(*states[size_t(pairs[k].state)]);
     if (s.prior_scored && s.frame == frame.frame) {
       // The geo EKF prior's score (GeoEkfComparator::Compare over the same detections).
-      Score& sc = (*scores)[k];
-      const Eigen::Vector4d nu =
-          BoxToFootMeasurement(observations[size_t(pairs[k].observation)].detection.box) - s.prior_z;
-      const double d2 = s.prior_S.Mahalanobis2(nu);
-      const double area = std::max(1.0, double(frame.image_width_px) * double(frame.image_height_px));
-      sc.log_likelihood = s.prior_S.LogDensity(nu);
-      sc.log_likelihood_null = -2.0 * std::log(area);
-      sc.in_gate = std::isfinite(d2) && d2 <= GeoEkfOptions{}.gate_chi2;
+      (*scores)[k] = FootMeasurementScore(s.prior_z, s.prior_S,
+                                          observations[size_t(pairs[k].observation)].detection.box,
+                                          frame, GeoEkfOptions{}.gate_chi2);
       ++prior_compared_;
       continue;
     }

@@ -92,8 +92,8 @@ class MwisSolver final {
                    std::vector<int>* items);
   bool SolveComponent(const std::vector<int>& groups, double floor, int depth, double* value,
                       std::vector<int>* items);
-  // Fills (*components)[0 .. count) (the vectors beyond are kept for their capacity).
-  // and (*compatible) the groups' compatible items, each group's at [split_begin_, split_end_).
+  // Fills (*components)[0 .. count) (the vectors beyond are kept for their capacity) and
+  // (*compatible) with the groups' compatible items, each group's at [split_begin_, split_end_).
   int Split(const std::vector<int>& groups, std::vector<std::vector<int>>* components,
             std::vector<int>* compatible);
   // `compatible`: the items the Split of these groups found (Split's third argument).
@@ -111,9 +111,10 @@ class MwisSolver final {
   // Component splitting (Split).
   std::vector<int64_t> key_stamp_;
   std::vector<int> key_group_, uf_, comp_index_;
-  // Per group: its heaviest item compatible with the choices at the last Split that held it (-1:
-  // none). SolveGroups' and SolveComponent's bounds read it: the groups of a component are split
-  // again only below it.
+  // Per group, from the last Split that held it: its heaviest item compatible with the choices
+  // then (-1: none) and where its compatible items lie in that Split's list. SolveGroups' and
+  // SolveComponent's bounds and the forest bound read them: a component's groups are split again
+  // only below it.
   std::vector<int> split_best_, split_begin_, split_end_;
   // Presolve (Reduce): the reduced problem and its items' indices in the original.
   MwisProblem reduced_;
