@@ -224,7 +224,6 @@ void MwisSolver::SolveLocal(const MwisProblem& original, const LocalSearchLimits
     ls_adj_begin_.assign(g_count + 1, 0);
     ls_adj_.clear();
     ls_seen_.assign(g_count, -1);
-    ++stamp_;
     for (int g = 0; g < g_count; ++g) {
       ++stamp_;
       const size_t first = ls_adj_.size();
