@@ -1,6 +1,7 @@
 // DeepEKF (tracker/learned/deepekf*.h, learn/deepekf_*.h): the features, the latent likelihood,
 // the comparator contract on an untrained model, a tiny training run, and the commands' bad input.
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,25 @@ TEST(DeepEkfLikelihood, TheScoreAddsTheBoxHeadsDensityOfTheCentreAndFallsAwayFro
   EXPECT_NEAR(BoxCentreLogLikelihood(projection, off_y), centre - 0.5, 1e-6);
   EXPECT_LT(DeepEkfLogLikelihood(candidate, projection, off_x),
             DeepEkfLogLikelihood(candidate, projection, at_mean));
+}
+
+// max_log_var bounds each centre axis's log variance; +infinity leaves the head's.
+TEST(DeepEkfLikelihood, TheCappedBoxDensityUsesTheSmallerVariancePerAxis) {
+  LatentGaussian projection = Gaussian({0.0f}, {0.0f});
+  projection.box_mean = {0.0f, 0.0f, 0.0f, 0.0f};
+  projection.box_log_var = {std::log(4.0f), std::log(0.25f), 0.0f, 0.0f};  // sd 2 and 0.5
+  const std::array<float, 4> target = {1.0f, 0.5f, 0.0f, 0.0f};
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(BoxCentreLogLikelihood(projection, target, {inf, inf}),
+            BoxCentreLogLikelihood(projection, target));
+  // x held at sd 1, y's sd 0.5 already below its bound of sd 1.
+  const double x = -0.5 * (1.0 + 0.0 + std::log(2 * M_PI));
+  const double y = -0.5 * (1.0 + std::log(0.25) + std::log(2 * M_PI));
+  EXPECT_NEAR(BoxCentreLogLikelihood(projection, target, {0.0, 0.0}), x + y, 1e-6);
+  // A narrower spread scores a detection two sds of the head away lower.
+  const std::array<float, 4> far = {4.0f, 0.0f, 0.0f, 0.0f};
+  EXPECT_LT(BoxCentreLogLikelihood(projection, far, {0.0, inf}),
+            BoxCentreLogLikelihood(projection, far));
 }
 
 // A frame view of a camera 300 m south of the ground point (0, 0, 0), 200 m up, looking at it.
@@ -545,6 +565,46 @@ TEST(DeepEkfComparator, YoungHypothesesScoreAsTheGeoEkfOverTheirDetections) {
   }
   EXPECT_EQ(c.Counters().at("deepekf_prior_compared"), compared);
   EXPECT_GT(compared, 0);
+}
+
+// max_box_sd_over_prior: the box term's spread is held at k times the geo EKF prior's; a k
+// that never binds is the head's own spread, and the gate is the head's either way.
+TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsTimesTheOption) {
+  const FrameMetadata md = Metadata(10);
+  const auto make = [](double k) {
+    DeepEkfOptions o;
+    o.max_box_sd_over_prior = k;
+    o.gate_chi2 = 1e6;  // every detection in the gate, no llr clamped
+    o.max_abs_llr = 1e6;
+    return DeepEkfComparator(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5});
+  };
+  DeepEkfComparator off = make(0), loose = make(1e6), tight = make(0.05);
+  std::unique_ptr<SignatureState> s = off.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
+  for (int f = 2; f <= 3; ++f) {
+    off.Predict(*s, Frame(f, &md));
+    s = off.Update(*s, Obs(320 + 3 * f, 240, 30, -1, f), Frame(f, &md));
+  }
+  off.Predict(*s, Frame(4, &md));
+  const auto& st = static_cast<const DeepEkfState&>(*s);
+  ASSERT_FALSE(st.horizon.empty());
+  ASSERT_GT(st.horizon.back()[12], 0.5f);  // the prior is known
+  int lower = 0, compared = 0;
+  for (int dx = -60; dx <= 60; dx += 12) {
+    const Observation det = Obs(332 + dx, 240, 30, -1, 4);
+    const Score a = off.Compare(*s, det, Frame(4, &md)), b = loose.Compare(*s, det, Frame(4, &md)),
+                c = tight.Compare(*s, det, Frame(4, &md));
+    EXPECT_EQ(a.in_gate, b.in_gate);
+    EXPECT_EQ(a.in_gate, c.in_gate);
+    if (!a.in_gate) continue;
+    ++compared;
+    EXPECT_EQ(a.llr(), b.llr());
+    if (std::abs(dx) >= 36 && c.llr() < a.llr()) ++lower;
+  }
+  EXPECT_GT(compared, 4);
+  EXPECT_GE(lower, 4);  // a detection over a box height off scores lower under the tight spread
+  EXPECT_EQ(off.Counters().at("deepekf_box_sd_capped"), 0);
+  EXPECT_EQ(loose.Counters().at("deepekf_box_sd_capped"), 0);
+  EXPECT_EQ(tight.Counters().at("deepekf_box_sd_capped"), compared);
 }
 
 TEST(DeepEkfComparator, ConfigurationsAreRegisteredInThePapersOrder) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 
@@ -31,6 +32,10 @@ const OptionTable<DeepEkfOptions>& DeepEkfTable() {
       .Int("prior_steps", &T::prior_steps, OptionRange::Closed(0, 1000),
            "hypotheses of at most this many detections are scored by their geo EKF prior (its "
            "likelihood against its null, its gate), not the network (0: never)")
+      .Real("max_box_sd_over_prior", &T::max_box_sd_over_prior, OptionRange::AtLeast(0),
+            "the box term's centre standard deviation is at most this many times the geo EKF "
+            "prior's where the prior is known (the network may narrow it, not widen it; the gate "
+            "keeps the head's own; 0: the head's as it is)")
       .Int("threads", &T::threads, OptionRange::Closed(1, 64), "libtorch threads");
   return t;
 }
@@ -89,6 +94,23 @@ DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options, std::shared_ptr<con
     : options_(std::move(options)), model_(std::move(model)), embedder_(std::move(embedder)), llr_(llr) {
   CheckOptions(options_);
   if (!model_ || !embedder_) throw std::invalid_argument("DeepEkfComparator: no model");
+}
+
+double DeepEkfComparator::BoxLogLikelihood(const DeepEkfState& s,
+                                           const std::array<float, 4>& target) const {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  std::array<double, 2> max_log_var{kNone, kNone};
+  const double k = options_.max_box_sd_over_prior;
+  // The frame's decoder features: 12 the prior's flag, 13-14 its centre log sds (x, y).
+  if (k > 0 && !s.horizon.empty() && s.horizon.back()[12] > 0.5f) {
+    bool binds = false;
+    for (size_t i = 0; i < 2; ++i) {
+      max_log_var[i] = 2.0 * (double(s.horizon.back()[13 + i]) + std::log(k));
+      binds = binds || double(s.projection->box_log_var[i]) > max_log_var[i];
+    }
+    if (binds) ++box_sd_capped_;
+  }
+  return BoxCentreLogLikelihood(*s.projection, target, max_log_var);
 }
 
 double DeepEkfComparator::Llr(double latent, double box) const {
@@ -334,7 +356,7 @@ void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& s
     const auto& s = static_cast<const DeepEkfState&>(*states[size_t(pairs[at[i]].state)]);
     const BoundingBox& box = observations[size_t(pairs[at[i]].observation)].detection.box;
     const double ll_latent = LatentLogLikelihood(latent[i], *s.projection);
-    const double ll_box = BoxCentreLogLikelihood(*s.projection, BoxTarget(s.anchor(), box));
+    const double ll_box = BoxLogLikelihood(s, BoxTarget(s.anchor(), box));
     Score& sc = (*scores)[at[i]];
     if (!std::isfinite(ll_latent) || !std::isfinite(ll_box)) {
       ++non_finite_scores_;
@@ -399,6 +421,7 @@ std::map<std::string, double> DeepEkfComparator::Counters() const {
           {"deepekf_projected", double(projected_)},
           {"deepekf_compared", double(compared_)},
           {"deepekf_prior_compared", double(prior_compared_)},
+          {"deepekf_box_sd_capped", double(box_sd_capped_)},
           {"deepekf_no_metadata_frames", double(no_metadata_frames_)},
           {"deepekf_beyond_horizon", double(beyond_horizon_)},
           {"deepekf_no_chip", double(no_chip_)},

@@ -20,7 +20,9 @@
 //                  heights of the anchor); the pairs in the gate go through the candidate
 //                  encoder in one batch; log-likelihood LL = log N(mu_det - mu_track; 0,
 //                  S_track + S_det), and the score's llr is the card's calibration
-//                  clamp(a + b LL, +-max_abs_llr) (log_likelihood = llr, null 0)
+//                  clamp(a + b LL, +-max_abs_llr) (log_likelihood = llr, null 0); the box
+//                  term's centre spread at most max_box_sd_over_prior times the geo EKF
+//                  prior's (counted in deepekf_box_sd_capped when it binds)
 // A hypothesis further than the model's max_horizon frames from its anchor is not projected: its
 // pairs are out of the gate (counted in deepekf_beyond_horizon). Frames without metadata give
 // zero ego-motion features (counted in deepekf_no_metadata_frames); a detection without a chip
@@ -53,6 +55,13 @@ struct DeepEkfOptions {
   // (a detection uniform over the image) and its gate (4 dof, p = 0.99), the numbers of
   // mht-geoekf-ssd's geo EKF over the same detections. 0: the network from the first detection.
   int prior_steps = 0;
+  // The box head's centre spread in the score is at most this many times the geo EKF prior's
+  // (decoder features 13-14 of the frame; per axis, on the variance as (k sd_prior)^2), where the
+  // prior is known: the network may narrow the geo EKF's spread, not widen it. The head widened
+  // it about 2.5 times on established tracks, so that a look-alike 1.7 box heights away still
+  // scored llr +3 to +4 (docs/experiments.md, "DeepEKF: the box spread held at the geo EKF
+  // prior's"). The gate keeps the head's own spread. 0: the head's spread as it is.
+  double max_box_sd_over_prior = 1;
   int threads = 1;
 
   // Whether every option keeps its rule in DeepEkfOptionTable(); otherwise false and *error
@@ -138,6 +147,9 @@ class DeepEkfComparator final : public SignatureComparator {
   // The gate test of a detection against a projected state; fills the candidate input.
   bool InGate(const DeepEkfState& s, const Observation& obs, const FrameContext& frame,
               CandidateInput* input, Features* keep) const;
+  // The box head's log-density of `target` under s.projection, its centre spread held to
+  // options_.max_box_sd_over_prior times the geo EKF prior's of s's frame.
+  double BoxLogLikelihood(const DeepEkfState& s, const std::array<float, 4>& target) const;
 
   DeepEkfOptions options_;
   std::shared_ptr<const DeepEkfModel> model_;
@@ -153,7 +165,7 @@ class DeepEkfComparator final : public SignatureComparator {
   mutable FeatureTrouble trouble_;
   mutable long encoded_ = 0, projected_ = 0, compared_ = 0, no_metadata_frames_ = 0,
                beyond_horizon_ = 0, no_chip_ = 0, outside_frame_ = 0, non_finite_scores_ = 0,
-               prior_compared_ = 0;
+               prior_compared_ = 0, box_sd_capped_ = 0;
 };
 
 // Registers the part `deepekf` and the configurations mht-deepekf-ssd, mht-deepekf-siamese and

@@ -87,6 +87,11 @@ double LatentLogLikelihood(const LatentGaussian& a, const LatentGaussian& b);
 // centre against the anchor in anchor box heights), under the projection's box_mean / box_log_var.
 double BoxCentreLogLikelihood(const LatentGaussian& projection,
                               const std::array<float, 4>& box_target);
+// The same with each centre axis's log variance at most max_log_var[axis] (what the comparator's
+// max_box_sd_over_prior uses; +infinity leaves the axis as the head gave it).
+double BoxCentreLogLikelihood(const LatentGaussian& projection,
+                              const std::array<float, 4>& box_target,
+                              const std::array<double, 2>& max_log_var);
 // A detection's log-likelihood under a tracklet's projection, what the comparator scores (through
 // the card's calibration), the evaluation ranks and the trainer calibrates: the latent likelihood
 // of the detection's own encoding (LatentLogLikelihood) plus the box head's log-density of its

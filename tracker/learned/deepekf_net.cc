@@ -453,9 +453,16 @@ double LatentLogLikelihood(const LatentGaussian& a, const LatentGaussian& b) {
 
 double BoxCentreLogLikelihood(const LatentGaussian& projection,
                               const std::array<float, 4>& box_target) {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  return BoxCentreLogLikelihood(projection, box_target, {kNone, kNone});
+}
+
+double BoxCentreLogLikelihood(const LatentGaussian& projection,
+                              const std::array<float, 4>& box_target,
+                              const std::array<double, 2>& max_log_var) {
   double ll = 0;
   for (size_t i = 0; i < 2; ++i) {
-    const double var = std::exp(double(projection.box_log_var[i]));
+    const double var = std::exp(std::min(double(projection.box_log_var[i]), max_log_var[i]));
     const double r = double(box_target[i]) - double(projection.box_mean[i]);
     ll += -0.5 * (r * r / var + std::log(var) + kLog2Pi);
   }
