@@ -60,8 +60,9 @@ struct DeepEkfOptions {
   // prior is known: the network may narrow the geo EKF's spread, not widen it. The head widened
   // it about 2.5 times on established tracks, so that a look-alike 1.7 box heights away still
   // scored llr +3 to +4 (docs/experiments.md, "DeepEKF: the box spread held at the geo EKF
-  // prior's"). The gate keeps the head's own spread. 0: the head's spread as it is.
-  double max_box_sd_over_prior = 1;
+  // prior's"). The gate keeps the head's own spread. 0 (the default): the head's spread as it
+  // is; 1 wins on look-alikes side by side but loses a fast car through a zoom (the same entry).
+  double max_box_sd_over_prior = 0;
   int threads = 1;
 
   // Whether every option keeps its rule in DeepEkfOptionTable(); otherwise false and *error
