@@ -567,9 +567,10 @@ TEST(DeepEkfComparator, YoungHypothesesScoreAsTheGeoEkfOverTheirDetections) {
   EXPECT_GT(compared, 0);
 }
 
-// max_box_sd_over_prior: the box term's spread is held at k times the geo EKF prior's; a k
-// that never binds is the head's own spread, and the gate is the head's either way.
-TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsTimesTheOption) {
+// max_box_sd_over_prior = k: the box term's centre variance is at most (k sd_prior)^2 + (mu_head -
+// mu_prior)^2 per axis; a k that never binds is the head's own spread, and the gate is the
+// head's either way.
+TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsPlusTheNetworksMoveOfItsMean) {
   const FrameMetadata md = Metadata(10);
   const auto make = [](double k) {
     DeepEkfOptions o;
@@ -578,7 +579,8 @@ TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsTimesTheOption) {
     o.max_abs_llr = 1e6;
     return DeepEkfComparator(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5});
   };
-  DeepEkfComparator off = make(0), loose = make(1e6), tight = make(0.05);
+  const double k_tight = 0.05;
+  DeepEkfComparator off = make(0), loose = make(1e6), tight = make(k_tight);
   std::unique_ptr<SignatureState> s = off.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
   for (int f = 2; f <= 3; ++f) {
     off.Predict(*s, Frame(f, &md));
@@ -587,10 +589,21 @@ TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsTimesTheOption) {
   off.Predict(*s, Frame(4, &md));
   const auto& st = static_cast<const DeepEkfState&>(*s);
   ASSERT_FALSE(st.horizon.empty());
-  ASSERT_GT(st.horizon.back()[12], 0.5f);  // the prior is known
-  int lower = 0, compared = 0;
-  for (int dx = -60; dx <= 60; dx += 12) {
-    const Observation det = Obs(332 + dx, 240, 30, -1, 4);
+  ASSERT_TRUE(st.projection.has_value());
+  const DecoderFeatureVector& prior = st.horizon.back();
+  ASSERT_GT(prior[12], 0.5f);  // the prior is known
+  std::array<double, 2> max_log_var{};
+  bool binds = false;
+  for (size_t i = 0; i < 2; ++i) {
+    const double sd = k_tight * std::exp(double(prior[13 + i]));
+    const double moved = double(st.projection->box_mean[i]) - double(prior[8 + i]);
+    max_log_var[i] = std::log(sd * sd + moved * moved);
+    binds = binds || double(st.projection->box_log_var[i]) > max_log_var[i];
+  }
+  ASSERT_TRUE(binds);  // the tight k holds the head's spread on at least one axis
+  int compared = 0, changed = 0;
+  for (int d = -60; d <= 60; d += 12) {
+    const Observation det = Obs(332 + d, 240 + d / 2, 30, -1, 4);
     const Score a = off.Compare(*s, det, Frame(4, &md)), b = loose.Compare(*s, det, Frame(4, &md)),
                 c = tight.Compare(*s, det, Frame(4, &md));
     EXPECT_EQ(a.in_gate, b.in_gate);
@@ -598,10 +611,15 @@ TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsTimesTheOption) {
     if (!a.in_gate) continue;
     ++compared;
     EXPECT_EQ(a.llr(), b.llr());
-    if (std::abs(dx) >= 36 && c.llr() < a.llr()) ++lower;
+    // The latent term is the same; the box term changes by the capped density's difference.
+    const std::array<float, 4> target = BoxTarget(st.anchor(), det.detection.box);
+    const double expected = BoxCentreLogLikelihood(*st.projection, target, max_log_var) -
+                            BoxCentreLogLikelihood(*st.projection, target);
+    EXPECT_NEAR(c.llr() - a.llr(), expected, 1e-6 * std::max(1.0, std::abs(expected)));
+    if (std::abs(c.llr() - a.llr()) > 1e-3) ++changed;
   }
   EXPECT_GT(compared, 4);
-  EXPECT_GE(lower, 4);  // a detection over a box height off scores lower under the tight spread
+  EXPECT_EQ(changed, compared);  // the held spread scores every pair differently
   EXPECT_EQ(off.Counters().at("deepekf_box_sd_capped"), 0);
   EXPECT_EQ(loose.Counters().at("deepekf_box_sd_capped"), 0);
   EXPECT_EQ(tight.Counters().at("deepekf_box_sd_capped"), compared);

@@ -33,9 +33,9 @@ const OptionTable<DeepEkfOptions>& DeepEkfTable() {
            "hypotheses of at most this many detections are scored by their geo EKF prior (its "
            "likelihood against its null, its gate), not the network (0: never)")
       .Real("max_box_sd_over_prior", &T::max_box_sd_over_prior, OptionRange::AtLeast(0),
-            "the box term's centre standard deviation is at most this many times the geo EKF "
-            "prior's where the prior is known (the network may narrow it, not widen it; the gate "
-            "keeps the head's own; 0: the head's as it is)")
+            "where the geo EKF prior is known, the box term's centre variance is at most (this "
+            "times the prior's sd)^2 plus the square of the network's move of the prior's mean "
+            "(the gate keeps the head's own; 0: the head's as it is)")
       .Int("threads", &T::threads, OptionRange::Closed(1, 64), "libtorch threads");
   return t;
 }
@@ -105,7 +105,9 @@ double DeepEkfComparator::BoxLogLikelihood(const DeepEkfState& s,
   if (k > 0 && !s.horizon.empty() && s.horizon.back()[12] > 0.5f) {
     bool binds = false;
     for (size_t i = 0; i < 2; ++i) {
-      max_log_var[i] = 2.0 * (double(s.horizon.back()[13 + i]) + std::log(k));
+      const double sd = k * std::exp(double(s.horizon.back()[13 + i]));
+      const double moved = double(s.projection->box_mean[i]) - double(s.horizon.back()[8 + i]);
+      max_log_var[i] = std::log(sd * sd + moved * moved);
       binds = binds || double(s.projection->box_log_var[i]) > max_log_var[i];
     }
     if (binds) ++box_sd_capped_;

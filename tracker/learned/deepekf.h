@@ -21,8 +21,8 @@
 //                  encoder in one batch; log-likelihood LL = log N(mu_det - mu_track; 0,
 //                  S_track + S_det), and the score's llr is the card's calibration
 //                  clamp(a + b LL, +-max_abs_llr) (log_likelihood = llr, null 0); the box
-//                  term's centre spread at most max_box_sd_over_prior times the geo EKF
-//                  prior's (counted in deepekf_box_sd_capped when it binds)
+//                  term's centre variance at most (k sd_prior)^2 + (mu_head - mu_prior)^2,
+//                  k = max_box_sd_over_prior (counted in deepekf_box_sd_capped when it binds)
 // A hypothesis further than the model's max_horizon frames from its anchor is not projected: its
 // pairs are out of the gate (counted in deepekf_beyond_horizon). Frames without metadata give
 // zero ego-motion features (counted in deepekf_no_metadata_frames); a detection without a chip
@@ -55,14 +55,15 @@ struct DeepEkfOptions {
   // (a detection uniform over the image) and its gate (4 dof, p = 0.99), the numbers of
   // mht-geoekf-ssd's geo EKF over the same detections. 0: the network from the first detection.
   int prior_steps = 0;
-  // The box head's centre spread in the score is at most this many times the geo EKF prior's
-  // (decoder features 13-14 of the frame; per axis, on the variance as (k sd_prior)^2), where the
-  // prior is known: the network may narrow the geo EKF's spread, not widen it. The head widened
-  // it about 2.5 times on established tracks, so that a look-alike 1.7 box heights away still
-  // scored llr +3 to +4 (docs/experiments.md, "DeepEKF: the box spread held at the geo EKF
-  // prior's"). The gate keeps the head's own spread. 0 (the default): the head's spread as it
-  // is; 1 wins on look-alikes side by side but loses a fast car through a zoom (the same entry).
-  double max_box_sd_over_prior = 0;
+  // Where the frame's geo EKF prior is known, the box term's centre variance per axis is at most
+  // (k sd_prior)^2 + (mu_head - mu_prior)^2 (the prior's mean and sd: decoder features 8-9 and
+  // 13-14): the network may widen the geo EKF's spread only as far as it moves the geo EKF's
+  // mean. The head widened it about 2.5 times on established tracks while keeping its mean, so
+  // that a look-alike 1.7 box heights away still scored llr +3 to +4; held at the prior's alone
+  // (without the mean term) a fast car through a zoom, whose mean the network rightly moves,
+  // broke into two tracks (docs/experiments.md, "DeepEKF: the box spread held at the geo EKF
+  // prior's"). The gate keeps the head's own spread. 0: the head's spread as it is.
+  double max_box_sd_over_prior = 1;
   int threads = 1;
 
   // Whether every option keeps its rule in DeepEkfOptionTable(); otherwise false and *error
@@ -149,7 +150,7 @@ class DeepEkfComparator final : public SignatureComparator {
   bool InGate(const DeepEkfState& s, const Observation& obs, const FrameContext& frame,
               CandidateInput* input, Features* keep) const;
   // The box head's log-density of `target` under s.projection, its centre spread held to
-  // options_.max_box_sd_over_prior times the geo EKF prior's of s's frame.
+  // (k sd_prior)^2 + (mu_head - mu_prior)^2 of s's frame, k = options_.max_box_sd_over_prior.
   double BoxLogLikelihood(const DeepEkfState& s, const std::array<float, 4>& target) const;
 
   DeepEkfOptions options_;
