@@ -101,12 +101,13 @@ double DeepEkfComparator::BoxLogLikelihood(const DeepEkfState& s,
   constexpr double kNone = std::numeric_limits<double>::infinity();
   std::array<double, 2> max_log_var{kNone, kNone};
   const double k = options_.max_box_sd_over_prior;
-  // The frame's decoder features: 12 the prior's flag, 13-14 its centre log sds (x, y).
-  if (k > 0 && !s.horizon.empty() && s.horizon.back()[12] > 0.5f) {
+  // The frame's decoder features hold the geo EKF prior's centre (x, y) and its log sds.
+  if (k > 0 && !s.horizon.empty() && s.horizon.back()[kDecoderPriorKnown] > 0.5f) {
+    const DecoderFeatureVector& prior = s.horizon.back();
     bool binds = false;
     for (size_t i = 0; i < 2; ++i) {
-      const double sd = k * std::exp(double(s.horizon.back()[13 + i]));
-      const double moved = double(s.projection->box_mean[i]) - double(s.horizon.back()[8 + i]);
+      const double sd = k * std::exp(double(prior[kDecoderPriorLogStd + i]));
+      const double moved = double(s.projection->box_mean[i]) - double(prior[kDecoderPriorBox + i]);
       max_log_var[i] = std::log(sd * sd + moved * moved);
       binds = binds || double(s.projection->box_log_var[i]) > max_log_var[i];
     }

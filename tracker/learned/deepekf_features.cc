@@ -311,10 +311,10 @@ DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GeoPrior& 
   const PriorBox p = PredictGeoPrior(anchor, prior, view, trouble);
   if (p.known) {
     for (int i = 0; i < 4; ++i) {
-      f[size_t(8 + i)] = p.mean[size_t(i)];
-      f[size_t(13 + i)] = p.log_std[size_t(i)];
+      f[size_t(kDecoderPriorBox + i)] = p.mean[size_t(i)];
+      f[size_t(kDecoderPriorLogStd + i)] = p.log_std[size_t(i)];
     }
-    f[12] = 1.0f;
+    f[kDecoderPriorKnown] = 1.0f;
   }
   return f;
 }

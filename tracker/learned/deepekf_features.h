@@ -60,6 +60,9 @@ namespace skytrack::tracker::learned {
 
 inline constexpr int kStepFeatures = 17;
 inline constexpr int kDecoderFeatures = 17;
+// The decoder features of the geo EKF prior (the table above): its box (4 from here), its flag,
+// its log standard deviations (4 from here).
+inline constexpr int kDecoderPriorBox = 8, kDecoderPriorKnown = 12, kDecoderPriorLogStd = 13;
 inline constexpr float kFeatureClamp = 20.0f;
 using StepFeatureVector = std::array<float, kStepFeatures>;
 using DecoderFeatureVector = std::array<float, kDecoderFeatures>;
