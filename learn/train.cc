@@ -135,6 +135,11 @@ bool TrainOptions::IsValid(std::string* error) const {
   if (arch != "plain" && arch != "attention") return fail("--arch", arch, "must be plain or attention");
   if (data_dir.empty()) return fail("--data", "\"\"", "required");
   if (out_path.empty()) return fail("--out", "\"\"", "required");
+  {  // checked before any training: the first checkpoint is written after an epoch
+    const std::filesystem::path parent = std::filesystem::path(out_path).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      return fail("--out", out_path, "its folder " + parent.string() + " must exist");
+  }
   if (epochs < 1 || epochs > 10000) return fail("--epochs", std::to_string(epochs), "must be in [1, 10000]");
   if (threads < 1 || threads > 256) return fail("--threads", std::to_string(threads), "must be in [1, 256]");
   if (p < 2 || p > 1024) return fail("--p", std::to_string(p), "must be in [2, 1024]");

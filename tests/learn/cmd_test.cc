@@ -190,5 +190,16 @@ TEST(LearnCommands, AMissingOrCorruptModelExitsTwoNamingTheFile) {
   EXPECT_NE(r.err.find("--arch: nope: must be plain or attention"), std::string::npos) << r.err;
 }
 
+// A model file in a folder that does not exist is refused before any training (it was written
+// only after the first epoch, as an internal error).
+TEST(LearnCommands, TrainReidRefusesAnOutFolderThatDoesNotExist) {
+  const std::string dir = testing::FreshDir("cmdnoout");
+  const RunResult missing = RunSkytrack(dir, "train reid --data '" + dir + "' --out '" + dir + "/missing/x.pt'");
+  EXPECT_EQ(missing.exit_code, 2) << missing.err;
+  EXPECT_NE(missing.err.find("--out: " + dir + "/missing/x.pt: its folder " + dir + "/missing must exist"),
+            std::string::npos)
+      << missing.err;
+}
+
 }  // namespace
 }  // namespace skytrack::learn
