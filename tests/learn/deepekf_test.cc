@@ -486,6 +486,36 @@ TEST(DeepEkfModel, SharedSourcesGiveTheArithmeticOfTraining) {
   EXPECT_NE(net.Project(other)[1].mean, net.Project(proj)[1].mean);
 }
 
+// The tracker's context maps (chunks of 8 crops, channels-last memory) are training's (one
+// batch, contiguous), for a frame of 19 crops with one missing, and each crop's map is its own.
+TEST(DeepEkfModel, ContextMapsInChunksAreTheMapsOfTraining) {
+  const DeepEkfModel& net = *Net().net;
+  std::mt19937 rng(5);
+  std::vector<cv::Mat> crops;
+  for (int i = 0; i < 19; ++i) {
+    cv::Mat m(kContextSizePx, kContextSizePx, CV_8UC3);
+    cv::randu(m, cv::Scalar::all(0), cv::Scalar::all(256));
+    m.at<cv::Vec3b>(int(rng() % 64), int(rng() % 64)) = cv::Vec3b(255, 0, 0);
+    crops.push_back(i == 11 ? cv::Mat() : m);
+  }
+  const auto fast = net.ContextFeatures(crops), slow = net.ContextFeaturesAsTrained(crops);
+  ASSERT_EQ(fast.size(), crops.size());
+  ASSERT_EQ(slow.size(), crops.size());
+  const size_t n = size_t(kContextTokens * net.config().context_channels);
+  double largest = 0;
+  for (size_t i = 0; i < crops.size(); ++i) {
+    ASSERT_EQ(fast[i]->size(), n);
+    for (size_t k = 0; k < n; ++k) {
+      EXPECT_NEAR((*fast[i])[k], (*slow[i])[k], 1e-4) << i << " " << k;
+      largest = std::max(largest, double(std::fabs((*slow[i])[k])));
+    }
+  }
+  EXPECT_GT(largest, 0.1);  // the maps are not all zero
+  const auto alone = net.ContextFeatures({crops[17]});
+  for (size_t k = 0; k < n; ++k) EXPECT_NEAR((*alone[0])[k], (*fast[17])[k], 1e-4) << k;
+  EXPECT_NE(*fast[3], *fast[4]);
+}
+
 TEST(DeepEkfComparator, WithoutMetadataItCountsTheFramesAndStillScores) {
   DeepEkfComparator c = MakeComparator();
   auto s = c.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, nullptr));

@@ -116,8 +116,13 @@ class DeepEkfModel final {
   const DeepEkfConfig& config() const;
   int parameters() const;
 
-  // Context feature maps of context crops (CutContextPixels, 64x64 CV_8UC3), one per crop.
+  // Context feature maps of context crops (CutContextPixels, 64x64 CV_8UC3), one per crop; an
+  // empty crop maps the mean grey. In chunks of 8 crops in channels-last memory (the first pass
+  // of each batch size costs libtorch a new convolution primitive); ContextFeaturesAsTrained is
+  // the same in one batch of training's memory layout, equal within float rounding (tested).
   std::vector<std::shared_ptr<const std::vector<float>>> ContextFeatures(
+      const std::vector<cv::Mat>& crops) const;
+  std::vector<std::shared_ptr<const std::vector<float>>> ContextFeaturesAsTrained(
       const std::vector<cv::Mat>& crops) const;
   std::vector<std::shared_ptr<const TrackletEncoding>> Encode(
       const std::vector<TrackletInput>& tracklets) const;

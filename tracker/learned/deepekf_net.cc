@@ -23,6 +23,7 @@ namespace nn = torch::nn;
 constexpr const char* kFormat = "skytrack-deepekf-3";
 constexpr float kInputMean = 0.45f, kInputSd = 0.25f;
 constexpr double kLog2Pi = 1.8378770664093453;
+constexpr size_t kContextChunk = 8;  // context crops a forward pass of inference maps at most
 
 void AddConvBlock(nn::Sequential& seq, int64_t in, int64_t out) {
   seq->push_back(nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(2).padding(1).bias(false)));
@@ -414,9 +415,12 @@ DeepEkfNet LoadDeepEkfNet(const std::string& path) {
   }
 }
 
-torch::Tensor ContextsToTensor(const std::vector<cv::Mat>& crops) {
+torch::Tensor ContextsToTensor(const std::vector<cv::Mat>& crops, torch::MemoryFormat memory) {
   const int64_t n = static_cast<int64_t>(crops.size()), s = kContextSizePx;
-  torch::Tensor out = torch::empty({n, 3, s, s}, torch::kFloat32);
+  const bool channels_last = memory == torch::MemoryFormat::ChannelsLast;
+  if (!channels_last && memory != torch::MemoryFormat::Contiguous)
+    throw std::invalid_argument("ContextsToTensor: memory must be Contiguous or ChannelsLast");
+  torch::Tensor out = torch::empty({n, 3, s, s}, torch::TensorOptions(torch::kFloat32).memory_format(memory));
   float* dst = out.data_ptr<float>();
   constexpr float kScale = 1.0f / (255.0f * kInputSd), kShift = -kInputMean / kInputSd;
   for (int64_t i = 0; i < n; ++i) {
@@ -429,6 +433,11 @@ torch::Tensor ContextsToTensor(const std::vector<cv::Mat>& crops) {
       throw std::invalid_argument("DeepEKF: a context crop is not CV_8UC3 kContextSizePx square");
     for (int y = 0; y < s; ++y) {
       const uchar* row = m.ptr<uchar>(y);
+      if (channels_last) {
+        float* o = dst + (i * s + y) * s * 3;
+        for (int k = 0; k < 3 * s; ++k) o[k] = float(row[k]) * kScale + kShift;
+        continue;
+      }
       for (int x = 0; x < s; ++x)
         for (int ch = 0; ch < 3; ++ch)
           dst[((i * 3 + ch) * s + y) * s + x] = float(row[x * 3 + ch]) * kScale + kShift;
@@ -570,11 +579,34 @@ std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeat
   std::vector<std::shared_ptr<const std::vector<float>>> out;
   if (crops.empty()) return out;
   torch::NoGradGuard no_grad;
+  // In chunks of kContextChunk crops: each distinct batch size costs libtorch's oneDNN
+  // convolution a new primitive (8-20 ms the first time it is seen), and a frame's detection
+  // count changes from frame to frame; chunks keep the sizes to kContextChunk and fewer. Each
+  // crop's map does not depend on the others.
+  std::vector<cv::Mat> chunk;
+  for (size_t i = 0; i < crops.size(); i += size_t(kContextChunk)) {
+    chunk.assign(crops.begin() + std::ptrdiff_t(i),
+                 crops.begin() + std::ptrdiff_t(std::min(crops.size(), i + size_t(kContextChunk))));
+    const torch::Tensor t =
+        impl_->net->ContextTokens(ContextsToTensor(chunk, torch::MemoryFormat::ChannelsLast)).contiguous();
+    const int64_t n = t.numel() / std::max<int64_t>(1, t.size(0));
+    const float* p = t.data_ptr<float>();
+    for (int64_t k = 0; k < t.size(0); ++k)
+      out.push_back(std::make_shared<const std::vector<float>>(p + k * n, p + (k + 1) * n));
+  }
+  return out;
+}
+
+std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeaturesAsTrained(
+    const std::vector<cv::Mat>& crops) const {
+  std::vector<std::shared_ptr<const std::vector<float>>> out;
+  if (crops.empty()) return out;
+  torch::NoGradGuard no_grad;
   const torch::Tensor t = impl_->net->ContextTokens(ContextsToTensor(crops)).contiguous();
   const int64_t n = t.numel() / std::max<int64_t>(1, t.size(0));
   const float* p = t.data_ptr<float>();
-  for (int64_t i = 0; i < t.size(0); ++i)
-    out.push_back(std::make_shared<const std::vector<float>>(p + i * n, p + (i + 1) * n));
+  for (int64_t k = 0; k < t.size(0); ++k)
+    out.push_back(std::make_shared<const std::vector<float>>(p + k * n, p + (k + 1) * n));
   return out;
 }
 

@@ -149,8 +149,13 @@ void SaveDeepEkfNet(DeepEkfNet& net, const std::string& path);
 DeepEkfNet LoadDeepEkfNet(const std::string& path);
 
 // [B, 3, 64, 64] float from context crops (CV_8UC3 kContextSizePx square, checked), scaled
-// (pixel / 255 - 0.45) / 0.25.
-torch::Tensor ContextsToTensor(const std::vector<cv::Mat>& crops);
+// (pixel / 255 - 0.45) / 0.25. `memory` ChannelsLast gives the same values in [B][y][x][c]
+// memory (the crops' own order): inference (DeepEkfModel::ContextFeatures) feeds the context
+// CNN that way, where libtorch's oneDNN convolution of 3 input channels is faster; training
+// keeps the contiguous layout, so its numerics stay (docs/experiments.md, "The context CNN in
+// chunks").
+torch::Tensor ContextsToTensor(const std::vector<cv::Mat>& crops,
+                               torch::MemoryFormat memory = torch::MemoryFormat::Contiguous);
 
 // Gaussian log-likelihood of the residual of two latent Gaussians, per row: [B].
 torch::Tensor LatentLogLikelihood(const DeepEkfNetImpl::Latent& a, const DeepEkfNetImpl::Latent& b);
