@@ -486,6 +486,43 @@ TEST(DeepEkfModel, SharedSourcesGiveTheArithmeticOfTraining) {
   EXPECT_NE(net.Project(other)[1].mean, net.Project(proj)[1].mean);
 }
 
+// The tracker's encoding (rows longest first, packed without padding) is training's padded and
+// masked batch: tracklets of 1 to max_steps steps in mixed order, embeddings present or missing.
+TEST(DeepEkfModel, EncodingWithoutPaddingIsTrainingsPaddedBatch) {
+  const DeepEkfModel& net = *Net().net;
+  const DeepEkfConfig& cfg = net.config();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<std::shared_ptr<std::vector<float>>> keep;
+  std::vector<TrackletInput> tracklets(13);
+  for (size_t i = 0; i < tracklets.size(); ++i) {
+    const size_t len = 1 + (i * 5) % size_t(cfg.max_steps);
+    for (size_t t = 0; t < len; ++t) {
+      StepFeatureVector f{};
+      for (float& x : f) x = u(rng);
+      tracklets[i].steps.push_back(f);
+      keep.push_back(std::make_shared<std::vector<float>>(size_t(cfg.embedding_dim)));
+      for (float& x : *keep.back()) x = u(rng);
+      tracklets[i].embeddings.push_back((i + t) % 3 == 0 ? nullptr : keep.back());
+    }
+  }
+  const auto fast = net.Encode(tracklets), slow = net.EncodeAsTrained(tracklets);
+  ASSERT_EQ(fast.size(), tracklets.size());
+  for (size_t i = 0; i < tracklets.size(); ++i) {
+    EXPECT_EQ(fast[i]->steps, int(tracklets[i].steps.size()));
+    ASSERT_EQ(fast[i]->outputs.size(), slow[i]->outputs.size()) << i;
+    for (size_t k = 0; k < fast[i]->h.size(); ++k) {
+      EXPECT_NEAR(fast[i]->h[k], slow[i]->h[k], 1e-5) << i;
+      EXPECT_NEAR(fast[i]->c[k], slow[i]->c[k], 1e-5) << i;
+    }
+    for (size_t k = 0; k < fast[i]->outputs.size(); ++k)
+      EXPECT_NEAR(fast[i]->outputs[k], slow[i]->outputs[k], 1e-5) << i << " " << k;
+  }
+  EXPECT_NE(fast[1]->h, fast[2]->h);
+  const auto alone = net.Encode({tracklets[4]});
+  for (size_t k = 0; k < alone[0]->h.size(); ++k) EXPECT_NEAR(alone[0]->h[k], fast[4]->h[k], 1e-5);
+}
+
 // The tracker's context maps (chunks of 8 crops, channels-last memory) are training's (one
 // batch, contiguous), for a frame of 19 crops with one missing, and each crop's map is its own.
 TEST(DeepEkfModel, ContextMapsInChunksAreTheMapsOfTraining) {

@@ -124,7 +124,12 @@ class DeepEkfModel final {
       const std::vector<cv::Mat>& crops) const;
   std::vector<std::shared_ptr<const std::vector<float>>> ContextFeaturesAsTrained(
       const std::vector<cv::Mat>& crops) const;
+  // Every tracklet's encoding, in one batch without padding (rows of each length run only their
+  // own steps); EncodeAsTrained is training's padded and masked batch, equal within float
+  // rounding (tested).
   std::vector<std::shared_ptr<const TrackletEncoding>> Encode(
+      const std::vector<TrackletInput>& tracklets) const;
+  std::vector<std::shared_ptr<const TrackletEncoding>> EncodeAsTrained(
       const std::vector<TrackletInput>& tracklets) const;
   // The projections and the candidates' latents of a frame's rows. Rows that share a source
   // (an anchor's or a detection's context, a tracklet's encoding) read one copy of it by index

@@ -150,6 +150,27 @@ DeepEkfNetImpl::Encoded DeepEkfNetImpl::Encode(const torch::Tensor& steps,
   return {torch::stack(outs, 1), mask, h, c, torch::Tensor()};
 }
 
+DeepEkfNetImpl::Encoded DeepEkfNetImpl::EncodePacked(const torch::Tensor& steps,
+                                                     const torch::Tensor& embeddings,
+                                                     const std::vector<int64_t>& active) {
+  if (active.empty()) throw std::invalid_argument("DeepEkfNet::EncodePacked: no steps");
+  const int64_t N = steps.size(0), B = active[0], H = config_.hidden;
+  const torch::Tensor x = EncoderInput(steps, embeddings);  // [N, kStepFeatures + proj]
+  torch::Tensor h = torch::zeros({B, H}), c = torch::zeros({B, H}), outs = torch::empty({N, H});
+  int64_t at = 0;
+  for (const int64_t a : active) {
+    if (a < 1 || a > B || at + a > N) throw std::invalid_argument("DeepEkfNet::EncodePacked: bad active counts");
+    torch::Tensor hp = h.narrow(0, 0, a), cp = c.narrow(0, 0, a);
+    auto [h1, c1] = encoder_->forward(x.narrow(0, at, a), std::make_tuple(hp, cp));
+    hp.copy_(h1);
+    cp.copy_(c1);
+    outs.narrow(0, at, a).copy_(h1);
+    at += a;
+  }
+  if (at != N) throw std::invalid_argument("DeepEkfNet::EncodePacked: active counts do not cover the steps");
+  return {outs, torch::Tensor(), h, c, torch::Tensor()};
+}
+
 torch::Tensor DeepEkfNetImpl::EncoderKeys(const torch::Tensor& outputs) {
   return key_enc_->forward(outputs);
 }
@@ -611,6 +632,60 @@ std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeat
 }
 
 std::vector<std::shared_ptr<const TrackletEncoding>> DeepEkfModel::Encode(
+    const std::vector<TrackletInput>& tracklets) const {
+  std::vector<std::shared_ptr<const TrackletEncoding>> out;
+  if (tracklets.empty()) return out;
+  torch::NoGradGuard no_grad;
+  const DeepEkfConfig& cfg = config();
+  const int64_t B = int64_t(tracklets.size()), E = cfg.embedding_dim, H = cfg.hidden;
+  for (const TrackletInput& t : tracklets)
+    if (t.steps.empty() || t.embeddings.size() != t.steps.size())
+      throw std::invalid_argument("DeepEkfModel::Encode: a tracklet without steps or embeddings");
+  // Rows longest first, packed time-major (DeepEkfNetImpl::EncodePacked): a frame's tracklets
+  // are 1 to max_steps long, and the padded batch ran every row for the longest one's steps.
+  std::vector<int64_t> order(size_t(B), 0);
+  for (int64_t b = 0; b < B; ++b) order[size_t(b)] = b;
+  std::stable_sort(order.begin(), order.end(), [&](int64_t x, int64_t y) {
+    return tracklets[size_t(x)].steps.size() > tracklets[size_t(y)].steps.size();
+  });
+  const int64_t T = int64_t(tracklets[size_t(order[0])].steps.size());
+  std::vector<int64_t> active(size_t(T), 0), first(size_t(T), 0);  // rows at step t, their first packed row
+  for (const TrackletInput& t : tracklets)
+    for (size_t k = 0; k < t.steps.size(); ++k) ++active[k];
+  for (int64_t k = 1; k < T; ++k) first[size_t(k)] = first[size_t(k - 1)] + active[size_t(k - 1)];
+  const int64_t N = first[size_t(T - 1)] + active[size_t(T - 1)];
+  torch::Tensor steps = torch::empty({N, kStepFeatures}), emb = torch::zeros({N, E});
+  float *ps = steps.data_ptr<float>(), *pe = emb.data_ptr<float>();
+  for (int64_t r = 0; r < B; ++r) {
+    const TrackletInput& t = tracklets[size_t(order[size_t(r)])];
+    for (size_t k = 0; k < t.steps.size(); ++k) {
+      const int64_t row = first[k] + r;
+      std::memcpy(ps + row * kStepFeatures, t.steps[k].data(), sizeof(float) * kStepFeatures);
+      if (t.embeddings[k]) {
+        if (int64_t(t.embeddings[k]->size()) != E)
+          throw std::invalid_argument("DeepEkfModel::Encode: embedding length differs from the model's");
+        std::memcpy(pe + row * E, t.embeddings[k]->data(), sizeof(float) * size_t(E));
+      }
+    }
+  }
+  const DeepEkfNetImpl::Encoded e = impl_->net->EncodePacked(steps, emb, active);
+  const torch::Tensor eh = e.h.contiguous(), ec = e.c.contiguous(), eo = e.outputs.contiguous();
+  const float *ph = eh.data_ptr<float>(), *pc = ec.data_ptr<float>(), *po = eo.data_ptr<float>();
+  out.resize(size_t(B));
+  for (int64_t r = 0; r < B; ++r) {
+    auto enc = std::make_shared<TrackletEncoding>();
+    enc->steps = int(tracklets[size_t(order[size_t(r)])].steps.size());
+    enc->h.assign(ph + r * H, ph + (r + 1) * H);
+    enc->c.assign(pc + r * H, pc + (r + 1) * H);
+    enc->outputs.resize(size_t(enc->steps * H));
+    for (int k = 0; k < enc->steps; ++k)
+      std::memcpy(enc->outputs.data() + size_t(k * H), po + (first[size_t(k)] + r) * H, sizeof(float) * size_t(H));
+    out[size_t(order[size_t(r)])] = std::move(enc);
+  }
+  return out;
+}
+
+std::vector<std::shared_ptr<const TrackletEncoding>> DeepEkfModel::EncodeAsTrained(
     const std::vector<TrackletInput>& tracklets) const {
   std::vector<std::shared_ptr<const TrackletEncoding>> out;
   if (tracklets.empty()) return out;

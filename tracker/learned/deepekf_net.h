@@ -53,6 +53,14 @@ class DeepEkfNetImpl : public torch::nn::Module {
   // steps first).
   Encoded Encode(const torch::Tensor& steps, const torch::Tensor& embeddings,
                  const torch::Tensor& mask);
+  // The encoder over rows of different lengths without padding (inference): rows sorted by
+  // length, longest first, their steps [N, kStepFeatures] and embeddings [N, E] packed time-major
+  // (every row's first step, then the second step of every row that has one, ...), active[t]
+  // rows at step t (non-increasing, active[0] = B). Returns outputs packed the same way [N, H]
+  // and every row's final h, c [B, H] (mask and keys undefined): Encode's on the padded batch
+  // within float rounding, without the padded rows' arithmetic.
+  Encoded EncodePacked(const torch::Tensor& steps, const torch::Tensor& embeddings,
+                       const std::vector<int64_t>& active);
 
   struct Latent {
     torch::Tensor mean, log_var;          // [B, n]
