@@ -155,6 +155,74 @@ torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
   return EmbedAsTrained(x);
 }
 
+namespace {
+
+// The scaled chips' area average to p x p ([B, 3, p, p] channels-last; adaptive_avg_pool2d's
+// windows [floor(i in / p), ceil((i + 1) in / p))) and each chip's mean of the scaled chip over
+// all channels [B, 1, 1, 1] and per channel [B, 3, 1, 1], from integer sums of the 8-bit chips.
+torch::Tensor ChipsToInputChannelsLast(const std::vector<cv::Mat>& chips, int64_t p,
+                                       torch::Tensor* mean_all, torch::Tensor* mean_channel) {
+  const int64_t n = static_cast<int64_t>(chips.size()), s = kChipSizePx;
+  constexpr float kScale = 1.0f / (255.0f * kInputSd), kShift = -kInputMean / kInputSd;
+  std::vector<std::pair<int, int>> win(static_cast<size_t>(p));
+  for (int64_t i = 0; i < p; ++i) win[size_t(i)] = {int(i * s / p), int(((i + 1) * s + p - 1) / p)};
+  torch::Tensor out = torch::empty({n, 3, p, p}, torch::TensorOptions(torch::kFloat32).memory_format(torch::MemoryFormat::ChannelsLast));
+  *mean_all = torch::empty({n, 1, 1, 1});
+  *mean_channel = torch::empty({n, 3, 1, 1});
+  float *dst = out.data_ptr<float>(), *pa = mean_all->data_ptr<float>(), *pc = mean_channel->data_ptr<float>();
+  std::vector<int32_t> across(size_t(s * p * 3));  // [y][ox][c]: each row summed over its column windows
+  for (int64_t i = 0; i < n; ++i) {
+    const cv::Mat& c = chips[size_t(i)];
+    if (c.type() != CV_8UC3 || c.rows != s || c.cols != s)
+      throw std::invalid_argument("ChipEmbedder: a chip is not CV_8UC3 kChipSizePx square (CutChipPixels)");
+    int64_t total[3] = {0, 0, 0};
+    for (int y = 0; y < s; ++y) {
+      const uchar* row = c.ptr<uchar>(y);
+      int32_t* a = across.data() + size_t(y * p * 3);
+      for (int64_t ox = 0; ox < p; ++ox) {
+        int32_t b = 0, g = 0, r = 0;
+        for (int x = win[size_t(ox)].first; x < win[size_t(ox)].second; ++x) {
+          b += row[3 * x];
+          g += row[3 * x + 1];
+          r += row[3 * x + 2];
+        }
+        a[3 * ox] = b;
+        a[3 * ox + 1] = g;
+        a[3 * ox + 2] = r;
+      }
+      for (int x = 0; x < s; ++x)
+        for (int ch = 0; ch < 3; ++ch) total[ch] += row[3 * x + ch];
+    }
+    float* o = dst + i * p * p * 3;  // [oy][ox][c]
+    for (int64_t oy = 0; oy < p; ++oy) {
+      const auto [y0, y1] = win[size_t(oy)];
+      for (int64_t ox = 0; ox < p; ++ox) {
+        const auto [x0, x1] = win[size_t(ox)];
+        const float inv = 1.0f / float((y1 - y0) * (x1 - x0));
+        for (int ch = 0; ch < 3; ++ch) {
+          int32_t sum = 0;
+          for (int y = y0; y < y1; ++y) sum += across[size_t((y * p + ox) * 3 + ch)];
+          o[(oy * p + ox) * 3 + ch] = float(sum) * inv * kScale + kShift;
+        }
+      }
+    }
+    const double values = double(s) * double(s);
+    for (int ch = 0; ch < 3; ++ch) pc[i * 3 + ch] = float(double(total[ch]) / values) * kScale + kShift;
+    pa[i] = float(double(total[0] + total[1] + total[2]) / (3 * values)) * kScale + kShift;
+  }
+  return out;
+}
+
+}  // namespace
+
+torch::Tensor ReidNetImpl::EmbedChips(const std::vector<cv::Mat>& chips) {
+  torch::Tensor mean_all, mean_channel;
+  torch::Tensor x = ChipsToInputChannelsLast(chips, config_.input_px, &mean_all, &mean_channel);
+  if (NormalisesByChipMean(config_.input_norm))
+    x = NormaliseByChipMean(x, config_.input_norm == "chip-brightness" ? mean_all : mean_channel);
+  return Head(backbone_->forward(x));
+}
+
 torch::Tensor ReidNetImpl::EmbedAsTrained(torch::Tensor x) {
   if (NormalisesByChipMean(config_.input_norm)) x = NormaliseByChipMean(x, ChipMean(x));
   if (x.size(2) != config_.input_px || x.size(3) != config_.input_px)
@@ -420,7 +488,7 @@ Embeddings ChipEmbedder::Run(const std::vector<cv::Mat>& chips_in,
     for (size_t i = 0; i < chips.size(); i += size_t(kEmbedChunk)) {
       chunk.assign(chips.begin() + std::ptrdiff_t(i),
                    chips.begin() + std::ptrdiff_t(std::min(chips.size(), i + size_t(kEmbedChunk))));
-      const torch::Tensor out = impl_->net->Embed(ChipsToTensor(chunk)).contiguous();
+      const torch::Tensor out = impl_->net->EmbedChips(chunk).contiguous();
       e.data.insert(e.data.end(), out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
     }
   }

@@ -69,6 +69,10 @@ class ReidNetImpl : public torch::nn::Module {
   // [B, embedding_dim]. In eval mode through the fast inference path (channels-last memory,
   // AreaAverageChannelsLast), otherwise EmbedAsTrained; the two agree within float rounding.
   torch::Tensor Embed(torch::Tensor x);
+  // Embed of ChipsToTensor(chips) (eval mode), its input made straight from the 8-bit chips:
+  // each area-average window and the chip's mean from integer sums, then scaled (the same
+  // arithmetic up to float rounding, without the 100 x 100 float chips).
+  torch::Tensor EmbedChips(const std::vector<cv::Mat>& chips);
   // The arithmetic of training, in any mode: NCHW memory, adaptive_avg_pool2d.
   torch::Tensor EmbedAsTrained(torch::Tensor x);
   torch::Tensor Classify(const torch::Tensor& embedding);  // [B, num_classes]
