@@ -188,35 +188,62 @@ std::map<std::string, double> SsdComparator::Counters() const {
           {"ssd_chip_size_mismatch", static_cast<double>(size_mismatch_)}};
 }
 
+namespace {
+
+// Per channel: zero mean, unit (population) standard deviation, as cv::meanStdDev; `v` holds
+// `pixels` interleaved BGR values.
+template <typename T>
+void NormalisePerChannel(const T* v, int pixels, std::vector<float>* out) {
+  out->resize(static_cast<size_t>(pixels) * 3);
+  for (int c = 0; c < 3; ++c) {
+    double sum = 0, sum2 = 0;
+    for (int r = 0; r < pixels; ++r) {
+      const double x = v[r * 3 + c];
+      sum += x;
+      sum2 += x * x;
+    }
+    const double mean = sum / pixels;
+    const double sd_raw = std::sqrt(std::max(0.0, sum2 / pixels - mean * mean));
+    const double sd = sd_raw > 1e-6 ? sd_raw : 1.0;
+    for (int r = 0; r < pixels; ++r)
+      (*out)[static_cast<size_t>(r) * 3 + c] = static_cast<float>((double(v[r * 3 + c]) - mean) / sd);
+  }
+}
+
+}  // namespace
+
 void SsdComparator::Describe(const FrameInput& frame,
                              std::vector<AppearanceFeature>* features) const {
   features->assign(frame.observations.size(), {});
+  constexpr int pixels = kReacquireChipPx * kReacquireChipPx, block = kChipSizePx / kReacquireChipPx;
+  std::vector<double> blocks(static_cast<size_t>(pixels) * 3);
   for (size_t i = 0; i < frame.observations.size(); ++i) {
-    const cv::Mat& chip = frame.observations[i].chip;
-    if (chip.empty()) continue;
+    const Observation& o = frame.observations[i];
+    if (o.chip.empty()) continue;
+    AppearanceFeature& f = (*features)[i];
+    const cv::Mat& p8 = o.chip_pixels;
+    if (kChipSizePx % kReacquireChipPx == 0 && p8.type() == CV_8UC3 && p8.rows == kChipSizePx &&
+        p8.cols == kChipSizePx) {
+      // From the 8-bit chip: its block means are the float chip's area average up to the
+      // per-channel affine map of NormalizeChip, which normalising again removes (the same
+      // feature within float rounding, without resizing 120 kB of floats per detection).
+      std::fill(blocks.begin(), blocks.end(), 0.0);
+      for (int y = 0; y < kChipSizePx; ++y) {
+        const uchar* row = p8.ptr<uchar>(y);
+        double* b = blocks.data() + static_cast<size_t>((y / block) * kReacquireChipPx) * 3;
+        for (int x = 0; x < kChipSizePx; ++x)
+          for (int c = 0; c < 3; ++c) b[(x / block) * 3 + c] += row[x * 3 + c];
+      }
+      f.kind = AppearanceFeature::Kind::kChip;
+      NormalisePerChannel(blocks.data(), pixels, &f.values);
+      continue;
+    }
     cv::Mat small;
-    cv::resize(chip, small, cv::Size(kReacquireChipPx, kReacquireChipPx), 0, 0, cv::INTER_AREA);
+    cv::resize(o.chip, small, cv::Size(kReacquireChipPx, kReacquireChipPx), 0, 0, cv::INTER_AREA);
     if (small.type() != CV_32FC3) continue;  // what CutChip gives; anything else has no feature
     if (!small.isContinuous()) small = small.clone();
-    // Per channel: zero mean, unit (population) standard deviation, as cv::meanStdDev.
-    const int pixels = kReacquireChipPx * kReacquireChipPx;
-    const float* px = small.ptr<float>();
-    AppearanceFeature& f = (*features)[i];
     f.kind = AppearanceFeature::Kind::kChip;
-    f.values.resize(static_cast<size_t>(pixels) * 3);
-    for (int c = 0; c < 3; ++c) {
-      double sum = 0, sum2 = 0;
-      for (int r = 0; r < pixels; ++r) {
-        const double v = px[r * 3 + c];
-        sum += v;
-        sum2 += v * v;
-      }
-      const double mean = sum / pixels;
-      const double sd_raw = std::sqrt(std::max(0.0, sum2 / pixels - mean * mean));
-      const double sd = sd_raw > 1e-6 ? sd_raw : 1.0;
-      for (int r = 0; r < pixels; ++r)
-        f.values[static_cast<size_t>(r) * 3 + c] = static_cast<float>((px[r * 3 + c] - mean) / sd);
-    }
+    NormalisePerChannel(small.ptr<float>(), pixels, &f.values);
   }
 }
 

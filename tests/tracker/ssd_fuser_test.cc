@@ -122,6 +122,30 @@ TEST(Ssd, TheReacquisitionFeatureIsNormalisedPerChannel) {
   EXPECT_GT(other, 1.0);  // unrelated chips: SSD/N ~ 2
 }
 
+// The feature from the 8-bit chip (what the sequence reader gives beside the float chip) is the
+// float chip's, and a chip without its 8-bit pixels still has one.
+TEST(Ssd, TheReacquisitionFeatureFromThe8BitChipIsTheFloatChips) {
+  const SsdComparator ssd;
+  cv::Mat p8(kChipSizePx, kChipSizePx, CV_8UC3);
+  cv::randu(p8, cv::Scalar::all(0), cv::Scalar::all(256));
+  p8.col(3).setTo(cv::Scalar(250, 10, 128));
+  Observation with8 = WithChip(NormalizeChip(p8));
+  with8.chip_pixels = p8;
+  FrameInput frame;
+  frame.observations = {with8, WithChip(NormalizeChip(p8))};
+  std::vector<AppearanceFeature> f;
+  ssd.Describe(frame, &f);
+  ASSERT_EQ(f.size(), 2u);
+  ASSERT_EQ(f[0].values.size(), size_t(kReacquireChipPx * kReacquireChipPx * 3));
+  ASSERT_EQ(f[1].values.size(), f[0].values.size());
+  double largest = 0;
+  for (size_t k = 0; k < f[0].values.size(); ++k) {
+    EXPECT_NEAR(f[0].values[k], f[1].values[k], 1e-4) << k;
+    largest = std::max(largest, double(std::fabs(f[0].values[k])));
+  }
+  EXPECT_GT(largest, 1.0);
+}
+
 TEST(Ssd, GalleryKeepsTheMostRecentChipsAndTheBestMatchCounts) {
   SsdOptions opt;
   opt.gallery_size = 2;
