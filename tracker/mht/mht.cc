@@ -45,6 +45,9 @@ const OptionTable<MhtOptions>& MhtOptionTable() {
             "left the view neither pays for misses nor takes clutter at the edge)")
       .Real("min_detection_probability", &O::min_detection_probability,
             OptionRange::Open(0, 1), "floor of that P_D (at most detection_probability)")
+      .Real("detection_half_area_px2", &O::detection_half_area_px2, OptionRange::Closed(0, 1e8),
+            "P_D also times A / (A + this), A the leaf's predicted box area inside the image in "
+            "px^2: small targets are missed more often (0: off)")
       .Real("log_new_target_vs_clutter", &O::log_new_target_vs_clutter, OptionRange::Any(),
             "log(beta_NT / beta_FT): score of a new tree")
       .Real("confirm_score", &O::confirm_score, OptionRange::Any(),
@@ -280,19 +283,29 @@ void MhtAssociator::ProcessFrame(const FrameInput& frame) {
   leaves_max_ = std::max(leaves_max_, n_leaves);
 }
 
-// log P_D and log(1 - P_D) of a predicted leaf (MhtOptions::field_of_view_pd); left as they are
-// when the predicted box is wholly inside the image, or there is no box or no image size.
+// log P_D and log(1 - P_D) of a predicted leaf (MhtOptions::field_of_view_pd,
+// detection_half_area_px2); left as they are when neither applies: the predicted box wholly inside
+// the image (or no image size) and no size term, or no box.
 void MhtAssociator::InViewDetectionProbability(const SignatureState& predicted,
                                                const FrameContext& ctx, double* log_pd,
                                                double* log_miss) const {
-  if (!opt_.field_of_view_pd || ctx.image_width_px <= 0 || ctx.image_height_px <= 0) return;
+  const bool by_area = opt_.detection_half_area_px2 > 0;
+  if (!opt_.field_of_view_pd && !by_area) return;
   BoundingBox b;
   if (!scorer_->PredictedBox(predicted, &b) || !(b.w_px > 0 && b.h_px > 0)) return;
-  const double iw = std::max(0.0, std::min(b.x_px + b.w_px, double(ctx.image_width_px)) - std::max(b.x_px, 0.0));
-  const double ih = std::max(0.0, std::min(b.y_px + b.h_px, double(ctx.image_height_px)) - std::max(b.y_px, 0.0));
-  const double inside = iw * ih / (b.w_px * b.h_px);
-  if (!(inside < 1.0)) return;  // wholly inside (or NaN: leave P_D)
-  const double pd = std::max(opt_.min_detection_probability, opt_.detection_probability * inside);
+  double factor = 1.0, area = b.w_px * b.h_px;
+  if (opt_.field_of_view_pd && ctx.image_width_px > 0 && ctx.image_height_px > 0) {
+    const double iw = std::max(0.0, std::min(b.x_px + b.w_px, double(ctx.image_width_px)) - std::max(b.x_px, 0.0));
+    const double ih = std::max(0.0, std::min(b.y_px + b.h_px, double(ctx.image_height_px)) - std::max(b.y_px, 0.0));
+    const double inside = iw * ih / (b.w_px * b.h_px);
+    if (inside < 1.0) {  // partly outside (NaN: leave P_D)
+      factor = inside;
+      area = iw * ih;
+    }
+  }
+  if (by_area) factor *= area / (area + opt_.detection_half_area_px2);
+  if (!(factor < 1.0)) return;
+  const double pd = std::max(opt_.min_detection_probability, opt_.detection_probability * factor);
   *log_pd = std::log(pd);
   *log_miss = std::log1p(-pd);
 }

@@ -67,6 +67,13 @@ struct MhtOptions {
   bool field_of_view_pd = true;
   // The floor of that P_D, at most detection_probability.
   double min_detection_probability = 0.01;
+  // A small target is detected less often: with A the leaf's predicted box area inside the image
+  // (px^2) and A_half this option, P_D(leaf) is also multiplied by A / (A + A_half) (in both its
+  // detection and its miss branches; floored as above), so that a miss of a target of a few
+  // pixels costs less than one of a large target. The simulator's detector has this form in the
+  // visible pixel count (sim/pipeline/detector.h); docs/experiments.md, "The detection
+  // probability the MHT assumes". 0: off (P_D does not depend on the size).
+  double detection_half_area_px2 = 0;
   // log(beta_NT / beta_FT): new-target density over clutter density; the score of a new tree.
   // 0 means a single detection is as likely a new target as clutter.
   double log_new_target_vs_clutter = 0.0;

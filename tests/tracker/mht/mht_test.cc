@@ -662,6 +662,39 @@ TEST(Mht, ATrackThatLeftTheImageTakesNoClutterAtTheEdge) {
   EXPECT_GT(clutter_rows_of_target(false), 5);
 }
 
+// A small target (6 x 8 px) is detected until frame 30 and then lost; from frame 32 a clutter box
+// of its size flickers 6 px below where it would be. At P_D 0.9 a miss costs log(1 - 0.9) = -2.3,
+// so the lost target's track takes the clutter (its llr there beats a miss); with the size term
+// (detection_half_area_px2 = 150 px^2: P_D 0.9 * 48 / 198 = 0.22) a miss costs -0.25 and the
+// track coasts instead of taking clutter.
+TEST(Mht, ASmallTargetsMissesCostLessWithTheSizeTerm) {
+  Scene scene(50);
+  for (int f = 1; f <= 50; ++f) {
+    if (f <= 30) scene[f - 1].push_back({Box(100 + 2.0 * f, 200, 6, 8), 1});
+    else if (f >= 32 && f % 2 == 0) scene[f - 1].push_back({Box(100 + 2.0 * f, 206, 6, 8), 0});
+  }
+  auto clutter_rows_of_target = [&](double half_area) {
+    MhtOptions o;
+    o.detection_half_area_px2 = half_area;
+    auto mht = MakeMht(o);
+    const auto rows = RunScene(*mht, scene);
+    const IdMap m = MapIds(scene, rows);
+    EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u);
+    EXPECT_EQ(m.rows_of_truth.at(1), 30);
+    int n = 0;
+    for (const TrackBox& r : rows)
+      if (r.id == *m.ids_of_truth.at(1).begin() && TruthOf(scene, r) == 0) ++n;
+    return n;
+  };
+  EXPECT_EQ(clutter_rows_of_target(150), 0);
+  EXPECT_GT(clutter_rows_of_target(0), 5);
+  MhtOptions bad;
+  bad.detection_half_area_px2 = -1;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("detection_half_area_px2"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace skytrack::tracker::mht
 
