@@ -595,6 +595,19 @@ std::vector<LatentGaussian> RowsOf(const DeepEkfNetImpl::Latent& l) {
 
 }  // namespace
 
+namespace {
+
+// Each row of t (its first dimension) appended to *out as its own vector of floats.
+void AppendRows(const torch::Tensor& t_in, std::vector<std::shared_ptr<const std::vector<float>>>* out) {
+  const torch::Tensor t = t_in.contiguous();
+  const int64_t n = t.numel() / std::max<int64_t>(1, t.size(0));
+  const float* p = t.data_ptr<float>();
+  for (int64_t k = 0; k < t.size(0); ++k)
+    out->push_back(std::make_shared<const std::vector<float>>(p + k * n, p + (k + 1) * n));
+}
+
+}  // namespace
+
 std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeatures(
     const std::vector<cv::Mat>& crops) const {
   std::vector<std::shared_ptr<const std::vector<float>>> out;
@@ -608,12 +621,7 @@ std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeat
   for (size_t i = 0; i < crops.size(); i += size_t(kContextChunk)) {
     chunk.assign(crops.begin() + std::ptrdiff_t(i),
                  crops.begin() + std::ptrdiff_t(std::min(crops.size(), i + size_t(kContextChunk))));
-    const torch::Tensor t =
-        impl_->net->ContextTokens(ContextsToTensor(chunk, torch::MemoryFormat::ChannelsLast)).contiguous();
-    const int64_t n = t.numel() / std::max<int64_t>(1, t.size(0));
-    const float* p = t.data_ptr<float>();
-    for (int64_t k = 0; k < t.size(0); ++k)
-      out.push_back(std::make_shared<const std::vector<float>>(p + k * n, p + (k + 1) * n));
+    AppendRows(impl_->net->ContextTokens(ContextsToTensor(chunk, torch::MemoryFormat::ChannelsLast)), &out);
   }
   return out;
 }
@@ -623,11 +631,7 @@ std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeat
   std::vector<std::shared_ptr<const std::vector<float>>> out;
   if (crops.empty()) return out;
   torch::NoGradGuard no_grad;
-  const torch::Tensor t = impl_->net->ContextTokens(ContextsToTensor(crops)).contiguous();
-  const int64_t n = t.numel() / std::max<int64_t>(1, t.size(0));
-  const float* p = t.data_ptr<float>();
-  for (int64_t k = 0; k < t.size(0); ++k)
-    out.push_back(std::make_shared<const std::vector<float>>(p + k * n, p + (k + 1) * n));
+  AppendRows(impl_->net->ContextTokens(ContextsToTensor(crops)), &out);
   return out;
 }
 
