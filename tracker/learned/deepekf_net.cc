@@ -606,6 +606,18 @@ void AppendRows(const torch::Tensor& t_in, std::vector<std::shared_ptr<const std
     out->push_back(std::make_shared<const std::vector<float>>(p + k * n, p + (k + 1) * n));
 }
 
+// Encode's input rule: every tracklet has steps, one embedding (or null) per step, each of the
+// model's length; std::invalid_argument otherwise.
+void CheckTracklets(const std::vector<TrackletInput>& tracklets, int64_t embedding_dim) {
+  for (const TrackletInput& t : tracklets) {
+    if (t.steps.empty() || t.embeddings.size() != t.steps.size())
+      throw std::invalid_argument("DeepEkfModel::Encode: a tracklet without steps or embeddings");
+    for (const auto& e : t.embeddings)
+      if (e && int64_t(e->size()) != embedding_dim)
+        throw std::invalid_argument("DeepEkfModel::Encode: embedding length differs from the model's");
+  }
+}
+
 }  // namespace
 
 std::vector<std::shared_ptr<const std::vector<float>>> DeepEkfModel::ContextFeatures(
@@ -642,9 +654,7 @@ std::vector<std::shared_ptr<const TrackletEncoding>> DeepEkfModel::Encode(
   torch::NoGradGuard no_grad;
   const DeepEkfConfig& cfg = config();
   const int64_t B = int64_t(tracklets.size()), E = cfg.embedding_dim, H = cfg.hidden;
-  for (const TrackletInput& t : tracklets)
-    if (t.steps.empty() || t.embeddings.size() != t.steps.size())
-      throw std::invalid_argument("DeepEkfModel::Encode: a tracklet without steps or embeddings");
+  CheckTracklets(tracklets, E);
   // Rows longest first, packed time-major (DeepEkfNetImpl::EncodePacked): a frame's tracklets
   // are 1 to max_steps long, and the padded batch ran every row for the longest one's steps.
   std::vector<int64_t> order(size_t(B), 0);
@@ -665,11 +675,7 @@ std::vector<std::shared_ptr<const TrackletEncoding>> DeepEkfModel::Encode(
     for (size_t k = 0; k < t.steps.size(); ++k) {
       const int64_t row = first[k] + r;
       std::memcpy(ps + row * kStepFeatures, t.steps[k].data(), sizeof(float) * kStepFeatures);
-      if (t.embeddings[k]) {
-        if (int64_t(t.embeddings[k]->size()) != E)
-          throw std::invalid_argument("DeepEkfModel::Encode: embedding length differs from the model's");
-        std::memcpy(pe + row * E, t.embeddings[k]->data(), sizeof(float) * size_t(E));
-      }
+      if (t.embeddings[k]) std::memcpy(pe + row * E, t.embeddings[k]->data(), sizeof(float) * size_t(E));
     }
   }
   const DeepEkfNetImpl::Encoded e = impl_->net->EncodePacked(steps, emb, active);
@@ -696,12 +702,9 @@ std::vector<std::shared_ptr<const TrackletEncoding>> DeepEkfModel::EncodeAsTrain
   torch::NoGradGuard no_grad;
   const DeepEkfConfig& cfg = config();
   const int64_t B = int64_t(tracklets.size()), E = cfg.embedding_dim, H = cfg.hidden;
+  CheckTracklets(tracklets, E);
   int64_t T = 1;
-  for (const TrackletInput& t : tracklets) {
-    if (t.steps.empty() || t.embeddings.size() != t.steps.size())
-      throw std::invalid_argument("DeepEkfModel::Encode: a tracklet without steps or embeddings");
-    T = std::max<int64_t>(T, int64_t(t.steps.size()));
-  }
+  for (const TrackletInput& t : tracklets) T = std::max<int64_t>(T, int64_t(t.steps.size()));
   torch::Tensor steps = torch::zeros({B, T, kStepFeatures}), emb = torch::zeros({B, T, E}),
                 mask = torch::zeros({B, T});
   float *ps = steps.data_ptr<float>(), *pe = emb.data_ptr<float>(), *pm = mask.data_ptr<float>();
@@ -710,11 +713,7 @@ std::vector<std::shared_ptr<const TrackletEncoding>> DeepEkfModel::EncodeAsTrain
     for (size_t k = 0; k < t.steps.size(); ++k) {
       const int64_t bk = b * T + int64_t(k);
       std::memcpy(ps + bk * kStepFeatures, t.steps[k].data(), sizeof(float) * kStepFeatures);
-      if (t.embeddings[k]) {
-        if (int64_t(t.embeddings[k]->size()) != E)
-          throw std::invalid_argument("DeepEkfModel::Encode: embedding length differs from the model's");
-        std::memcpy(pe + bk * E, t.embeddings[k]->data(), sizeof(float) * size_t(E));
-      }
+      if (t.embeddings[k]) std::memcpy(pe + bk * E, t.embeddings[k]->data(), sizeof(float) * size_t(E));
       pm[bk] = 1.0f;
     }
   }
