@@ -125,11 +125,13 @@ fs::path WriteGoldenSequence(const fs::path& dir) {
 
 // The MHT options the rows were recorded with, where the defaults changed since: tracks ended
 // after 15 misses (now 20) and only the detection rows were output (now also the bridged missed
-// frames), unless `bridged`; and without the re-acquisition stage that came later (the rows are
-// the associators').
+// frames), unless `bridged`; without the re-acquisition stage that came later (the rows are
+// the associators'); and with a P_D that does not depend on the target's size (now
+// mht.detection_half_area_px2 = 150).
 TrackerSetup RecordedMhtOptions(bool bridged = false) {
   TrackerSetup setup;
   setup.settings.push_back({"reacquire.enabled", "false", {"golden_tracks_test", 0, 0}});
+  setup.settings.push_back({"mht.detection_half_area_px2", "0", {"golden_tracks_test", 0, 0}});
   setup.settings.push_back({"mht.max_consecutive_misses", "15", {"golden_tracks_test", 0, 0}});
   if (!bridged)
     setup.settings.push_back({"mht.output_missed_frames", "false", {"golden_tracks_test", 0, 0}});

@@ -48,6 +48,10 @@ const OptionTable<MhtOptions>& MhtOptionTable() {
       .Real("detection_half_area_px2", &O::detection_half_area_px2, OptionRange::Closed(0, 1e8),
             "P_D also times A / (A + this), A the leaf's predicted box area inside the image in "
             "px^2: small targets are missed more often (0: off)")
+      .Real("detection_rate_prior_frames", &O::detection_rate_prior_frames,
+            OptionRange::Closed(0, 1e6),
+            "P_D learnt per hypothesis from its own detections and frames in view, with a prior "
+            "of this many frames at the P_D above (capped at detection_probability; 0: off)")
       .Real("log_new_target_vs_clutter", &O::log_new_target_vs_clutter, OptionRange::Any(),
             "log(beta_NT / beta_FT): score of a new tree")
       .Real("confirm_score", &O::confirm_score, OptionRange::Any(),
@@ -105,6 +109,9 @@ struct Leaf {
   int tree = 0;             // index into trees_
   int hits = 0;             // detections on the whole path (root included)
   int misses_run = 0;       // consecutive misses at the end of the path
+  // Frames since the tree's first detection, each weighted by its predicted box's share inside
+  // the image (detection_rate_prior_frames).
+  float frames_in_view = 0;
   bool selected = false;    // in the current best global hypothesis
   // The track ended here (it ran out of misses): no more detections, the score is kept.
   bool terminated = false;
@@ -148,6 +155,7 @@ struct Candidate {
   int32_t det;
   double score;
   bool terminal = false;
+  float view_share = 1;  // the parent's predicted box's share inside the image
 };
 
 class MhtAssociator final : public Associator {
@@ -215,8 +223,8 @@ class MhtAssociator final : public Associator {
   Hypothesiser hypothesiser_;  // predict / gate / score, on scorer_
   int window_ = 1;
   double log_pd_ = 0, log_miss_ = 0;
-  void InViewDetectionProbability(const SignatureState& predicted, const FrameContext& ctx,
-                                  double* log_pd, double* log_miss) const;
+  void LeafDetectionProbability(const Leaf& leaf, const FrameContext& ctx, double* log_pd,
+                                double* log_miss, float* view_share) const;
   int step_ = -1;           // index of the last processed frame (0-based)
   int next_tree_id_ = 1;
   std::vector<FrameRecord> ring_;
@@ -284,28 +292,43 @@ void MhtAssociator::ProcessFrame(const FrameInput& frame) {
 }
 
 // log P_D and log(1 - P_D) of a predicted leaf (MhtOptions::field_of_view_pd,
-// detection_half_area_px2); left as they are when neither applies: the predicted box wholly inside
-// the image (or no image size) and no size term, or no box.
-void MhtAssociator::InViewDetectionProbability(const SignatureState& predicted,
-                                               const FrameContext& ctx, double* log_pd,
-                                               double* log_miss) const {
+// detection_half_area_px2, detection_rate_prior_frames), and its predicted box's share inside the
+// image; left as they are when none applies: the predicted box wholly inside the image (or no
+// image size), no size term and no learnt rate, or no box.
+void MhtAssociator::LeafDetectionProbability(const Leaf& leaf, const FrameContext& ctx,
+                                             double* log_pd, double* log_miss,
+                                             float* view_share) const {
+  *view_share = 1;
   const bool by_area = opt_.detection_half_area_px2 > 0;
-  if (!opt_.field_of_view_pd && !by_area) return;
+  const bool by_rate = opt_.detection_rate_prior_frames > 0;
+  if (!opt_.field_of_view_pd && !by_area && !by_rate) return;
   BoundingBox b;
-  if (!scorer_->PredictedBox(predicted, &b) || !(b.w_px > 0 && b.h_px > 0)) return;
-  double factor = 1.0, area = b.w_px * b.h_px;
+  if (!scorer_->PredictedBox(*leaf.state, &b) || !(b.w_px > 0 && b.h_px > 0)) return;
+  double inside = 1.0, area = b.w_px * b.h_px;
   if (opt_.field_of_view_pd && ctx.image_width_px > 0 && ctx.image_height_px > 0) {
     const double iw = std::max(0.0, std::min(b.x_px + b.w_px, double(ctx.image_width_px)) - std::max(b.x_px, 0.0));
     const double ih = std::max(0.0, std::min(b.y_px + b.h_px, double(ctx.image_height_px)) - std::max(b.y_px, 0.0));
-    const double inside = iw * ih / (b.w_px * b.h_px);
-    if (inside < 1.0) {  // partly outside (NaN: leave P_D)
-      factor = inside;
+    const double share = iw * ih / (b.w_px * b.h_px);
+    if (share < 1.0) {  // partly outside (NaN: leave P_D)
+      inside = share;
       area = iw * ih;
+      *view_share = static_cast<float>(share);
     }
   }
-  if (by_area) factor *= area / (area + opt_.detection_half_area_px2);
-  if (!(factor < 1.0)) return;
-  const double pd = std::max(opt_.min_detection_probability, opt_.detection_probability * factor);
+  double pd;
+  if (by_rate) {
+    double prior = opt_.detection_probability;
+    if (by_area) prior *= area / (area + opt_.detection_half_area_px2);
+    const double k = opt_.detection_rate_prior_frames;
+    const double rate = (double(leaf.hits - 1) + k * prior) / (double(leaf.frames_in_view) + k);
+    pd = std::min(opt_.detection_probability, rate) * inside;
+  } else {
+    double factor = inside;
+    if (by_area) factor *= area / (area + opt_.detection_half_area_px2);
+    if (!(factor < 1.0)) return;
+    pd = opt_.detection_probability * factor;
+  }
+  pd = std::max(opt_.min_detection_probability, pd);
   *log_pd = std::log(pd);
   *log_miss = std::log1p(-pd);
 }
@@ -367,14 +390,15 @@ bool MhtAssociator::CollectCandidates(const Tree& tree, const FrameContext& ctx,
     }
     all_terminated = false;
     double log_pd = log_pd_, log_miss = log_miss_;
-    InViewDetectionProbability(*leaf.state, ctx, &log_pd, &log_miss);
+    float share = 1;
+    LeafDetectionProbability(leaf, ctx, &log_pd, &log_miss, &share);
     for (; *next_pair < gated_.size() && gated_[*next_pair].state == *state_index; ++*next_pair) {
       const GatedPair& g = gated_[*next_pair];
-      candidates_.push_back({l, g.observation, leaf.score + log_pd + g.score.llr()});
+      candidates_.push_back({l, g.observation, leaf.score + log_pd + g.score.llr(), false, share});
     }
     ++*state_index;
     if (leaf.misses_run + 1 <= opt_.max_consecutive_misses) {
-      candidates_.push_back({l, kMiss, leaf.score + log_miss});
+      candidates_.push_back({l, kMiss, leaf.score + log_miss, false, share});
     } else {
       // Out of misses: the track ends and keeps its score (track termination as a
       // hypothesis, Blackman 2004). Without it the tree's whole score would vanish from the
@@ -461,6 +485,7 @@ Leaf MhtAssociator::DetectionChild(const Candidate& c, const FrameInput& frame, 
   child.tree = parent.tree;
   child.hits = parent.hits + 1;
   child.misses_run = 0;
+  child.frames_in_view = parent.frames_in_view + c.view_share;
   child.det = parent.det;
   child.miss_box = parent.miss_box;
   child.det[slot] = c.det;
@@ -496,6 +521,7 @@ Leaf MhtAssociator::MissChild(const Candidate& c, const FrameContext& ctx, int s
   child.tree = parent.tree;
   child.hits = parent.hits;
   child.misses_run = parent.misses_run + 1;
+  child.frames_in_view = parent.frames_in_view + (c.terminal ? 0.0f : c.view_share);
   child.terminated = c.terminal;
   child.det = parent.det;
   const auto mb = child.miss_box[slot];

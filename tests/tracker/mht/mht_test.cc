@@ -695,6 +695,46 @@ TEST(Mht, ASmallTargetsMissesCostLessWithTheSizeTerm) {
   EXPECT_NE(error.find("detection_half_area_px2"), std::string::npos) << error;
 }
 
+// The P_D learnt per hypothesis (detection_rate_prior_frames) follows what the detector delivers,
+// on top of the size term (detection_half_area_px2 = 150). A target is found on the first 30
+// frames (in every one, or in every other), then lost; from frame 32 a clutter box of its size
+// flickers `dy` px below where it would be.
+// - 6 x 8 px, found in every frame: the size term alone gives P_D 0.22 and the track coasts past
+//   the clutter; its hypotheses learn 0.9 (the cap), so the clutter is taken as the target, as
+//   with P_D 0.9 everywhere (the test above).
+// - 30 x 60 px, found in every other frame: the size term alone gives P_D 0.83 and the track takes
+//   the clutter; its hypotheses learn about 0.5 and the track coasts instead.
+TEST(Mht, TheLearntDetectionRateFollowsWhatTheDetectorDelivers) {
+  auto clutter_rows_of_target = [](double w, double h, int every, double dy, double prior_frames) {
+    Scene scene(50);
+    for (int f = 1; f <= 50; ++f) {
+      if (f <= 30 && f % every == 0) scene[f - 1].push_back({Box(100 + 2.0 * f, 200, w, h), 1});
+      else if (f >= 32 && f % 2 == 0) scene[f - 1].push_back({Box(100 + 2.0 * f, 200 + dy, w, h), 0});
+    }
+    MhtOptions o;
+    o.detection_half_area_px2 = 150;
+    o.detection_rate_prior_frames = prior_frames;
+    auto mht = MakeMht(o);
+    const auto rows = RunScene(*mht, scene);
+    const IdMap m = MapIds(scene, rows);
+    EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u);
+    EXPECT_EQ(m.rows_of_truth.at(1), 30 / every);
+    int n = 0;
+    for (const TrackBox& r : rows)
+      if (r.id == *m.ids_of_truth.at(1).begin() && TruthOf(scene, r) == 0) ++n;
+    return n;
+  };
+  EXPECT_EQ(clutter_rows_of_target(6, 8, 1, 6, 0), 0);
+  EXPECT_GT(clutter_rows_of_target(6, 8, 1, 6, 5), 5);
+  EXPECT_GT(clutter_rows_of_target(30, 60, 2, 20, 0), 5);
+  EXPECT_EQ(clutter_rows_of_target(30, 60, 2, 20, 5), 0);
+  MhtOptions bad;
+  bad.detection_rate_prior_frames = -1;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("detection_rate_prior_frames"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace skytrack::tracker::mht
 
