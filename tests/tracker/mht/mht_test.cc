@@ -630,6 +630,19 @@ TEST(Mht, TrackOutOfMissesEndsInsteadOfTakingAnotherTargetsDetection) {
   EXPECT_EQ(m.rows_of_truth.at(2), 60);
 }
 
+// Runs `scene` (truth 1 the target, 0 clutter) through `mht`: the target keeps one id over
+// `target_rows` rows; how many rows of that id are clutter.
+int ClutterRowsOfTarget(Associator& mht, const Scene& scene, int target_rows) {
+  const auto rows = RunScene(mht, scene);
+  const IdMap m = MapIds(scene, rows);
+  EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u);
+  EXPECT_EQ(m.rows_of_truth.at(1), target_rows);
+  int n = 0;
+  for (const TrackBox& r : rows)
+    if (r.id == *m.ids_of_truth.at(1).begin() && TruthOf(scene, r) == 0) ++n;
+  return n;
+}
+
 // A target runs right out of the image (its centre crosses the right edge on frame 35; detected
 // until frame 32); from frame 36 a clutter box flickers inside the image near where it left,
 // 40 px below its path. A track whose predicted box has left the image has a small P_D
@@ -649,14 +662,7 @@ TEST(Mht, ATrackThatLeftTheImageTakesNoClutterAtTheEdge) {
     PixelEkfOptions ekf;
     ekf.accel_pos_std_px_s2 = 1000;
     auto mht = MakeMhtAssociator(o, std::make_unique<PixelEkfComparator>(ekf));
-    const auto rows = RunScene(*mht, scene);
-    const IdMap m = MapIds(scene, rows);
-    EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u);
-    EXPECT_EQ(m.rows_of_truth.at(1), 32);
-    int n = 0;
-    for (const TrackBox& r : rows)
-      if (r.id == *m.ids_of_truth.at(1).begin() && TruthOf(scene, r) == 0) ++n;
-    return n;
+    return ClutterRowsOfTarget(*mht, scene, 32);
   };
   EXPECT_EQ(clutter_rows_of_target(true), 0);
   EXPECT_GT(clutter_rows_of_target(false), 5);
@@ -677,14 +683,7 @@ TEST(Mht, ASmallTargetsMissesCostLessWithTheSizeTerm) {
     MhtOptions o;
     o.detection_half_area_px2 = half_area;
     auto mht = MakeMht(o);
-    const auto rows = RunScene(*mht, scene);
-    const IdMap m = MapIds(scene, rows);
-    EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u);
-    EXPECT_EQ(m.rows_of_truth.at(1), 30);
-    int n = 0;
-    for (const TrackBox& r : rows)
-      if (r.id == *m.ids_of_truth.at(1).begin() && TruthOf(scene, r) == 0) ++n;
-    return n;
+    return ClutterRowsOfTarget(*mht, scene, 30);
   };
   EXPECT_EQ(clutter_rows_of_target(150), 0);
   EXPECT_GT(clutter_rows_of_target(0), 5);
@@ -715,14 +714,7 @@ TEST(Mht, TheLearntDetectionRateFollowsWhatTheDetectorDelivers) {
     o.detection_half_area_px2 = 150;
     o.detection_rate_prior_frames = prior_frames;
     auto mht = MakeMht(o);
-    const auto rows = RunScene(*mht, scene);
-    const IdMap m = MapIds(scene, rows);
-    EXPECT_EQ(m.ids_of_truth.at(1).size(), 1u);
-    EXPECT_EQ(m.rows_of_truth.at(1), 30 / every);
-    int n = 0;
-    for (const TrackBox& r : rows)
-      if (r.id == *m.ids_of_truth.at(1).begin() && TruthOf(scene, r) == 0) ++n;
-    return n;
+    return ClutterRowsOfTarget(*mht, scene, 30 / every);
   };
   EXPECT_EQ(clutter_rows_of_target(6, 8, 1, 6, 0), 0);
   EXPECT_GT(clutter_rows_of_target(6, 8, 1, 6, 5), 5);
