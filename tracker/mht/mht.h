@@ -74,15 +74,15 @@ struct MhtOptions {
   // visible pixel count (sim/pipeline/detector.h); docs/experiments.md, "The detection
   // probability the MHT assumes". 0: off (P_D does not depend on the size). The default, 150 px^2
   // (half of P_D for an 8 x 19 px person box, 0.9 of it for 25 x 60 px), was chosen on scenes
-  // outside the repository (the entry's table; 50, 150 and 300 all within 0.01 HOTA there).
+  // outside the repository (the entry's table; 50, 150 and 300 within 0.016 HOTA of each other there).
   double detection_half_area_px2 = 150;
   // P_D learnt on each hypothesis from its own path (a Beta prior of this many frames at the
   // P_D above, updated by the path's detections and its frames in view since the tree's first
   // detection, each frame weighted by its share in view): P_D(leaf) = min(detection_probability,
   // (hits + k * P_D0) / (frames_in_view + k)) times the field-of-view share, with P_D0 the
   // detection_probability and size term above. A target that the detector finds in every frame
-  // keeps the full P_D whatever its size, and one it finds in half the frames pays half as much
-  // for a miss. 0: off (the prior alone), the default: a rate learnt from independent draws
+  // keeps the full P_D whatever its size, and one it finds in half the frames pays less for a
+  // miss (log(1 - 0.45) = -0.6 against -2.3 at 0.9). 0: off (the prior alone), the default: a rate learnt from independent draws
   // prices a scripted gap or an occlusion of a target found in every frame before it at the full
   // P_D (two_runners_road, mht-ekf HOTA 0.465 -> 0.378 at 10 frames; docs/experiments.md, "The
   // detection probability the MHT assumes", for every row and suite).
