@@ -222,6 +222,10 @@ void AddDatasetCommand(CLI::App& app) {
                         "share of the sequences on hilly ground, a height field of 3-15 m "
                         "amplitude (0-1)")
       ->capture_default_str();
+  tracklets->add_option("--small-fraction", t->small_fraction,
+                        "share of the sequences seen through a wide view: people 5-12 px tall, "
+                        "detected now and then (detector half-area 20-80 px^2) (0-1)")
+      ->capture_default_str();
   tracklets->add_option("--assets", t->assets_dir, "folder of the meshes")->capture_default_str();
   auto tquiet = std::make_shared<bool>(false);
   tracklets->add_flag("--quiet", *tquiet, "No progress on stderr (default: a bar on a terminal, a "

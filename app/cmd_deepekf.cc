@@ -35,7 +35,8 @@ std::string DatasetCommand(const std::string& data_dir, const nlohmann::json& ma
   for (const auto& [flag, key] : std::vector<std::pair<std::string, std::string>>{
            {"--sequences", "sequences"}, {"--seed", "seed"}, {"--frames", "frames"},
            {"--width", "width_px"}, {"--height", "height_px"},
-           {"--road-fraction", "road_fraction"}, {"--hill-fraction", "hill_fraction"}})
+           {"--road-fraction", "road_fraction"}, {"--hill-fraction", "hill_fraction"},
+           {"--small-fraction", "small_fraction"}})
     if (op.contains(key)) cmd += " " + flag + " " + op[key].dump();
   if (op.contains("write_images") && op["write_images"].is_boolean() && op["write_images"].get<bool>())
     cmd += " --images";

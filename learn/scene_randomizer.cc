@@ -788,6 +788,22 @@ TrackletScene DrawTrackletScene(Rng& rng, const TrackletSceneOptions& o) {
     s.terrain.hill_wavelength_m = U(rng, 80, 300);
     d.hill_amplitude_m = s.terrain.hill_amplitude_m;
   }
+  if (o.small_fraction > 0 && Uniform01(rng) < o.small_fraction) {
+    // A wide view: every field of view widened by the same factor on its tangent, so that a
+    // person is target_px tall at the base zoom (the zoom schedule's ratios stay).
+    const double target_px = std::exp(U(rng, std::log(5.0), std::log(12.0)));
+    const double shrink = std::max(1.0, d.person_height_px / target_px);
+    const auto widen = [&](double hfov) {
+      return std::clamp(Deg(2 * std::atan(std::tan(Rad(hfov) / 2) * shrink)), 0.6, 119.0);
+    };
+    s.camera.hfov_deg = widen(s.camera.hfov_deg);
+    for (scenario::ZoomKeyframe& z : s.camera.zoom) z.hfov_deg = widen(z.hfov_deg);
+    d.person_height_px /= shrink;
+    det.clutter_size_px /= shrink;
+    det.area_half_px2 = U(rng, 20, 80);
+    if (s.gimbal.jitter_deg > 0) s.gimbal.jitter_deg *= shrink;
+    d.small_view = true;
+  }
   return out;
 }
 

@@ -123,9 +123,14 @@ struct TrackletSceneOptions {
   // Extra coverage, drawn after everything else (so 0 leaves a scene byte for byte as before):
   // with probability road_fraction a road crossing the area with 1-3 vehicles at 15-30 m/s
   // driving it end to end and back (they cross the view and leave it); with probability
-  // hill_fraction hilly ground (a height field). Each in [0, 1].
+  // hill_fraction hilly ground (a height field); with probability small_fraction a wide view:
+  // the field of view (and every zoom keyframe) widened so that people are 5-12 px tall
+  // (log-uniform), the clutter shrunk alike and the detector's half-area drawn in [20, 80] px^2,
+  // so few-pixel people are detected now and then (what a high, wide camera delivers). Each in
+  // [0, 1].
   double road_fraction = 0;
   double hill_fraction = 0;
+  double small_fraction = 0;
 };
 
 // What DrawTrackletScene drew, beside the scenario itself (manifest.json records it).
@@ -145,6 +150,7 @@ struct TrackletSceneDraw {
   bool motion_blur = false, sensor_noise = false, illumination_change = false;
   int road_vehicles = 0;           // the road's fast vehicles (road_fraction)
   double hill_amplitude_m = 0;     // 0: flat ground (hill_fraction)
+  bool small_view = false;         // widened (small_fraction); person_height_px is then the new one
 };
 
 struct TrackletScene {

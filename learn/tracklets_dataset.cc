@@ -137,6 +137,7 @@ json DrawJson(const TrackletSceneDraw& d, const scenario::Scenario& s) {
           {"terrain_colour", ColourJson(s.terrain.colour)}};
   if (d.road_vehicles > 0) j["road_vehicles"] = d.road_vehicles;
   if (d.hill_amplitude_m > 0) j["hill_amplitude_m"] = d.hill_amplitude_m;
+  if (d.small_view) j["small_view_person_height_px"] = d.person_height_px;
   return j;
 }
 
@@ -179,6 +180,8 @@ bool TrackletDatasetOptions::IsValid(std::string* error) const {
     return fail("--road-fraction", Num(road_fraction), "must be in [0, 1]");
   if (!(hill_fraction >= 0 && hill_fraction <= 1))
     return fail("--hill-fraction", Num(hill_fraction), "must be in [0, 1]");
+  if (!(small_fraction >= 0 && small_fraction <= 1))
+    return fail("--small-fraction", Num(small_fraction), "must be in [0, 1]");
   if (assets_dir.empty() || !fs::is_directory(assets_dir))
     return fail("--assets", "\"" + assets_dir + "\"", "must be a folder with the meshes");
   return true;
@@ -198,6 +201,7 @@ json OptionsJson(const TrackletDatasetOptions& o) {
   // Only when used: a dataset made without them keeps its manifest and sequence keys.
   if (o.road_fraction > 0) j["road_fraction"] = o.road_fraction;
   if (o.hill_fraction > 0) j["hill_fraction"] = o.hill_fraction;
+  if (o.small_fraction > 0) j["small_fraction"] = o.small_fraction;
   return j;
 }
 
@@ -314,6 +318,7 @@ TrackletPlan ReadTrackletPlan(const std::string& dir) {
     o.test_fraction = op.at("test_fraction").get<double>();
     o.road_fraction = op.value("road_fraction", 0.0);
     o.hill_fraction = op.value("hill_fraction", 0.0);
+    o.small_fraction = op.value("small_fraction", 0.0);
     o.assets_dir = j.at("assets_dir").get<std::string>();
   } catch (const json::exception& e) {
     throw bad(std::string("options: ") + e.what());
@@ -348,6 +353,7 @@ void GenerateTrackletSequence(const TrackletPlan& plan, int i) {
   so.height_px = o.height_px;
   so.road_fraction = o.road_fraction;
   so.hill_fraction = o.hill_fraction;
+  so.small_fraction = o.small_fraction;
   const TrackletScene drawn = DrawTrackletScene(scene_rng, so);
   scenario::Scenario sc;
   try {

@@ -26,9 +26,11 @@ struct TrackletDatasetOptions {
   double validation_fraction = 0.15;  // of the sequences, by sequence, [0, 0.5]
   double test_fraction = 0.15;        // [0.05, 0.5]
   // Extra coverage per sequence (TrackletSceneOptions): a road with fast vehicles, hilly
-  // ground. Each in [0, 1]; 0 (the default) draws the scenes as before these options existed.
+  // ground, a wide view of few-pixel people detected now and then. Each in [0, 1]; 0 (the
+  // default) draws the scenes as before these options existed.
   double road_fraction = 0;
   double hill_fraction = 0;
+  double small_fraction = 0;
 
   // Checks every field; on failure writes "FIELD: VALUE: RULE" to *error.
   bool IsValid(std::string* error) const;

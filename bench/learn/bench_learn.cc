@@ -2,6 +2,7 @@
 // at batch 1 and 16, training chips/s (rate over CPU time), for plain and attention; tracker
 // frames/s of mht-ekf-siamese and mht-ekf-siamese-attn at 10 targets against mht-ekf-ssd. A small
 // dataset is simulated once into the temp folder.
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <string>
@@ -65,10 +66,15 @@ void BM_TrainChipsPerSecond(benchmark::State& state, const std::string& arch) {
   state.counters["chips_per_s"] = benchmark::Counter(chips, benchmark::Counter::kIsRate);
 }
 
-// The shipped model of `arch` (models/reid-ARCH.pt), one libtorch thread.
+// The shipped model of `arch` (models/reid-ARCH.pt; "deepekf": models/deepekf-reid.pt, the
+// embedding DeepEKF reads), one libtorch thread. SKYTRACK_BENCH_REID_MODEL=FILE times FILE under
+// every arch's name instead (a candidate model before it ships).
 void BM_EmbedPerChip(benchmark::State& state, const std::string& arch) {
-  const std::string model = std::string(SKYTRACK_SOURCE_DIR) + "/models/reid-" +
-                            (arch == "attention" ? std::string("attn") : arch) + ".pt";
+  std::string model = std::string(SKYTRACK_SOURCE_DIR) + "/models/" +
+                      (arch == "deepekf" ? std::string("deepekf-reid")
+                                         : "reid-" + (arch == "attention" ? std::string("attn") : arch)) +
+                      ".pt";
+  if (const char* file = std::getenv("SKYTRACK_BENCH_REID_MODEL")) model = file;
   const auto embedder = tracker::learned::ChipEmbedder::Load(model, 1);
   const int batch = static_cast<int>(state.range(0));
   // Two batches of different chips, taken in turn: the embedder reuses a batch only when it is
@@ -217,6 +223,7 @@ BENCHMARK(BM_LearnedEnsembleFrame)->Arg(10)->Arg(80)->Unit(benchmark::kMilliseco
 BENCHMARK(BM_LearnedEnsembleFrameNoCohort)->Arg(10)->Arg(80)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EmbedPerChip, plain, std::string("plain"))->Arg(1)->Arg(10)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EmbedPerChip, attention, std::string("attention"))->Arg(1)->Arg(10)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_EmbedPerChip, deepekf, std::string("deepekf"))->Arg(1)->Arg(10)->Arg(36)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, plain, std::string("plain"))->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_TrainChipsPerSecond, attention, std::string("attention"))->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_TrackerFramesPerSecond)->Iterations(1)->Unit(benchmark::kSecond);

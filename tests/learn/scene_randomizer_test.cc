@@ -146,6 +146,39 @@ TEST(SceneRandomizer, RoadsWithFastVehiclesAndHillsAreDrawnOnlyWhenAskedAndLeave
   EXPECT_LT(hills, 45);
 }
 
+TEST(SceneRandomizer, AWideViewShowsFewPixelPeopleDetectedNowAndThenAndLeavesTheRestAsItWas) {
+  int wide = 0;
+  for (int i = 0; i < 60; ++i) {
+    TrackletSceneOptions with = Options();
+    with.small_fraction = 0.5;
+    Rng a(uint64_t(7000 + i)), b(uint64_t(7000 + i));
+    const TrackletScene plain = DrawTrackletScene(a, Options());
+    const TrackletScene extra = DrawTrackletScene(b, with);
+    EXPECT_FALSE(plain.draw.small_view);
+    ASSERT_NO_THROW(scenario::ValidateScenario(extra.scenario)) << i;
+    EXPECT_TRUE(extra.scenario.entities == plain.scenario.entities);
+    EXPECT_TRUE(extra.scenario.events == plain.scenario.events);
+    EXPECT_TRUE(extra.scenario.platform == plain.scenario.platform);
+    if (!extra.draw.small_view) {
+      EXPECT_EQ(extra.scenario.camera.hfov_deg, plain.scenario.camera.hfov_deg);
+      continue;
+    }
+    ++wide;
+    // People 5-12 px tall at the base zoom (or as small as the widest view allows), the view wider
+    // and the zoom schedule widened alike.
+    EXPECT_LE(extra.draw.person_height_px, std::max(12.0, plain.draw.person_height_px) + 1e-9) << i;
+    EXPECT_GE(extra.draw.person_height_px, 5.0 - 1e-9) << i;
+    EXPECT_GE(extra.scenario.camera.hfov_deg, plain.scenario.camera.hfov_deg);
+    ASSERT_EQ(extra.scenario.camera.zoom.size(), plain.scenario.camera.zoom.size());
+    for (size_t k = 0; k < plain.scenario.camera.zoom.size(); ++k)
+      EXPECT_GE(extra.scenario.camera.zoom[k].hfov_deg, plain.scenario.camera.zoom[k].hfov_deg);
+    EXPECT_GE(extra.scenario.detector.area_half_px2, 20.0);
+    EXPECT_LE(extra.scenario.detector.area_half_px2, 80.0);
+  }
+  EXPECT_GT(wide, 15);
+  EXPECT_LT(wide, 45);
+}
+
 TEST(SceneRandomizer, TheSameGeneratorStateGivesTheSameScene) {
   Rng a(9), b(9), c(10);
   const TrackletScene sa = DrawTrackletScene(a, Options()), sb = DrawTrackletScene(b, Options());
