@@ -128,6 +128,9 @@ void BM_Crowd(benchmark::State& state, const std::string& configuration) {
       if (!item.empty())
         setup.settings.push_back(tracker::ParseOptionSetting(item, {"SKYTRACK_BENCH_SET", 0, 0}));
   }
+  // SKYTRACK_BENCH_MODELS=DIR reads the learned parts' models from DIR (a candidate before it
+  // ships), as --models does.
+  if (const char* models = std::getenv("SKYTRACK_BENCH_MODELS")) setup.models_dir = models;
   tracker::TrackerRun run;
   for (auto _ : state) run = tracker::RunTracker(configuration, seq.dir, nullptr, setup);
   const double frames = std::max(1, run.frames);

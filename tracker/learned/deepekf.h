@@ -45,9 +45,10 @@ namespace skytrack::tracker::learned {
 struct DeepEkfOptions {
   std::string model = "deepekf.pt";        // its card MODEL.json beside it (calibration)
   // The chip embedding the model was trained with (its card's reid_model): deepekf-reid.pt is
-  // the attention re-identification model shipped before the rich looks, kept for deepekf.pt.
+  // a small attention re-identification model (32 px input, 16 base channels) trained for it.
   std::string reid_model = "deepekf-reid.pt";
-  double gate_chi2 = 13.82;                 // 2 dof, p = 0.999
+  double gate_chi2 = 5.99;                  // 2 dof, p = 0.95 (13.82, p = 0.999, before 2026-12-25:
+                                            // docs/experiments.md, "A smaller embedder for DeepEKF")
   double gate_floor = 0.25;                 // box heights added (squared) to the gate's variance
   double max_abs_llr = 15;
   // A hypothesis of at most this many detections is scored by its geo EKF prior instead of the
