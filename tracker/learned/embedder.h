@@ -54,7 +54,8 @@ class ChipEmbedder final {
   const std::string& input_norm() const;
   bool needs_frame_colour() const;
 
-  // One row per chip, in order (the network runs on chunks of 8 chips). Every chip must be
+  // One row per chip, in order (the network runs on chunks of 16 chips, its batch norms folded
+  // into its convolutions: ReidNetImpl::FoldBatchNorm). Every chip must be
   // what CutChipPixels returns (std::invalid_argument otherwise). Deterministic: the same chips give the same rows.
   // A batch whose chips are byte for byte those of the previous call returns that call's rows
   // without running the network again (counted by reused_batches()). Thread-safe.

@@ -20,7 +20,7 @@ namespace skytrack::tracker::learned {
 namespace {
 
 // Chips a forward pass of inference embeds at most (ChipEmbedder::Run).
-constexpr int64_t kEmbedChunk = 8;
+constexpr int64_t kEmbedChunk = 16;
 
 namespace nn = torch::nn;
 constexpr int64_t kNeckDim = 64;
@@ -102,6 +102,50 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
   }
 }
 
+namespace {
+
+// A Sequential's (conv, batch norm, ReLU) triples folded into steps, its max-pools kept.
+template <typename Step>
+std::vector<Step> FoldSequential(const nn::Sequential& seq) {
+  std::vector<Step> steps;
+  for (size_t i = 0; i < seq->size(); ++i) {
+    if (seq->ptr(i)->as<nn::MaxPool2d>()) {
+      steps.push_back(Step{});
+      continue;
+    }
+    auto* conv = seq->ptr(i)->as<nn::Conv2d>();
+    auto* bn = i + 2 < seq->size() ? seq->ptr(i + 1)->as<nn::BatchNorm2d>() : nullptr;
+    if (!conv || !bn || !seq->ptr(i + 2)->as<nn::ReLU>())
+      throw std::logic_error("ReidNet::FoldBatchNorm: not a (conv, batch norm, ReLU) sequence");
+    const double eps = bn->options.eps();
+    const torch::Tensor scale = bn->weight / torch::sqrt(bn->running_var + eps);  // [out]
+    Step s;
+    s.weight = (conv->weight * scale.view({-1, 1, 1, 1})).contiguous(torch::MemoryFormat::ChannelsLast);
+    const torch::Tensor b = conv->options.bias() ? conv->bias : torch::zeros_like(bn->running_mean);
+    s.bias = ((b - bn->running_mean) * scale + bn->bias).contiguous();
+    s.stride = conv->options.stride()->at(0);
+    s.padding = c10::get<torch::ExpandingArray<2>>(conv->options.padding())->at(0);
+    steps.push_back(s);
+    i += 2;
+  }
+  return steps;
+}
+
+template <typename Step>
+torch::Tensor RunFolded(const std::vector<Step>& steps, torch::Tensor x) {
+  for (const Step& s : steps) {
+    if (!s.weight.defined()) {
+      x = torch::max_pool2d(x, 2);
+      continue;
+    }
+    x = torch::conv2d(x, s.weight, s.bias, s.stride, s.padding);
+    x.relu_();
+  }
+  return x;
+}
+
+}  // namespace
+
 torch::Tensor AreaAverageChannelsLast(const torch::Tensor& x_in, int64_t out_px) {
   const torch::Tensor x = x_in.contiguous();
   const int64_t b = x.size(0), c = x.size(1), h = x.size(2), w = x.size(3), p = out_px;
@@ -150,7 +194,7 @@ torch::Tensor ReidNetImpl::Embed(torch::Tensor x) {
             ? AreaAverageChannelsLast(x, config_.input_px)
             : x.contiguous(torch::MemoryFormat::ChannelsLast);
     if (mx.defined()) x = NormaliseByChipMean(x, mx);
-    return Head(backbone_->forward(x));
+    return Head(Backbone(x), true);
   }
   return EmbedAsTrained(x);
 }
@@ -170,38 +214,39 @@ torch::Tensor ChipsToInputChannelsLast(const std::vector<cv::Mat>& chips, int64_
   *mean_all = torch::empty({n, 1, 1, 1});
   *mean_channel = torch::empty({n, 3, 1, 1});
   float *dst = out.data_ptr<float>(), *pa = mean_all->data_ptr<float>(), *pc = mean_channel->data_ptr<float>();
-  std::vector<int32_t> across(size_t(s * p * 3));  // [y][ox][c]: each row summed over its column windows
+  // Rows first, then columns: each output row's window of rows summed into `rows_sum` (a
+  // contiguous run of 3 s values, which the compiler vectorises), then its column windows.
+  // Integer sums, so the input is the same whatever the order.
+  std::vector<int32_t> rows_sum(size_t(s * 3)), all_rows(size_t(s * 3));
   for (int64_t i = 0; i < n; ++i) {
     const cv::Mat& c = chips[size_t(i)];
     if (c.type() != CV_8UC3 || c.rows != s || c.cols != s)
       throw std::invalid_argument("ChipEmbedder: a chip is not CV_8UC3 kChipSizePx square (CutChipPixels)");
-    int64_t total[3] = {0, 0, 0};
+    const int row_values = int(s * 3);
+    std::fill(all_rows.begin(), all_rows.end(), 0);
     for (int y = 0; y < s; ++y) {
       const uchar* row = c.ptr<uchar>(y);
-      int32_t* a = across.data() + size_t(y * p * 3);
-      for (int64_t ox = 0; ox < p; ++ox) {
-        int32_t b = 0, g = 0, r = 0;
-        for (int x = win[size_t(ox)].first; x < win[size_t(ox)].second; ++x) {
-          b += row[3 * x];
-          g += row[3 * x + 1];
-          r += row[3 * x + 2];
-        }
-        a[3 * ox] = b;
-        a[3 * ox + 1] = g;
-        a[3 * ox + 2] = r;
-      }
-      for (int x = 0; x < s; ++x)
-        for (int ch = 0; ch < 3; ++ch) total[ch] += row[3 * x + ch];
+      int32_t* acc = all_rows.data();
+      for (int k = 0; k < row_values; ++k) acc[k] += row[k];
     }
+    int64_t total[3] = {0, 0, 0};
+    for (int x = 0; x < s; ++x)
+      for (int ch = 0; ch < 3; ++ch) total[ch] += all_rows[size_t(3 * x + ch)];
     float* o = dst + i * p * p * 3;  // [oy][ox][c]
     for (int64_t oy = 0; oy < p; ++oy) {
       const auto [y0, y1] = win[size_t(oy)];
+      int32_t* acc = rows_sum.data();
+      std::fill(rows_sum.begin(), rows_sum.end(), 0);
+      for (int y = y0; y < y1; ++y) {
+        const uchar* row = c.ptr<uchar>(y);
+        for (int k = 0; k < row_values; ++k) acc[k] += row[k];
+      }
       for (int64_t ox = 0; ox < p; ++ox) {
         const auto [x0, x1] = win[size_t(ox)];
         const float inv = 1.0f / float((y1 - y0) * (x1 - x0));
         for (int ch = 0; ch < 3; ++ch) {
           int32_t sum = 0;
-          for (int y = y0; y < y1; ++y) sum += across[size_t((y * p + ox) * 3 + ch)];
+          for (int x = x0; x < x1; ++x) sum += acc[3 * x + ch];
           o[(oy * p + ox) * 3 + ch] = float(sum) * inv * kScale + kShift;
         }
       }
@@ -220,14 +265,14 @@ torch::Tensor ReidNetImpl::EmbedChips(const std::vector<cv::Mat>& chips) {
   torch::Tensor x = ChipsToInputChannelsLast(chips, config_.input_px, &mean_all, &mean_channel);
   if (NormalisesByChipMean(config_.input_norm))
     x = NormaliseByChipMean(x, config_.input_norm == "chip-brightness" ? mean_all : mean_channel);
-  return Head(backbone_->forward(x));
+  return Head(Backbone(x), true);
 }
 
 torch::Tensor ReidNetImpl::EmbedAsTrained(torch::Tensor x) {
   if (NormalisesByChipMean(config_.input_norm)) x = NormaliseByChipMean(x, ChipMean(x));
   if (x.size(2) != config_.input_px || x.size(3) != config_.input_px)
     x = torch::adaptive_avg_pool2d(x, {config_.input_px, config_.input_px});
-  return Head(backbone_->forward(x));
+  return Head(backbone_->forward(x), false);
 }
 
 torch::Tensor ReidNetImpl::ChipMean(const torch::Tensor& x) const {
@@ -245,11 +290,11 @@ torch::Tensor ReidNetImpl::NormaliseByChipMean(const torch::Tensor& x, const tor
   return torch::addcmul(inv_m * (k * kInputMean) - k, x, inv_m * (k * kInputSd));
 }
 
-torch::Tensor ReidNetImpl::Head(torch::Tensor x) {  // x: the backbone's [B, 4 base, S, S]
+torch::Tensor ReidNetImpl::Head(torch::Tensor x, bool folded) {  // x: the backbone's [B, 4 base, S, S]
   if (config_.arch == "plain") return mlp_->forward(x);
   const int64_t b = x.size(0), heads = config_.heads, d = kNeckDim, dh = kNeckDim / heads;
   // Neck: project, tokens [B, L, d] with positions.
-  torch::Tensor t = neck_->forward(x).flatten(2).transpose(1, 2) + position_;
+  torch::Tensor t = (folded && !folded_neck_.empty() ? RunFolded(folded_neck_, x) : neck_->forward(x)).flatten(2).transpose(1, 2) + position_;
   const int64_t l = t.size(1);
   // Decoder: global multi-head self-attention over the spatial tokens.
   const auto qkv = qkv_->forward(t).view({b, l, 3, heads, dh}).permute({2, 0, 3, 1, 4});
@@ -265,6 +310,25 @@ torch::Tensor ReidNetImpl::Head(torch::Tensor x) {  // x: the backbone's [B, 4 b
   const torch::Tensor weights = torch::softmax(scores, 1);
   const torch::Tensor pooled = torch::matmul(weights.transpose(1, 2), t);  // [B, H, d]
   return head_proj_->forward(pooled).reshape({b, config_.embedding_dim});
+}
+
+void ReidNetImpl::FoldBatchNorm() {
+  if (is_training()) throw std::logic_error("ReidNet::FoldBatchNorm: eval mode only");
+  torch::NoGradGuard no_grad;
+  folded_ = FoldSequential<FoldedStep>(backbone_);
+  if (neck_) folded_neck_ = FoldSequential<FoldedStep>(neck_);
+}
+
+void ReidNetImpl::train(bool on) {
+  if (on) {
+    folded_.clear();
+    folded_neck_.clear();
+  }
+  torch::nn::Module::train(on);
+}
+
+torch::Tensor ReidNetImpl::Backbone(const torch::Tensor& x) {
+  return folded_.empty() ? backbone_->forward(x) : RunFolded(folded_, x);
 }
 
 torch::Tensor ReidNetImpl::Classify(const torch::Tensor& embedding) {
@@ -416,6 +480,7 @@ std::unique_ptr<ChipEmbedder> ChipEmbedder::Load(const std::string& model_path, 
   auto impl = std::make_unique<Impl>();
   impl->net = LoadReidNet(model_path);
   impl->net->eval();
+  impl->net->FoldBatchNorm();
   for (const auto& p : impl->net->parameters()) impl->parameters += static_cast<int>(p.numel());
   return std::unique_ptr<ChipEmbedder>(new ChipEmbedder(std::move(impl)));
 }
@@ -482,8 +547,10 @@ Embeddings ChipEmbedder::Run(const std::vector<cv::Mat>& chips_in,
   } else {
     // In chunks of kEmbedChunk chips: a frame's 30-50 chips in one batch ran 2-4x slower per
     // chip on the 2-core machine (intermediates of 10+ MB out of cache; docs/experiments.md,
-    // "DeepEKF under crowds"); each chip's embedding does not depend on the others. The input
-    // tensor too is made per chunk (one of the whole frame, 4 MB, cost as much again).
+    // "DeepEKF under crowds"), chunks of 16 3-5 % faster than chunks of 8 and level with 32
+    // ("The re-identification networks' inference, again"); each chip's embedding does not
+    // depend on the others. The input tensor too is made per chunk (one of the whole frame,
+    // 4 MB, cost as much again).
     std::vector<cv::Mat> chunk;
     for (size_t i = 0; i < chips.size(); i += size_t(kEmbedChunk)) {
       chunk.assign(chips.begin() + std::ptrdiff_t(i),

@@ -77,11 +77,27 @@ class ReidNetImpl : public torch::nn::Module {
   torch::Tensor EmbedAsTrained(torch::Tensor x);
   torch::Tensor Classify(const torch::Tensor& embedding);  // [B, num_classes]
   const ReidNetConfig& config() const { return config_; }
+  // Inference only (eval mode, weights frozen from here on: ChipEmbedder::Load calls it): each
+  // batch norm after a convolution (backbone and neck) folded into that convolution's weights
+  // and bias, and the ReLU done in place, so Embed and EmbedChips make one pass over each feature
+  // map where they made three (the same arithmetic within float rounding; BM_EmbedPerChip,
+  // bench/README.md). Training mode, or a call to train() after it, drops the folded copy.
+  void FoldBatchNorm();
+  bool folded() const { return !folded_.empty(); }
+  void train(bool on = true) override;
 
  private:
   torch::Tensor ChipMean(const torch::Tensor& x) const;  // [B, 1 or 3, 1, 1]
   torch::Tensor NormaliseByChipMean(const torch::Tensor& x, const torch::Tensor& mean) const;
-  torch::Tensor Head(torch::Tensor backbone_features);   // neck, decoder, head or MLP
+  // Neck, decoder, head or MLP; the neck folded when `folded` (and FoldBatchNorm ran).
+  torch::Tensor Head(torch::Tensor backbone_features, bool folded);
+  torch::Tensor Backbone(const torch::Tensor& x);        // folded where FoldBatchNorm ran
+  // One step of the folded network: a convolution with bias then ReLU, or a 2x2 max-pool.
+  struct FoldedStep {
+    torch::Tensor weight, bias;  // empty: max-pool
+    int64_t stride = 1, padding = 0;
+  };
+  std::vector<FoldedStep> folded_, folded_neck_;
   ReidNetConfig config_;
   torch::nn::Sequential backbone_{nullptr};
   // plain

@@ -156,23 +156,23 @@ void SiameseComparator::BeginFrame(const FrameInput& frame) {
   });
   const size_t n_background =
       std::min(with_background.size(), static_cast<size_t>(options_.background_patches));
-  // The detections in a batch of their own, so that another comparator of the same model file
-  // that embeds the frame's chips gets this batch's rows back (ChipEmbedder::Shared).
+  // The detections and then the cohort's chips in one batch: a forward pass of its own for the
+  // 3 background chips cost as much again as 2-3 chips in the frame's batch (bench_crowd, the
+  // attention rows, docs/experiments.md "The re-identification networks' inference, again").
+  // Another comparator of the same model file and options that embeds the frame's chips gets
+  // this batch's rows back (ChipEmbedder::Shared).
+  for (size_t k = 0; k < n_background; ++k) {
+    chips.push_back(frame.observations[with_background[k]].background_pixels);
+    means.push_back(frame.observations[with_background[k]].frame_mean_bgr);
+  }
   const Embeddings e = embedder_->Embed(chips, means);
   embedded_ += static_cast<long>(at.size());
   for (size_t k = 0; k < at.size(); ++k)
     frame_embeddings_[at[k]] = std::make_shared<const std::vector<float>>(
         e.row(static_cast<int>(k)), e.row(static_cast<int>(k)) + e.dim);
-  if (n_background == 0) return;
-  std::vector<cv::Mat> background;
-  std::vector<cv::Scalar> background_means;
-  for (size_t k = 0; k < n_background; ++k) {
-    background.push_back(frame.observations[with_background[k]].background_pixels);
-    background_means.push_back(frame.observations[with_background[k]].frame_mean_bgr);
-  }
-  const Embeddings b = embedder_->Embed(background, background_means);
   background_embedded_ += static_cast<long>(n_background);
-  for (int k = 0; k < b.rows; ++k) frame_background_.emplace_back(b.row(k), b.row(k) + b.dim);
+  for (size_t k = at.size(); k < chips.size(); ++k)
+    frame_background_.emplace_back(e.row(static_cast<int>(k)), e.row(static_cast<int>(k)) + e.dim);
 }
 
 std::shared_ptr<const std::vector<float>> SiameseComparator::EmbeddingOf(
