@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -216,7 +217,7 @@ void SsdComparator::Describe(const FrameInput& frame,
                              std::vector<AppearanceFeature>* features) const {
   features->assign(frame.observations.size(), {});
   constexpr int pixels = kReacquireChipPx * kReacquireChipPx, block = kChipSizePx / kReacquireChipPx;
-  std::vector<double> blocks(static_cast<size_t>(pixels) * 3);
+  std::vector<int32_t> blocks(static_cast<size_t>(pixels) * 3);
   for (size_t i = 0; i < frame.observations.size(); ++i) {
     const Observation& o = frame.observations[i];
     if (o.chip.empty()) continue;
@@ -227,12 +228,23 @@ void SsdComparator::Describe(const FrameInput& frame,
       // From the 8-bit chip: its block means are the float chip's area average up to the
       // per-channel affine map of NormalizeChip, which normalising again removes (the same
       // feature within float rounding, without resizing 120 kB of floats per detection).
-      std::fill(blocks.begin(), blocks.end(), 0.0);
+      // Integer sums, block by block along each row (the same sums as any order).
+      std::fill(blocks.begin(), blocks.end(), 0);
       for (int y = 0; y < kChipSizePx; ++y) {
         const uchar* row = p8.ptr<uchar>(y);
-        double* b = blocks.data() + static_cast<size_t>((y / block) * kReacquireChipPx) * 3;
-        for (int x = 0; x < kChipSizePx; ++x)
-          for (int c = 0; c < 3; ++c) b[(x / block) * 3 + c] += row[x * 3 + c];
+        int32_t* b = blocks.data() + static_cast<size_t>((y / block) * kReacquireChipPx) * 3;
+        for (int bx = 0; bx < kReacquireChipPx; ++bx) {
+          const uchar* px = row + bx * block * 3;
+          int32_t s0 = 0, s1 = 0, s2 = 0;
+          for (int k = 0; k < block; ++k) {
+            s0 += px[3 * k];
+            s1 += px[3 * k + 1];
+            s2 += px[3 * k + 2];
+          }
+          b[3 * bx] += s0;
+          b[3 * bx + 1] += s1;
+          b[3 * bx + 2] += s2;
+        }
       }
       f.kind = AppearanceFeature::Kind::kChip;
       NormalisePerChannel(blocks.data(), pixels, &f.values);

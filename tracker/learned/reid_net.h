@@ -67,7 +67,8 @@ class ReidNetImpl : public torch::nn::Module {
  public:
   explicit ReidNetImpl(const ReidNetConfig& config);
   // [B, embedding_dim]. In eval mode through the fast inference path (channels-last memory,
-  // AreaAverageChannelsLast), otherwise EmbedAsTrained; the two agree within float rounding.
+  // AreaAverageChannelsLast, the batch norms folded once FoldBatchNorm ran), otherwise
+  // EmbedAsTrained; the two agree within float rounding.
   torch::Tensor Embed(torch::Tensor x);
   // Embed of ChipsToTensor(chips) (eval mode), its input made straight from the 8-bit chips:
   // each area-average window and the chip's mean from integer sums, then scaled (the same
