@@ -105,12 +105,11 @@ ReidNetImpl::ReidNetImpl(const ReidNetConfig& c) : config_(c) {
 namespace {
 
 // A Sequential's (conv, batch norm, ReLU) triples folded into steps, its max-pools kept.
-template <typename Step>
-std::vector<Step> FoldSequential(const nn::Sequential& seq) {
-  std::vector<Step> steps;
+std::vector<ReidNetImpl::FoldedStep> FoldSequential(const nn::Sequential& seq) {
+  std::vector<ReidNetImpl::FoldedStep> steps;
   for (size_t i = 0; i < seq->size(); ++i) {
     if (seq->ptr(i)->as<nn::MaxPool2d>()) {
-      steps.push_back(Step{});
+      steps.emplace_back();
       continue;
     }
     auto* conv = seq->ptr(i)->as<nn::Conv2d>();
@@ -119,7 +118,7 @@ std::vector<Step> FoldSequential(const nn::Sequential& seq) {
       throw std::logic_error("ReidNet::FoldBatchNorm: not a (conv, batch norm, ReLU) sequence");
     const double eps = bn->options.eps();
     const torch::Tensor scale = bn->weight / torch::sqrt(bn->running_var + eps);  // [out]
-    Step s;
+    ReidNetImpl::FoldedStep s;
     s.weight = (conv->weight * scale.view({-1, 1, 1, 1})).contiguous(torch::MemoryFormat::ChannelsLast);
     const torch::Tensor b = conv->options.bias() ? conv->bias : torch::zeros_like(bn->running_mean);
     s.bias = ((b - bn->running_mean) * scale + bn->bias).contiguous();
@@ -131,9 +130,8 @@ std::vector<Step> FoldSequential(const nn::Sequential& seq) {
   return steps;
 }
 
-template <typename Step>
-torch::Tensor RunFolded(const std::vector<Step>& steps, torch::Tensor x) {
-  for (const Step& s : steps) {
+torch::Tensor RunFolded(const std::vector<ReidNetImpl::FoldedStep>& steps, torch::Tensor x) {
+  for (const ReidNetImpl::FoldedStep& s : steps) {
     if (!s.weight.defined()) {
       x = torch::max_pool2d(x, 2);
       continue;
@@ -294,7 +292,8 @@ torch::Tensor ReidNetImpl::Head(torch::Tensor x, bool folded) {  // x: the backb
   if (config_.arch == "plain") return mlp_->forward(x);
   const int64_t b = x.size(0), heads = config_.heads, d = kNeckDim, dh = kNeckDim / heads;
   // Neck: project, tokens [B, L, d] with positions.
-  torch::Tensor t = (folded && !folded_neck_.empty() ? RunFolded(folded_neck_, x) : neck_->forward(x)).flatten(2).transpose(1, 2) + position_;
+  const torch::Tensor projected = folded && !folded_neck_.empty() ? RunFolded(folded_neck_, x) : neck_->forward(x);
+  torch::Tensor t = projected.flatten(2).transpose(1, 2) + position_;
   const int64_t l = t.size(1);
   // Decoder: global multi-head self-attention over the spatial tokens.
   const auto qkv = qkv_->forward(t).view({b, l, 3, heads, dh}).permute({2, 0, 3, 1, 4});
@@ -315,8 +314,8 @@ torch::Tensor ReidNetImpl::Head(torch::Tensor x, bool folded) {  // x: the backb
 void ReidNetImpl::FoldBatchNorm() {
   if (is_training()) throw std::logic_error("ReidNet::FoldBatchNorm: eval mode only");
   torch::NoGradGuard no_grad;
-  folded_ = FoldSequential<FoldedStep>(backbone_);
-  if (neck_) folded_neck_ = FoldSequential<FoldedStep>(neck_);
+  folded_ = FoldSequential(backbone_);
+  if (neck_) folded_neck_ = FoldSequential(neck_);
 }
 
 void ReidNetImpl::train(bool on) {

@@ -84,6 +84,11 @@ class ReidNetImpl : public torch::nn::Module {
   // map where they made three (the same arithmetic within float rounding; BM_EmbedPerChip,
   // bench/README.md). Training mode, or a call to train() after it, drops the folded copy.
   void FoldBatchNorm();
+  // One step of the folded network: a convolution with bias then ReLU, or a 2x2 max-pool.
+  struct FoldedStep {
+    torch::Tensor weight, bias;  // undefined: max-pool
+    int64_t stride = 1, padding = 0;
+  };
   bool folded() const { return !folded_.empty(); }
   void train(bool on = true) override;
 
@@ -93,11 +98,6 @@ class ReidNetImpl : public torch::nn::Module {
   // Neck, decoder, head or MLP; the neck folded when `folded` (and FoldBatchNorm ran).
   torch::Tensor Head(torch::Tensor backbone_features, bool folded);
   torch::Tensor Backbone(const torch::Tensor& x);        // folded where FoldBatchNorm ran
-  // One step of the folded network: a convolution with bias then ReLU, or a 2x2 max-pool.
-  struct FoldedStep {
-    torch::Tensor weight, bias;  // empty: max-pool
-    int64_t stride = 1, padding = 0;
-  };
   std::vector<FoldedStep> folded_, folded_neck_;
   ReidNetConfig config_;
   torch::nn::Sequential backbone_{nullptr};
