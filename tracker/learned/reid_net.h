@@ -89,7 +89,6 @@ class ReidNetImpl : public torch::nn::Module {
     torch::Tensor weight, bias;  // undefined: max-pool
     int64_t stride = 1, padding = 0;
   };
-  bool folded() const { return !folded_.empty(); }
   void train(bool on = true) override;
 
  private:
