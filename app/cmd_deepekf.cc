@@ -1,4 +1,5 @@
 // skytrack train deepekf (MODEL.pt + its card MODEL.json) and skytrack eval-deepekf.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -56,13 +57,19 @@ std::string TrainCommand(const learn::DeepEkfTrainOptions& o) {
 
 // The card's "calibration" (tracker/learned/deepekf.h DeepEkfLlrMap reads "llr").
 nlohmann::json CalibrationJson(const learn::DeepEkfTrainResult& r) {
-  return {{"llr", {{"form", "a + b * latent_log_likelihood + box_weight * box_centre_log_density"},
-                   {"a", r.llr_a},
-                   {"b", r.llr_b},
-                   {"box_weight", r.llr_box_weight}}},
-          {"true_candidates", r.calibration_true},
-          {"other_candidates", r.calibration_other},
-          {"split", "validation"}};
+  nlohmann::json c = {
+      {"llr", {{"form", "a + b * latent_log_likelihood + box_weight * box_centre_log_density"},
+               {"a", r.llr_a},
+               {"b", r.llr_b},
+               {"box_weight", r.llr_box_weight}}},
+      {"true_candidates", r.calibration_true},
+      {"other_candidates", r.calibration_other},
+      {"split", "validation"}};
+  // What deepekf.clutter_null reads: the other candidates' log density around the anchor
+  // (per squared anchor box height), mean over the validation samples.
+  if (std::isfinite(r.negatives_log_density))
+    c["llr"]["negatives_log_density"] = r.negatives_log_density;
+  return c;
 }
 
 std::string ResolveModel(const std::string& path) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include <torch/torch.h>
@@ -161,7 +162,8 @@ std::vector<DeepEkfSample> ValidationSamples(const DeepEkfTrainOptions& o,
 // logits) gets a fitted scale, the box head's log-density of the candidate's centre enters with
 // weight 1 (it is a Gaussian log-density, trained as one): llr = a + b latent + box.
 void Calibrate(DeepEkfNet& net, const std::vector<DeepEkfSample>& val_samples, int64_t E,
-               DeepEkfTrainResult* r) {
+               int max_candidates, DeepEkfTrainResult* r) {
+  r->negatives_log_density = NegativesLogDensity(val_samples, max_candidates);
   torch::NoGradGuard ng;
   net->eval();
   std::vector<double> same_x, same_box, other_x, other_box;
@@ -205,6 +207,34 @@ void Calibrate(DeepEkfNet& net, const std::vector<DeepEkfSample>& val_samples, i
 }
 
 }  // namespace
+
+double NegativesLogDensity(const std::vector<DeepEkfSample>& samples, int max_candidates) {
+  double sum = 0;
+  int n = 0;
+  for (const DeepEkfSample& s : samples) {
+    const int others = int(s.candidate_boxes.size()) - 1;
+    if (others < 1 || !s.anchor) continue;
+    const double h0 = std::max(1.0, s.anchor->box.h_px);
+    double area_h2;
+    if (int(s.candidate_boxes.size()) >= max_candidates) {
+      const double ax = s.anchor->box.x_px + 0.5 * s.anchor->box.w_px,
+                   ay = s.anchor->box.y_px + 0.5 * s.anchor->box.h_px;
+      double d2 = 0;
+      for (const BoundingBox& b : s.candidate_boxes) {
+        const double dx = b.x_px + 0.5 * b.w_px - ax, dy = b.y_px + 0.5 * b.h_px - ay;
+        d2 = std::max(d2, dx * dx + dy * dy);
+      }
+      area_h2 = M_PI * std::max(d2, 1.0) / (h0 * h0);
+    } else {
+      area_h2 = double(s.anchor->width_px) * double(s.anchor->height_px) / (h0 * h0);
+    }
+    if (!(area_h2 > 0)) continue;
+    sum += std::log(double(others) / area_h2);
+    ++n;
+  }
+  return n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
+}
+
 
 bool DeepEkfTrainOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& f, const std::string& v, const std::string& rule) {
@@ -377,7 +407,7 @@ DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& o,
   r.steps = step;
   r.train_seconds = seconds_since(train_start);
 
-  Calibrate(net, val_samples, E, &r);
+  Calibrate(net, val_samples, E, o.max_candidates, &r);
   return r;
 }
 
@@ -405,7 +435,7 @@ DeepEkfTrainResult RecalibrateDeepEkf(const DeepEkfTrainOptions& o) {
   tracker::learned::FeatureTrouble trouble;
   const std::vector<DeepEkfSample> val_samples = ValidationSamples(o, cfg, val, pval, &trouble);
   r.prepare_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  Calibrate(net, val_samples, cfg.embedding_dim, &r);
+  Calibrate(net, val_samples, cfg.embedding_dim, o.max_candidates, &r);
   return r;
 }
 

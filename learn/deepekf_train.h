@@ -21,9 +21,11 @@
 // Determinism: torch::manual_seed(seed), the sampler's seed derived from seed, explicit threads.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "learn/deepekf_data.h"
 #include "tracker/learned/deepekf_model.h"
 
 namespace skytrack::learn {
@@ -67,6 +69,12 @@ struct DeepEkfTrainResult {
   // log-density (tracker/learned/deepekf.h DeepEkfLlrMap)
   double llr_a = 0, llr_b = 1, llr_box_weight = 1;
   int calibration_true = 0, calibration_other = 0;
+  // The density of the calibration's other candidates around the anchor, as the mean over the
+  // validation samples of log(others / area), the area in squared anchor box heights: the disc
+  // out to the farthest candidate when the frame had more detections than max_candidates, else
+  // the whole image. The comparator's clutter null (DeepEkfOptions::clutter_null) reads it.
+  // NaN when no sample had another candidate.
+  double negatives_log_density = std::numeric_limits<double>::quiet_NaN();
   std::string blas;
 };
 
@@ -80,5 +88,11 @@ DeepEkfTrainResult TrainDeepEkf(const DeepEkfTrainOptions& options,
 // reid_model); fills the calibration fields, validation_sequences, parameters, prepare_seconds
 // and blas of the result.
 DeepEkfTrainResult RecalibrateDeepEkf(const DeepEkfTrainOptions& options);
+
+// DeepEkfTrainResult::negatives_log_density of `samples` (built with `max_candidates`): per sample
+// with another candidate, log(others / area), the area in squared anchor box heights (the disc
+// out to the farthest candidate from the anchor's centre when the sample holds max_candidates,
+// else the anchor's image); their mean, NaN when there is none.
+double NegativesLogDensity(const std::vector<DeepEkfSample>& samples, int max_candidates);
 
 }  // namespace skytrack::learn

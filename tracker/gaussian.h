@@ -61,8 +61,17 @@ bool RepairCovariance(Eigen::Matrix<double, N, N>* P, double min_eig, NumericalH
 template <int N>
 bool Factor(Eigen::Matrix<double, N, N> S, double min_eig, NumericalHealth* health,
             FactoredCovariance<N>* out) {
-  if (!RepairCovariance<N>(&S, min_eig, health)) return false;
+  if (!S.allFinite()) {
+    ++health->non_finite;
+    return false;
+  }
+  // RepairCovariance's test, whose factor is then the one kept when S needs no repair.
+  S = 0.5 * (S + S.transpose());
   Eigen::LLT<Eigen::Matrix<double, N, N>> llt(S);
+  if (!(llt.info() == Eigen::Success && llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0)) {
+    if (!RepairCovariance<N>(&S, min_eig, health)) return false;
+    llt.compute(S);
+  }
   if (llt.info() != Eigen::Success) {
     // Repair guarantees PD up to rounding; a last resort keeps the filter alive.
     ++health->non_positive_definite;

@@ -166,7 +166,9 @@ void PixelEkfComparator::Predict(SignatureState& state, const FrameContext& fram
     const Matrix8d F = Transition(dt);
     const Matrix8d Q = ProcessNoise(std::fabs(dt), s.x(3), s.x(2));
     s.x = F * s.x;
-    s.P = F * s.P * F.transpose() + Q;
+    // Coefficient-wise products (Eigen's blocked GEMM costs more than it saves at 8 x 8).
+    const Matrix8d FP = F.lazyProduct(s.P);
+    s.P = FP.lazyProduct(F.transpose()) + Q;
     if (!RepairCovariance<8>(&s.P, kMinEigPx2, &health_)) s.P = Matrix8d::Identity() * 1e4;
   }
   s.frame = frame.frame;
@@ -202,15 +204,29 @@ std::unique_ptr<SignatureState> PixelEkfComparator::Update(const SignatureState&
   const Vector4d nu = BoxToMeasurement(obs.detection.box) - s->z_pred;
   const Matrix4d R = MeasurementNoise(s->x(3), s->x(2));
   // K = P H' S^-1 via the Cholesky factor: solve S K' = H P.
-  const Eigen::Matrix<double, 4, 8> HP = s->P.block<4, 8>(0, 0);
-  Eigen::Matrix<double, 4, 8> Kt =
-      s->S_factor.L.triangularView<Eigen::Lower>().solve(HP);
-  Kt = s->S_factor.L.transpose().triangularView<Eigen::Upper>().solve(Kt);
-  const Eigen::Matrix<double, 8, 4> K = Kt.transpose();
+  // Forward then back substitution, column by column (Eigen's blocked triangular solve costs
+  // more than it saves at 4 x 8).
+  const Matrix4d& L = s->S_factor.L;
+  Eigen::Matrix<double, 8, 4> K;
+  for (int j = 0; j < 8; ++j) {
+    double y[4];
+    for (int i = 0; i < 4; ++i) {
+      double v = s->P(i, j);
+      for (int k = 0; k < i; ++k) v -= L(i, k) * y[k];
+      y[i] = v / L(i, i);
+    }
+    for (int i = 3; i >= 0; --i) {
+      double v = y[i];
+      for (int k = i + 1; k < 4; ++k) v -= L(k, i) * K(j, k);
+      K(j, i) = v / L(i, i);
+    }
+  }
   s->x += K * nu;
   Matrix8d IKH = Matrix8d::Identity();
   IKH.block<8, 4>(0, 0) -= K;
-  s->P = IKH * s->P * IKH.transpose() + K * R * K.transpose();
+  const Matrix8d IKHP = IKH.lazyProduct(s->P);
+  const Eigen::Matrix<double, 8, 4> KR = K * R.diagonal().asDiagonal();
+  s->P = IKHP.lazyProduct(IKH.transpose()) + KR.lazyProduct(K.transpose());
   if (!s->x.allFinite()) {
     ++health_.non_finite;
     s->x.head<4>() = BoxToMeasurement(obs.detection.box);

@@ -692,6 +692,40 @@ TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsPlusTheNetworksMoveOfIts
   EXPECT_EQ(tight.Counters().at("deepekf_box_sd_capped"), compared);
 }
 
+// clutter_null: every score rises by log(A / h0^2) + the card's negatives_log_density, A the
+// image's area and h0 the anchor's box height, so that a small target in a wide image rises
+// most; without the card's density the comparator refuses the option.
+TEST(DeepEkfComparator, TheClutterNullRaisesTheScoreByTheImageOverTheNegativesDensity) {
+  const FrameMetadata md = Metadata(10);
+  DeepEkfLlrMap map{1.0, 0.5};
+  map.negatives_log_density = -4.0;
+  DeepEkfOptions o;
+  o.gate_chi2 = 1e6;
+  o.max_abs_llr = 1e6;
+  DeepEkfComparator off(o, Net().net, Net().embedder, map);
+  o.clutter_null = true;
+  DeepEkfComparator on(o, Net().net, Net().embedder, map);
+  for (const double h : {8.0, 30.0}) {
+    std::unique_ptr<SignatureState> s = off.Initiate(Obs(320, 240, h, -1, 1), Frame(1, &md));
+    off.Predict(*s, Frame(2, &md));
+    s = off.Update(*s, Obs(322, 240, h, -1, 2), Frame(2, &md));
+    off.Predict(*s, Frame(3, &md));
+    const double expected = std::log(640.0 * 480.0 / (h * h)) - 4.0;
+    int compared = 0;
+    for (int dx = -20; dx <= 20; dx += 5) {
+      const Observation det = Obs(324 + dx, 240, h, -1, 3);
+      const Score a = off.Compare(*s, det, Frame(3, &md)), b = on.Compare(*s, det, Frame(3, &md));
+      ASSERT_EQ(a.in_gate, b.in_gate);
+      if (!a.in_gate) continue;
+      ++compared;
+      EXPECT_NEAR(b.llr() - a.llr(), expected, 1e-9);
+    }
+    EXPECT_GT(compared, 4);
+  }
+  EXPECT_THROW(DeepEkfComparator(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5}),
+               std::invalid_argument);
+}
+
 TEST(DeepEkfComparator, ConfigurationsAreRegisteredInThePapersOrder) {
   RegisterLearnedParts();
   const auto& paper = PaperConfigurations();
@@ -728,6 +762,24 @@ TEST(DeepEkfCard, TheBoxTermHasItsOwnWeightAndOlderCardsScaleBothTerms) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("box_weight"), std::string::npos);
+  }
+}
+
+TEST(DeepEkfCard, TheNegativesDensityIsReadWhenPresentAndMustBeFinite) {
+  const std::string dir = learn::testing::FreshDir("deepekf_card_density");
+  std::ofstream(dir + "/with.json")
+      << R"({"calibration": {"llr": {"a": 1, "b": 0.5, "box_weight": 1, "negatives_log_density": -4.5}}})";
+  std::ofstream(dir + "/bad.json")
+      << R"({"calibration": {"llr": {"a": 1, "b": 0.5, "negatives_log_density": "x"}}})";
+  EXPECT_DOUBLE_EQ(ReadDeepEkfLlrMap(dir + "/with.json").negatives_log_density, -4.5);
+  std::ofstream(dir + "/without.json") << R"({"calibration": {"llr": {"a": 1, "b": 0.5}}})";
+  EXPECT_TRUE(std::isnan(ReadDeepEkfLlrMap(dir + "/without.json").negatives_log_density));
+  try {
+    ReadDeepEkfLlrMap(dir + "/bad.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("negatives_log_density"), std::string::npos);
   }
 }
 
@@ -771,6 +823,9 @@ TEST(DeepEkfTraining, ATinyModelsLossFallsAndTheModelLoads) {
   EXPECT_TRUE(std::isfinite(r.llr_a));
   EXPECT_GT(r.llr_b, 0);
   EXPECT_EQ(r.llr_box_weight, 1.0);
+  // This tiny set's validation frames hold one entity and no clutter: no density.
+  EXPECT_EQ(r.calibration_other, 0);
+  EXPECT_TRUE(std::isnan(r.negatives_log_density));
   const auto m = DeepEkfModel::Load(o.out_path);
   EXPECT_EQ(m->config().hidden, 16);
   EXPECT_EQ(m->config().embedding_dim, ChipEmbedder::Load(kReidModel)->dim());
@@ -780,6 +835,35 @@ TEST(DeepEkfTraining, ATinyModelsLossFallsAndTheModelLoads) {
   EXPECT_EQ(c.calibration_other, r.calibration_other);
   EXPECT_NEAR(c.llr_a, r.llr_a, 1e-6 * (1 + std::abs(r.llr_a)));
   EXPECT_NEAR(c.llr_b, r.llr_b, 1e-6 * (1 + std::abs(r.llr_b)));
+  EXPECT_TRUE(std::isnan(c.negatives_log_density));
+}
+
+// The other candidates' density: the whole image for a frame of few detections, the disc out to
+// the farthest candidate for one cut at max_candidates; a sample without others is left out.
+TEST(DeepEkfTraining, TheNegativesDensityIsPerSquaredBoxHeightOverTheirArea) {
+  DeepEkfStep a1, a2;
+  a1.box = {300, 200, 8, 20};
+  a1.width_px = 640;
+  a1.height_px = 480;
+  a2.box = {100, 100, 4, 10};
+  a2.width_px = 640;
+  a2.height_px = 480;
+  learn::DeepEkfSample sparse, cut, alone;
+  sparse.anchor = &a1;  // 1 true + 3 others of a frame of 4 detections (max 16)
+  sparse.candidate_boxes = {{300, 200, 8, 20}, {0, 0, 8, 20}, {600, 400, 8, 20}, {50, 300, 8, 20}};
+  cut.anchor = &a2;  // cut at 3: the farthest centre is 100 px from the anchor's
+  cut.candidate_boxes = {{100, 100, 4, 10}, {160, 180, 4, 10}, {130, 100, 4, 10}};
+  alone.anchor = &a1;
+  alone.candidate_boxes = {{300, 200, 8, 20}};
+  const double d_sparse = std::log(3.0 / (640.0 * 480.0 / 400.0));
+  const double d_cut = std::log(2.0 / (M_PI * 100.0 * 100.0 / 100.0));
+  EXPECT_NEAR(learn::NegativesLogDensity({sparse, alone}, 16), d_sparse, 1e-12);
+  EXPECT_NEAR(learn::NegativesLogDensity({cut}, 3), d_cut, 1e-12);
+  learn::DeepEkfSample sparse2 = sparse;
+  sparse2.candidate_boxes.resize(2);  // one other
+  const double d_sparse2 = std::log(1.0 / (640.0 * 480.0 / 400.0));
+  EXPECT_NEAR(learn::NegativesLogDensity({sparse, sparse2, alone}, 16), 0.5 * (d_sparse + d_sparse2), 1e-12);
+  EXPECT_TRUE(std::isnan(learn::NegativesLogDensity({alone}, 16)));
 }
 
 TEST(DeepEkfTraining, TheSameSeedAndThreadsGiveTheSameLosses) {

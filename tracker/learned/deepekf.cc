@@ -36,6 +36,10 @@ const OptionTable<DeepEkfOptions>& DeepEkfTable() {
             "where the geo EKF prior is known, the box term's centre variance is at most (this "
             "times the prior's sd)^2 plus the square of the network's move of the prior's mean "
             "(the gate keeps the head's own; 0: the head's as it is)")
+      .Bool("clutter_null", &T::clutter_null,
+            "score against a detection uniform over the image (the MHT's clutter null) instead of "
+            "the training's nearest other detections: llr + log(image area / anchor box "
+            "height^2) + the card's negatives_log_density")
       .Int("threads", &T::threads, OptionRange::Closed(1, 64), "libtorch threads");
   return t;
 }
@@ -73,6 +77,13 @@ DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path) {
                                       ": must be a finite number >= 0");
     m.box_weight = w.get<double>();
   }
+  if (llr.contains("negatives_log_density")) {
+    const nlohmann::json& d = llr["negatives_log_density"];
+    if (!d.is_number() || !std::isfinite(d.get<double>()))
+      throw InputError(card_path, "calibration.llr.negatives_log_density: " + d.dump() +
+                                      ": must be a finite number");
+    m.negatives_log_density = d.get<double>();
+  }
   return m;
 }
 
@@ -80,6 +91,10 @@ DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options) : options_(std::mov
   CheckOptions(options_);
   if (options_.model.empty()) throw InputError("deepekf.model", "a model file is required");
   llr_ = ReadDeepEkfLlrMap(CardPathOf(options_.model));
+  if (options_.clutter_null && !std::isfinite(llr_.negatives_log_density))
+    throw InputError(CardPathOf(options_.model),
+                     "calibration.llr.negatives_log_density: missing: deepekf.clutter_null needs it "
+                     "(skytrack train deepekf ... --calibrate-only writes it)");
   model_ = DeepEkfModel::Load(options_.model, options_.threads);
   embedder_ = ChipEmbedder::Shared(options_.reid_model, options_.threads);
   if (embedder_->dim() != model_->config().embedding_dim)
@@ -93,6 +108,8 @@ DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options, std::shared_ptr<con
                                      std::shared_ptr<const ChipEmbedder> embedder, DeepEkfLlrMap llr)
     : options_(std::move(options)), model_(std::move(model)), embedder_(std::move(embedder)), llr_(llr) {
   CheckOptions(options_);
+  if (options_.clutter_null && !std::isfinite(llr_.negatives_log_density))
+    throw std::invalid_argument("DeepEkfComparator: clutter_null without negatives_log_density");
   if (!model_ || !embedder_) throw std::invalid_argument("DeepEkfComparator: no model");
 }
 
@@ -116,8 +133,14 @@ double DeepEkfComparator::BoxLogLikelihood(const DeepEkfState& s,
   return BoxCentreLogLikelihood(*s.projection, target, max_log_var);
 }
 
-double DeepEkfComparator::Llr(double latent, double box) const {
-  const double v = llr_.Llr(latent, box);
+double DeepEkfComparator::Llr(double latent, double box, const DeepEkfStep& anchor,
+                              const FrameContext& frame) const {
+  double v = llr_.Llr(latent, box);
+  if (options_.clutter_null) {
+    const double h0 = std::max(1.0, anchor.box.h_px);
+    const double area = std::max(1.0, double(frame.image_width_px) * double(frame.image_height_px));
+    v += std::log(area / (h0 * h0)) + llr_.negatives_log_density;
+  }
   if (!std::isfinite(v)) return -options_.max_abs_llr;
   return std::clamp(v, -options_.max_abs_llr, options_.max_abs_llr);
 }
@@ -366,7 +389,7 @@ void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& s
       sc.in_gate = false;
       continue;
     }
-    sc.log_likelihood = Llr(ll_latent, ll_box);
+    sc.log_likelihood = Llr(ll_latent, ll_box, s.anchor(), frame);
     sc.log_likelihood_null = 0;
   }
 }

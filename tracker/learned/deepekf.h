@@ -30,6 +30,7 @@
 // 0 / out of gate and counted (health().non_finite).
 #include <deque>
 #include <map>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -65,6 +66,15 @@ struct DeepEkfOptions {
   // broke into two tracks (docs/experiments.md, "DeepEKF: the box spread held at the geo EKF
   // prior's"). The gate keeps the head's own spread. 0: the head's spread as it is.
   double max_box_sd_over_prior = 1;
+  // The score's null. The calibrated llr is the odds of the true detection against the other
+  // detections nearest the track in the training frames (the card's calibration); the MHT's other
+  // comparators score against a detection uniform over the image (clutter), the null the MHT's
+  // track score assumes. true: llr + log(A / h0^2) + rho, with A the image's area (px^2), h0 the
+  // anchor's box height (px) and rho the card's negatives_log_density (the training's other
+  // candidates per squared box height, as a log): the density of what the network was trained to
+  // reject replaced by the clutter's. A few-pixel target in a wide image then scores as far
+  // above the null as the geo EKF scores it. The card must have negatives_log_density.
+  bool clutter_null = false;
   int threads = 1;
 
   // Whether every option keeps its rule in DeepEkfOptionTable(); otherwise false and *error
@@ -80,8 +90,10 @@ const OptionTable<DeepEkfOptions>& DeepEkfOptionTable();
 // the box head's log-density of the detection's centre (DeepEkfLogLikelihood is their sum). A
 // card without "box_weight" (written before it) has llr = a + b (latent + box): box_weight = b.
 // InputError naming the file unless a, b and box_weight are finite, b > 0 and box_weight >= 0.
+// The card's "negatives_log_density" (optional; NaN when absent) is what clutter_null reads.
 struct DeepEkfLlrMap {
   double a = 0, b = 1, box_weight = 1;
+  double negatives_log_density = std::numeric_limits<double>::quiet_NaN();
   double Llr(double latent, double box) const { return a + b * latent + box_weight * box; }
 };
 DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path);
@@ -138,7 +150,8 @@ class DeepEkfComparator final : public SignatureComparator {
   std::map<std::string, double> Counters() const override;
 
   const DeepEkfOptions& options() const { return options_; }
-  double Llr(double latent, double box) const;  // llr_, clamped to max_abs_llr
+  // llr_ (plus the clutter null's term when options().clutter_null), clamped to max_abs_llr.
+  double Llr(double latent, double box, const DeepEkfStep& anchor, const FrameContext& frame) const;
 
  private:
   struct Features {  // what a detection brings
