@@ -87,6 +87,12 @@ class SignatureComparator {
   virtual bool PredictedBox(const SignatureState& /*state*/, BoundingBox* /*box*/) const {
     return false;
   }
+  // The box written out for a frame the hypothesis missed (the associators' output rows), where
+  // it may differ from the PredictedBox the associator's own decisions (P_D's field-of-view and
+  // size terms, the closed loop's confirmed tracks) read. Default: PredictedBox.
+  virtual bool OutputBox(const SignatureState& state, BoundingBox* box) const {
+    return PredictedBox(state, box);
+  }
   // Gate region of a predicted state (an optional speed-up for the associators): an
   // axis-aligned box, in pixels, that contains the centre (box.cx_px(), box.cy_px()) of every
   // detection whose Compare(predicted, obs, frame) could return in_gate == true. Contract when it

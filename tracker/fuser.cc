@@ -201,6 +201,13 @@ bool SimilarityFuser::PredictedBox(const SignatureState& state, BoundingBox* box
   return false;
 }
 
+bool SimilarityFuser::OutputBox(const SignatureState& state, BoundingBox* box) const {
+  const auto& s = static_cast<const FusedState&>(state);
+  for (size_t i = 0; i < children_.size(); ++i)
+    if (children_[i].comparator->OutputBox(*s.children[i], box)) return true;
+  return false;
+}
+
 bool SimilarityFuser::GateRegion(const SignatureState& predicted, const FrameContext& frame,
                                  BoundingBox* region) const {
   const auto& s = static_cast<const FusedState&>(predicted);

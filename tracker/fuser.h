@@ -90,6 +90,7 @@ class SimilarityFuser final : public SignatureComparator {
                   BoundingBox* region) const override;
   // The first child (in order) that has a predicted box.
   bool PredictedBox(const SignatureState& state, BoundingBox* box) const override;
+  bool OutputBox(const SignatureState& state, BoundingBox* box) const override;
   // The first child (in order) that has one.
   const ReacquireAppearance* reacquire_appearance() const override;
   // Sums of the children's counters.

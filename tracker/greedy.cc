@@ -81,7 +81,7 @@ class GreedyAssociator final : public Associator {
         continue;
       }
       BoundingBox b;
-      if (options_.output_predicted_on_miss && scorer_->PredictedBox(*t.state, &b))
+      if (options_.output_predicted_on_miss && scorer_->OutputBox(*t.state, &b))
         t.pending.push_back({ctx.frame, 0, b, 0.0});
       still_live.push_back(std::move(t));
     }

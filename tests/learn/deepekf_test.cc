@@ -282,10 +282,17 @@ FrameContext Frame(int f, const FrameMetadata* md) {
   return c;
 }
 
+// A calibration for the comparator's tests, with the clutter null's density.
+DeepEkfLlrMap TestLlrMap() {
+  DeepEkfLlrMap m{1.0, 0.5};
+  m.negatives_log_density = -4.0;
+  return m;
+}
+
 DeepEkfComparator MakeComparator(double gate_chi2 = 1e6) {
   DeepEkfOptions o;
   o.gate_chi2 = gate_chi2;
-  return DeepEkfComparator(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5});
+  return DeepEkfComparator(o, Net().net, Net().embedder, TestLlrMap());
 }
 
 TEST(DeepEkfComparator, MissesAdvanceTheHorizonAndAClonedBranchIsIndependent) {
@@ -595,7 +602,7 @@ TEST(DeepEkfComparator, YoungHypothesesScoreAsTheGeoEkfOverTheirDetections) {
   const FrameMetadata md = Metadata(10);
   DeepEkfOptions o;
   o.prior_steps = 2;
-  DeepEkfComparator c(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5});
+  DeepEkfComparator c(o, Net().net, Net().embedder, TestLlrMap());
   GeoEkfComparator geo;
   std::unique_ptr<SignatureState> d = c.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
   std::unique_ptr<SignatureState> g = geo.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
@@ -644,7 +651,7 @@ TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsPlusTheNetworksMoveOfIts
     o.max_box_sd_over_prior = k;
     o.gate_chi2 = 1e6;  // every detection in the gate, no llr clamped
     o.max_abs_llr = 1e6;
-    return DeepEkfComparator(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5});
+    return DeepEkfComparator(o, Net().net, Net().embedder, TestLlrMap());
   };
   const double k_tight = 0.05;
   DeepEkfComparator off = make(0), loose = make(1e6), tight = make(k_tight);
@@ -702,6 +709,7 @@ TEST(DeepEkfComparator, TheClutterNullRaisesTheScoreByTheImageOverTheNegativesDe
   DeepEkfOptions o;
   o.gate_chi2 = 1e6;
   o.max_abs_llr = 1e6;
+  o.clutter_null = false;
   DeepEkfComparator off(o, Net().net, Net().embedder, map);
   o.clutter_null = true;
   DeepEkfComparator on(o, Net().net, Net().embedder, map);
@@ -724,6 +732,46 @@ TEST(DeepEkfComparator, TheClutterNullRaisesTheScoreByTheImageOverTheNegativesDe
   }
   EXPECT_THROW(DeepEkfComparator(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5}),
                std::invalid_argument);
+}
+
+// prior_box: the box written out on a missed frame (OutputBox) is the geo EKF prior's for the
+// frame where it is known; the PredictedBox the MHT's P_D and the closed loop read stays the box
+// head's mean; false: the head's mean for both.
+TEST(DeepEkfComparator, TheOutputBoxIsThePriorsWhereItIsKnownThePredictedBoxTheHeads) {
+  const FrameMetadata md = Metadata(10);
+  DeepEkfOptions o;
+  DeepEkfComparator with(o, Net().net, Net().embedder, TestLlrMap());
+  o.prior_box = false;
+  DeepEkfComparator head(o, Net().net, Net().embedder, TestLlrMap());
+  std::unique_ptr<SignatureState> s = with.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
+  with.Predict(*s, Frame(2, &md));
+  s = with.Update(*s, Obs(324, 240, 30, -1, 2), Frame(2, &md));
+  BoundingBox b;
+  EXPECT_FALSE(with.OutputBox(*s, &b));  // updated on this frame: nothing projected
+  EXPECT_FALSE(with.PredictedBox(*s, &b));
+  for (int f = 3; f <= 5; ++f) {  // missed frames
+    with.Predict(*s, Frame(f, &md));
+    const auto& st = static_cast<const DeepEkfState&>(*s);
+    ASSERT_GT(st.horizon.back()[kDecoderPriorKnown], 0.5f);
+    std::array<float, 4> prior;
+    for (int i = 0; i < 4; ++i) prior[size_t(i)] = st.horizon.back()[size_t(kDecoderPriorBox + i)];
+    const BoundingBox expected = BoxFromTarget(st.anchor(), prior),
+                      mean = BoxFromTarget(st.anchor(), st.projection->box_mean);
+    BoundingBox out, predicted, out_head;
+    ASSERT_TRUE(with.OutputBox(*s, &out));
+    ASSERT_TRUE(with.PredictedBox(*s, &predicted));
+    ASSERT_TRUE(head.OutputBox(*s, &out_head));
+    EXPECT_EQ(out.x_px, expected.x_px);
+    EXPECT_EQ(out.y_px, expected.y_px);
+    EXPECT_EQ(out.w_px, expected.w_px);
+    EXPECT_EQ(out.h_px, expected.h_px);
+    for (const BoundingBox& m : {predicted, out_head}) {
+      EXPECT_EQ(m.x_px, mean.x_px);
+      EXPECT_EQ(m.y_px, mean.y_px);
+      EXPECT_EQ(m.h_px, mean.h_px);
+    }
+    EXPECT_GT(std::abs(out.x_px - predicted.x_px) + std::abs(out.y_px - predicted.y_px), 1e-6);
+  }
 }
 
 TEST(DeepEkfComparator, ConfigurationsAreRegisteredInThePapersOrder) {

@@ -36,6 +36,9 @@ const OptionTable<DeepEkfOptions>& DeepEkfTable() {
             "where the geo EKF prior is known, the box term's centre variance is at most (this "
             "times the prior's sd)^2 plus the square of the network's move of the prior's mean "
             "(the gate keeps the head's own; 0: the head's as it is)")
+      .Bool("prior_box", &T::prior_box,
+            "the box written out on a missed frame is the geo EKF prior's where it is known, not "
+            "the box head's mean (which the MHT's P_D and the closed loop's camera read either way)")
       .Bool("clutter_null", &T::clutter_null,
             "score against a detection uniform over the image (the MHT's clutter null) instead of "
             "the training's nearest other detections: llr + log(image area / anchor box "
@@ -402,6 +405,19 @@ bool DeepEkfComparator::PredictedBox(const SignatureState& state, BoundingBox* b
          std::isfinite(box->h_px);
 }
 
+bool DeepEkfComparator::OutputBox(const SignatureState& state, BoundingBox* box) const {
+  const auto& s = static_cast<const DeepEkfState&>(state);
+  // The frame's prior box (decoder features 8-11 of the horizon's last frame, the one projected).
+  if (!options_.prior_box || !s.projection || s.horizon.empty() ||
+      !(s.horizon.back()[kDecoderPriorKnown] > 0.5f))
+    return PredictedBox(state, box);
+  std::array<float, 4> t;
+  for (int i = 0; i < 4; ++i) t[size_t(i)] = s.horizon.back()[size_t(kDecoderPriorBox + i)];
+  *box = BoxFromTarget(s.anchor(), t);
+  return std::isfinite(box->x_px) && std::isfinite(box->y_px) && std::isfinite(box->w_px) &&
+         std::isfinite(box->h_px);
+}
+
 bool DeepEkfComparator::GateRegion(const SignatureState& state, const FrameContext& frame,
                                    BoundingBox* region) const {
   const auto& s = static_cast<const DeepEkfState&>(state);
@@ -482,7 +498,11 @@ void RegisterDeepEkfParts() {
                            "as mht-deepekf-siamese-attn, the two scores weighed per pair by the "
                            "adaptive fuser fitted for it (models/fuser-mht-deepekf-siamese-attn.json)",
                            "mht", "deepekf", "siamese-attn",
-                           {{"adaptive-fuser.weights", "fuser-mht-deepekf-siamese-attn.json"}},
+                           // Its weights weigh the DeepEKF's calibrated odds: with the clutter
+                           // null's term the row swapped the look-alikes of edge/lookalikes on
+                           // 2 of 5 seeds, refitted or not (docs/experiments.md, 2026-12-25).
+                           {{"adaptive-fuser.weights", "fuser-mht-deepekf-siamese-attn.json"},
+                            {"deepekf.clutter_null", "false"}},
                            "adaptive-fuser"});
   });
 }

@@ -74,7 +74,14 @@ struct DeepEkfOptions {
   // candidates per squared box height, as a log): the density of what the network was trained to
   // reject replaced by the clutter's. A few-pixel target in a wide image then scores as far
   // above the null as the geo EKF scores it. The card must have negatives_log_density.
-  bool clutter_null = false;
+  bool clutter_null = true;
+  // The box written out on a missed frame (OutputBox) is the geo EKF prior's box for the frame
+  // where the prior is known, not the box head's mean. Over the own and edge scenes the head's
+  // mean placed the boxes of a target between its detections worse than the prior did; as the
+  // PredictedBox the MHT's P_D and the closed loop's camera read, the head's mean kept the
+  // camera on its target better (docs/experiments.md, "DeepEKF against the clutter null, with
+  // the prior's boxes"), so PredictedBox stays the head's. false: the head's mean for both.
+  bool prior_box = true;
   int threads = 1;
 
   // Whether every option keeps its rule in DeepEkfOptionTable(); otherwise false and *error
@@ -143,6 +150,7 @@ class DeepEkfComparator final : public SignatureComparator {
   std::unique_ptr<SignatureState> Update(const SignatureState& predicted, const Observation& obs,
                                          const FrameContext& frame) const override;
   bool PredictedBox(const SignatureState& state, BoundingBox* box) const override;
+  bool OutputBox(const SignatureState& state, BoundingBox* box) const override;
   bool GateRegion(const SignatureState& predicted, const FrameContext& frame,
                   BoundingBox* region) const override;
   void BeginFrame(const FrameInput& frame) override;
@@ -150,7 +158,7 @@ class DeepEkfComparator final : public SignatureComparator {
   std::map<std::string, double> Counters() const override;
 
   const DeepEkfOptions& options() const { return options_; }
-  // llr_ (plus the clutter null's term when options().clutter_null), clamped to max_abs_llr.
+  // llr_ plus the clutter null's term when options().clutter_null, clamped to max_abs_llr.
   double Llr(double latent, double box, const DeepEkfStep& anchor, const FrameContext& frame) const;
 
  private:

@@ -495,7 +495,7 @@ Leaf MhtAssociator::DetectionChild(const Candidate& c, const FrameInput& frame, 
     child.miss_box[slot] = kNoBox;
     BoundingBox b;
     if (parent.misses_run > 0 && opt_.bridge_to_next_detection &&
-        scorer_->PredictedBox(*parent.state, &b)) {
+        scorer_->OutputBox(*parent.state, &b)) {
       child.miss_box[slot] = ToArray(b);
     }
   }
@@ -514,7 +514,7 @@ Leaf MhtAssociator::MissChild(const Candidate& c, const FrameContext& ctx, int s
   }
   if (opt_.output_missed_frames && !c.terminal) {
     BoundingBox b;
-    child.miss_box[slot] = scorer_->PredictedBox(*parent.state, &b) ? ToArray(b) : kNoBox;
+    child.miss_box[slot] = scorer_->OutputBox(*parent.state, &b) ? ToArray(b) : kNoBox;
   }
   child.state = std::move(parent.state);
   child.score = c.score;
