@@ -2,6 +2,7 @@
 #include "tracker/fuser.h"
 
 #include <memory>
+#include <optional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -63,12 +64,64 @@ class BoxGate final : public SignatureComparator {
   bool has_region_;
 };
 
+// A comparator whose predicted and output boxes are fixed (or absent).
+class FixedBoxes final : public SignatureComparator {
+ public:
+  FixedBoxes(std::optional<BoundingBox> predicted, std::optional<BoundingBox> output)
+      : predicted_(predicted), output_(output) {}
+  std::string name() const override { return "boxes"; }
+  std::unique_ptr<SignatureState> Initiate(const Observation&, const FrameContext&) const override {
+    return std::make_unique<EmptyState>();
+  }
+  void Predict(SignatureState&, const FrameContext&) const override {}
+  Score Compare(const SignatureState&, const Observation&, const FrameContext&) const override {
+    return {};
+  }
+  std::unique_ptr<SignatureState> Update(const SignatureState&, const Observation&,
+                                         const FrameContext&) const override {
+    return std::make_unique<EmptyState>();
+  }
+  bool PredictedBox(const SignatureState&, BoundingBox* box) const override {
+    if (predicted_) *box = *predicted_;
+    return predicted_.has_value();
+  }
+  bool OutputBox(const SignatureState& state, BoundingBox* box) const override {
+    if (!output_) return SignatureComparator::OutputBox(state, box);
+    *box = *output_;
+    return true;
+  }
+
+ private:
+  std::optional<BoundingBox> predicted_, output_;
+};
+
 SimilarityFuser Fuse(std::unique_ptr<SignatureComparator> a, bool a_gates,
                      std::unique_ptr<SignatureComparator> b, bool b_gates) {
   std::vector<SimilarityFuser::Child> c;
   c.push_back({std::move(a), 0.5, a_gates});
   c.push_back({std::move(b), 0.5, b_gates});
   return SimilarityFuser(std::move(c));
+}
+
+// The fused state's predicted box and its output box on a missed frame are each the first
+// child's that has one; a child without its own output box writes out its predicted box.
+TEST(FuserBoxes, PredictedAndOutputBoxesComeFromTheFirstChildThatHasOne) {
+  const BoundingBox p1{1, 2, 3, 4}, o1{5, 6, 7, 8}, p2{9, 10, 11, 12};
+  const SimilarityFuser f = Fuse(std::make_unique<FixedBoxes>(p1, o1), true,
+                                 std::make_unique<FixedBoxes>(p2, std::nullopt), false);
+  auto st = f.Initiate(Obs(0, 0), Frame(1));
+  BoundingBox b;
+  ASSERT_TRUE(f.PredictedBox(*st, &b));
+  EXPECT_DOUBLE_EQ(b.x_px, 1);
+  ASSERT_TRUE(f.OutputBox(*st, &b));
+  EXPECT_DOUBLE_EQ(b.x_px, 5);
+  const SimilarityFuser g = Fuse(std::make_unique<FixedBoxes>(std::nullopt, std::nullopt), true,
+                                 std::make_unique<FixedBoxes>(p2, std::nullopt), false);
+  auto sg = g.Initiate(Obs(0, 0), Frame(1));
+  ASSERT_TRUE(g.OutputBox(*sg, &b));
+  EXPECT_DOUBLE_EQ(b.x_px, 9);
+  ASSERT_TRUE(g.PredictedBox(*sg, &b));
+  EXPECT_DOUBLE_EQ(b.x_px, 9);
 }
 
 TEST(FuserGateRegion, IsTheIntersectionOfTheGatingChildrensRegions) {
