@@ -1,6 +1,7 @@
 // The shipped re-identification models (models/reid-plain.pt, models/reid-attn.pt) load and
 // reproduce their cards' Rank-1 and mAP on the small fixed check dataset
 // (learn::CheckDatasetOptions), which `skytrack train reid` scored them on.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -101,6 +102,10 @@ TEST(ShippedModels, DeepEkfReproducesItsCard) {
   EXPECT_NEAR(r.overall.at("deepekf").association_accuracy,
               check.at("association_accuracy").get<double>(), 0.02);  // 8 of 400 samples
   EXPECT_GT(card.at("calibration").at("llr").at("b").get<double>(), 0);
+  // The comparator's clutter null (on by default) reads the candidates' density from the card.
+  const double rho = card.at("calibration").at("llr").at("negatives_log_density").get<double>();
+  EXPECT_TRUE(std::isfinite(rho));
+  EXPECT_LT(rho, 0);
 }
 
 // On a constructed case (a real one-frame-ahead sample of the check set, with distractors made
