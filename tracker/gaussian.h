@@ -37,16 +37,20 @@ struct FactoredCovariance {
 
 // Symmetrises `P` in place and makes it positive definite when it is not: eigenvalues below
 // `min_eig` are raised to it. Non-finite entries make the function return false (the caller
-// resets). Each repair is counted in `health`.
+// resets). Each repair is counted in `health`. `llt` (when not null) is left holding the Cholesky
+// factorisation of the final P (the test's own when P needed no repair).
 template <int N>
-bool RepairCovariance(Eigen::Matrix<double, N, N>* P, double min_eig, NumericalHealth* health) {
+bool RepairCovariance(Eigen::Matrix<double, N, N>* P, double min_eig, NumericalHealth* health,
+                      Eigen::LLT<Eigen::Matrix<double, N, N>>* llt = nullptr) {
   if (!P->allFinite()) {
     ++health->non_finite;
     return false;
   }
   *P = 0.5 * (*P + P->transpose());
-  Eigen::LLT<Eigen::Matrix<double, N, N>> llt(*P);
-  if (llt.info() == Eigen::Success && llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0) {
+  Eigen::LLT<Eigen::Matrix<double, N, N>> local;
+  Eigen::LLT<Eigen::Matrix<double, N, N>>& test = llt ? *llt : local;
+  test.compute(*P);
+  if (test.info() == Eigen::Success && test.matrixL().toDenseMatrix().diagonal().minCoeff() > 0) {
     return true;
   }
   ++health->non_positive_definite;
@@ -54,6 +58,7 @@ bool RepairCovariance(Eigen::Matrix<double, N, N>* P, double min_eig, NumericalH
   Eigen::Matrix<double, N, 1> d = eig.eigenvalues().cwiseMax(min_eig);
   *P = eig.eigenvectors() * d.asDiagonal() * eig.eigenvectors().transpose();
   *P = 0.5 * (*P + P->transpose());
+  if (llt) llt->compute(*P);
   return true;
 }
 
@@ -61,17 +66,8 @@ bool RepairCovariance(Eigen::Matrix<double, N, N>* P, double min_eig, NumericalH
 template <int N>
 bool Factor(Eigen::Matrix<double, N, N> S, double min_eig, NumericalHealth* health,
             FactoredCovariance<N>* out) {
-  if (!S.allFinite()) {
-    ++health->non_finite;
-    return false;
-  }
-  // RepairCovariance's test, whose factor is then the one kept when S needs no repair.
-  S = 0.5 * (S + S.transpose());
-  Eigen::LLT<Eigen::Matrix<double, N, N>> llt(S);
-  if (!(llt.info() == Eigen::Success && llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0)) {
-    if (!RepairCovariance<N>(&S, min_eig, health)) return false;
-    llt.compute(S);
-  }
+  Eigen::LLT<Eigen::Matrix<double, N, N>> llt;
+  if (!RepairCovariance<N>(&S, min_eig, health, &llt)) return false;
   if (llt.info() != Eigen::Success) {
     // Repair guarantees PD up to rounding; a last resort keeps the filter alive.
     ++health->non_positive_definite;
