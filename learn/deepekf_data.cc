@@ -119,7 +119,7 @@ DeepEkfSample BuildSample(const std::vector<PreparedSequence>& prepared, const T
     const DeepEkfFrameView* prev = f - 1 > s.last_input_frame ? &p.views[size_t(f - 2)] : nullptr;
     out.horizon.push_back(
         DecoderFeatures(anchor, prior, p.views[size_t(f - 1)], prev, f - s.last_input_frame,
-                        trouble));
+                        trouble, &out.prior_excess));
   }
   // Candidates: the true detection and the others nearest to the anchor.
   const DeepEkfFrameView& view = p.views[size_t(s.target_frame - 1)];

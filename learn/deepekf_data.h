@@ -44,6 +44,8 @@ struct DeepEkfSample {
   std::vector<std::shared_ptr<const std::vector<float>>> embeddings;
   cv::Mat anchor_context;                                   // 64x64 CV_8UC3 (may be empty)
   std::vector<tracker::learned::DecoderFeatureVector> horizon;
+  // The target frame's prior box beyond the feature clamp (PriorBox::excess; zeros almost always).
+  std::array<float, 4> prior_excess{};
   std::vector<tracker::learned::StepFeatureVector> candidate_steps;
   std::vector<std::shared_ptr<const std::vector<float>>> candidate_embeddings;
   std::vector<cv::Mat> candidate_contexts;

@@ -86,9 +86,11 @@ FrameContext ContextOf(const TrackletSequence& seq, int frame) {
   return c;
 }
 
-// An EKF run over the sample: the history's frames, then misses to the target frame.
+// An EKF run over the sample: the history's frames, then misses to the target frame. The
+// history's detections keep their class, as the tracker gives them (the geo EKF's initial speed
+// prior is by class: tracker/geo_ekf.h); the candidates are scored by their boxes.
 Outcome RunEkf(const SignatureComparator& ekf, const TrackletSequence& seq, const DeepEkfSample& s,
-               const std::vector<int>& history_frames, const std::vector<BoundingBox>& history_boxes,
+               const std::vector<int>& history_frames, const std::vector<Detection>& history,
                int target_frame) {
   Outcome o;
   auto obs_of = [](const BoundingBox& b) {
@@ -96,15 +98,20 @@ Outcome RunEkf(const SignatureComparator& ekf, const TrackletSequence& seq, cons
     ob.detection.box = b;
     return ob;
   };
+  auto obs_of_detection = [](const Detection& d) {
+    Observation ob;
+    ob.detection = d;
+    return ob;
+  };
   std::unique_ptr<SignatureState> state =
-      ekf.Initiate(obs_of(history_boxes[0]), ContextOf(seq, history_frames[0]));
+      ekf.Initiate(obs_of_detection(history[0]), ContextOf(seq, history_frames[0]));
   size_t next = 1;
   for (int f = history_frames[0] + 1; f <= target_frame; ++f) {
     const FrameContext ctx = ContextOf(seq, f);
     ekf.Predict(*state, ctx);
     if (f == target_frame) break;
     if (next < history_frames.size() && history_frames[next] == f) {
-      state = ekf.Update(*state, obs_of(history_boxes[next]), ctx);
+      state = ekf.Update(*state, obs_of_detection(history[next]), ctx);
       ++next;
     } else {
       ekf.Miss(*state, ctx);
@@ -274,23 +281,27 @@ DeepEkfEvalResult EvaluateDeepEkf(const DeepEkfEvalOptions& o) {
           }
         }
         od.right = best_k == s.true_candidate;
-        od.centre_error = CentreError(tracker::learned::BoxFromTarget(*s.anchor, proj[i].box_mean), s.truth);
+        // The box as the comparator writes it: the head's mean plus the prior's excess over the
+        // feature clamp (PriorBox::excess).
+        std::array<float, 4> mean = proj[i].box_mean;
+        for (size_t k = 0; k < 4; ++k) mean[k] += s.prior_excess[k];
+        od.centre_error = CentreError(tracker::learned::BoxFromTarget(*s.anchor, mean), s.truth);
         out["deepekf"] = od;
       }
       // The same history for the EKFs.
       std::vector<int> frames;
-      std::vector<BoundingBox> boxes;
+      std::vector<Detection> history;
       for (const TrackletStep& row : seq.steps(d.entity))
         if (row.frame >= d.first_input_frame && row.frame <= d.last_input_frame && row.det_index >= 0) {
           frames.push_back(row.frame);
-          boxes.push_back(seq.detections()[size_t(row.frame - 1)][size_t(row.det_index)].detection.box);
+          history.push_back(seq.detections()[size_t(row.frame - 1)][size_t(row.det_index)].detection);
         }
       if (int(frames.size()) > max_steps) {
         frames.erase(frames.begin(), frames.end() - max_steps);
-        boxes.erase(boxes.begin(), boxes.end() - max_steps);
+        history.erase(history.begin(), history.end() - max_steps);
       }
-      out["pixel-ekf"] = RunEkf(pixel, seq, s, frames, boxes, d.target_frame);
-      out["geo-ekf"] = RunEkf(*geo[size_t(d.sequence)], seq, s, frames, boxes, d.target_frame);
+      out["pixel-ekf"] = RunEkf(pixel, seq, s, frames, history, d.target_frame);
+      out["geo-ekf"] = RunEkf(*geo[size_t(d.sequence)], seq, s, frames, history, d.target_frame);
       // Conditions.
       std::set<std::string> cond;
       for (const EventRecord& e : events[size_t(d.sequence)]) {

@@ -4,8 +4,9 @@
 //
 // Samples: learn::DrawSamples over the test split (input 1-16 frames, horizon 1-15 frames,
 // `samples` of them, seed `seed`). Each model gets the same information per sample: the entity's
-// detections in the input window (the EKFs: Initiate on the first, then Predict and Update or
-// Miss frame by frame through the window; DeepEKF: its encoder over the same steps), then every
+// detections in the input window, with their classes as the tracker gives them (the EKFs:
+// Initiate on the first, then Predict and Update or Miss frame by frame through the window; the
+// geo EKF's initial speed prior is by class; DeepEKF: its encoder over the same steps), then every
 // frame up to the target frame is a miss (the EKFs Predict and Miss; DeepEKF's decoder runs the
 // horizon). On the target frame every detection (at most max_candidates, the true one and the
 // nearest others, as in training) is scored:
@@ -17,7 +18,8 @@
 //                         at its value)
 //   centre_error_hH       mean |predicted box centre - truth centre| / truth box height over the
 //                         samples of horizon exactly H (1, 5, 10); the EKFs' PredictedBox, DeepEKF's
-//                         box head
+//                         box head plus the prior's excess over the feature clamp (the box
+//                         DeepEkfComparator::PredictedBox gives)
 // Conditions (a sample may be in several; from the sequence's events.csv, an event counts when it
 // overlaps [last input frame, target frame]): zoom_change (zoom), platform_turn, gimbal_slew, gap
 // (horizon >= 5 frames), steady (none of these).

@@ -218,6 +218,55 @@ TEST(DeepEkfFeatures, TheGeoEkfPriorFollowsAWalkerIntoTheHorizonAndGrowsItsSprea
   EXPECT_EQ(trouble.non_finite, 0);
 }
 
+TEST(DeepEkfFeatures, APriorBoxBeyondTheFeatureClampKeepsWhatTheClampTookOff) {
+  DeepEkfViewBuilder views;
+  const FrameMetadata md = Metadata(10);
+  // A 3 px tall walker at 1.5 m/s east, seen for 4 s: 8 s on, its box is far more than
+  // kFeatureClamp anchor heights from the anchor.
+  const Eigen::Vector2d v_W(1.5, 0.0);
+  std::vector<DeepEkfStep> steps;
+  for (int f = 1; f <= 9; ++f) {
+    const double t = (f - 1) * 0.5;
+    const DeepEkfFrameView view = views.View(f, t, 640, 480, &md);
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(view.camera->Project(Eigen::Vector3d(-40 + v_W.x() * t, 0.0, 0.0), &uv));
+    steps.push_back(MakeStep(Det(uv.x(), uv.y() - 1.5, 3, f), view));
+    ASSERT_TRUE(steps.back().geo_ok);
+  }
+  std::vector<const DeepEkfStep*> history;
+  for (const DeepEkfStep& s : steps) history.push_back(&s);
+  FeatureTrouble trouble;
+  const GeoPrior prior = FilterGeoPrior(history, &trouble);
+  ASSERT_TRUE(prior.known);
+  const DeepEkfStep& anchor = steps.back();
+  const double t_later = anchor.t_s + 8.0;
+  const DeepEkfFrameView later = views.View(25, t_later, 640, 480, &md);
+  Eigen::Vector2d uv;
+  ASSERT_TRUE(later.camera->Project(Eigen::Vector3d(-40 + v_W.x() * t_later, 0.0, 0.0), &uv));
+  std::array<float, 4> excess{1, 1, 1, 1};
+  const DecoderFeatureVector f = DecoderFeatures(anchor, prior, later, nullptr, 16, &trouble, &excess);
+  ASSERT_FLOAT_EQ(f[12], 1.0f);
+  const PriorBox p = PredictGeoPrior(anchor, prior, later, &trouble);
+  EXPECT_EQ(excess, p.excess);
+  // The feature sits at the clamp; feature plus excess is the prior's box centre.
+  EXPECT_FLOAT_EQ(f[8], kFeatureClamp);
+  EXPECT_GT(excess[0], 1.0f);
+  const double cx0 = anchor.box.x_px + 0.5 * anchor.box.w_px;
+  EXPECT_NEAR(f[8] + excess[0], (uv.x() - cx0) / anchor.box.h_px, 2.0);
+  // Inside the clamp nothing is kept, exactly (not the float rounding of the mean).
+  EXPECT_EQ(excess[1], 0.0f);
+  EXPECT_EQ(excess[2], 0.0f);
+  EXPECT_EQ(excess[3], 0.0f);
+  const DeepEkfFrameView next = views.View(10, anchor.t_s + 0.5, 640, 480, &md);
+  DecoderFeatures(anchor, prior, next, nullptr, 1, &trouble, &excess);
+  EXPECT_EQ(excess, (std::array<float, 4>{0, 0, 0, 0}));
+  // Without a prior: zeros too.
+  excess = {1, 1, 1, 1};
+  DecoderFeatures(anchor, GeoPrior{}, later, nullptr, 16, &trouble, &excess);
+  EXPECT_EQ(excess, (std::array<float, 4>{0, 0, 0, 0}));
+  EXPECT_EQ(trouble.non_finite, 0);
+}
+
 TEST(DeepEkfFeatures, BoxTargetRoundTrips) {
   DeepEkfFrameView v;
   v.width_px = 640;
@@ -772,6 +821,46 @@ TEST(DeepEkfComparator, TheOutputBoxIsThePriorsWhereItIsKnownThePredictedBoxTheH
     }
     EXPECT_GT(std::abs(out.x_px - predicted.x_px) + std::abs(out.y_px - predicted.y_px), 1e-6);
   }
+}
+
+TEST(DeepEkfComparator, BoxesBeyondTheFeatureClampGetTheExcessBack) {
+  // A 2 px tall target crossing the view fast: a few missed frames on, its prior box is more
+  // than kFeatureClamp anchor heights away; both boxes carry what the clamp took off.
+  const FrameMetadata md = Metadata(10);
+  DeepEkfComparator c(DeepEkfOptions{}, Net().net, Net().embedder, TestLlrMap());
+  std::unique_ptr<SignatureState> s = c.Initiate(Obs(100, 240, 2, -1, 1), Frame(1, &md));
+  for (int f = 2; f <= 4; ++f) {
+    c.Predict(*s, Frame(f, &md));
+    s = c.Update(*s, Obs(100 + 8 * (f - 1), 240, 2, -1, f), Frame(f, &md));
+  }
+  int beyond = 0;
+  for (int f = 5; f <= 12; ++f) {
+    c.Predict(*s, Frame(f, &md));
+    const auto& st = static_cast<const DeepEkfState&>(*s);
+    if (!st.projection) break;
+    ASSERT_GT(st.horizon.back()[kDecoderPriorKnown], 0.5f);
+    std::array<float, 4> prior, mean = st.projection->box_mean;
+    for (size_t i = 0; i < 4; ++i) {
+      prior[i] = st.horizon.back()[kDecoderPriorBox + i] + st.prior_excess[i];
+      mean[i] += st.prior_excess[i];
+    }
+    if (st.prior_excess[0] != 0.0f) {
+      ++beyond;
+      EXPECT_FLOAT_EQ(st.horizon.back()[kDecoderPriorBox], kFeatureClamp);
+    }
+    const BoundingBox want_out = BoxFromTarget(st.anchor(), prior),
+                      want_predicted = BoxFromTarget(st.anchor(), mean);
+    BoundingBox out, predicted;
+    ASSERT_TRUE(c.OutputBox(*s, &out));
+    ASSERT_TRUE(c.PredictedBox(*s, &predicted));
+    EXPECT_EQ(out.x_px, want_out.x_px) << f;
+    EXPECT_EQ(predicted.x_px, want_predicted.x_px) << f;
+    EXPECT_EQ(predicted.y_px, want_predicted.y_px) << f;
+  }
+  EXPECT_GT(beyond, 0);
+  // An update starts a new horizon: no excess.
+  s = c.Update(*s, Obs(200, 240, 2, -1, 13), Frame(13, &md));
+  EXPECT_EQ(static_cast<const DeepEkfState&>(*s).prior_excess, (std::array<float, 4>{0, 0, 0, 0}));
 }
 
 TEST(DeepEkfComparator, ConfigurationsAreRegisteredInThePapersOrder) {

@@ -238,6 +238,7 @@ std::unique_ptr<SignatureState> DeepEkfComparator::Update(const SignatureState& 
     FilterGeoPriorStep(&s->prior, *s->steps.back(), &trouble_);  // the parent's prior, one step on
   }
   s->horizon.clear();
+  s->prior_excess = {0, 0, 0, 0};
   s->encoding.reset();
   s->projection.reset();
   s->carry.reset();
@@ -260,7 +261,8 @@ void DeepEkfComparator::PredictBatch(const std::vector<SignatureState*>& states,
     auto& s = static_cast<DeepEkfState&>(*base);
     if (s.frame != frame.frame) {
       s.horizon.push_back(DecoderFeatures(s.anchor(), s.prior, view, &s.last_view,
-                                          static_cast<int>(s.horizon.size()) + 1, &trouble_));
+                                          static_cast<int>(s.horizon.size()) + 1, &trouble_,
+                                          &s.prior_excess));
       s.last_view = WithoutCamera(view);
       s.frame = frame.frame;
     }
@@ -400,7 +402,10 @@ void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& s
 bool DeepEkfComparator::PredictedBox(const SignatureState& state, BoundingBox* box) const {
   const auto& s = static_cast<const DeepEkfState&>(state);
   if (!s.projection) return false;
-  *box = BoxFromTarget(s.anchor(), s.projection->box_mean);
+  // The head's mean is a residual on the clamped prior: the clamp's excess goes back on.
+  std::array<float, 4> t = s.projection->box_mean;
+  for (size_t i = 0; i < 4; ++i) t[i] += s.prior_excess[i];
+  *box = BoxFromTarget(s.anchor(), t);
   return std::isfinite(box->x_px) && std::isfinite(box->y_px) && std::isfinite(box->w_px) &&
          std::isfinite(box->h_px);
 }
@@ -412,7 +417,8 @@ bool DeepEkfComparator::OutputBox(const SignatureState& state, BoundingBox* box)
       !(s.horizon.back()[kDecoderPriorKnown] > 0.5f))
     return PredictedBox(state, box);
   std::array<float, 4> t;
-  for (int i = 0; i < 4; ++i) t[size_t(i)] = s.horizon.back()[size_t(kDecoderPriorBox + i)];
+  for (int i = 0; i < 4; ++i)
+    t[size_t(i)] = s.horizon.back()[size_t(kDecoderPriorBox + i)] + s.prior_excess[size_t(i)];
   *box = BoxFromTarget(s.anchor(), t);
   return std::isfinite(box->x_px) && std::isfinite(box->y_px) && std::isfinite(box->w_px) &&
          std::isfinite(box->h_px);

@@ -113,6 +113,9 @@ class DeepEkfState final : public SignatureState {
   std::deque<std::shared_ptr<const DeepEkfStep>> steps;  // oldest first; back() is the anchor
   GeoPrior prior;                                         // the geo EKF over `steps`
   std::vector<DecoderFeatureVector> horizon;             // frames after the anchor so far
+  // The prior box's excess over the feature clamp in the horizon's last frame (PriorBox::excess;
+  // zeros almost always): PredictedBox and OutputBox add it to the clamped boxes.
+  std::array<float, 4> prior_excess{};
   DeepEkfFrameView last_view;                            // of the last frame predicted (no camera)
   int frame = 0;                                         // last frame predicted or updated
   std::shared_ptr<const TrackletEncoding> encoding;      // of `steps` (null: not yet)

@@ -240,6 +240,9 @@ PriorBox PredictGeoPrior(const DeepEkfStep& anchor, const GeoPrior& prior,
       return PriorBox{};
     }
     out.mean[size_t(i)] = Clean(mean[i], nullptr);
+    // Exactly zero inside the clamp (not the float rounding of the mean).
+    if (std::abs(mean[i]) > double(kFeatureClamp))
+      out.excess[size_t(i)] = static_cast<float>(mean[i] - double(out.mean[size_t(i)]));
     out.log_std[size_t(i)] = static_cast<float>(std::clamp(0.5 * std::log(var[i]), -7.0, 5.0));
   }
   if (trouble) trouble->non_finite += health.non_finite;
@@ -295,8 +298,9 @@ StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& ste
 DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GeoPrior& prior,
                                      const DeepEkfFrameView& view,
                                      const DeepEkfFrameView* previous, int j,
-                                     FeatureTrouble* trouble) {
+                                     FeatureTrouble* trouble, std::array<float, 4>* prior_excess) {
   DecoderFeatureVector f{};
+  if (prior_excess) *prior_excess = {0, 0, 0, 0};
   const std::array<float, 4> ego = EgoMotion(anchor, view);
   for (int i = 0; i < 4; ++i) f[size_t(i)] = ego[size_t(i)];
   f[4] = Clean(view.t_s - anchor.t_s, trouble);
@@ -315,6 +319,7 @@ DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GeoPrior& 
       f[size_t(kDecoderPriorLogStd + i)] = p.log_std[size_t(i)];
     }
     f[kDecoderPriorKnown] = 1.0f;
+    if (prior_excess) *prior_excess = p.excess;
   }
   return f;
 }

@@ -153,9 +153,14 @@ void FilterGeoPriorStep(GeoPrior* prior, const DeepEkfStep& step, FeatureTrouble
 // The prior's box in frame `view`, against `anchor` in BoxTarget's units, and the log standard
 // deviations (decoder features 8-11 and 13-16); known = false when there is no prior, the view
 // has no camera or the predicted point does not project.
+// `mean` is clamped as every feature is ([-kFeatureClamp, kFeatureClamp]); `excess` is what the
+// clamp took off (the unclamped mean minus `mean`; zero unless the prior's box lies more than
+// kFeatureClamp anchor heights from the anchor, as a fast vehicle or a 2 px box cut by the
+// image border can over a long horizon). The network reads the clamped features; the boxes it
+// predicts add `excess` back (DeepEkfComparator::PredictedBox, OutputBox; eval-deepekf).
 struct PriorBox {
   bool known = false;
-  std::array<float, 4> mean{}, log_std{};
+  std::array<float, 4> mean{}, log_std{}, excess{};
 };
 PriorBox PredictGeoPrior(const DeepEkfStep& anchor, const GeoPrior& prior,
                          const DeepEkfFrameView& view, FeatureTrouble* trouble);
@@ -176,10 +181,12 @@ StepFeatureVector StepFeatures(const DeepEkfStep& anchor, const DeepEkfStep& ste
 // Decoder features of frame `view` (horizon step j >= 0) after `anchor`, whose tracklet's geo EKF
 // prior is `prior`; `previous` is frame j - 1's view (for j = 0 and j = 1: the anchor's values
 // are used).
+// *prior_excess (when not null): the prior box's PriorBox::excess (zeros without a prior).
 DecoderFeatureVector DecoderFeatures(const DeepEkfStep& anchor, const GeoPrior& prior,
                                      const DeepEkfFrameView& view,
                                      const DeepEkfFrameView* previous, int j,
-                                     FeatureTrouble* trouble);
+                                     FeatureTrouble* trouble,
+                                     std::array<float, 4>* prior_excess = nullptr);
 
 // The box against the anchor as the box head predicts it: ((cx - cx0)/h0, (cy - cy0)/h0,
 // log(w/w0), log(h/h0)), and back.
