@@ -69,6 +69,14 @@ nlohmann::json CalibrationJson(const learn::DeepEkfTrainResult& r) {
   // (per squared anchor box height), mean over the validation samples.
   if (std::isfinite(r.negatives_log_density))
     c["llr"]["negatives_log_density"] = r.negatives_log_density;
+  // What deepekf.horizon_level reads: the true candidates' latent level c0 + c1 ln h and the
+  // calibration against it.
+  if (std::isfinite(r.level_c0))
+    c["llr"]["horizon_level"] = {{"form", "a + b * (latent_log_likelihood - c0 - c1 * ln(max(1, horizon_frames))) + box_weight * box_centre_log_density"},
+                                 {"c0", r.level_c0},
+                                 {"c1", r.level_c1},
+                                 {"a", r.level_a},
+                                 {"b", r.level_b}};
   return c;
 }
 
@@ -195,6 +203,10 @@ void RunRecalibrateDeepEkf(learn::DeepEkfTrainOptions o) {
   std::cout << "wrote " << card_path << ": llr = " << r.llr_a << " + " << r.llr_b
             << " * latent + " << r.llr_box_weight << " * box (" << r.calibration_true << " true, "
             << r.calibration_other << " other candidates)\n";
+  if (std::isfinite(r.level_c0))
+    std::cout << "  horizon level: latent ~ " << r.level_c0 << " + " << r.level_c1
+              << " ln h; llr = " << r.level_a << " + " << r.level_b << " * (latent - level) + "
+              << r.llr_box_weight << " * box\n";
 }
 
 struct EvalArgs {

@@ -167,6 +167,7 @@ void Calibrate(DeepEkfNet& net, const std::vector<DeepEkfSample>& val_samples, i
   torch::NoGradGuard ng;
   net->eval();
   std::vector<double> same_x, same_box, other_x, other_box;
+  std::vector<int> same_h, other_h;
   for (size_t i = 0; i < val_samples.size(); i += 256) {
     const std::vector<DeepEkfSample> chunk(val_samples.begin() + long(i),
                                            val_samples.begin() + long(std::min(val_samples.size(), i + 256)));
@@ -187,6 +188,7 @@ void Calibrate(DeepEkfNet& net, const std::vector<DeepEkfSample>& val_samples, i
         const bool truth = k == sample.true_candidate;
         (truth ? same_x : other_x).push_back(lg[s][k].item<double>());
         (truth ? same_box : other_box).push_back(box);
+        (truth ? same_h : other_h).push_back(int(sample.horizon.size()));
       }
     }
   }
@@ -196,6 +198,33 @@ void Calibrate(DeepEkfNet& net, const std::vector<DeepEkfSample>& val_samples, i
     const OffsetLogisticFit fit = FitLogisticWithOffset(same_x, same_box, other_x, other_box);
     r->llr_a = fit.a;
     r->llr_b = fit.b;
+  }
+  // The horizon level and the fit against it.
+  {
+    const auto [c0, c1] = LatentHorizonLevel(same_h, same_x);
+    r->level_c0 = c0;
+    r->level_c1 = c1;
+    if (std::isfinite(c0) && !other_x.empty()) {
+      const auto standardise = [&](const std::vector<double>& x, const std::vector<int>& h) {
+        std::vector<double> out(x.size());
+        for (size_t i = 0; i < x.size(); ++i)
+          out[i] = x[i] - c0 - c1 * std::log(double(std::max(1, h[i])));
+        return out;
+      };
+      const OffsetLogisticFit fit = FitLogisticWithOffset(standardise(same_x, same_h), same_box,
+                                                          standardise(other_x, other_h), other_box);
+      r->level_a = fit.a;
+      r->level_b = fit.b;
+    }
+    if (!std::isfinite(r->level_c0) || !std::isfinite(r->level_c1) || !(r->level_b > 0) ||
+        !std::isfinite(r->level_a)) {
+      // A degenerate fit (e.g. a few training steps), as for llr_a and llr_b below: the latent
+      // term nearly neutral.
+      r->level_c0 = 0;
+      r->level_c1 = 0;
+      r->level_a = 0;
+      r->level_b = 1e-3;
+    }
   }
   r->llr_box_weight = 1.0;
   r->calibration_true = int(same_x.size());
@@ -207,6 +236,26 @@ void Calibrate(DeepEkfNet& net, const std::vector<DeepEkfSample>& val_samples, i
 }
 
 }  // namespace
+
+std::pair<double, double> LatentHorizonLevel(const std::vector<int>& horizons,
+                                             const std::vector<double>& latents) {
+  const size_t n = latents.size();
+  if (n == 0 || horizons.size() != n) return {std::numeric_limits<double>::quiet_NaN(), 0.0};
+  double sx = 0, sy = 0;
+  for (size_t i = 0; i < n; ++i) {
+    sx += std::log(double(std::max(1, horizons[i])));
+    sy += latents[i];
+  }
+  const double mx = sx / double(n), my = sy / double(n);
+  double sxx = 0, sxy = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double dx = std::log(double(std::max(1, horizons[i]))) - mx;
+    sxx += dx * dx;
+    sxy += dx * (latents[i] - my);
+  }
+  const double c1 = sxx > 0 ? sxy / sxx : 0.0;
+  return {my - c1 * mx, c1};
+}
 
 double NegativesLogDensity(const std::vector<DeepEkfSample>& samples, int max_candidates) {
   double sum = 0;

@@ -23,6 +23,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "learn/deepekf_data.h"
@@ -75,6 +76,13 @@ struct DeepEkfTrainResult {
   // the whole image. The comparator's clutter null (DeepEkfOptions::clutter_null) reads it.
   // NaN when no sample had another candidate.
   double negatives_log_density = std::numeric_limits<double>::quiet_NaN();
+  // The horizon level (DeepEkfOptions::horizon_level): the true candidates' latent
+  // log-likelihood against ln h by least squares, latent ~ c0 + c1 ln h (h the sample's horizon
+  // in frames), and the same fit as llr_a, llr_b on the latent minus that level:
+  // llr = level_a + level_b (latent - c0 - c1 ln h) + llr_box_weight box. A degenerate fit (no
+  // data, b <= 0) gives c0 = c1 = a = 0, b = 1e-3 (the latent term nearly neutral, as llr_b).
+  double level_c0 = std::numeric_limits<double>::quiet_NaN(), level_c1 = 0, level_a = 0,
+         level_b = 1;
   std::string blas;
 };
 
@@ -94,5 +102,10 @@ DeepEkfTrainResult RecalibrateDeepEkf(const DeepEkfTrainOptions& options);
 // out to the farthest candidate from the anchor's centre when the sample holds max_candidates,
 // else the anchor's image); their mean, NaN when there is none.
 double NegativesLogDensity(const std::vector<DeepEkfSample>& samples, int max_candidates);
+
+// Least squares of `latent` on ln(max(1, horizon)): {c0, c1} with latent ~ c0 + c1 ln h; {NaN, 0}
+// when the sizes differ or there is no point, c1 = 0 when every horizon is the same.
+std::pair<double, double> LatentHorizonLevel(const std::vector<int>& horizons,
+                                             const std::vector<double>& latents);
 
 }  // namespace skytrack::learn

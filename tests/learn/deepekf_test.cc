@@ -335,6 +335,10 @@ FrameContext Frame(int f, const FrameMetadata* md) {
 DeepEkfLlrMap TestLlrMap() {
   DeepEkfLlrMap m{1.0, 0.5};
   m.negatives_log_density = -4.0;
+  m.level_c0 = -6.0;
+  m.level_c1 = -6.0;
+  m.level_a = 1.0;
+  m.level_b = 0.5;
   return m;
 }
 
@@ -753,8 +757,7 @@ TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsPlusTheNetworksMoveOfIts
 // most; without the card's density the comparator refuses the option.
 TEST(DeepEkfComparator, TheClutterNullRaisesTheScoreByTheImageOverTheNegativesDensity) {
   const FrameMetadata md = Metadata(10);
-  DeepEkfLlrMap map{1.0, 0.5};
-  map.negatives_log_density = -4.0;
+  DeepEkfLlrMap map = TestLlrMap();
   DeepEkfOptions o;
   o.gate_chi2 = 1e6;
   o.max_abs_llr = 1e6;
@@ -779,8 +782,51 @@ TEST(DeepEkfComparator, TheClutterNullRaisesTheScoreByTheImageOverTheNegativesDe
     }
     EXPECT_GT(compared, 4);
   }
-  EXPECT_THROW(DeepEkfComparator(o, Net().net, Net().embedder, DeepEkfLlrMap{1.0, 0.5}),
-               std::invalid_argument);
+  DeepEkfLlrMap no_density = TestLlrMap();
+  no_density.negatives_log_density = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(DeepEkfComparator(o, Net().net, Net().embedder, no_density), std::invalid_argument);
+}
+
+// horizon_level: the latent term is taken against the true detection's level at the frames since
+// the anchor, c0 + c1 ln h. With the level's a and b equal to the pooled ones, c0 = 0 and
+// c1 = -2, the llr rises by b * 2 ln h = ln h (b = 0.5) over the pooled calibration's: 0 on the
+// frame after an update, ln 3 two misses later. Without the card's level the option is refused.
+TEST(DeepEkfComparator, TheHorizonLevelTakesTheLatentAgainstItsLevelAtTheFramesSinceTheAnchor) {
+  const FrameMetadata md = Metadata(10);
+  DeepEkfLlrMap map = TestLlrMap();
+  map.level_a = map.a;
+  map.level_b = map.b;
+  map.level_c0 = 0.0;
+  map.level_c1 = -2.0;
+  DeepEkfOptions o;
+  o.gate_chi2 = 1e6;
+  o.max_abs_llr = 1e6;
+  o.horizon_level = false;
+  DeepEkfComparator pooled(o, Net().net, Net().embedder, map);
+  o.horizon_level = true;
+  DeepEkfComparator level(o, Net().net, Net().embedder, map);
+  std::unique_ptr<SignatureState> s = pooled.Initiate(Obs(320, 240, 30, -1, 1), Frame(1, &md));
+  pooled.Predict(*s, Frame(2, &md));
+  s = pooled.Update(*s, Obs(322, 240, 30, -1, 2), Frame(2, &md));
+  for (int f = 3; f <= 5; ++f) {
+    pooled.Predict(*s, Frame(f, &md));
+    const int h = f - 2;
+    int compared = 0;
+    for (int dx = -20; dx <= 20; dx += 10) {
+      const Observation det = Obs(324 + dx, 240, 30, -1, f);
+      const Score a = pooled.Compare(*s, det, Frame(f, &md)), b = level.Compare(*s, det, Frame(f, &md));
+      ASSERT_EQ(a.in_gate, b.in_gate);
+      if (!a.in_gate) continue;
+      ++compared;
+      EXPECT_NEAR(b.llr() - a.llr(), std::log(double(h)), 1e-9) << f;
+    }
+    EXPECT_GT(compared, 2) << f;
+  }
+  DeepEkfLlrMap no_level = TestLlrMap();
+  no_level.level_c0 = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(DeepEkfComparator(o, Net().net, Net().embedder, no_level), std::invalid_argument);
+  o.horizon_level = false;
+  EXPECT_NO_THROW(DeepEkfComparator(o, Net().net, Net().embedder, no_level));
 }
 
 // prior_box: the box written out on a missed frame (OutputBox) is the geo EKF prior's for the
@@ -918,6 +964,50 @@ TEST(DeepEkfCard, TheNegativesDensityIsReadWhenPresentAndMustBeFinite) {
     EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("negatives_log_density"), std::string::npos);
   }
+}
+
+TEST(DeepEkfCard, TheHorizonLevelIsReadWhenPresentAndMustBeFiniteWithAPositiveSlope) {
+  const std::string dir = learn::testing::FreshDir("deepekf_card_level");
+  std::ofstream(dir + "/with.json")
+      << R"({"calibration": {"llr": {"a": 1, "b": 0.5, "box_weight": 1, "horizon_level": {"c0": -6, "c1": -6.5, "a": 7, "b": 0.25}}}})";
+  std::ofstream(dir + "/without.json") << R"({"calibration": {"llr": {"a": 1, "b": 0.5}}})";
+  std::ofstream(dir + "/nan.json")
+      << R"({"calibration": {"llr": {"a": 1, "b": 0.5, "horizon_level": {"c0": "x", "c1": -6.5, "a": 7, "b": 0.25}}}})";
+  std::ofstream(dir + "/short.json")
+      << R"({"calibration": {"llr": {"a": 1, "b": 0.5, "horizon_level": {"c0": -6, "a": 7, "b": 0.25}}}})";
+  std::ofstream(dir + "/slope.json")
+      << R"({"calibration": {"llr": {"a": 1, "b": 0.5, "horizon_level": {"c0": -6, "c1": -6.5, "a": 7, "b": 0}}}})";
+  const DeepEkfLlrMap m = ReadDeepEkfLlrMap(dir + "/with.json");
+  ASSERT_TRUE(m.has_horizon_level());
+  EXPECT_DOUBLE_EQ(m.LevelLlr(-10.0, 2.0, 1), 7 + 0.25 * (-10 + 6) + 2);
+  EXPECT_DOUBLE_EQ(m.LevelLlr(-10.0, 2.0, 4), 7 + 0.25 * (-10 + 6 + 6.5 * std::log(4.0)) + 2);
+  EXPECT_DOUBLE_EQ(m.LevelLlr(-10.0, 2.0, 0), m.LevelLlr(-10.0, 2.0, 1));  // h at least 1
+  EXPECT_FALSE(ReadDeepEkfLlrMap(dir + "/without.json").has_horizon_level());
+  for (const char* bad : {"nan.json", "short.json", "slope.json"}) {
+    try {
+      ReadDeepEkfLlrMap(dir + "/" + bad);
+      FAIL() << "expected InputError for " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find("horizon_level"), std::string::npos);
+    }
+  }
+}
+
+TEST(DeepEkfTraining, TheHorizonLevelIsTheLeastSquaresLineOnTheLogHorizon) {
+  // An exact line in ln h is recovered; h below 1 counts as 1.
+  std::vector<int> h{1, 2, 4, 8, 15, 0};
+  std::vector<double> lat;
+  for (int x : h) lat.push_back(-6.0 - 6.5 * std::log(double(std::max(1, x))));
+  const auto [c0, c1] = learn::LatentHorizonLevel(h, lat);
+  EXPECT_NEAR(c0, -6.0, 1e-12);
+  EXPECT_NEAR(c1, -6.5, 1e-12);
+  // One horizon: the mean, no slope. No data or sizes that differ: no level.
+  const auto [m0, m1] = learn::LatentHorizonLevel({3, 3}, {-4.0, -8.0});
+  EXPECT_DOUBLE_EQ(m0, -6.0);
+  EXPECT_DOUBLE_EQ(m1, 0.0);
+  EXPECT_TRUE(std::isnan(learn::LatentHorizonLevel({}, {}).first));
+  EXPECT_TRUE(std::isnan(learn::LatentHorizonLevel({1, 2}, {-1.0}).first));
 }
 
 // A tiny tracklet dataset and a few training steps.

@@ -43,6 +43,10 @@ const OptionTable<DeepEkfOptions>& DeepEkfTable() {
             "score against a detection uniform over the image (the MHT's clutter null) instead of "
             "the training's nearest other detections: llr + log(image area / anchor box "
             "height^2) + the card's negatives_log_density")
+      .Bool("horizon_level", &T::horizon_level,
+            "the latent term against the true detection's level at the hypothesis's horizon "
+            "(the card's calibration.llr.horizon_level), so that hypotheses coasting for "
+            "different numbers of frames compete fairly for a detection (measured, not adopted)")
       .Int("threads", &T::threads, OptionRange::Closed(1, 64), "libtorch threads");
   return t;
 }
@@ -87,6 +91,30 @@ DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path) {
                                       ": must be a finite number");
     m.negatives_log_density = d.get<double>();
   }
+  if (llr.contains("horizon_level")) {
+    const nlohmann::json& h = llr["horizon_level"];
+    const auto num = [&](const char* key, double* v) {
+      if (!h.is_object() || !h.contains(key) || !h[key].is_number() ||
+          !std::isfinite(h[key].get<double>()))
+        throw InputError(card_path, std::string("calibration.llr.horizon_level.") + key + ": " +
+                                        (h.is_object() && h.contains(key) ? h[key].dump() : "missing") +
+                                        ": must be a finite number");
+      *v = h[key].get<double>();
+    };
+    double c0 = 0, c1 = 0, a = 0, b = 0;
+    num("c0", &c0);
+    num("c1", &c1);
+    num("a", &a);
+    num("b", &b);
+    if (!(b > 0))
+      throw InputError(card_path, "calibration.llr.horizon_level.b: " + h["b"].dump() +
+                                      ": must be > 0 (a higher likelihood must be more likely the "
+                                      "same target)");
+    m.level_c0 = c0;
+    m.level_c1 = c1;
+    m.level_a = a;
+    m.level_b = b;
+  }
   return m;
 }
 
@@ -97,6 +125,10 @@ DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options) : options_(std::mov
   if (options_.clutter_null && !std::isfinite(llr_.negatives_log_density))
     throw InputError(CardPathOf(options_.model),
                      "calibration.llr.negatives_log_density: missing: deepekf.clutter_null needs it "
+                     "(skytrack train deepekf ... --calibrate-only writes it)");
+  if (options_.horizon_level && !llr_.has_horizon_level())
+    throw InputError(CardPathOf(options_.model),
+                     "calibration.llr.horizon_level: missing: deepekf.horizon_level needs it "
                      "(skytrack train deepekf ... --calibrate-only writes it)");
   model_ = DeepEkfModel::Load(options_.model, options_.threads);
   embedder_ = ChipEmbedder::Shared(options_.reid_model, options_.threads);
@@ -113,6 +145,8 @@ DeepEkfComparator::DeepEkfComparator(DeepEkfOptions options, std::shared_ptr<con
   CheckOptions(options_);
   if (options_.clutter_null && !std::isfinite(llr_.negatives_log_density))
     throw std::invalid_argument("DeepEkfComparator: clutter_null without negatives_log_density");
+  if (options_.horizon_level && !llr_.has_horizon_level())
+    throw std::invalid_argument("DeepEkfComparator: horizon_level without the card's horizon_level");
   if (!model_ || !embedder_) throw std::invalid_argument("DeepEkfComparator: no model");
 }
 
@@ -137,8 +171,9 @@ double DeepEkfComparator::BoxLogLikelihood(const DeepEkfState& s,
 }
 
 double DeepEkfComparator::Llr(double latent, double box, const DeepEkfStep& anchor,
-                              const FrameContext& frame) const {
-  double v = llr_.Llr(latent, box);
+                              int horizon_frames, const FrameContext& frame) const {
+  double v = options_.horizon_level ? llr_.LevelLlr(latent, box, horizon_frames)
+                                    : llr_.Llr(latent, box);
   if (options_.clutter_null) {
     const double h0 = std::max(1.0, anchor.box.h_px);
     const double area = std::max(1.0, double(frame.image_width_px) * double(frame.image_height_px));
@@ -394,7 +429,8 @@ void DeepEkfComparator::CompareBatch(const std::vector<const SignatureState*>& s
       sc.in_gate = false;
       continue;
     }
-    sc.log_likelihood = Llr(ll_latent, ll_box, s.anchor(), frame);
+    sc.log_likelihood =
+        Llr(ll_latent, ll_box, s.anchor(), static_cast<int>(s.horizon.size()), frame);
     sc.log_likelihood_null = 0;
   }
 }

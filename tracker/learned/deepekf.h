@@ -28,6 +28,7 @@
 // zero ego-motion features (counted in deepekf_no_metadata_frames); a detection without a chip
 // has a zero embedding and context (deepekf_no_chip). Non-finite features or scores are set to
 // 0 / out of gate and counted (health().non_finite).
+#include <cmath>
 #include <deque>
 #include <map>
 #include <limits>
@@ -82,6 +83,20 @@ struct DeepEkfOptions {
   // camera on its target better (docs/experiments.md, "DeepEKF against the clutter null, with
   // the prior's boxes"), so PredictedBox stays the head's. false: the head's mean for both.
   bool prior_box = true;
+  // The latent term against its level at the hypothesis's horizon. The latent log-likelihood of
+  // the true detection falls with the frames since the anchor (the validation split's true
+  // candidates: -5.9 at 1 frame, -22.5 at 11-15 frames, about c0 + c1 ln h with c0 = -5.94,
+  // c1 = -6.44), so one calibration over every horizon scores a coasting hypothesis below a
+  // freshly updated one for any detection: in the MHT, where hypotheses of different horizons
+  // compete for a detection, a look-alike a box height from a just-updated track took it from
+  // the track that had coasted to it (two_runners_road after the oak). true: llr = a_h + b_h
+  // (latent - c0 - c1 ln h) + box_weight box with the card's calibration.llr.horizon_level
+  // (fitted on the same validation samples); false: a + b latent + box_weight box. Measured,
+  // not adopted (docs/experiments.md, 2026-12-25, "The latent term against its horizon level"):
+  // at 1280 x 720 it lifted two_runners_road (the best DeepEKF row's EAO(oUID) 0.501 -> 0.568)
+  // and was level on the edge suite and the own scenes, but at the baselines' 640 x 360 both
+  // shipped scenarios fell a little for every DeepEKF row.
+  bool horizon_level = false;
   int threads = 1;
 
   // Whether every option keeps its rule in DeepEkfOptionTable(); otherwise false and *error
@@ -98,10 +113,22 @@ const OptionTable<DeepEkfOptions>& DeepEkfOptionTable();
 // card without "box_weight" (written before it) has llr = a + b (latent + box): box_weight = b.
 // InputError naming the file unless a, b and box_weight are finite, b > 0 and box_weight >= 0.
 // The card's "negatives_log_density" (optional; NaN when absent) is what clutter_null reads.
+// The card's "horizon_level" (optional; NaN when absent) is what horizon_level reads: {c0, c1,
+// a, b}, the true candidates' latent level c0 + c1 ln h (h the frames since the anchor, at least
+// 1) and the calibration of the latent against it; InputError unless all four are finite and
+// b > 0.
 struct DeepEkfLlrMap {
   double a = 0, b = 1, box_weight = 1;
   double negatives_log_density = std::numeric_limits<double>::quiet_NaN();
+  double level_c0 = std::numeric_limits<double>::quiet_NaN(), level_c1 = 0, level_a = 0,
+         level_b = 1;
+  bool has_horizon_level() const { return std::isfinite(level_c0); }
   double Llr(double latent, double box) const { return a + b * latent + box_weight * box; }
+  // With the horizon level: h = max(1, horizon_frames).
+  double LevelLlr(double latent, double box, int horizon_frames) const {
+    const double h = horizon_frames < 1 ? 1.0 : double(horizon_frames);
+    return level_a + level_b * (latent - level_c0 - level_c1 * std::log(h)) + box_weight * box;
+  }
 };
 DeepEkfLlrMap ReadDeepEkfLlrMap(const std::string& card_path);
 
@@ -162,7 +189,8 @@ class DeepEkfComparator final : public SignatureComparator {
 
   const DeepEkfOptions& options() const { return options_; }
   // llr_ plus the clutter null's term when options().clutter_null, clamped to max_abs_llr.
-  double Llr(double latent, double box, const DeepEkfStep& anchor, const FrameContext& frame) const;
+  double Llr(double latent, double box, const DeepEkfStep& anchor, int horizon_frames,
+             const FrameContext& frame) const;
 
  private:
   struct Features {  // what a detection brings
