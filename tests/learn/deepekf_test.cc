@@ -156,20 +156,28 @@ TEST(DeepEkfFeatures, AZoomInScalesTheAnchorAndMovesItsFootAwayFromTheCentre) {
   EXPECT_GT(ego[1], 0.0f);  // and further down
 }
 
+// A walker from start_W at v_W on flat ground, seen every 0.5 s on frames 1-9 by the same
+// camera: a detection of `height_px` standing on its foot pixel each frame.
+void WalkerSteps(DeepEkfViewBuilder& views, const FrameMetadata& md, const Eigen::Vector2d& start_W,
+                 const Eigen::Vector2d& v_W, double height_px, std::vector<DeepEkfStep>* steps) {
+  for (int f = 1; f <= 9; ++f) {
+    const double t = (f - 1) * 0.5;
+    const DeepEkfFrameView view = views.View(f, t, 640, 480, &md);
+    const Eigen::Vector2d p = start_W + v_W * t;
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(view.camera->Project(Eigen::Vector3d(p.x(), p.y(), 0.0), &uv));
+    steps->push_back(MakeStep(Det(uv.x(), uv.y() - 0.5 * height_px, height_px, f), view));
+    ASSERT_TRUE(steps->back().geo_ok);
+  }
+}
+
 TEST(DeepEkfFeatures, TheGeoEkfPriorFollowsAWalkerIntoTheHorizonAndGrowsItsSpread) {
   DeepEkfViewBuilder views;
   const FrameMetadata md = Metadata(10);
   // A walker at 1.5 m/s north, seen every 0.5 s by the same camera: its foot pixels.
   const Eigen::Vector2d v_W(0.3, 1.5);
   std::vector<DeepEkfStep> steps;
-  for (int f = 1; f <= 9; ++f) {
-    const double t = (f - 1) * 0.5;
-    const DeepEkfFrameView view = views.View(f, t, 640, 480, &md);
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(view.camera->Project(Eigen::Vector3d(v_W.x() * t, v_W.y() * t, 0.0), &uv));
-    steps.push_back(MakeStep(Det(uv.x(), uv.y() - 15, 30, f), view));
-    ASSERT_TRUE(steps.back().geo_ok);
-  }
+  ASSERT_NO_FATAL_FAILURE(WalkerSteps(views, md, Eigen::Vector2d::Zero(), v_W, 30, &steps));
   std::vector<const DeepEkfStep*> history;
   for (const DeepEkfStep& s : steps) history.push_back(&s);
   FeatureTrouble trouble;
@@ -225,14 +233,7 @@ TEST(DeepEkfFeatures, APriorBoxBeyondTheFeatureClampKeepsWhatTheClampTookOff) {
   // kFeatureClamp anchor heights from the anchor.
   const Eigen::Vector2d v_W(1.5, 0.0);
   std::vector<DeepEkfStep> steps;
-  for (int f = 1; f <= 9; ++f) {
-    const double t = (f - 1) * 0.5;
-    const DeepEkfFrameView view = views.View(f, t, 640, 480, &md);
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(view.camera->Project(Eigen::Vector3d(-40 + v_W.x() * t, 0.0, 0.0), &uv));
-    steps.push_back(MakeStep(Det(uv.x(), uv.y() - 1.5, 3, f), view));
-    ASSERT_TRUE(steps.back().geo_ok);
-  }
+  ASSERT_NO_FATAL_FAILURE(WalkerSteps(views, md, Eigen::Vector2d(-40, 0), v_W, 3, &steps));
   std::vector<const DeepEkfStep*> history;
   for (const DeepEkfStep& s : steps) history.push_back(&s);
   FeatureTrouble trouble;
