@@ -753,6 +753,24 @@ TEST(DeepEkfComparator, TheBoxSpreadIsHeldAtTheGeoPriorsPlusTheNetworksMoveOfIts
   EXPECT_EQ(tight.Counters().at("deepekf_box_sd_capped"), compared);
 }
 
+// Detections of height `h_px` at x = 324 + dx (dx from -20 to 20 in steps of `step_px`, y 240)
+// scored by `base` and `shifted` on `frame`: each in the one's gate is in the other's, and its llr
+// under `shifted` is `shift` above `base`'s. Returns how many were in the gate.
+int CountLlrShifts(const DeepEkfComparator& base, const DeepEkfComparator& shifted,
+                   const SignatureState& s, const FrameContext& frame, double h_px, int step_px,
+                   double shift) {
+  int compared = 0;
+  for (int dx = -20; dx <= 20; dx += step_px) {
+    const Observation det = Obs(324 + dx, 240, h_px, -1, frame.frame);
+    const Score a = base.Compare(s, det, frame), b = shifted.Compare(s, det, frame);
+    EXPECT_EQ(a.in_gate, b.in_gate) << dx;
+    if (!a.in_gate || !b.in_gate) continue;
+    ++compared;
+    EXPECT_NEAR(b.llr() - a.llr(), shift, 1e-9) << dx;
+  }
+  return compared;
+}
+
 // clutter_null: every score rises by log(A / h0^2) + the card's negatives_log_density, A the
 // image's area and h0 the anchor's box height, so that a small target in a wide image rises
 // most; without the card's density the comparator refuses the option.
@@ -772,16 +790,7 @@ TEST(DeepEkfComparator, TheClutterNullRaisesTheScoreByTheImageOverTheNegativesDe
     s = off.Update(*s, Obs(322, 240, h, -1, 2), Frame(2, &md));
     off.Predict(*s, Frame(3, &md));
     const double expected = std::log(640.0 * 480.0 / (h * h)) - 4.0;
-    int compared = 0;
-    for (int dx = -20; dx <= 20; dx += 5) {
-      const Observation det = Obs(324 + dx, 240, h, -1, 3);
-      const Score a = off.Compare(*s, det, Frame(3, &md)), b = on.Compare(*s, det, Frame(3, &md));
-      ASSERT_EQ(a.in_gate, b.in_gate);
-      if (!a.in_gate) continue;
-      ++compared;
-      EXPECT_NEAR(b.llr() - a.llr(), expected, 1e-9);
-    }
-    EXPECT_GT(compared, 4);
+    EXPECT_GT(CountLlrShifts(off, on, *s, Frame(3, &md), h, 5, expected), 4);
   }
   DeepEkfLlrMap no_density = TestLlrMap();
   no_density.negatives_log_density = std::numeric_limits<double>::quiet_NaN();
@@ -812,16 +821,7 @@ TEST(DeepEkfComparator, TheHorizonLevelTakesTheLatentAgainstItsLevelAtTheFramesS
   for (int f = 3; f <= 5; ++f) {
     pooled.Predict(*s, Frame(f, &md));
     const int h = f - 2;
-    int compared = 0;
-    for (int dx = -20; dx <= 20; dx += 10) {
-      const Observation det = Obs(324 + dx, 240, 30, -1, f);
-      const Score a = pooled.Compare(*s, det, Frame(f, &md)), b = level.Compare(*s, det, Frame(f, &md));
-      ASSERT_EQ(a.in_gate, b.in_gate);
-      if (!a.in_gate) continue;
-      ++compared;
-      EXPECT_NEAR(b.llr() - a.llr(), std::log(double(h)), 1e-9) << f;
-    }
-    EXPECT_GT(compared, 2) << f;
+    EXPECT_GT(CountLlrShifts(pooled, level, *s, Frame(f, &md), 30, 10, std::log(double(h))), 2) << f;
   }
   DeepEkfLlrMap no_level = TestLlrMap();
   no_level.level_c0 = std::numeric_limits<double>::quiet_NaN();
