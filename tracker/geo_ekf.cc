@@ -275,6 +275,7 @@ Score GeoEkfComparator::Compare(const SignatureState& state, const Observation& 
 
 Score FootMeasurementScore(const Vector4d& z, const FactoredCovariance<4>& S, const BoundingBox& box,
                            const FrameContext& frame, double gate_chi2) {
+  gate_chi2 = std::min(gate_chi2, frame.gate_cap_chi2_dof4);
   Score score;
   score.log_likelihood_null = -2.0 * std::log(ImageArea(frame));
   const Vector4d nu = BoxToFootMeasurement(box) - z;
@@ -334,7 +335,8 @@ bool GeoEkfComparator::GateRegion(const SignatureState& predicted, const FrameCo
                                   BoundingBox* region) const {
   const GeoEkfState& s = AsGeo(predicted);
   if (!s.has_prediction || s.frame != frame.frame || !s.projectable) return false;
-  return FootGateRegion(s.z_pred, s.S_factor, options_.gate_chi2, region);
+  return FootGateRegion(s.z_pred, s.S_factor, std::min(options_.gate_chi2, frame.gate_cap_chi2_dof4),
+                        region);
 }
 
 bool FootGateRegion(const Vector4d& z, const FactoredCovariance<4>& S, double gate_chi2,

@@ -110,7 +110,8 @@ bool FootGateRegion(const Vector4d& z, const FactoredCovariance<4>& S, double ga
 
 // The score of a detection `box` against a predicted foot measurement z with innovation
 // covariance S (factored): log N(foot(box) - z; 0, S) against the null of a detection uniform over
-// the image (-2 log of its area), in the gate when d^2 <= gate_chi2 (GeoEkfComparator::Compare).
+// the image (-2 log of its area), in the gate when d^2 <= min(gate_chi2, frame.gate_cap_chi2_dof4)
+// (GeoEkfComparator::Compare).
 Score FootMeasurementScore(const Vector4d& z, const FactoredCovariance<4>& S, const BoundingBox& box,
                            const FrameContext& frame, double gate_chi2);
 

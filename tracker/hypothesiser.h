@@ -41,8 +41,11 @@ class Hypothesiser {
   // no states (the comparator's BeginFrame still sees the frame's detections). `states` are
   // predicted in place. *pairs: the gated pairs, grouped by state in the order of `states`,
   // detections ascending within a state.
+  // `gate_probability_cap` < 1: steps 2-4 see the frame's context with its gate caps
+  // (FrameContext::gate_cap_chi2_dof2/4) at the chi-square quantiles of that probability (2 and
+  // 4 dof), so every gating comparator gates at no more than it; 1: the comparators' own gates.
   void Hypothesise(const FrameInput& frame, const std::vector<SignatureState*>& states,
-                   std::vector<GatedPair>* pairs);
+                   std::vector<GatedPair>* pairs, double gate_probability_cap = 1.0);
 
   const HypothesiserCounters& counters() const { return counters_; }
 
@@ -51,6 +54,7 @@ class Hypothesiser {
   HypothesiserCounters counters_;
   // Scratch, kept between frames to avoid reallocation.
   DetectionCentreIndex centre_index_;
+  double cap_probability_ = 1.0, cap_dof2_ = 0, cap_dof4_ = 0;  // the last cap's quantiles
   std::vector<int> in_region_;
   std::vector<const SignatureState*> const_states_;
   std::vector<ComparePair> candidates_;

@@ -1,5 +1,6 @@
 #pragma once
 // What the tracker sees in one frame: detections, their image chips, the frame's metadata.
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -50,6 +51,12 @@ struct FrameContext {
   double dt_s = 0;        // time since the previous frame processed
   int image_width_px = 0, image_height_px = 0;
   const FrameMetadata* metadata = nullptr;  // null when the sequence has no metadata.csv
+  // Caps on the gating comparators' Mahalanobis gates for this frame, per degrees of freedom of
+  // their gated measurement (2: DeepEKF's box centre; 4: the EKFs' boxes): a comparator gates at
+  // min(its own gate, the cap). An associator under load sets them (the MHT's
+  // crowd_gate_probability, through Hypothesiser::Hypothesise); +inf: none.
+  double gate_cap_chi2_dof2 = std::numeric_limits<double>::infinity();
+  double gate_cap_chi2_dof4 = std::numeric_limits<double>::infinity();
 };
 
 // A frame ready for the associator.

@@ -48,6 +48,7 @@ struct OptionRange {
   static OptionRange Any() { return {}; }
   static OptionRange Closed(double lo, double hi) { return {lo, hi, false, false}; }
   static OptionRange Open(double lo, double hi) { return {lo, hi, true, true}; }
+  static OptionRange LeftOpen(double lo, double hi) { return {lo, hi, true, false}; }
   static OptionRange AtLeast(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
   static OptionRange Above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, false}; }
 

@@ -190,7 +190,7 @@ Score PixelEkfComparator::Compare(const SignatureState& state, const Observation
   const double d2 = s->S_factor.Mahalanobis2(nu);
   score.log_likelihood = s->S_factor.LogDensity(nu);
   score.log_likelihood_null = -2.0 * std::log(ImageArea(frame));
-  score.in_gate = std::isfinite(d2) && d2 <= options_.gate_chi2;
+  score.in_gate = std::isfinite(d2) && d2 <= std::min(options_.gate_chi2, frame.gate_cap_chi2_dof4);
   return score;
 }
 
@@ -258,8 +258,9 @@ bool PixelEkfComparator::GateRegion(const SignatureState& predicted, const Frame
   const double sxx = L(0, 0) * L(0, 0);
   const double syy = L(1, 0) * L(1, 0) + L(1, 1) * L(1, 1);
   constexpr double kRel = 1e-9;
-  const double hx = std::sqrt(options_.gate_chi2 * sxx) * (1 + kRel);
-  const double hy = std::sqrt(options_.gate_chi2 * syy) * (1 + kRel);
+  const double gate = std::min(options_.gate_chi2, frame.gate_cap_chi2_dof4);
+  const double hx = std::sqrt(gate * sxx) * (1 + kRel);
+  const double hy = std::sqrt(gate * syy) * (1 + kRel);
   const double cx = s.z_pred(0), cy = s.z_pred(1);
   const double mx = hx + kRel * (std::fabs(cx) + hx), my = hy + kRel * (std::fabs(cy) + hy);
   region->x_px = cx - mx;

@@ -54,6 +54,8 @@ class Recorder final : public SignatureComparator {
                     const FrameContext& f, std::vector<Score>* scores) const override {
     log += "C" + std::to_string(pairs.size());
     batch = pairs;
+    cap_dof2 = f.gate_cap_chi2_dof2;
+    cap_dof4 = f.gate_cap_chi2_dof4;
     SignatureComparator::CompareBatch(states, obs, pairs, f, scores);
   }
   Score Compare(const SignatureState& s, const Observation& o, const FrameContext&) const override {
@@ -75,6 +77,7 @@ class Recorder final : public SignatureComparator {
   bool regions_;
   mutable std::string log;
   mutable std::vector<ComparePair> batch;
+  mutable double cap_dof2 = 0, cap_dof4 = 0;  // the gate caps of the last CompareBatch's context
 };
 
 FrameInput Frame(const std::vector<double>& xs) {
@@ -123,6 +126,30 @@ TEST(Hypothesiser, WithoutStatesBeginFrameStillSeesTheFrame) {
   h.Hypothesise(Frame({1, 2, 3}), {}, &pairs);
   EXPECT_EQ(rec.log, "B3[]");
   EXPECT_TRUE(pairs.empty());
+}
+
+// A gate probability cap reaches the comparators as the chi-square quantiles of its degrees of
+// freedom (2: -2 ln(1 - p); 4: 1 - exp(-q/2)(1 + q/2) = p), never widens a cap the frame already
+// has, and 1 leaves the context as it was.
+TEST(Hypothesiser, AGateProbabilityCapReachesTheComparatorsAsChiSquareQuantiles) {
+  Recorder rec(true);
+  Hypothesiser h(&rec);
+  XState a;
+  a.x = 100;
+  std::vector<GatedPair> pairs;
+  FrameInput f = Frame({95, 150});
+  h.Hypothesise(f, {&a}, &pairs);
+  EXPECT_EQ(rec.cap_dof2, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(rec.cap_dof4, std::numeric_limits<double>::infinity());
+  h.Hypothesise(f, {&a}, &pairs, 0.9);
+  EXPECT_NEAR(rec.cap_dof2, 4.605170, 1e-6);
+  EXPECT_NEAR(rec.cap_dof4, 7.779440, 1e-6);
+  f.context.gate_cap_chi2_dof4 = 5.0;  // tighter already: kept
+  h.Hypothesise(f, {&a}, &pairs, 0.9);
+  EXPECT_NEAR(rec.cap_dof2, 4.605170, 1e-6);
+  EXPECT_EQ(rec.cap_dof4, 5.0);
+  for (double bad : {0.0, -0.1, 1.5, std::numeric_limits<double>::quiet_NaN()})
+    EXPECT_THROW(h.Hypothesise(f, {&a}, &pairs, bad), std::invalid_argument) << bad;
 }
 
 TEST(Hypothesiser, ANullComparatorIsRefused) {
@@ -185,6 +212,53 @@ TEST(Hypothesiser, FuserBatchEqualsPairwiseCompare) {
   EXPECT_EQ(in_gate, 4);  // each track gates its own detection only
   // One SSD per gated pair (the batch), none more for the pairwise repeat (the frame's cache).
   EXPECT_EQ(fuser->Counters().at("ssd_computed") - ssd_before, 4);
+}
+
+// Under a gate probability cap the pixel EKF gates fewer of a young track's detections, keeps
+// those nearest its prediction (a subset of the uncapped gate), and the fuser computes the chip
+// SSD only for the pairs left in the tighter gate.
+TEST(Hypothesiser, UnderAGateCapThePixelEkfGatesASubsetAndTheFuserComparesFewerChips) {
+  auto fuser = MakeKinematicVisualFuser(std::make_unique<PixelEkfComparator>(),
+                                        std::make_unique<SsdComparator>(), 0.5, 0.5);
+  FrameInput f1;
+  f1.context.frame = 1;
+  f1.context.image_width_px = 1280;
+  f1.context.image_height_px = 720;
+  Observation first;
+  first.detection.box = {300, 300, 20, 40};
+  first.chip = Chip(1);
+  first.index = 0;
+  f1.observations.push_back(first);
+  fuser->BeginFrame(f1);
+  const std::unique_ptr<SignatureState> track = fuser->Initiate(first, f1.context);
+  std::vector<int> gated[2];
+  double ssd[2];
+  for (int capped = 0; capped < 2; ++capped) {
+    FrameInput f2 = f1;
+    f2.context.frame = 2 + capped;  // a new frame each time: the SSD cache starts empty
+    f2.context.t_s = f2.context.dt_s = 0.5;
+    f2.observations.clear();
+    for (int i = 0; i < 21; ++i) {  // 0, 20, ..., 400 px right of the track's box
+      Observation o = first;
+      o.detection.box.x_px += 20.0 * i;
+      o.chip = Chip(100 + i);
+      o.index = i;
+      f2.observations.push_back(o);
+    }
+    Hypothesiser h(fuser.get());
+    std::unique_ptr<SignatureState> s = track->Clone();
+    std::vector<GatedPair> pairs;
+    const double before = fuser->Counters().at("ssd_computed");
+    h.Hypothesise(f2, {s.get()}, &pairs, capped ? 0.5 : 1.0);
+    ssd[capped] = fuser->Counters().at("ssd_computed") - before;
+    for (const GatedPair& p : pairs) gated[capped].push_back(p.observation);
+  }
+  ASSERT_FALSE(gated[1].empty());
+  EXPECT_LT(gated[1].size(), gated[0].size());
+  EXPECT_LT(gated[0].size(), 21u);  // the uncapped gate ends too
+  for (size_t k = 0; k < gated[1].size(); ++k) EXPECT_EQ(gated[1][k], gated[0][k]) << k;
+  EXPECT_EQ(ssd[0], double(gated[0].size()));
+  EXPECT_EQ(ssd[1], double(gated[1].size()));
 }
 
 }  // namespace

@@ -363,7 +363,7 @@ bool DeepEkfComparator::InGate(const DeepEkfState& s, const Observation& obs,
     ++non_finite_scores_;
     return false;
   }
-  if (d2 > options_.gate_chi2) return false;
+  if (d2 > std::min(options_.gate_chi2, frame.gate_cap_chi2_dof2)) return false;
   const DeepEkfFrameView& view = ViewFor(frame);
   DeepEkfStep det = MakeStep(obs.detection, view);
   *keep = FeaturesOf(obs, frame);
@@ -464,7 +464,8 @@ bool DeepEkfComparator::GateRegion(const SignatureState& state, const FrameConte
                                    BoundingBox* region) const {
   const auto& s = static_cast<const DeepEkfState&>(state);
   if (s.prior_scored && s.frame == frame.frame)
-    return FootGateRegion(s.prior_z, s.prior_S, GeoEkfOptions{}.gate_chi2, region);
+    return FootGateRegion(s.prior_z, s.prior_S,
+                          std::min(GeoEkfOptions{}.gate_chi2, frame.gate_cap_chi2_dof4), region);
   if (!s.projection || s.frame != frame.frame) {
     // Every pair is out of the gate: an empty region far from the image.
     region->x_px = -1e9;
@@ -479,7 +480,7 @@ bool DeepEkfComparator::GateRegion(const SignatureState& state, const FrameConte
   for (int i = 0; i < 2; ++i) {
     const double var = std::exp(double(s.projection->box_log_var[size_t(i)])) +
                        options_.gate_floor * options_.gate_floor;
-    half[i] = std::sqrt(options_.gate_chi2 * var);
+    half[i] = std::sqrt(std::min(options_.gate_chi2, frame.gate_cap_chi2_dof2) * var);
     mean[i] = double(s.projection->box_mean[size_t(i)]);
     // BoxTarget clamps: near the clamp a centre could be mapped inside; give no region then.
     if (!std::isfinite(half[i]) || std::abs(mean[i]) + half[i] >= double(kFeatureClamp) - 1e-3)

@@ -38,6 +38,12 @@ const OptionTable<MhtOptions>& MhtOptionTable() {
             "the children of its leaf in the last global hypothesis are kept")
       .Int("prune_above_leaves", &O::prune_above_leaves, OptionRange::Closed(0, 100000000),
            "prune_llr applies on the frames after one with more leaves than this (0: every frame)")
+      .Real("prune_release_fraction", &O::prune_release_fraction, OptionRange::Closed(0, 1),
+            "once on, pruning stays on while the leaves exceed this fraction of "
+            "prune_above_leaves (1: only after a frame above it)")
+      .Real("crowd_gate_probability", &O::crowd_gate_probability, OptionRange::LeftOpen(0, 1),
+            "on the frames pruning applies every gating comparator gates at no more than this "
+            "probability (1: off, their own gates)")
       .Real("detection_probability", &O::detection_probability, OptionRange::Open(0, 1),
             "P_D, probability that a target is detected in a frame")
       .Bool("field_of_view_pd", &O::field_of_view_pd,
@@ -339,8 +345,11 @@ void MhtAssociator::LeafDetectionProbability(const Leaf& leaf, const FrameContex
 void MhtAssociator::Branch(const FrameInput& frame, int slot) {
   next_leaves_.clear();
   // Score-ratio pruning this frame: when on, and the last frame's leaves exceeded the threshold.
-  prune_now_ = opt_.prune_llr > 0 &&
-               static_cast<int64_t>(leaves_.size()) > static_cast<int64_t>(opt_.prune_above_leaves);
+  // On after a frame above prune_above_leaves; once on, on while the leaves stay above
+  // prune_release_fraction of it (a crowd pruned to just under the threshold is not let
+  // unpruned, and with its own gates, into the next frame).
+  const double n = static_cast<double>(leaves_.size()), above = double(opt_.prune_above_leaves);
+  prune_now_ = opt_.prune_llr > 0 && (n > above || (prune_now_ && n > opt_.prune_release_fraction * above));
   if (prune_now_) ++pruned_frames_;
   HypothesiseLeaves(frame);
   int state_index = 0;
@@ -371,7 +380,7 @@ void MhtAssociator::HypothesiseLeaves(const FrameInput& frame) {
       if (!leaves_[l].terminated) step_states_.push_back(leaves_[l].state.get());
     }
   }
-  hypothesiser_.Hypothesise(frame, step_states_, &gated_);
+  hypothesiser_.Hypothesise(frame, step_states_, &gated_, prune_now_ ? opt_.crowd_gate_probability : 1.0);
 }
 
 // The branches of `tree`'s leaves into candidates_: each live leaf's gated detections (from

@@ -56,6 +56,18 @@ struct MhtOptions {
   // of 10 walkers with 10 false alarms a frame exceeds it (docs/experiments.md, 2026-12-24,
   // "Where the time goes").
   int prune_above_leaves = 500;
+  // Once on, pruning stays on while the frame's leaves exceed this fraction of
+  // prune_above_leaves (hysteresis): a crowd pruned to just below the threshold would otherwise
+  // branch unpruned on the next frame (and, with crowd_gate_probability, with the comparators'
+  // wide gates), and the leaves swing between the two. 1: on only after a frame above it.
+  double prune_release_fraction = 0.5;
+  // On the frames pruning applies every gating comparator gates at no more than this
+  // probability (its chi-square quantile for the comparator's degrees of freedom,
+  // FrameContext::gate_cap_*): in a crowd a wide gate mostly adds branches to neighbours'
+  // detections; each comparator's own gate, sized for a lone target's manoeuvres, applies again
+  // when pruning ends. 1: off (the comparators' own gates on every frame). The configurations
+  // with the pixel EKF preset 0.8 (configurations.h, PixelEkfCrowdGatePreset).
+  double crowd_gate_probability = 1.0;
   // Probability that a target is detected in a frame, P_D.
   double detection_probability = 0.9;
   // Field of view (Blackman 2004: P_D is zero outside the sensor's coverage): a leaf whose
