@@ -37,21 +37,13 @@ class WithExtraStats final : public Associator {
   std::map<std::string, double> extra_;
 };
 
-}  // namespace
-
-std::pair<std::string, std::string> PixelEkfCrowdGatePreset() {
-  return {"mht.crowd_gate_probability", "0.8"};
-}
-
-namespace {
-
 // The named configurations (docs/trackers.md), in the order they are listed.
 std::deque<TrackerSpec>& Registry() {
   static std::deque<TrackerSpec> registry = {
       {"greedy-ekf", "greedy association, pixel EKF (the paper's baseline)", "greedy", "pixel-ekf", "", {}},
-      {"mht-ekf", "track-oriented MHT, pixel EKF only", "mht", "pixel-ekf", "", {PixelEkfCrowdGatePreset()}},
+      {"mht-ekf", "track-oriented MHT, pixel EKF only", "mht", "pixel-ekf", "", {}},
       {"mht-ekf-ssd", "track-oriented MHT, 50/50 fusion of pixel EKF and chip SSD", "mht",
-       "pixel-ekf", "ssd", {PixelEkfCrowdGatePreset()}},
+       "pixel-ekf", "ssd", {}},
       {"mht-geoekf-ssd",
        "track-oriented MHT, 50/50 fusion of ground-plane EKF (through the metadata camera) and "
        "chip SSD; pixel EKF without metadata",

@@ -43,14 +43,6 @@ struct TrackerSpec {
   std::vector<std::string> Parts() const;
 };
 
-// The preset of every MHT configuration with the pixel EKF: under a crowd (the frames the MHT
-// prunes, after one above mht.prune_above_leaves leaves) its gates tighten to probability 0.8.
-// The pixel EKF's own gate (0.99, sized for a lone target's manoeuvres and a moving camera)
-// mostly adds branches to neighbours' detections there; the geo EKF's and DeepEKF's gates are
-// already tight and keep theirs (docs/experiments.md, "The pixel EKF's gate under crowds").
-// (A function: configurations are registered during static initialisation.)
-std::pair<std::string, std::string> PixelEkfCrowdGatePreset();
-
 // Adds a configuration (throws std::invalid_argument when the name is empty or taken, or a part
 // slot is empty; the parts themselves are looked up when it is built).
 void RegisterConfiguration(TrackerSpec spec);

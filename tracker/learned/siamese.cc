@@ -290,16 +290,16 @@ void RegisterSiameseParts() {
     RegisterConfiguration({"mht-ekf-siamese",
                            "track-oriented MHT, 50/50 fusion of pixel EKF and Siamese CNN "
                            "re-identification (models/reid-plain.pt)",
-                           "mht", "pixel-ekf", "siamese", {PixelEkfCrowdGatePreset()}});
+                           "mht", "pixel-ekf", "siamese", {}});
     RegisterConfiguration({"mht-ekf-siamese-attn",
                            "track-oriented MHT, 50/50 fusion of pixel EKF and Siamese "
                            "re-identification with attention heads (models/reid-attn.pt)",
-                           "mht", "pixel-ekf", "siamese-attn", {PixelEkfCrowdGatePreset()}});
+                           "mht", "pixel-ekf", "siamese-attn", {}});
     RegisterConfiguration({"mht-ekf-siamese-attn-adaptive",
                            "as mht-ekf-siamese-attn, the two scores weighed per pair by the "
                            "adaptive fuser fitted for it (models/fuser-mht-ekf-siamese-attn.json)",
                            "mht", "pixel-ekf", "siamese-attn",
-                           {{"adaptive-fuser.weights", "fuser-mht-ekf-siamese-attn.json"}, PixelEkfCrowdGatePreset()},
+                           {{"adaptive-fuser.weights", "fuser-mht-ekf-siamese-attn.json"}},
                            "adaptive-fuser"});
   });
 }

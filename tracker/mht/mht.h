@@ -65,8 +65,10 @@ struct MhtOptions {
   // probability (its chi-square quantile for the comparator's degrees of freedom,
   // FrameContext::gate_cap_*): in a crowd a wide gate mostly adds branches to neighbours'
   // detections; each comparator's own gate, sized for a lone target's manoeuvres, applies again
-  // when pruning ends. 1: off (the comparators' own gates on every frame). The configurations
-  // with the pixel EKF preset 0.8 (configurations.h, PixelEkfCrowdGatePreset).
+  // when pruning ends. 1: off (the comparators' own gates on every frame). Opt-in: 0.8 raised
+  // the pixel-EKF rows' HOTA on dense crowds of walkers by 0.02-0.13 and cut their time, but on
+  // heavy clutter (15-30 false alarms a frame) it lost fast cars and a zooming target
+  // (docs/experiments.md, 2026-12-25, "The pixel EKF's gate under crowds").
   double crowd_gate_probability = 1.0;
   // Probability that a target is detected in a frame, P_D.
   double detection_probability = 0.9;
