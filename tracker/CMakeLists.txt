@@ -2,8 +2,9 @@
 # Never links sim/: it runs on any MOTChallenge-format sequence, simulated or real.
 #   skytrack_tracker_options  the typed option tables (options.h): each part's table lives beside
 #                             its options struct and checks it (IsValid), so every part links it
-#   skytrack_tracker_hypothesiser  the gate-and-score step every associator calls, and the
-#                                 counters merge rule (counters.h)
+#   skytrack_tracker_hypothesiser  the gate-and-score step every associator calls, the
+#                                 counters merge rule (counters.h) and the chi-square gates
+#                                 (chi_square.h)
 #   skytrack_tracker_base  comparators (pixel EKF, geo EKF, SSD), fuser, greedy, sequence input
 #   skytrack_tracker_mht   tracker/mht/: the MHT associator (its own library)
 #   skytrack_tracker_reacquire  reacquire.h: the store of lost identities and its matching step
@@ -16,7 +17,7 @@ target_link_libraries(skytrack_tracker_options
   PUBLIC skytrack_core
   PRIVATE skytrack_warnings)
 
-add_library(skytrack_tracker_hypothesiser hypothesiser.cc counters.cc)
+add_library(skytrack_tracker_hypothesiser hypothesiser.cc counters.cc chi_square.cc)
 target_include_directories(skytrack_tracker_hypothesiser PUBLIC ${SKYTRACK_ROOT})
 target_link_libraries(skytrack_tracker_hypothesiser
   PUBLIC skytrack_core skytrack_opencv

@@ -4,25 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tracker/chi_square.h"
+
 namespace skytrack::tracker {
-
-namespace {
-
-// The chi-square (4 dof) quantile of p, P(chi2_4 <= q) = 1 - exp(-q/2) (1 + q/2) = p, by
-// bisection to double precision (p in (0, 1)).
-double Chi2Dof4Quantile(double p) {
-  const auto cdf = [](double q) { return 1 - std::exp(-q / 2) * (1 + q / 2); };
-  double lo = 0, hi = 1;
-  while (cdf(hi) < p) hi *= 2;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi) break;
-    (cdf(mid) < p ? lo : hi) = mid;
-  }
-  return hi;
-}
-
-}  // namespace
 
 Hypothesiser::Hypothesiser(SignatureComparator* comparator) : comparator_(comparator) {
   if (!comparator_) throw std::invalid_argument("Hypothesiser: the comparator is null");
@@ -36,7 +20,7 @@ void Hypothesiser::Hypothesise(const FrameInput& frame, const std::vector<Signat
   if (gate_probability_cap < 1) {
     if (gate_probability_cap != cap_probability_) {
       cap_probability_ = gate_probability_cap;
-      cap_dof2_ = -2.0 * std::log1p(-gate_probability_cap);  // P(chi2_2 <= q) = 1 - exp(-q/2)
+      cap_dof2_ = Chi2Dof2Quantile(gate_probability_cap);
       cap_dof4_ = Chi2Dof4Quantile(gate_probability_cap);
     }
     ctx.gate_cap_chi2_dof2 = std::min(ctx.gate_cap_chi2_dof2, cap_dof2_);

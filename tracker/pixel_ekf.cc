@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "tracker/chi_square.h"
+
 namespace skytrack::tracker {
 namespace {
 
@@ -26,18 +28,10 @@ double ImageArea(const FrameContext& frame) {
 
 double GateChi2FromProbability(double p) {
   if (!(p > 0 && p < 1)) throw std::invalid_argument("GateChi2FromProbability: p must be in (0, 1)");
-  // The CDF is increasing in q: bisection to double precision.
-  double lo = 0, hi = 1;
-  while (GateProbabilityOfChi2(hi) < p) hi *= 2;
-  for (int i = 0; i < 200 && lo < hi; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi) break;
-    (GateProbabilityOfChi2(mid) < p ? lo : hi) = mid;
-  }
-  return std::round(hi * 1e4) / 1e4;
+  return std::round(Chi2Dof4Quantile(p) * 1e4) / 1e4;
 }
 
-double GateProbabilityOfChi2(double q) { return 1 - std::exp(-q / 2) * (1 + q / 2); }
+double GateProbabilityOfChi2(double q) { return Chi2Dof4Cdf(q); }
 
 OptionRange GateProbabilityRange() { return OptionRange::Closed(0.5, 0.999999); }
 const char kGateProbabilityDoc[] =

@@ -11,6 +11,7 @@ skytrack_add_test(test_tracker
     configurations_test.cc
     golden_tracks_test.cc
     hypothesiser_test.cc
+    chi_square_test.cc
     options_test.cc
     option_rules_test.cc
     tracker_file_test.cc

@@ -580,6 +580,16 @@ TEST(Mht, ScoreRatioPruningKeepsFewerLeavesAndEveryId) {
   EXPECT_LT(tight->Stats().at("hypotheses_mean"), pruned->Stats().at("hypotheses_mean"));
 }
 
+// The same output rows (frame, id, box position), row by row.
+void ExpectSameRows(const std::vector<TrackBox>& rows, const std::vector<TrackBox>& reference) {
+  ASSERT_EQ(rows.size(), reference.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].frame, reference[i].frame) << i;
+    EXPECT_EQ(rows[i].id, reference[i].id) << i;
+    EXPECT_EQ(rows[i].box.x_px, reference[i].box.x_px) << i;
+  }
+}
+
 // prune_above_leaves: a scene whose leaves stay below the threshold is tracked exactly as
 // without pruning (no frame pruned); above it, every frame after a large one is pruned.
 TEST(Mht, PruningAboveALeafCountLeavesSmallScenesExactlyAsTheyWere) {
@@ -594,12 +604,7 @@ TEST(Mht, PruningAboveALeafCountLeavesSmallScenesExactlyAsTheyWere) {
   auto high = MakeMht(o);
   const auto rows = RunScene(*high, scene);
   EXPECT_EQ(high->Stats().at("pruned_frames"), 0);
-  ASSERT_EQ(rows.size(), full_rows.size());
-  for (size_t i = 0; i < rows.size(); ++i) {
-    EXPECT_EQ(rows[i].frame, full_rows[i].frame);
-    EXPECT_EQ(rows[i].id, full_rows[i].id);
-    EXPECT_EQ(rows[i].box.x_px, full_rows[i].box.x_px);
-  }
+  ExpectSameRows(rows, full_rows);
   o.prune_above_leaves = 0;
   auto always = MakeMht(o);
   RunScene(*always, scene);
@@ -647,11 +652,7 @@ TEST(Mht, TheCrowdGateTightensTheGatesOnlyOnPrunedFrames) {
   const auto rows = RunScene(*unloaded, scene);
   EXPECT_EQ(unloaded->Stats().at("pruned_frames"), 0);
   EXPECT_EQ(unloaded->Stats().at("compare_calls"), base->Stats().at("compare_calls"));
-  ASSERT_EQ(rows.size(), base_rows.size());
-  for (size_t i = 0; i < rows.size(); ++i) {
-    EXPECT_EQ(rows[i].id, base_rows[i].id);
-    EXPECT_EQ(rows[i].box.x_px, base_rows[i].box.x_px);
-  }
+  ExpectSameRows(rows, base_rows);
 }
 
 TEST(Mht, TrackOutOfMissesEndsInsteadOfTakingAnotherTargetsDetection) {
